@@ -45,7 +45,7 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "polywear = polywear_ros.cli:main",
+            "polywear = polywear_ros.cli.main:main",
             *(f"{name} = {target}" for name, target in NODES.items()),
         ],
     },

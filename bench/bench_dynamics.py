@@ -18,9 +18,9 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from polywear_ros.dynamics import load_model, simulate
-from polywear_ros.excitation.track import TrackIrregularity, track_irregularity
-from polywear_ros.oor.profile import theta_grid
+from polywear_ros.physics.dynamics import load_model, simulate
+from polywear_ros.physics.excitation.track import TrackIrregularity, track_irregularity
+from polywear_ros.physics.oor.profile import theta_grid
 
 ROOT = Path(__file__).resolve().parents[1]
 SPEED = 120 / 3.6
@@ -35,29 +35,50 @@ def _bench(config: str, speed: float, target: float, *, lateral: bool = True) ->
     track = track_irregularity("fra5", start + speed * SIMULATED_S + 10.0, 0.01, seed=1)
     if not lateral:  # vertical channels only (see the locomotive line below)
         x = track.distance_m
-        track = TrackIrregularity(x, track.vertical_left_m, track.vertical_right_m, 0 * x,
-                                  0 * x, spacing_m=float(x[1] - x[0]))
+        track = TrackIrregularity(
+            x,
+            track.vertical_left_m,
+            track.vertical_right_m,
+            0 * x,
+            0 * x,
+            spacing_m=float(x[1] - x[0]),
+        )
     profile = 1e-5 * np.sin(8 * theta_grid(4096))
     oor = dict.fromkeys(model.wheel_ids, profile)
-    simulate(model, speed, speed * 0.1, irregularity=track, oor=oor,
-             start_distance_m=start)  # warm-up / compile
+    simulate(
+        model, speed, speed * 0.1, irregularity=track, oor=oor, start_distance_m=start
+    )  # warm-up / compile
     best = np.inf
     for _ in range(REPEATS):
         begin = time.perf_counter()
-        result = simulate(model, speed, speed * SIMULATED_S, irregularity=track, oor=oor,
-                          dt_s=1e-4, output_rate_hz=5000.0, start_distance_m=start)
+        result = simulate(
+            model,
+            speed,
+            speed * SIMULATED_S,
+            irregularity=track,
+            oor=oor,
+            dt_s=1e-4,
+            output_rate_hz=5000.0,
+            start_distance_m=start,
+        )
         best = min(best, time.perf_counter() - begin)
     steps = SIMULATED_S / result.dt_s
-    print(f"{model.name} ({model.n_state} states), {speed * 3.6:.0f} km/h, dt = {result.dt_s:g} s "
-          f"RK4, output 5 kHz, {SIMULATED_S:g} s simulated: {best:.3f} s wall (best of {REPEATS})")
-    print(f"  {SIMULATED_S / best:.1f} simulated s per wall s (target >= {target:g}), "
-          f"{best / steps * 1e6:.2f} us per step")
+    print(
+        f"{model.name} ({model.n_state} states), {speed * 3.6:.0f} km/h, dt = {result.dt_s:g} s "
+        f"RK4, output 5 kHz, {SIMULATED_S:g} s simulated: {best:.3f} s wall (best of {REPEATS})"
+    )
+    print(
+        f"  {SIMULATED_S / best:.1f} simulated s per wall s (target >= {target:g}), "
+        f"{best / steps * 1e6:.2f} us per step"
+    )
 
 
 def main() -> None:
     numba.set_num_threads(1)
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "
-          f"numba {numba.__version__}, 1 thread")
+    print(
+        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "
+        f"numba {numba.__version__}, 1 thread"
+    )
     _bench("wheelset_table3_1.yaml", SPEED, 20.0)
     # Locomotive with the FRA 5 vertical channels only: on this sample's lateral channels the
     # start equilibrium is not found (docs/decisions.md, locomotive entry).

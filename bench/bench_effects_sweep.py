@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from polywear_ros.effects import effects_map
+from polywear_ros.programs.studies.effects import effects_map
 
 
 def main() -> None:
@@ -31,11 +31,14 @@ def main() -> None:
     results = {}
     for label, serial in (("1 worker (serial)", True), ("2 workers (Dask LocalCluster)", False)):
         start = time.perf_counter()
-        results[label] = effects_map(orders, runouts, speeds, serial=serial, n_workers=2,
-                                     progress=False)
+        results[label] = effects_map(
+            orders, runouts, speeds, serial=serial, n_workers=2, progress=False
+        )
         wall = time.perf_counter() - start
-        print(f"{label:32s} {n} simulations in {wall:6.1f} s = {60 * n / wall:6.1f} per minute"
-              + (" (includes cluster start-up)" if not serial else ""))
+        print(
+            f"{label:32s} {n} simulations in {wall:6.1f} s = {60 * n / wall:6.1f} per minute"
+            + (" (includes cluster start-up)" if not serial else "")
+        )
     a, b = results.values()
     same = np.array_equal(a.values, b.values, equal_nan=True)
     print(f"results identical: {same}")

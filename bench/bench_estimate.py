@@ -18,7 +18,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from polywear_ros.monitoring.estimate import estimate_oor, estimate_oor_batch
+from polywear_ros.programs.monitoring.estimate import estimate_oor, estimate_oor_batch
 
 R, FS, V = 0.625, 5000.0, 70.0 / 3.6
 C = 2 * math.pi * R
@@ -46,19 +46,23 @@ def main() -> None:
     v = V * (0.95 + 0.1 * t / duration)
     phi = V * (0.95 * t + 0.05 * t**2 / duration) / R
     rng = np.random.default_rng(0)
-    acc = np.stack([
-        20 * np.sin(19 * phi + k) + 5 * np.sin(16 * phi) + rng.normal(0, 5.0, n) for k in range(8)
-    ])
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "
-          f"python {platform.python_version()}, numpy {np.__version__}")
+    acc = np.stack(
+        [20 * np.sin(19 * phi + k) + 5 * np.sin(16 * phi) + rng.normal(0, 5.0, n) for k in range(8)]
+    )
+    print(
+        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "
+        f"python {platform.python_version()}, numpy {np.__version__}"
+    )
     print(f"data: {duration:g} s at {FS:g} Hz = {n} samples per channel, speed 70 km/h +-5 %")
     t1 = best_of(lambda: estimate_oor(t, acc[0], v, R, frf, 40))
     t8 = best_of(lambda: [estimate_oor(t, a, v, R, frf, 40) for a in acc])
     tb = best_of(lambda: estimate_oor_batch(t, acc, v, R, frf, 40))
     est = estimate_oor(t, acc[0], v, R, frf, 40)
-    print(f"estimate_oor, 1 channel:         {t1 * 1e3:8.1f} ms  "
-          f"({duration / t1:6.0f}x real time; {est.revolutions} revolutions, "
-          f"dominant order {est.dominant_order})")
+    print(
+        f"estimate_oor, 1 channel:         {t1 * 1e3:8.1f} ms  "
+        f"({duration / t1:6.0f}x real time; {est.revolutions} revolutions, "
+        f"dominant order {est.dominant_order})"
+    )
     print(f"estimate_oor, 8 channels (loop): {t8 * 1e3:8.1f} ms  ({duration / t8:6.0f}x real time)")
     print(f"estimate_oor_batch, 8 channels:  {tb * 1e3:8.1f} ms  ({duration / tb:6.0f}x real time)")
 

@@ -15,7 +15,7 @@ import time
 import numba
 import numpy as np
 
-from polywear_ros.contact import fastsim, kalker
+from polywear_ros.physics.contact import fastsim, kalker
 
 NX = NY = 50
 G = 8.1e10

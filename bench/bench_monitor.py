@@ -4,7 +4,8 @@ Plain script (``source tools/env.sh && python bench/bench_monitor.py [--skip-rep
 
 1. Throughput: 40 s of 26 channels at 5 kHz (a 70 km/h locomotive-model record of the demo
    generator, its 12 channels tiled to 26) through
-   :class:`~polywear_ros.monitoring.pipeline.MonitorPipeline` with an explicit channel map of
+   :class:`~polywear_ros.programs.monitoring.pipeline.MonitorPipeline` with an explicit channel map
+   of
    26 wheels (monitor defaults: model FRF, 16-revolution windows, hop 8), 0.1 s blocks; and
    one ``estimate_oor_batch`` call over the 40 s of the 26 channels. Real-time factor =
    data seconds / wall seconds (target >= 50).
@@ -35,7 +36,13 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from polywear_ros.demo_data import (  # noqa: E402
+from polywear_ros.programs.monitoring.estimate import estimate_oor_batch  # noqa: E402
+from polywear_ros.programs.monitoring.pipeline import (  # noqa: E402
+    MonitorConfig,
+    MonitorPipeline,
+    build_frf_provider,
+)
+from polywear_ros.programs.studies.demo_data import (  # noqa: E402
     DemoBagConfig,
     acquisition_chain,
     load_demo_bag_config,
@@ -43,17 +50,11 @@ from polywear_ros.demo_data import (  # noqa: E402
     wheel_profiles,
     write_demo_bag,
 )
-from polywear_ros.monitoring.estimate import estimate_oor_batch  # noqa: E402
-from polywear_ros.monitoring.pipeline import (  # noqa: E402
-    MonitorConfig,
-    MonitorPipeline,
-    build_frf_provider,
-)
 
 
 def throughput(duration_s: float = 40.0) -> None:
     """Part 1 (module docstring)."""
-    from polywear_ros.dynamics import load_model
+    from polywear_ros.physics.dynamics import load_model
 
     cfg = replace(DemoBagConfig(), duration_s=duration_s, model_config="config/locomotive.yaml")
     model = load_model(ROOT / "config" / "locomotive.yaml")
@@ -70,26 +71,31 @@ def throughput(duration_s: float = 40.0) -> None:
     # warm the FRF cache (one linearization per speed bin, a one-off cost per bin)
     warm = MonitorPipeline(mcfg, frf_provider=provider)
     for k in range(60):
-        warm.process_block(channels, data[:, k * per:(k + 1) * per], fs, k * 0.1, v)
+        warm.process_block(channels, data[:, k * per : (k + 1) * per], fs, k * 0.1, v)
     pipe = MonitorPipeline(mcfg, frf_provider=provider)
     n_blocks = data.shape[1] // per
     updates = 0
     t0 = time.perf_counter()
     for k in range(n_blocks):
-        res = pipe.process_block(channels, data[:, k * per:(k + 1) * per], fs, k * 0.1, v,
-                                 v * k * 0.1)
+        res = pipe.process_block(
+            channels, data[:, k * per : (k + 1) * per], fs, k * 0.1, v, v * k * 0.1
+        )
         updates += len(res.updates)
     wall = time.perf_counter() - t0
     print(f"machine: {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}")
-    print(f"pipeline, 26 channels x {fs:g} Hz, {duration_s:g} s, 0.1 s blocks: {wall:.2f} s "
-          f"wall, {duration_s / wall:.0f}x real time ({updates} estimates)")
+    print(
+        f"pipeline, 26 channels x {fs:g} Hz, {duration_s:g} s, 0.1 s blocks: {wall:.2f} s "
+        f"wall, {duration_s / wall:.0f}x real time ({updates} estimates)"
+    )
     t = np.arange(data.shape[1]) / fs
     frf = provider(pipe.channel_map.entries[0])
     t1 = time.perf_counter()
     estimate_oor_batch(t, data, v, 0.625, frf, 40)
     wall_b = time.perf_counter() - t1
-    print(f"estimate_oor_batch, 26 channels, {duration_s:g} s in one window: {wall_b:.2f} s "
-          f"wall, {duration_s / wall_b:.0f}x real time")
+    print(
+        f"estimate_oor_batch, 26 channels, {duration_s:g} s in one window: {wall_b:.2f} s "
+        f"wall, {duration_s / wall_b:.0f}x real time"
+    )
 
 
 def _offline_triggers(bag: Path, cfg: MonitorConfig) -> dict[str, list[int]]:
@@ -101,8 +107,9 @@ def _offline_triggers(bag: Path, cfg: MonitorConfig) -> dict[str, list[int]]:
     out: dict[str, list[int]] = {}
     for m in iter_messages(bag, ["/polywear/axlebox/measured"]):
         b = decode_axlebox(m.data)
-        res = pipe.process_block(b.channels, b.data, b.sample_rate_hz, b.stamp_ns / 1e9,
-                                 b.speed_mps, b.distance_m)
+        res = pipe.process_block(
+            b.channels, b.data, b.sample_rate_hz, b.stamp_ns / 1e9, b.speed_mps, b.distance_m
+        )
         for u in res.updates:
             out.setdefault(u.wheel_id, []).append(b.stamp_ns)
     return out
@@ -116,24 +123,46 @@ def replay_lag(duration_s: float = 60.0) -> None:
 
     from polywear_ros.nodes.base import ALERT_QOS, SAMPLE_QOS
 
-    env = dict(os.environ, ROS_DOMAIN_ID=str(150 + os.getpid() % 30),
-               ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", PYTHONUNBUFFERED="1")
+    env = dict(
+        os.environ,
+        ROS_DOMAIN_ID=str(150 + os.getpid() % 30),
+        ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
+        PYTHONUNBUFFERED="1",
+    )
     os.environ.update({k: env[k] for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE")})
     with tempfile.TemporaryDirectory() as tmp:
         bag = Path(tmp) / "bag"
-        cfg = replace(load_demo_bag_config(ROOT / "config" / "demo.yaml"),
-                      duration_s=duration_s, track_length_m=1500.0)
+        cfg = replace(
+            load_demo_bag_config(ROOT / "config" / "demo.yaml"),
+            duration_s=duration_s,
+            track_length_m=1500.0,
+        )
         write_demo_bag(bag, cfg, base_dir=ROOT, progress=False)
         params = Path(tmp) / "monitor.yaml"
-        params.write_text("monitor:\n  ros__parameters:\n    alert_period_s: 1000.0\n"
-                          "    stale_timeout_s: 600.0\n"
-                          f"    model_config: {ROOT / 'config' / 'locomotive.yaml'}\n")
-        triggers = _offline_triggers(bag, MonitorConfig(
-            model_config=str(ROOT / "config" / "locomotive.yaml")))
+        params.write_text(
+            "monitor:\n  ros__parameters:\n    alert_period_s: 1000.0\n"
+            "    stale_timeout_s: 600.0\n"
+            f"    model_config: {ROOT / 'config' / 'locomotive.yaml'}\n"
+        )
+        triggers = _offline_triggers(
+            bag, MonitorConfig(model_config=str(ROOT / "config" / "locomotive.yaml"))
+        )
         log = (Path(tmp) / "monitor.log").open("wb")
-        node = subprocess.Popen([sys.executable, "-m", "polywear_ros.cli", "run", "monitor",
-                                 "--ros-args", "--params-file", str(params)], env=env,
-                                stdout=log, stderr=subprocess.STDOUT)
+        node = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "polywear_ros.cli.main",
+                "run",
+                "monitor",
+                "--ros-args",
+                "--params-file",
+                str(params),
+            ],
+            env=env,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+        )
         ctx = rclpy.Context()
         rclpy.init(context=ctx)
         tap = rclpy.create_node("bench_monitor", context=ctx)
@@ -144,13 +173,15 @@ def replay_lag(duration_s: float = 60.0) -> None:
 
         def on_block(msg: Any) -> None:
             block_t[msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec] = (
-                time.monotonic())
+                time.monotonic()
+            )
 
         def on_alert(msg: Any) -> None:
             alerts.setdefault(msg.wheel_id, []).append(time.monotonic())
 
-        tap.create_subscription(AxleBoxAcceleration, "/polywear/axlebox/measured", on_block,
-                                SAMPLE_QOS)
+        tap.create_subscription(
+            AxleBoxAcceleration, "/polywear/axlebox/measured", on_block, SAMPLE_QOS
+        )
         tap.create_subscription(ReprofilingAlert, "/polywear/alerts", on_alert, ALERT_QOS)
         try:
             deadline = time.monotonic() + 90
@@ -160,9 +191,21 @@ def replay_lag(duration_s: float = 60.0) -> None:
             end = time.monotonic() + 2.0
             while time.monotonic() < end:
                 ex.spin_once(timeout_sec=0.05)
-            player = subprocess.Popen([sys.executable, "-m", "polywear_ros.cli", "bag", "play",
-                                       str(bag), "--rate", "1"], env=env,
-                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            player = subprocess.Popen(
+                [
+                    sys.executable,
+                    "-m",
+                    "polywear_ros.cli.main",
+                    "bag",
+                    "play",
+                    str(bag),
+                    "--rate",
+                    "1",
+                ],
+                env=env,
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+            )
             while player.poll() is None:
                 ex.spin_once(timeout_sec=0.02)
             end = time.monotonic() + 5.0
@@ -184,13 +227,17 @@ def replay_lag(duration_s: float = 60.0) -> None:
         later = np.array([(t, lag) for t, lag, first in rows if not first])
         expected = sum(len(s) for s in triggers.values())
         slope = np.polyfit(later[:, 0], later[:, 1], 1)[0]
-        print(f"replay at rate 1.0 of a {duration_s:g} s demo-generator bag into the monitor "
-              f"(estimating, model FRF): {len(block_t)} blocks received, {len(rows)} of "
-              f"{expected} expected alerts matched")
-        print(f"  lag alert - triggering block: max {arr[:, 1].max() * 1e3:.0f} ms (first "
-              f"alerts, FRF linearization), later alerts: median "
-              f"{np.median(later[:, 1]) * 1e3:.0f} ms, max {later[:, 1].max() * 1e3:.0f} ms, "
-              f"slope {slope * 1e3:+.2f} ms per s over {later[:, 0].max():.0f} s")
+        print(
+            f"replay at rate 1.0 of a {duration_s:g} s demo-generator bag into the monitor "
+            f"(estimating, model FRF): {len(block_t)} blocks received, {len(rows)} of "
+            f"{expected} expected alerts matched"
+        )
+        print(
+            f"  lag alert - triggering block: max {arr[:, 1].max() * 1e3:.0f} ms (first "
+            f"alerts, FRF linearization), later alerts: median "
+            f"{np.median(later[:, 1]) * 1e3:.0f} ms, max {later[:, 1].max() * 1e3:.0f} ms, "
+            f"slope {slope * 1e3:+.2f} ms per s over {later[:, 0].max():.0f} s"
+        )
 
 
 def main() -> None:

@@ -1,7 +1,8 @@
 """Benchmark of the frequency-domain OOR predictor (seed 3.3.5) and of the update loop.
 
 Plain script (``python bench/bench_predictor.py [iterations] [orders]``); prints the best of
-several runs of :func:`polywear_ros.oor.evolution.frequency_domain_predictor` (target: at most
+several runs of :func:`polywear_ros.programs.prediction.evolution.frequency_domain_predictor`
+(target: at most
 1 s for 10 iterations of 40 orders on the 4096 grid), the same evolution by repeated
 ``linear_wear`` + ``update_profile`` for comparison, and the wear accumulation kernel in samples
 per second.
@@ -17,14 +18,14 @@ from collections.abc import Callable
 
 import numpy as np
 
-from polywear_ros.oor.accumulate import accumulate_wear
-from polywear_ros.oor.evolution import (
+from polywear_ros.physics.oor.profile import GRID_SIZE
+from polywear_ros.programs.prediction.accumulate import accumulate_wear
+from polywear_ros.programs.prediction.evolution import (
     frequency_domain_predictor,
     linear_wear,
     synthesize_orders,
     update_profile,
 )
-from polywear_ros.oor.profile import GRID_SIZE
 
 
 def best_of(fn: Callable[[], object], repeat: int = 7) -> float:
@@ -58,13 +59,19 @@ def main(argv: list[str]) -> int:
     wear = 1e-9 * (2 + np.sin(11 * phi))
     accumulate_wear(phi[:10], wear[:10])  # compile / load the cache
     t_acc = best_of(lambda: accumulate_wear(phi, wear), repeat=3)
-    print(f"machine: {platform.machine()} {platform.processor() or ''} python "
-          f"{platform.python_version()}, numpy {np.__version__}")
-    print(f"frequency_domain_predictor: {iterations} iterations x {orders} orders x "
-          f"{GRID_SIZE} points: {t_pred * 1e3:.3f} ms (target <= 1000 ms)")
+    print(
+        f"machine: {platform.machine()} {platform.processor() or ''} python "
+        f"{platform.python_version()}, numpy {np.__version__}"
+    )
+    print(
+        f"frequency_domain_predictor: {iterations} iterations x {orders} orders x "
+        f"{GRID_SIZE} points: {t_pred * 1e3:.3f} ms (target <= 1000 ms)"
+    )
     print(f"repeated linear_wear + update_profile: {t_loop * 1e3:.3f} ms")
-    print(f"accumulate_wear: {phi.size} samples ({per_rev}/rev, 1000 rev): {t_acc * 1e3:.1f} ms "
-          f"= {phi.size / t_acc / 1e6:.1f} M samples/s")
+    print(
+        f"accumulate_wear: {phi.size} samples ({per_rev}/rev, 1000 rev): {t_acc * 1e3:.1f} ms "
+        f"= {phi.size / t_acc / 1e6:.1f} M samples/s"
+    )
     return 0 if t_pred <= 1.0 else 1
 
 

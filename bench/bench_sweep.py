@@ -20,8 +20,8 @@ from typing import Any
 import numba
 import numpy as np
 
-from polywear_ros.contact import fastsim
-from polywear_ros.sweep import grid, local_cluster, run_sweep
+from polywear_ros.physics.contact import fastsim
+from polywear_ros.programs.studies.sweep import grid, local_cluster, run_sweep
 
 N_PATCHES = 4000
 REPEATS = 3

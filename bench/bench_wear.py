@@ -16,8 +16,8 @@ from collections.abc import Callable
 import numba
 import numpy as np
 
-from polywear_ros.contact import fastsim
-from polywear_ros.wear.local import local_wear_depth, local_wear_depth_batch
+from polywear_ros.physics.contact import fastsim
+from polywear_ros.physics.wear.local import local_wear_depth, local_wear_depth_batch
 
 G, NU, MU, V = 8.1e10, 0.3, 0.3, 70.0 / 3.6
 NAMES = ("a_m", "b_m", "normal_force_n", "creepage_x", "creepage_y", "spin_1pm")

@@ -1,5 +1,5 @@
 # Model locomotive: the seed's 4-axle electric locomotive (seed 5.4.1) on a co-running sleeper
-# under every wheelset (track of seed 5.4.2). Read by polywear_ros.dynamics.load_model. SI units;
+# under every wheelset (track of seed 5.4.2). Read by polywear_ros.physics.dynamics.load_model. SI units;
 # the unit is the last part of each name. Values the seed does not give are marked
 # '# assumption: ... why plausible'; none of them was tuned to reproduce a modal frequency.
 # Positions: x forward from the carbody centre, y left, heights above the rail top.

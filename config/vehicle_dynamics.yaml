@@ -4,7 +4,7 @@
 # Exponents carry a dot and a sign (1.0e-4): YAML 1.1 (PyYAML) reads 1e-4 as a string.
 vehicle_dynamics:
   ros__parameters:
-    # Dynamics parameter file (polywear_ros.dynamics.load_model): absolute, relative to the
+    # Dynamics parameter file (polywear_ros.physics.dynamics.load_model): absolute, relative to the
     # working directory, else to share/polywear_ros. The seed's Table 3-1 wheelset on a
     # co-running sleeper (chapter 3's prediction model).
     model_config: config/wheelset_table3_1.yaml

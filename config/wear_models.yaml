@@ -1,5 +1,5 @@
 # Wear model constants of seed chapter 4 (Table 4-1, Table 4-3), SI units.
-# Read by polywear_ros.wear.parameters.load_wear_parameters and by nodes as ROS parameters.
+# Read by polywear_ros.physics.wear.parameters.load_wear_parameters and by nodes as ROS parameters.
 # Keys are <model>.<name>; the unit is the last part of the name where it is not [-].
 # The unit slips of seed Table 4-1 (reference/model_parameters.md) are corrected here, see
 # docs/decisions.md "Wear: unit slips of seed Table 4-1".

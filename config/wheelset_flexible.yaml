@@ -1,6 +1,6 @@
 # Model wheelset_flexible: the Table 6-1 wheelset of config/wheelset_table6_1.yaml (the same
 # rigid parameters, copied) with the flexible modes of seed Table 6-2 as modal coordinates
-# (polywear_ros.dynamics.flexible_wheelset). SI units; the unit is the last part of each name.
+# (polywear_ros.physics.dynamics.models.flexible_wheelset). SI units; the unit is the last part of each name.
 # Values not in Tables 6-1/6-2 are marked '# assumption: ... why plausible'.
 # Exponents carry a sign (3.6e+7): YAML 1.1 (PyYAML) reads 3.6e7 as a string.
 #

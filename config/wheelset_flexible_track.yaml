@@ -1,6 +1,6 @@
 # Model wheelset_flexible_track: the Table 6-1 wheelset (values as config/wheelset_table6_1.yaml)
 # on a section of ballasted track with beam rails on discrete sleepers, seed Table 7-1
-# (polywear_ros.dynamics.flexible_track). SI units; the unit is the last part of each name.
+# (polywear_ros.physics.dynamics.models.flexible_track). SI units; the unit is the last part of each name.
 # Values not in Tables 6-1/7-1 are marked '# assumption: ... why plausible'.
 # Exponents carry a sign (3.6e+7): YAML 1.1 (PyYAML) reads 3.6e7 as a string.
 # Table 7-1 values the Euler-Bernoulli beams do not use: shear modulus 8.1e10 Pa, Poisson 0.3,

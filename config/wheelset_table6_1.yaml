@@ -1,6 +1,6 @@
 # Model wheelset_cosleeper with the parameters of seed Table 6-1 (chapter 6): one rigid
 # wheelset of a 23 t axle-load locomotive on a co-running sleeper. Read by
-# polywear_ros.dynamics.load_model. SI units; the unit is the last part of each name.
+# polywear_ros.physics.dynamics.load_model. SI units; the unit is the last part of each name.
 # Values not in Table 6-1 are marked '# assumption: ... why plausible'.
 # Exponents carry a sign (3.6e+7): YAML 1.1 (PyYAML) reads 3.6e7 as a string.
 /**:

@@ -1,7 +1,7 @@
 # Model wheelset_cosleeper: the Table 6-1 wheelset (chapter 6) on the co-running sleeper of seed
 # Table 7-2, the co-sleeper equivalent of the Table 7-1 flexible track (seed 7.4; compared with
 # config/wheelset_flexible_track.yaml in bench/bench_track_models.py). Read by
-# polywear_ros.dynamics.load_model. SI units; the unit is the last part of each name.
+# polywear_ros.physics.dynamics.load_model. SI units; the unit is the last part of each name.
 # Values not in Table 6-1 are marked '# assumption: ... why plausible'.
 # Exponents carry a sign (3.6e+7): YAML 1.1 (PyYAML) reads 3.6e7 as a string.
 /**:

@@ -56,20 +56,30 @@ def ros_env() -> dict[str, str]:
     return env
 
 
-def polywear(args: Sequence[str], env: dict[str, str] | None = None, timeout: float = 120.0,
-             **kwargs: object) -> subprocess.CompletedProcess[str]:
+def polywear(
+    args: Sequence[str], env: dict[str, str] | None = None, timeout: float = 120.0, **kwargs: object
+) -> subprocess.CompletedProcess[str]:
     """Run the polywear CLI as a user would (a separate process)."""
     return subprocess.run(
-        [sys.executable, "-m", "polywear_ros.cli", *args], capture_output=True, text=True,
-        env=env, timeout=timeout, check=False, **kwargs)  # type: ignore[call-overload]
+        [sys.executable, "-m", "polywear_ros.cli.main", *args],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=timeout,
+        check=False,
+        **kwargs,
+    )  # type: ignore[call-overload]
 
 
-def start_polywear(args: Sequence[str], env: dict[str, str],
-                   log: Path) -> subprocess.Popen[bytes]:
+def start_polywear(args: Sequence[str], env: dict[str, str], log: Path) -> subprocess.Popen[bytes]:
     """Start the polywear CLI in the background, output to a log file."""
     handle = log.open("wb")
-    return subprocess.Popen([sys.executable, "-m", "polywear_ros.cli", *args], env=env,
-                            stdout=handle, stderr=subprocess.STDOUT)
+    return subprocess.Popen(
+        [sys.executable, "-m", "polywear_ros.cli.main", *args],
+        env=env,
+        stdout=handle,
+        stderr=subprocess.STDOUT,
+    )
 
 
 def wait_for_text(path: Path, text: str, timeout: float = 30.0) -> None:

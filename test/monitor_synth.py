@@ -3,7 +3,8 @@
 Wheels 2L and 2R carry a 19th-order polygon (orders 15 to 22, order 19 dominant) of 0.25 mm
 run-out; the six other wheels are healthy (small OOR of scattered orders, 0.03 mm run-out). The
 acceleration of every wheel is ``sum_O |H_O| A_O sin(O phi + p_O + arg H_O)`` with phi the rolling
-angle and H the analytic SDOF FRF of :class:`polywear_ros.monitoring.pipeline.AnalyticSdofFrf`
+angle and H the analytic SDOF FRF of
+:class:`polywear_ros.programs.monitoring.pipeline.AnalyticSdofFrf`
 (f0 = 80 Hz, zeta = 0.2), plus white noise.
 """
 
@@ -14,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from polywear_ros.monitoring.pipeline import AnalyticSdofFrf
-from polywear_ros.oor.profile import GRID_SIZE
+from polywear_ros.physics.oor.profile import GRID_SIZE
+from polywear_ros.programs.monitoring.pipeline import AnalyticSdofFrf
 
 SPEED_MPS = 70.0 / 3.6
 RADIUS_M = 0.625
@@ -65,8 +66,11 @@ def acceleration(duration_s: float, seed: int = 0, noise_mps2: float = 2.0) -> n
     for i, wheel in enumerate(WHEELS):
         orders, amps, phases = wheel_oor(wheel, seed)
         h = frf(orders.astype(np.float64), SPEED_MPS)
-        sig = (np.abs(h)[:, None] * amps[:, None]
-               * np.sin(orders[:, None] * phi[None, :] + (phases + np.angle(h))[:, None]))
+        sig = (
+            np.abs(h)[:, None]
+            * amps[:, None]
+            * np.sin(orders[:, None] * phi[None, :] + (phases + np.angle(h))[:, None])
+        )
         out[i] = sig.sum(axis=0) + noise_mps2 * rng.standard_normal(n)
     return out
 
@@ -82,20 +86,34 @@ def write_bag(path: Path, duration_s: float = 10.0, seed: int = 0) -> Path:
         bag.add_topic(TOPIC, AXLEBOX_TYPE)
         for k in range(data.shape[1] // per):
             stamp = START_NS + round(k * BLOCK_S * 1e9)
-            msg = make_axlebox_block(CHANNELS, data[:, k * per:(k + 1) * per], RATE_HZ, stamp,
-                                     speed_mps=SPEED_MPS, distance_m=k * BLOCK_S * SPEED_MPS,
-                                     frame_id="axlebox")
+            msg = make_axlebox_block(
+                CHANNELS,
+                data[:, k * per : (k + 1) * per],
+                RATE_HZ,
+                stamp,
+                speed_mps=SPEED_MPS,
+                distance_m=k * BLOCK_S * SPEED_MPS,
+                frame_id="axlebox",
+            )
             bag.write(TOPIC, stamp, serialize(msg))
     return path
 
 
 def monitor_config(path: Path, **extra: object) -> Path:
     """A monitor parameter file with the analytic FRF (the synthetic bags' own)."""
-    lines = ["monitor:", "  ros__parameters:", "    frf_kind: analytic_sdof",
-             f"    frf_f0_hz: {F0_HZ}", f"    frf_zeta: {ZETA}"]
+    lines = [
+        "monitor:",
+        "  ros__parameters:",
+        "    frf_kind: analytic_sdof",
+        f"    frf_f0_hz: {F0_HZ}",
+        f"    frf_zeta: {ZETA}",
+    ]
     for k, v in extra.items():
-        text = ("true" if v else "false") if isinstance(v, bool) else (
-            f'"{v}"' if isinstance(v, str) else repr(v))
+        text = (
+            ("true" if v else "false")
+            if isinstance(v, bool)
+            else (f'"{v}"' if isinstance(v, str) else repr(v))
+        )
         lines.append(f"    {k}: {text}")
     path.write_text("\n".join(lines) + "\n")
     return path

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from conftest import ROOT, polywear
 
-from polywear_ros.monitoring.pipeline import (
+from polywear_ros.programs.monitoring.pipeline import (
     AnalyticSdofFrf,
     BlockRejectedError,
     BlockResult,
@@ -28,8 +28,14 @@ from polywear_ros.monitoring.pipeline import (
     diagnostic_name,
 )
 
-KEYS = {"wheel_id", "runout_m", "dominant_order", "dominant_order_level_db", "level",
-        "distance_to_limit_m"}
+KEYS = {
+    "wheel_id",
+    "runout_m",
+    "dominant_order",
+    "dominant_order_level_db",
+    "level",
+    "distance_to_limit_m",
+}
 
 
 @pytest.fixture(scope="module")
@@ -56,7 +62,8 @@ def test_analyze_json_finds_the_polygon(bag: Path, config: Path) -> None:
             assert w["runout_m"] == pytest.approx(ms.POLYGON_RUNOUT_M, rel=0.05)
             assert w["dominant_order"] == 19
             assert w["dominant_order_level_db"] == pytest.approx(
-                ms.expected_dominant_level_db(wid), abs=0.5)
+                ms.expected_dominant_level_db(wid), abs=0.5
+            )
             assert w["distance_to_limit_m"] == 0.0
         else:
             assert w["level"] == "OK"
@@ -67,10 +74,10 @@ def test_analyze_json_finds_the_polygon(bag: Path, config: Path) -> None:
 def test_analyze_table_and_limits_option(bag: Path, config: Path, tmp_path: Path) -> None:
     limits = tmp_path / "limits.csv"
     # order 11 alone may have 10 um of run-out at 70 km/h: the healthy wheels' order 11 exceeds
-    limits.write_text("speed_kmh,order,runout_limit_m,criterion\n"
-                      "70,11,1.0e-5,test threshold\n")
-    done = polywear(["analyze", str(bag), "--config", str(config), "--limits", str(limits)],
-                    timeout=60)
+    limits.write_text("speed_kmh,order,runout_limit_m,criterion\n70,11,1.0e-5,test threshold\n")
+    done = polywear(
+        ["analyze", str(bag), "--config", str(config), "--limits", str(limits)], timeout=60
+    )
     assert done.returncode == 0, done.stderr
     lines = done.stdout.splitlines()
     assert lines[0].split()[:3] == ["wheel", "run-out", "mm"]
@@ -88,8 +95,9 @@ def test_analyze_is_deterministic(bag: Path, config: Path) -> None:
 
 
 @pytest.mark.parametrize("make", ["missing", "not_a_bag", "truncated", "no_topic", "bad_config"])
-def test_bad_input_is_one_line_and_exit_2(make: str, bag: Path, config: Path,
-                                          tmp_path: Path) -> None:
+def test_bad_input_is_one_line_and_exit_2(
+    make: str, bag: Path, config: Path, tmp_path: Path
+) -> None:
     target, cfg = tmp_path / "bag", config
     if make == "not_a_bag":
         target.mkdir()
@@ -105,8 +113,11 @@ def test_bad_input_is_one_line_and_exit_2(make: str, bag: Path, config: Path,
 
         with open_writer(target) as w:
             w.add_topic("/polywear/vehicle/speed", TWIST_STAMPED_TYPE)
-            w.write("/polywear/vehicle/speed", ms.START_NS,
-                    serialize(make_twist_stamped(ms.START_NS, 19.4)))
+            w.write(
+                "/polywear/vehicle/speed",
+                ms.START_NS,
+                serialize(make_twist_stamped(ms.START_NS, 19.4)),
+            )
     elif make == "bad_config":
         target = bag
         cfg = tmp_path / "bad.yaml"
@@ -127,14 +138,26 @@ def _pipeline(**kw: object) -> MonitorPipeline:
     return MonitorPipeline(cfg)
 
 
-def _feed(p: MonitorPipeline, data: np.ndarray, t0: float = 0.0, per: int = 200,
-          skip: tuple[int, ...] = ()) -> list[BlockResult]:
+def _feed(
+    p: MonitorPipeline,
+    data: np.ndarray,
+    t0: float = 0.0,
+    per: int = 200,
+    skip: tuple[int, ...] = (),
+) -> list[BlockResult]:
     out = []
     for k in range(data.shape[1] // per):
         if k in skip:
             continue
-        out.append(p.process_block(ms.CHANNELS, data[:, k * per:(k + 1) * per], ms.RATE_HZ,
-                                   t0 + k * per / ms.RATE_HZ, ms.SPEED_MPS))
+        out.append(
+            p.process_block(
+                ms.CHANNELS,
+                data[:, k * per : (k + 1) * per],
+                ms.RATE_HZ,
+                t0 + k * per / ms.RATE_HZ,
+                ms.SPEED_MPS,
+            )
+        )
     return out
 
 
@@ -175,15 +198,27 @@ def test_external_oor_and_hysteresis_and_stale() -> None:
 def test_forecast_of_a_growing_wheel() -> None:
     p = _pipeline()
     for i, d in enumerate(np.linspace(0.0, 40e3, 6)):
-        u = p.process_oor("1L", 0.05e-3 * math.exp(d / 20e3), np.full(40, np.nan), 0,
-                          time_s=float(i), distance_m=float(d))
+        u = p.process_oor(
+            "1L",
+            0.05e-3 * math.exp(d / 20e3),
+            np.full(40, np.nan),
+            0,
+            time_s=float(i),
+            distance_m=float(d),
+        )
     # 0.05 mm e^(d / 20 km) reaches 0.2 mm at 20 km ln 4 = 27.7 km; last point at 40 km is past
     assert u.alert.level == 2
     assert u.distance_to_limit_m == 0.0
     p = _pipeline()
     for i, d in enumerate(np.linspace(0.0, 20e3, 6)):
-        u = p.process_oor("1L", 0.05e-3 * math.exp(d / 20e3), np.full(40, np.nan), 0,
-                          time_s=float(i), distance_m=float(d))
+        u = p.process_oor(
+            "1L",
+            0.05e-3 * math.exp(d / 20e3),
+            np.full(40, np.nan),
+            0,
+            time_s=float(i),
+            distance_m=float(d),
+        )
     assert u.distance_to_limit_m == pytest.approx(20e3 * math.log(4.0) - 20e3, rel=1e-6)
 
 
@@ -201,8 +236,8 @@ def test_channel_map_and_names() -> None:
 
 
 def test_model_frf_is_cached_per_speed_bin() -> None:
-    from polywear_ros.dynamics import frequency_response, load_model
-    from polywear_ros.monitoring.pipeline import ChannelSpec, ModelFrf
+    from polywear_ros.physics.dynamics import frequency_response, load_model
+    from polywear_ros.programs.monitoring.pipeline import ChannelSpec, ModelFrf
 
     model = load_model(ROOT / "config" / "wheelset_table3_1.yaml")
     provider = ModelFrf(model, speed_bin_mps=0.5, df_hz=0.05)
@@ -212,8 +247,9 @@ def test_model_frf_is_cached_per_speed_bin() -> None:
     orders = np.arange(1.0, 41.0)
     v = 19.25  # the centre of the bin [19.0, 19.5)
     got = frf(orders, v)
-    exact = frequency_response(model, v, orders * v / (2 * np.pi * 0.625), "oor",
-                               ["axlebox_acceleration"])["axlebox_acceleration"][0]
+    exact = frequency_response(
+        model, v, orders * v / (2 * np.pi * 0.625), "oor", ["axlebox_acceleration"]
+    )["axlebox_acceleration"][0]
     np.testing.assert_allclose(np.asarray(got), np.asarray(exact), rtol=2e-3)
     assert len(provider._cache) == 1
     frf(orders, 19.4)
@@ -222,8 +258,8 @@ def test_model_frf_is_cached_per_speed_bin() -> None:
 
 def test_pipeline_inverts_the_two_wheels_of_an_axle_together() -> None:
     """Model FRF, both wheels mapped: the 2 x 2 inversion per order; one wheel alone: 1 x 1."""
-    from polywear_ros.dynamics import load_model
-    from polywear_ros.monitoring.pipeline import (
+    from polywear_ros.physics.dynamics import load_model
+    from polywear_ros.programs.monitoring.pipeline import (
         ChannelSpec,
         ModelFrf,
         MonitorConfig,
@@ -253,7 +289,7 @@ def test_pipeline_inverts_the_two_wheels_of_an_axle_together() -> None:
         rows = [["axle1_left_z", "axle1_right_z"].index(c) for c in channels]
         per = 500
         for k in range(acc.shape[1] // per):
-            pipe.process_block(channels, acc[rows, k * per:(k + 1) * per], fs, k * per / fs, v)
+            pipe.process_block(channels, acc[rows, k * per : (k + 1) * per], fs, k * per / fs, v)
         return {w: u.estimate for w, u in pipe.latest.items()}
 
     both = run(["axle1_left_z", "axle1_right_z"])

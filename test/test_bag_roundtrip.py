@@ -34,15 +34,17 @@ def _by_topic(path: Path) -> dict[str, list[bytes]]:
     return out
 
 
-def _round_trip(bag: Path, tmp: Path, env: dict[str, str], rate: float,
-                storage: str = "mcap") -> Path:
+def _round_trip(
+    bag: Path, tmp: Path, env: dict[str, str], rate: float, storage: str = "mcap"
+) -> Path:
     out = tmp / f"recorded_{rate:g}_{storage}"
     log = tmp / f"record_{rate:g}.log"
     recorder = start_polywear(["bag", "record", "-o", str(out), "-s", storage, *TOPICS], env, log)
     try:
         wait_for_text(log, "recording", timeout=60)
-        played = polywear(["bag", "play", str(bag), "--rate", str(rate)], env=env,
-                          timeout=60.0 / rate + 120)
+        played = polywear(
+            ["bag", "play", str(bag), "--rate", str(rate)], env=env, timeout=60.0 / rate + 120
+        )
         assert played.returncode == 0, played.stderr
         assert "replayed" in played.stderr
     finally:

@@ -39,8 +39,9 @@ def test_truncated_mcap(tmp_path: Path, short_bag: Path) -> None:
 
 
 def test_directory_that_is_not_a_bag(tmp_path: Path) -> None:
-    _assert_one_line_error(polywear(["bag", "info", str(tmp_path)]), str(tmp_path),
-                           "not a rosbag2 bag")
+    _assert_one_line_error(
+        polywear(["bag", "info", str(tmp_path)]), str(tmp_path), "not a rosbag2 bag"
+    )
 
 
 def test_topic_filter_matching_nothing(short_bag: Path) -> None:
@@ -72,7 +73,8 @@ def convert_config(tmp_path: Path) -> Path:
     config = tmp_path / "convert.yaml"
     config.write_text(
         "time_column: time_s\nspeed_column: speed_mps\nblock_samples: 2\n"
-        "channels:\n  axle1_left_z: {name: axle1_left_z}\n")
+        "channels:\n  axle1_left_z: {name: axle1_left_z}\n"
+    )
     return config
 
 
@@ -86,24 +88,29 @@ def convert_config(tmp_path: Path) -> Path:
 )
 def test_bad_csv(tmp_path: Path, convert_config: Path, rows: list[str], needle: str) -> None:
     csv = _write_csv(tmp_path / "in.csv", rows)
-    result = polywear(["bag", "convert", str(csv), "--config", str(convert_config), "-o",
-                       str(tmp_path / "out")])
+    result = polywear(
+        ["bag", "convert", str(csv), "--config", str(convert_config), "-o", str(tmp_path / "out")]
+    )
     _assert_one_line_error(result, str(csv), needle)
 
 
 def test_csv_without_speed_column(tmp_path: Path, convert_config: Path) -> None:
     csv = tmp_path / "nospeed.csv"
     csv.write_text("time_s,axle1_left_z\n0.0,1.0\n0.001,1.0\n0.002,1.0\n")
-    result = polywear(["bag", "convert", str(csv), "--config", str(convert_config), "-o",
-                       str(tmp_path / "out")])
+    result = polywear(
+        ["bag", "convert", str(csv), "--config", str(convert_config), "-o", str(tmp_path / "out")]
+    )
     _assert_one_line_error(result, "speed_mps")
 
 
-def test_parameter_file_out_of_range(ros_env: dict[str, str], tmp_path: Path,
-                                     short_bag: Path) -> None:
+def test_parameter_file_out_of_range(
+    ros_env: dict[str, str], tmp_path: Path, short_bag: Path
+) -> None:
     params = tmp_path / "replay.yaml"
-    params.write_text(f"bag_replay:\n  ros__parameters:\n    bag_path: {short_bag}\n"
-                      "    rate: -3.0\n")
-    result = polywear(["run", "bag_replay", "--ros-args", "--params-file", str(params)],
-                      env=ros_env)
+    params.write_text(
+        f"bag_replay:\n  ros__parameters:\n    bag_path: {short_bag}\n    rate: -3.0\n"
+    )
+    result = polywear(
+        ["run", "bag_replay", "--ros-args", "--params-file", str(params)], env=ros_env
+    )
     _assert_one_line_error(result, str(params), "rate", "-3.0", "[0.01, 1000]")

@@ -5,10 +5,10 @@ from __future__ import annotations
 import pytest
 from conftest import ROOT
 
-from polywear_ros.errors import ConfigError
+from polywear_ros.cli.launcher import load_suite
+from polywear_ros.core.errors import ConfigError
 from polywear_ros.io.config import load_parameter_file, validate_parameters
 from polywear_ros.io.schemas import SCHEMAS
-from polywear_ros.launcher import load_suite
 
 NODE_FILES = sorted(p for p in (ROOT / "config").glob("*.yaml") if p.stem in SCHEMAS)
 
@@ -25,8 +25,7 @@ def test_every_node_has_a_parameter_file() -> None:
     assert {p.stem for p in NODE_FILES} == set(SCHEMAS)
 
 
-@pytest.mark.parametrize("path", sorted((ROOT / "launch").glob("*.yaml")),
-                         ids=lambda p: p.name)
+@pytest.mark.parametrize("path", sorted((ROOT / "launch").glob("*.yaml")), ids=lambda p: p.name)
 def test_suite_files_load(path: object) -> None:
     nodes = load_suite(path)  # type: ignore[arg-type]
     assert all(n.executable in SCHEMAS for n in nodes)
@@ -36,8 +35,9 @@ def test_out_of_range_value_names_file_parameter_value_and_range(tmp_path: objec
     path = tmp_path / "bad.yaml"  # type: ignore[operator]
     path.write_text("bag_replay:\n  ros__parameters:\n    rate: 0.0\n")
     with pytest.raises(ConfigError) as info:
-        validate_parameters(SCHEMAS["bag_replay"], load_parameter_file(path, "bag_replay"),
-                            str(path))
+        validate_parameters(
+            SCHEMAS["bag_replay"], load_parameter_file(path, "bag_replay"), str(path)
+        )
     message = str(info.value)
     for needle in (str(path), "rate", "0.0", "[0.01, 1000]"):
         assert needle in message

@@ -1,4 +1,4 @@
-"""Tests of polywear_ros.contact.creep (Shen-Hedrick-Elkins) against FASTSIM."""
+"""Tests of polywear_ros.physics.contact.creep (Shen-Hedrick-Elkins) against FASTSIM."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from polywear_ros.contact import creep, fastsim, kalker
-from polywear_ros.errors import InputError
+from polywear_ros.core.errors import InputError
+from polywear_ros.physics.contact import creep, fastsim, kalker
 
 G = 8.1e10
 NU = 0.3

@@ -1,4 +1,4 @@
-"""Tests of polywear_ros.contact.fastsim: linear limit, saturation, symmetry, numpy reference."""
+"""Tests of physics.contact.fastsim: linear limit, saturation, symmetry, numpy reference."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from polywear_ros.contact import fastsim, kalker
-from polywear_ros.errors import InputError
+from polywear_ros.core.errors import InputError
+from polywear_ros.physics.contact import fastsim, kalker
 
 G = 8.1e10
 NU = 0.3

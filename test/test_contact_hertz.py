@@ -1,4 +1,4 @@
-"""Tests of polywear_ros.contact.hertz against reference/hertz_m_n.csv and analytic limits."""
+"""Tests of physics.contact.hertz against reference/hertz_m_n.csv and analytic limits."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from scipy import optimize, special
 
-from polywear_ros.contact import hertz
-from polywear_ros.errors import InputError
+from polywear_ros.core.errors import InputError
+from polywear_ros.physics.contact import hertz
 
 E = 2.1e11
 NU = 0.3

@@ -1,4 +1,4 @@
-"""Tests of polywear_ros.contact.kalker: table nodes, continuity, asymptotes at g = 0.1."""
+"""Tests of polywear_ros.physics.contact.kalker: table nodes, continuity, asymptotes at g = 0.1."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from polywear_ros.contact import kalker
-from polywear_ros.errors import InputError
+from polywear_ros.core.errors import InputError
+from polywear_ros.physics.contact import kalker
 
 NU_COLS = {0.0: "nu0", 0.25: "nu025", 0.5: "nu05"}
 COEFFS = ("C11", "C22", "C23")
@@ -20,7 +20,7 @@ _SHARED = Path("/work/shared/reference/kalker_coefficients.csv")
 
 def _packaged_text() -> str:
     return (
-        resources.files("polywear_ros.contact")
+        resources.files("polywear_ros.physics.contact")
         .joinpath("data/kalker_coefficients.csv")
         .read_text(encoding="utf-8")
     )

@@ -8,14 +8,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from polywear_ros.curving import CurveCase, curve_negotiation, sliding_mean
-from polywear_ros.dynamics import Curve, load_model, simulate
-from polywear_ros.dynamics.locomotive import CurveTrack
-from polywear_ros.errors import InputError
+from polywear_ros.core.errors import InputError
+from polywear_ros.physics.dynamics import Curve, load_model, simulate
+from polywear_ros.physics.dynamics.models.locomotive import CurveTrack
+from polywear_ros.programs.studies.curving import CurveCase, curve_negotiation, sliding_mean
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = load_model(ROOT / "config" / "locomotive.yaml").with_parameters(
-    track__sleeper_passing_eps=0.0)
+    track__sleeper_passing_eps=0.0
+)
 G = 9.81
 B0 = 0.75
 
@@ -24,16 +25,23 @@ def _mass_and_moment() -> tuple[float, float]:
     """Vehicle mass and sum of m h over the vehicle bodies (heights above the rail)."""
     q = MODEL.parameters
     r0 = q["wheelset.radius_m"]
-    parts = [(q["carbody.mass_kg"], q["carbody.cg_height_m"]),
-             (2 * q["bogie.mass_kg"], q["bogie.cg_height_m"]),
-             (4 * q["wheelset.mass_kg"], r0), (4 * q["motor.mass_kg"], r0)]
+    parts = [
+        (q["carbody.mass_kg"], q["carbody.cg_height_m"]),
+        (2 * q["bogie.mass_kg"], q["bogie.cg_height_m"]),
+        (4 * q["wheelset.mass_kg"], r0),
+        (4 * q["motor.mass_kg"], r0),
+    ]
     return sum(m for m, _ in parts), sum(m * h for m, h in parts)
 
 
-@pytest.mark.parametrize(("speed_kmh", "radius_m", "cant_m"),
-                         [(70.0, -300.0, 0.125), (30.0, -300.0, 0.125), (70.0, 1500.0, 0.03)])
+@pytest.mark.parametrize(
+    ("speed_kmh", "radius_m", "cant_m"),
+    [(70.0, -300.0, 0.125), (30.0, -300.0, 0.125), (70.0, 1500.0, 0.03)],
+)
 def test_steady_curve_guiding_force_and_load_transfer_match_hand_formulas(
-    speed_kmh: float, radius_m: float, cant_m: float,
+    speed_kmh: float,
+    radius_m: float,
+    cant_m: float,
 ) -> None:
     """Steady curve: sum Y = M (V^2/R cos - g sin), dQ = sum(m h) a_unb / (8 b0) (moments)."""
     v = speed_kmh / 3.6
@@ -47,8 +55,9 @@ def test_steady_curve_guiding_force_and_load_transfer_match_hand_formulas(
     a_unb = v * v * kappa * math.sqrt(1 - s * s) - G * s  # towards +y (left)
     assert y_sum == pytest.approx(mass * a_unb, rel=1e-4)
     # load transfer: left minus right, per wheel; a_unb > 0 (towards the left) loads the right
-    dq = (sum(q[w] for w in wheels if w.endswith("R")) - sum(q[w] for w in wheels
-                                                             if w.endswith("L"))) / 8
+    dq = (
+        sum(q[w] for w in wheels if w.endswith("R")) - sum(q[w] for w in wheels if w.endswith("L"))
+    ) / 8
     hand = moment * a_unb / (8 * B0)
     # flange contact: its lateral force acts radius_increase_m below the rail top (gauge face)
     e = MODEL.parameters["flange.radius_increase_m"]
@@ -59,19 +68,25 @@ def test_steady_curve_guiding_force_and_load_transfer_match_hand_formulas(
     outer = "L" if radius_m < 0 else "R"
     deficiency = v * v / abs(radius_m) > G * cant_m / (2 * B0)
     more = sum(q[w] for w in wheels if w.endswith(outer)) > sum(
-        q[w] for w in wheels if not w.endswith(outer))
+        q[w] for w in wheels if not w.endswith(outer)
+    )
     assert more == deficiency  # cant deficiency loads the outer wheels, cant excess the inner
     # total vertical force: weight and centrifugal force in the canted frame
     total = sum(q.values())
-    assert total == pytest.approx(mass * (v * v * abs(kappa) * abs(s) + G * math.sqrt(1 - s * s)),
-                                  rel=1e-3)
+    assert total == pytest.approx(
+        mass * (v * v * abs(kappa) * abs(s) + G * math.sqrt(1 - s * s)), rel=1e-3
+    )
 
 
 def test_curve_track_before_its_start_equals_the_straight_track_exactly() -> None:
     v = 70 / 3.6
     straight = simulate(MODEL, v, 3.0)
-    later = simulate(MODEL, v, 3.0, curve=CurveTrack(-300.0, 0.125, transition_m=80.0,
-                                                     circular_m=200.0, start_m=50.0))
+    later = simulate(
+        MODEL,
+        v,
+        3.0,
+        curve=CurveTrack(-300.0, 0.125, transition_m=80.0, circular_m=200.0, start_m=50.0),
+    )
     assert np.array_equal(straight.state, later.state)
     with pytest.raises(InputError, match="transition_m"):
         CurveTrack(-300.0, 0.125, transition_m=-1.0)
@@ -95,8 +110,14 @@ def test_sliding_mean() -> None:
 
 def test_gentle_curve_with_and_without_oor() -> None:
     """A 1500 m curve (tread guidance suffices): finite Y/Q, OOR raises the raw force only."""
-    case = CurveCase(radius_m=-1500.0, transition_m=20.0, circular_m=40.0, cant_m=0.03,
-                     tail_m=2.0, spectrum="none")
+    case = CurveCase(
+        radius_m=-1500.0,
+        transition_m=20.0,
+        circular_m=40.0,
+        cant_m=0.03,
+        tail_m=2.0,
+        spectrum="none",
+    )
     runs = {oor: curve_negotiation(case, with_oor=oor) for oor in (False, True)}
     for idx in runs.values():
         m = idx.in_curve

@@ -3,7 +3,8 @@
 ``polywear analyze data/demo_bag --json --config config/demo_monitor.yaml`` (the locomotive's
 model FRF, as the demo's nodes use it) must give 2L and 2R at ERROR (run-out above the 0.2 mm
 depot limit, within 5 % of the true 0.25 mm) with dominant order 19, every other wheel OK.
-The bag must be what :mod:`polywear_ros.demo_data` makes of config/demo.yaml: a short run of
+The bag must be what :mod:`polywear_ros.programs.studies.demo_data` makes of config/demo.yaml: a
+short run of
 the generator reproduces the shipped bag's first second up to the sensor noise.
 """
 
@@ -17,17 +18,22 @@ import numpy as np
 import pytest
 from conftest import ROOT, polywear
 
-from polywear_ros.demo_data import load_demo_bag_config, write_demo_bag
 from polywear_ros.io.bags import bag_info, iter_messages
 from polywear_ros.io.typestore import decode_axlebox
+from polywear_ros.programs.studies.demo_data import load_demo_bag_config, write_demo_bag
 
 BAG = ROOT / "data" / "demo_bag"
 CONFIG = ROOT / "config" / "demo.yaml"
 MONITOR = ROOT / "config" / "demo_monitor.yaml"
 POLYGON = ("2L", "2R")
 WHEELS = tuple(f"{a}{s}" for a in range(1, 5) for s in "LR")
-CHANNELS = (*(f"axle{w[0]}_{'left' if w[1] == 'L' else 'right'}_z" for w in WHEELS),
-            "bogie_frame_1_z", "bogie_frame_2_z", "cab_front_z", "cab_rear_z")
+CHANNELS = (
+    *(f"axle{w[0]}_{'left' if w[1] == 'L' else 'right'}_z" for w in WHEELS),
+    "bogie_frame_1_z",
+    "bogie_frame_2_z",
+    "cab_front_z",
+    "cab_rear_z",
+)
 
 
 def _env() -> dict[str, str]:
@@ -67,8 +73,9 @@ def test_shipped_bag_content() -> None:
 
 
 def test_analyze_finds_the_polygon_on_2l_2r() -> None:
-    result = polywear(["analyze", str(BAG), "--json", "--config", str(MONITOR)], env=_env(),
-                      timeout=120, cwd=ROOT)
+    result = polywear(
+        ["analyze", str(BAG), "--json", "--config", str(MONITOR)], env=_env(), timeout=120, cwd=ROOT
+    )
     assert result.returncode == 0, result.stderr
     wheels = {w["wheel_id"]: w for w in json.loads(result.stdout)["wheels"]}
     assert set(wheels) == set(WHEELS)

@@ -16,14 +16,16 @@ def test_running_node_reports_ok_on_diagnostics(ros_env: dict[str, str], tmp_pat
     from polywear_ros.nodes.base import STATUS_QOS
 
     log = tmp_path / "record.log"
-    recorder = start_polywear(["run", "bag_record", "--ros-args", "-p",
-                               f"output:={tmp_path / 'bag'}"], ros_env, log)
+    recorder = start_polywear(
+        ["run", "bag_record", "--ros-args", "-p", f"output:={tmp_path / 'bag'}"], ros_env, log
+    )
     received: list[DiagnosticStatus] = []
     rclpy.init()
     node = rclpy.create_node("diagnostics_listener")
     try:
-        node.create_subscription(DiagnosticArray, "/diagnostics",
-                                 lambda m: received.extend(m.status), STATUS_QOS)
+        node.create_subscription(
+            DiagnosticArray, "/diagnostics", lambda m: received.extend(m.status), STATUS_QOS
+        )
         wait_for_text(log, "recording", timeout=60)
         deadline = time.monotonic() + 30
         while time.monotonic() < deadline and not any(

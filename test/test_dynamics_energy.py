@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from polywear_ros.dynamics import load_model, simulate, static_equilibrium
-from polywear_ros.dynamics import wheelset_cosleeper as wc
+from polywear_ros.physics.dynamics import load_model, simulate, static_equilibrium
+from polywear_ros.physics.dynamics.models import wheelset_cosleeper as wc
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -19,14 +19,17 @@ def test_energy_of_undamped_free_vibration_is_conserved() -> None:
     the springs, the Hertz potential 0.4 C_H delta^2.5 and the constant forces' potential.
     """
     model = load_model(ROOT / "config" / "wheelset_table3_1.yaml").with_parameters(
-        primary__cz_nspm=0.0, ballast__cz_nspm=0.0, ballast__cy_nspm=0.0,
-        ballast__croll_nmsprad=0.0, contact__friction=0.0)
+        primary__cz_nspm=0.0,
+        ballast__cz_nspm=0.0,
+        ballast__cy_nspm=0.0,
+        ballast__croll_nmsprad=0.0,
+        contact__friction=0.0,
+    )
     speed = 120 / 3.6
     p = model.parameter_vector(speed)
     y0 = static_equilibrium(model, p).copy()
     k_h = 1.5 * p[wc.P_CH] * np.sqrt(p[wc.P_DELTA0])
-    stiffness = np.array([[2 * p[wc.P_KZ] + 2 * k_h, -2 * k_h],
-                          [-2 * k_h, 2 * k_h + p[wc.P_KBZ]]])
+    stiffness = np.array([[2 * p[wc.P_KZ] + 2 * k_h, -2 * k_h], [-2 * k_h, 2 * k_h + p[wc.P_KBZ]]])
     y0[[wc.Z_W, wc.Z_S]] = np.linalg.solve(stiffness, [-20e3, 0.0])
     result = simulate(model, speed, speed * 1.0, initial_state=y0, dt_s=1e-4)
     energy = wc.mechanical_energy(model, result.state, p)
@@ -41,8 +44,12 @@ def test_energy_of_undamped_free_vibration_is_conserved() -> None:
 def test_energy_drift_converges_with_the_step() -> None:
     """Lateral and roll release (excites the 590-680 Hz roll modes): RK4 order convergence."""
     model = load_model(ROOT / "config" / "wheelset_table3_1.yaml").with_parameters(
-        primary__cz_nspm=0.0, ballast__cz_nspm=0.0, ballast__cy_nspm=0.0,
-        ballast__croll_nmsprad=0.0, contact__friction=0.0)
+        primary__cz_nspm=0.0,
+        ballast__cz_nspm=0.0,
+        ballast__cy_nspm=0.0,
+        ballast__croll_nmsprad=0.0,
+        contact__friction=0.0,
+    )
     speed = 120 / 3.6
     p = model.parameter_vector(speed)
     drifts = []

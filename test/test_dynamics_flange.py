@@ -11,11 +11,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from polywear_ros.curving import CurveCase, CurvingIndices, curve_negotiation
-from polywear_ros.dynamics import Curve, load_model, simulate
-from polywear_ros.dynamics.wheel_rail import flange_contact
-from polywear_ros.effects import harmonic_oor
-from polywear_ros.excitation.track import TrackIrregularity, track_irregularity
+from polywear_ros.physics.dynamics import Curve, load_model, simulate
+from polywear_ros.physics.dynamics.wheel_rail import flange_contact
+from polywear_ros.physics.excitation.track import TrackIrregularity, track_irregularity
+from polywear_ros.programs.studies.curving import CurveCase, CurvingIndices, curve_negotiation
+from polywear_ros.programs.studies.effects import harmonic_oor
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = load_model(ROOT / "config" / "locomotive.yaml")
@@ -36,22 +36,30 @@ def test_flange_kernel_nadal_limit_and_no_contact_inside_the_clearance() -> None
     beta = math.radians(70.0)
     sb, cb = math.sin(beta), math.cos(beta)
     assert flange_contact(1.0, 0.0089, 0.0, 0.0, -1.0, 0.009, sb, cb, 5e7, 0.0, 0.3, 1e-6) == (
-        0.0, 0.0, 0.0, 0.0, pytest.approx(-1e-4))
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        pytest.approx(-1e-4),
+    )
     assert flange_contact(-1.0, 0.0095, 0.0, 0.0, 0.0, 0.009, sb, cb, 5e7, 0.0, 0.3, 1e-6)[0] == 0
     # left wheel 1 mm into the rail, sliding towards -y (positive angle of attack)
-    n, fx, fy, fz, pen = flange_contact(1.0, 0.010, 0.0, 0.0, -1.0, 0.009, sb, cb, 5e7, 0.0,
-                                        0.3, 1e-9)
+    n, fx, fy, fz, pen = flange_contact(
+        1.0, 0.010, 0.0, 0.0, -1.0, 0.009, sb, cb, 5e7, 0.0, 0.3, 1e-9
+    )
     assert pen == pytest.approx(1e-3)
     assert n == pytest.approx(5e7 * 1e-3 / sb)
     assert fx == pytest.approx(0.0)
     assert -fy / fz == pytest.approx(_nadal(70.0, 0.3), rel=1e-6)  # about 1.34
     # right wheel mirrored; frictionless: Y/Q = tan(beta)
-    n, _, fy, fz, _ = flange_contact(-1.0, -0.010, 0.0, 0.3, 1.0, 0.009, sb, cb, 5e7, 0.0,
-                                     0.0, 1e-9)
+    n, _, fy, fz, _ = flange_contact(
+        -1.0, -0.010, 0.0, 0.3, 1.0, 0.009, sb, cb, 5e7, 0.0, 0.0, 1e-9
+    )
     assert fy / fz == pytest.approx(math.tan(beta))
     # longitudinal sliding only: the friction is longitudinal, mu N, opposing the slide
-    n, fx, fy, fz, _ = flange_contact(1.0, 0.010, 0.0, -0.4, 0.0, 0.009, sb, cb, 5e7, 0.0, 0.3,
-                                      1e-9)
+    n, fx, fy, fz, _ = flange_contact(
+        1.0, 0.010, 0.0, -0.4, 0.0, 0.009, sb, cb, 5e7, 0.0, 0.3, 1e-9
+    )
     assert fx == pytest.approx(0.3 * n)
     assert -fy / fz == pytest.approx(math.tan(beta))
 
@@ -60,19 +68,33 @@ def test_flange_inactive_on_straight_track() -> None:
     """Straight FRA 5 track (vertical) with OOR: every force as without the flange feature."""
     irr = track_irregularity("fra5", 60.0, 0.05, seed=3)
     x = irr.distance_m
-    irr = TrackIrregularity(x, irr.vertical_left_m, irr.vertical_right_m, 0 * x, 0 * x,
-                            spacing_m=float(x[1] - x[0]))
+    irr = TrackIrregularity(
+        x, irr.vertical_left_m, irr.vertical_right_m, 0 * x, 0 * x, spacing_m=float(x[1] - x[0])
+    )
     oor = dict.fromkeys(MODEL.wheel_ids, harmonic_oor(8, 0.2e-3))
     first = simulate(MODEL, V, 12.0, irregularity=irr, oor=oor, start_distance_m=16.0)
     # the same start state (the equilibrium's least squares may round differently, 1e-15)
-    runs = [first, simulate(MODEL.with_parameters(flange__clearance_m=10.0), V, 12.0,
-                            irregularity=irr, oor=oor, start_distance_m=16.0,
-                            initial_state=first.equilibrium)]
+    runs = [
+        first,
+        simulate(
+            MODEL.with_parameters(flange__clearance_m=10.0),
+            V,
+            12.0,
+            irregularity=irr,
+            oor=oor,
+            start_distance_m=16.0,
+            initial_state=first.equilibrium,
+        ),
+    ]
     assert np.array_equal(runs[0].state, runs[1].state)
     for w in MODEL.wheel_ids:
         a, b = runs[0].contact[w], runs[1].contact[w]
-        for name in ("normal_force_n", "force_lateral_n", "force_vertical_n",
-                     "force_longitudinal_n"):
+        for name in (
+            "normal_force_n",
+            "force_lateral_n",
+            "force_vertical_n",
+            "force_longitudinal_n",
+        ):
             assert np.array_equal(getattr(a, name), getattr(b, name)), (w, name)
         assert a.flange_normal_force_n is not None
         assert a.flange_penetration_m is not None
@@ -97,8 +119,10 @@ def test_steady_curve_leading_outer_wheel_in_flange_contact(radius_m: float) -> 
     assert c_in.flange_normal_force_n is not None
     assert c_out.flange_penetration_m is not None
     nf = c_out.flange_normal_force_n[-1]
-    print(f"R {radius_m:g} m: flange N {nf / 1e3:.1f} kN, penetration "
-          f"{c_out.flange_penetration_m[-1] * 1e3:.2f} mm")
+    print(
+        f"R {radius_m:g} m: flange N {nf / 1e3:.1f} kN, penetration "
+        f"{c_out.flange_penetration_m[-1] * 1e3:.2f} mm"
+    )
     assert nf > 20e3
     assert c_in.flange_normal_force_n[-1] == 0.0
     assert 0.0 < c_out.flange_penetration_m[-1] < 4e-3  # within the flangeway (rail flexibility)
@@ -107,7 +131,8 @@ def test_steady_curve_leading_outer_wheel_in_flange_contact(radius_m: float) -> 
     assert 0.2 < yq < 0.8 < _nadal(70.0, 0.3)
     # the flange's vertical component is in Q (the tread carries less)
     assert c_out.force_vertical_n[-1] > c_out.normal_force_n[-1] + 0.3 * nf * math.cos(
-        math.radians(70.0))
+        math.radians(70.0)
+    )
 
 
 def _curve_runs(case: CurveCase) -> dict[bool, CurvingIndices]:
@@ -152,8 +177,10 @@ def test_table_5_2_curve_negotiation_with_and_without_oor() -> None:
 def _wheelset_curve(radius_m: float, cant_m: float, speed_mps: float) -> dict[str, np.ndarray]:
     model = load_model(ROOT / "config" / "wheelset_table3_1.yaml")
     r = simulate(model, speed_mps, speed_mps * 0.02, curve=Curve(radius_m, cant_m))
-    return {w: np.array([r.contact[w].force_lateral_n[-1], r.contact[w].force_vertical_n[-1]])
-            for w in model.wheel_ids}
+    return {
+        w: np.array([r.contact[w].force_lateral_n[-1], r.contact[w].force_vertical_n[-1]])
+        for w in model.wheel_ids
+    }
 
 
 @pytest.mark.parametrize("speed_kmh", [30.0, 70.0])

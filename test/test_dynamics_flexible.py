@@ -16,25 +16,31 @@ import numpy as np
 import pytest
 from scipy.signal import welch
 
-from polywear_ros.dynamics import Curve, frequency_response, load_model, simulate
-from polywear_ros.dynamics.flexible_wheelset import (
+from polywear_ros.core.errors import ConfigError
+from polywear_ros.physics.dynamics import Curve, frequency_response, load_model, simulate
+from polywear_ros.physics.dynamics.linearize import evaluate, linearize, static_equilibrium
+from polywear_ros.physics.dynamics.models.flexible_wheelset import (
     FlexibleWheelset,
     free_modal_frf,
     free_modal_system,
 )
-from polywear_ros.dynamics.linearize import evaluate, linearize, static_equilibrium
-from polywear_ros.errors import ConfigError
-from polywear_ros.excitation.samples import equal_energy_white_noise
-from polywear_ros.excitation.track import track_from_profiles
-from polywear_ros.oor.accumulate import accumulate_wear
-from polywear_ros.oor.evolution import update_profile
-from polywear_ros.oor.spectrum import order_amplitudes_m
-from polywear_ros.wear.local import local_wear_depth_batch
+from polywear_ros.physics.excitation.samples import equal_energy_white_noise
+from polywear_ros.physics.excitation.track import track_from_profiles
+from polywear_ros.physics.oor.spectrum import order_amplitudes_m
+from polywear_ros.physics.wear.local import local_wear_depth_batch
+from polywear_ros.programs.prediction.accumulate import accumulate_wear
+from polywear_ros.programs.prediction.evolution import update_profile
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL: FlexibleWheelset = load_model(ROOT / "config" / "wheelset_flexible.yaml")
-TABLE_6_2_HZ = {"torsional": 50.05, "bending_1_vertical": 71.30, "bending_1_horizontal": 71.30,
-                "bending_2_vertical": 136.00, "bending_2_horizontal": 136.00, "umbrella": 288.07}
+TABLE_6_2_HZ = {
+    "torsional": 50.05,
+    "bending_1_vertical": 71.30,
+    "bending_1_horizontal": 71.30,
+    "bending_2_vertical": 136.00,
+    "bending_2_horizontal": 136.00,
+    "umbrella": 288.07,
+}
 SPEED = 50 / 3.6
 CURVE = Curve(100.0)
 R0 = 0.625
@@ -72,14 +78,17 @@ def test_free_modal_frf_peaks_at_each_mode() -> None:
 
 def test_torsional_mode_on_track_saturated_vs_rolling() -> None:
     """On track the creep forces damp the torsion heavily; saturated in the curve it is free."""
+
     def torsion_modes(torque: float, curve: Curve | None) -> list[complex]:
         p = MODEL.parameter_vector(SPEED, torque, curve)
         ev = linearize(MODEL, p, static_equilibrium(MODEL, p)).eigenfrequencies_hz()
         return [e for e in ev if 40 < e.imag < 60 and -e.real / abs(e) < 0.05]
 
     saturated = torsion_modes(TORQUE, CURVE)
-    print(f"balancing torque {TORQUE:.0f} N m; saturated torsion:",
-          [f"{abs(e):.3f} Hz zeta {-e.real / abs(e):.4f}" for e in saturated])
+    print(
+        f"balancing torque {TORQUE:.0f} N m; saturated torsion:",
+        [f"{abs(e):.3f} Hz zeta {-e.real / abs(e):.4f}" for e in saturated],
+    )
     assert len(saturated) == 1
     assert abs(saturated[0]) == pytest.approx(F_TORSION, abs=0.1)
     assert torsion_modes(0.0, None) == []  # rolling: the torsion is over-damped by the creep
@@ -93,10 +102,16 @@ def test_on_track_frf_flexible_gives_lateral_creepage() -> None:
     shapes move the contact points laterally, so the flexible wheelset's is finite.
     """
     f = np.array([60.0, 71.3, 100.0, 136.0, 200.0, 288.0])
-    h_f = np.abs(frequency_response(MODEL, 70 / 3.6, f, "rail_vertical",
-                                    ["creepage_lateral"])["creepage_lateral"][0])
-    h_r = np.abs(frequency_response(MODEL.rigid, 70 / 3.6, f, "rail_vertical",
-                                    ["creepage_lateral"])["creepage_lateral"][0])
+    h_f = np.abs(
+        frequency_response(MODEL, 70 / 3.6, f, "rail_vertical", ["creepage_lateral"])[
+            "creepage_lateral"
+        ][0]
+    )
+    h_r = np.abs(
+        frequency_response(MODEL.rigid, 70 / 3.6, f, "rail_vertical", ["creepage_lateral"])[
+            "creepage_lateral"
+        ][0]
+    )
     print("lateral creepage FRF (1/m) flexible:", h_f, "rigid:", h_r)
     assert np.all(h_f > 1e6 * np.maximum(h_r, 1e-300))
     assert np.all(h_f > 1e-3)
@@ -104,16 +119,29 @@ def test_on_track_frf_flexible_gives_lateral_creepage() -> None:
 
 def _track(length_m: float, seed: int):
     wn = equal_energy_white_noise(length_m, 0.01, seed)
-    return track_from_profiles(wn.distance_m, vertical_left_m=wn.value_m,
-                               vertical_right_m=wn.value_m)
+    return track_from_profiles(
+        wn.distance_m, vertical_left_m=wn.value_m, vertical_right_m=wn.value_m
+    )
 
 
 def _kth(model, c) -> np.ndarray:
     return local_wear_depth_batch(
-        c.semi_axis_a_m, c.semi_axis_b_m, c.normal_force_n, c.creepage_longitudinal,
-        c.creepage_lateral, c.spin_1pm, "kth", SPEED, friction=0.3,
-        shear_modulus_pa=model.contact.shear_modulus_pa, c11=c.c11, c22=c.c22, c23=c.c23,
-        nx=20, ny=20)
+        c.semi_axis_a_m,
+        c.semi_axis_b_m,
+        c.normal_force_n,
+        c.creepage_longitudinal,
+        c.creepage_lateral,
+        c.spin_1pm,
+        "kth",
+        SPEED,
+        friction=0.3,
+        shear_modulus_pa=model.contact.shear_modulus_pa,
+        c11=c.c11,
+        c22=c.c22,
+        c23=c.c23,
+        nx=20,
+        ny=20,
+    )
 
 
 def test_stick_slip_wear_spectrum_peaks_at_torsional_frequency() -> None:
@@ -122,8 +150,15 @@ def test_stick_slip_wear_spectrum_peaks_at_torsional_frequency() -> None:
     peaks = {}
     level = {}
     for model in (MODEL, MODEL.rigid):
-        r = simulate(model, SPEED, SPEED * duration, irregularity=track, curve=CURVE,
-                     traction_torque_nm=TORQUE, output_rate_hz=rate)
+        r = simulate(
+            model,
+            SPEED,
+            SPEED * duration,
+            irregularity=track,
+            curve=CURVE,
+            traction_torque_nm=TORQUE,
+            output_rate_hz=rate,
+        )
         assert not r.contact_lost
         sel = r.time_s >= settle
         c = r.contact["1L"]
@@ -133,9 +168,11 @@ def test_stick_slip_wear_spectrum_peaks_at_torsional_frequency() -> None:
         peaks[model.name] = float(f[band][np.argmax(spec[band])])
         level[model.name] = float(spec[np.argmin(np.abs(f - F_TORSION))])
         df = f[1]
-    print(f"wear spectrum peak above 35 Hz: flexible {peaks['wheelset_flexible']:.2f} Hz, "
-          f"rigid {peaks['wheelset_cosleeper']:.2f} Hz (bin {df:.3f} Hz); level at 50 Hz "
-          f"flexible/rigid {level['wheelset_flexible'] / level['wheelset_cosleeper']:.1f}")
+    print(
+        f"wear spectrum peak above 35 Hz: flexible {peaks['wheelset_flexible']:.2f} Hz, "
+        f"rigid {peaks['wheelset_cosleeper']:.2f} Hz (bin {df:.3f} Hz); level at 50 Hz "
+        f"flexible/rigid {level['wheelset_flexible'] / level['wheelset_cosleeper']:.1f}"
+    )
     assert abs(peaks["wheelset_flexible"] - F_TORSION) <= df
     assert level["wheelset_flexible"] > 5 * level["wheelset_cosleeper"]
 
@@ -145,10 +182,16 @@ def _grow(model, iterations: int = 5, revolutions: int = 20) -> np.ndarray:
     oor = np.zeros(4096)
     k = None
     for it in range(iterations):
-        r = simulate(model, SPEED, revolutions * CIRCUMFERENCE,
-                     irregularity=_track(revolutions * CIRCUMFERENCE + 2.0, 100 + it),
-                     oor={"1L": oor, "1R": oor}, traction_torque_nm=TORQUE, curve=CURVE,
-                     output_rate_hz=2000.0)
+        r = simulate(
+            model,
+            SPEED,
+            revolutions * CIRCUMFERENCE,
+            irregularity=_track(revolutions * CIRCUMFERENCE + 2.0, 100 + it),
+            oor={"1L": oor, "1R": oor},
+            traction_torque_nm=TORQUE,
+            curve=CURVE,
+            output_rate_hz=2000.0,
+        )
         c = r.contact["1L"]
         total, revs = accumulate_wear(c.rolling_angle_rad, _kth(model, c))
         wear = total / revs
@@ -165,8 +208,10 @@ def test_stick_slip_grows_the_torsional_order() -> None:
     rigid = _grow(MODEL.rigid)
     top_f = int(np.argmax(flexible)) + 1
     top_r = int(np.argmax(rigid)) + 1
-    print(f"dominant order: flexible {top_f} ({flexible.max() * 1e6:.2f} um), rigid {top_r} "
-          f"({rigid.max() * 1e6:.2f} um); round(f C / V) = {expected}")
+    print(
+        f"dominant order: flexible {top_f} ({flexible.max() * 1e6:.2f} um), rigid {top_r} "
+        f"({rigid.max() * 1e6:.2f} um); round(f C / V) = {expected}"
+    )
     assert top_f == expected
     assert top_r != expected
     assert flexible[expected - 1] > 3 * rigid[expected - 1]

@@ -7,20 +7,20 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from polywear_ros.dynamics import load_model, simulate
-from polywear_ros.dynamics.flexible_track import (
+from polywear_ros.core.errors import ConfigError
+from polywear_ros.physics.dynamics import load_model, simulate
+from polywear_ros.physics.dynamics.linearize import evaluate, linearize, static_equilibrium
+from polywear_ros.physics.dynamics.models.flexible_track import (
     FlexibleTrack,
     rail_deflection,
     winkler_static_deflection_m,
 )
-from polywear_ros.dynamics.linearize import evaluate, linearize, static_equilibrium
-from polywear_ros.errors import ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
 # A 24 m section (40 bays) keeps the tests short; the shipped config has 60 m.
-MODEL: FlexibleTrack = load_model(
-    ROOT / "config" / "wheelset_flexible_track.yaml").with_parameters(
-        track__bays=40, track__beam_start_m=-4.0)
+MODEL: FlexibleTrack = load_model(ROOT / "config" / "wheelset_flexible_track.yaml").with_parameters(
+    track__bays=40, track__beam_start_m=-4.0
+)
 SPEED = 70 / 3.6
 SPACING = 0.6
 
@@ -47,9 +47,11 @@ def test_static_deflection_matches_winkler() -> None:
     w_m, n_m = _static(mid_span)
     hand_s = winkler_static_deflection_m(MODEL, n_s)
     hand_m = winkler_static_deflection_m(MODEL, n_m)
-    print(f"static rail deflection: over a sleeper {w_s * 1e3:.4f} mm, mid-span "
-          f"{w_m * 1e3:.4f} mm; Winkler {hand_s * 1e3:.4f} / {hand_m * 1e3:.4f} mm "
-          f"(N = {n_s:.0f} / {n_m:.0f} N)")
+    print(
+        f"static rail deflection: over a sleeper {w_s * 1e3:.4f} mm, mid-span "
+        f"{w_m * 1e3:.4f} mm; Winkler {hand_s * 1e3:.4f} / {hand_m * 1e3:.4f} mm "
+        f"(N = {n_s:.0f} / {n_m:.0f} N)"
+    )
     assert w_s == pytest.approx(hand_s, rel=0.03)
     assert w_m == pytest.approx(hand_m, rel=0.03)
     assert w_m > w_s  # softer between the sleepers: the source of the sleeper passing
@@ -66,11 +68,12 @@ def test_sleeper_passing_frequency_in_the_contact_force() -> None:
     band = (f > 5.0) & (f < 300.0)
     peak = float(f[band][np.argmax(spec[band])])
     expected = SPEED / SPACING
-    print(f"normal-force spectrum peak {peak:.2f} Hz, V/a = {expected:.2f} Hz (bin {f[1]:.2f} Hz)"
-          f"; N {n.min():.0f} .. {n.max():.0f} N")
+    print(
+        f"normal-force spectrum peak {peak:.2f} Hz, V/a = {expected:.2f} Hz (bin {f[1]:.2f} Hz)"
+        f"; N {n.min():.0f} .. {n.max():.0f} N"
+    )
     assert abs(peak - expected) <= f[1]
-    rigid = simulate(MODEL.with_parameters(track__kind="rigid"), SPEED, 14.0,
-                     output_rate_hz=rate)
+    rigid = simulate(MODEL.with_parameters(track__kind="rigid"), SPEED, 14.0, output_rate_hz=rate)
     n_r = rigid.contact["1L"].normal_force_n
     assert np.ptp(n_r) < 1e-6 * n_r.mean()  # no sleepers, no passing excitation
 
@@ -86,8 +89,11 @@ def test_p2_mode_near_40_hz() -> None:
     # The mode with the largest wheelset-bounce share among 20-80 Hz.
     z_row = list(system.state_indices).index(2)
     share = np.abs(vecs[z_row]) / np.linalg.norm(vecs[: n - 1], axis=0)
-    cand = [(share[i], abs(lam[i]) / (2 * np.pi)) for i in range(lam.size)
-            if 20 < lam[i].imag / (2 * np.pi) < 80]
+    cand = [
+        (share[i], abs(lam[i]) / (2 * np.pi))
+        for i in range(lam.size)
+        if 20 < lam[i].imag / (2 * np.pi) < 80
+    ]
     f_p2 = max(cand)[1]
     print(f"P2 (wheelset bounce on the track) {f_p2:.2f} Hz; {ev.size} eigenvalues")
     assert 35.0 <= f_p2 <= 45.0

@@ -9,9 +9,9 @@ import numpy as np
 import numpy.typing as npt
 import pytest
 
-from polywear_ros.dynamics import frequency_response, load_model, simulate
-from polywear_ros.excitation.track import TrackIrregularity
-from polywear_ros.oor.profile import theta_grid
+from polywear_ros.physics.dynamics import frequency_response, load_model, simulate
+from polywear_ros.physics.excitation.track import TrackIrregularity
+from polywear_ros.physics.oor.profile import theta_grid
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = load_model(ROOT / "config" / "wheelset_table3_1.yaml")
@@ -46,13 +46,16 @@ def test_frf_matches_time_response_rail_vertical(f: float) -> None:
     sel = result.time_s >= settle
     t = result.time_s[sel]
     u = _coefficient(t, track.at(result.distance_m[sel])[0], f)
-    h_lin = frequency_response(MODEL, SPEED, [f], "rail_vertical",
-                               ["normal_force", "axlebox_acceleration"])
+    h_lin = frequency_response(
+        MODEL, SPEED, [f], "rail_vertical", ["normal_force", "axlebox_acceleration"]
+    )
     for w, wid in enumerate(("1L", "1R")):
         h_time = _coefficient(t, result.contact[wid].normal_force_n[sel], f) / u
         ratio = h_time / h_lin["normal_force"][w, 0]
-        print(f"{f:6.1f} Hz {wid}: |H| time/linear - 1 = {abs(ratio) - 1:+.2e}, "
-              f"phase diff {math.degrees(np.angle(ratio)):+.3f} deg")
+        print(
+            f"{f:6.1f} Hz {wid}: |H| time/linear - 1 = {abs(ratio) - 1:+.2e}, "
+            f"phase diff {math.degrees(np.angle(ratio)):+.3f} deg"
+        )
         assert abs(ratio) == pytest.approx(1.0, abs=0.05)
         assert abs(math.degrees(np.angle(ratio))) < 5.0
         h_box = _coefficient(t, result.axlebox[wid].vertical_mps2[sel], f) / u
@@ -76,14 +79,14 @@ def test_oor_force_frequency_and_frf(order: int) -> None:
     freqs = np.fft.rfftfreq(n.size, 1 / result.output_rate_hz)
     assert freqs[np.argmax(spectrum)] == pytest.approx(f, abs=2.0)  # 1 Hz bins
     # The input as the wheel sees it: dr at theta = phi mod 2 pi (MODELS.md).
-    dr = np.interp(np.mod(c.rolling_angle_rad[sel], 2 * np.pi), theta, oor["1L"],
-                   period=2 * np.pi)
+    dr = np.interp(np.mod(c.rolling_angle_rad[sel], 2 * np.pi), theta, oor["1L"], period=2 * np.pi)
     u = _coefficient(t, dr, f)
     assert abs(u) == pytest.approx(amplitude, rel=1e-3)
-    h_lin = frequency_response(MODEL, SPEED, [f], "oor",
-                               ["normal_force", "creepage_longitudinal"])
-    for key, series in (("normal_force", n), ("creepage_longitudinal",
-                                               c.creepage_longitudinal[sel])):
+    h_lin = frequency_response(MODEL, SPEED, [f], "oor", ["normal_force", "creepage_longitudinal"])
+    for key, series in (
+        ("normal_force", n),
+        ("creepage_longitudinal", c.creepage_longitudinal[sel]),
+    ):
         ratio = _coefficient(t, series, f) / u / h_lin[key][0, 0]
         assert abs(ratio) == pytest.approx(1.0, abs=0.05), key
         assert abs(math.degrees(np.angle(ratio))) < 5.0, key
@@ -106,16 +109,21 @@ def test_rolling_radius_change_in_longitudinal_creepage() -> None:
 def test_frf_outputs_shapes_and_wear() -> None:
     f = np.linspace(5, 300, 7)
     h = frequency_response(MODEL, SPEED, f, "oor")
-    assert set(h) == {"normal_force", "creepage_longitudinal", "creepage_lateral", "spin",
-                      "axlebox_acceleration", "wear_depth"}
+    assert set(h) == {
+        "normal_force",
+        "creepage_longitudinal",
+        "creepage_lateral",
+        "spin",
+        "axlebox_acceleration",
+        "wear_depth",
+    }
     for value in h.values():
         assert value.shape == (2, f.size)
         assert value.dtype == np.complex128
         assert np.all(np.isfinite(value))
     # Zero equilibrium creepage: T gamma is quadratic, the linear wear response is zero.
     assert np.all(h["wear_depth"] == 0)
-    traction = frequency_response(MODEL, SPEED, f, "oor", ["wear_depth"],
-                                  traction_torque_nm=2.0e4)
+    traction = frequency_response(MODEL, SPEED, f, "oor", ["wear_depth"], traction_torque_nm=2.0e4)
     assert np.all(np.abs(traction["wear_depth"]) > 0)
     with pytest.raises(ValueError, match="excitation"):
         frequency_response(MODEL, SPEED, f, "lateral")

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from polywear_ros.dynamics import ContactLossWarning, load_model, simulate
-from polywear_ros.oor.profile import runout, theta_grid
+from polywear_ros.physics.dynamics import ContactLossWarning, load_model, simulate
+from polywear_ros.physics.oor.profile import runout, theta_grid
 
 ROOT = Path(__file__).resolve().parents[1]
 

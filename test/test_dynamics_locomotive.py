@@ -10,7 +10,8 @@ import numpy as np
 import numpy.typing as npt
 import pytest
 
-from polywear_ros.dynamics import (
+from polywear_ros.core.errors import ConfigError, InputError
+from polywear_ros.physics.dynamics import (
     ContactLossWarning,
     Curve,
     frequency_response,
@@ -20,9 +21,8 @@ from polywear_ros.dynamics import (
     simulate,
     static_equilibrium,
 )
-from polywear_ros.errors import ConfigError, InputError
-from polywear_ros.excitation.track import TrackIrregularity
-from polywear_ros.oor.profile import theta_grid
+from polywear_ros.physics.excitation.track import TrackIrregularity
+from polywear_ros.physics.oor.profile import theta_grid
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "config" / "locomotive.yaml"
@@ -36,8 +36,11 @@ WHEELS = ("1L", "1R", "2L", "2R", "3L", "3R", "4L", "4R")
 def _weight_share_n(model) -> float:
     """M g / 8 from the configured masses (sleepers are below the contacts)."""
     q = model.parameters
-    mass = (q["carbody.mass_kg"] + 2 * q["bogie.mass_kg"]
-            + 4 * (q["wheelset.mass_kg"] + q["motor.mass_kg"]))
+    mass = (
+        q["carbody.mass_kg"]
+        + 2 * q["bogie.mass_kg"]
+        + 4 * (q["wheelset.mass_kg"] + q["motor.mass_kg"])
+    )
     return mass * q["gravity_mps2"] / 8
 
 
@@ -49,8 +52,9 @@ def _coefficient(t: npt.NDArray[np.float64], y: npt.NDArray[np.float64], f: floa
     return complex(c[1], -c[2])
 
 
-def _spectrum(x: npt.NDArray[np.float64], rate: float) -> tuple[npt.NDArray[np.float64],
-                                                                  npt.NDArray[np.float64]]:
+def _spectrum(
+    x: npt.NDArray[np.float64], rate: float
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     amp = 2 * np.abs(np.fft.rfft((x - x.mean()) * np.hanning(x.size))) / (0.5 * x.size)
     freqs = np.asarray(np.fft.rfftfreq(x.size, 1 / rate), dtype=np.float64)
     return freqs, np.asarray(amp, dtype=np.float64)
@@ -68,8 +72,9 @@ def _modes(model) -> list[tuple[float, dict[str, float]]]:
     for k in np.flatnonzero(ev.imag > 0):
         energy = inertia * np.abs(vec[:npos, k]) ** 2
         energy /= energy.sum()
-        modes.append((float(abs(ev[k]) / (2 * np.pi)), dict(zip(names[:npos], energy,
-                                                                strict=True))))
+        modes.append(
+            (float(abs(ev[k]) / (2 * np.pi)), dict(zip(names[:npos], energy, strict=True)))
+        )
     return sorted(modes, key=lambda m: m[0])
 
 
@@ -83,8 +88,16 @@ def test_registered_and_outputs() -> None:
     result = simulate(SMOOTH, SPEED, 2.0)
     assert set(result.contact) == set(WHEELS)
     assert set(result.axlebox) == set(WHEELS)
-    assert set(result.bodies) == {"bogie_frame_1", "bogie_frame_2", "cab_front", "cab_rear",
-                                  "motor_1", "motor_2", "motor_3", "motor_4"}
+    assert set(result.bodies) == {
+        "bogie_frame_1",
+        "bogie_frame_2",
+        "cab_front",
+        "cab_rear",
+        "motor_1",
+        "motor_2",
+        "motor_3",
+        "motor_4",
+    }
     n = result.time_s.size
     for body in result.bodies.values():
         assert body.vertical_mps2.shape == (n,)
@@ -128,8 +141,10 @@ def test_traction_torque_keeps_the_vertical_balance() -> None:
     for axle in range(1, 5):
         left, right = result.contact[f"{axle}L"], result.contact[f"{axle}R"]
         assert np.all(left.creepage_longitudinal < 0)
-        traction = (left.force_longitudinal_n * left.rolling_radius_m
-                    + right.force_longitudinal_n * right.rolling_radius_m)
+        traction = (
+            left.force_longitudinal_n * left.rolling_radius_m
+            + right.force_longitudinal_n * right.rolling_radius_m
+        )
         assert np.allclose(traction, torque, rtol=1e-3)
 
 
@@ -139,17 +154,20 @@ def test_modes_p2_and_bogie_frame() -> None:
     p2 = [(f, e) for f, e in modes if _share(e, (".z",), "wheelset") > 0.4]
     assert p2, "no mode dominated by the vertical wheelset motion"
     f_p2 = [f for f, _ in p2]
-    print(f"P2-like modes (wheelsets on the track): {', '.join(f'{f:.2f}' for f in f_p2)} Hz "
-          "(seed 5.4.4: around 40 Hz)")
+    print(
+        f"P2-like modes (wheelsets on the track): {', '.join(f'{f:.2f}' for f in f_p2)} Hz "
+        "(seed 5.4.4: around 40 Hz)"
+    )
     assert all(25.0 <= f <= 60.0 for f in f_p2)
     frame = [(f, _share(e, (".z", ".pitch"), "bogie_frame")) for f, e in modes]
     f_frame, share = max(frame, key=lambda m: m[1])
     bounce = [f for f, e in modes if _share(e, (".z",), "bogie_frame") > 0.5]
-    print(f"bogie-frame vertical mode (largest frame bounce+pitch energy {share:.2f}): "
-          f"{f_frame:.2f} Hz; frame bounce {', '.join(f'{f:.2f}' for f in bounce)} Hz "
-          "(seed 5.4.4: 116 Hz)")
-    near = [(f, max(e.items(), key=lambda kv: kv[1])[0]) for f, e in modes
-            if 100.0 <= f <= 130.0]
+    print(
+        f"bogie-frame vertical mode (largest frame bounce+pitch energy {share:.2f}): "
+        f"{f_frame:.2f} Hz; frame bounce {', '.join(f'{f:.2f}' for f in bounce)} Hz "
+        "(seed 5.4.4: 116 Hz)"
+    )
+    near = [(f, max(e.items(), key=lambda kv: kv[1])[0]) for f, e in modes if 100.0 <= f <= 130.0]
     print("modes in 100-130 Hz: " + ", ".join(f"{f:.1f} Hz ({n})" for f, n in near))
     # The rigid frame on the primary springs (4 x 2.9 MN/m under 6.8 t): a few Hz.
     q = MODEL.parameters
@@ -168,8 +186,10 @@ def test_oor_on_wheel_2l_forces_its_contact_at_v_o_over_c(order: int) -> None:
     sel = result.time_s >= settle
     freqs, amp = _spectrum(result.contact["2L"].normal_force_n[sel], result.output_rate_hz)
     peak = freqs[np.argmax(amp)]
-    print(f"order {order}: V O / C = {f:.2f} Hz, N_2L spectrum peak {peak:.2f} Hz, "
-          f"amplitude {amp.max() / 1e3:.2f} kN")
+    print(
+        f"order {order}: V O / C = {f:.2f} Hz, N_2L spectrum peak {peak:.2f} Hz, "
+        f"amplitude {amp.max() / 1e3:.2f} kN"
+    )
     assert peak == pytest.approx(f, abs=1.0)  # 0.5 Hz bins
     # the round wheels see much less
     _, amp1 = _spectrum(result.contact["1L"].normal_force_n[sel], result.output_rate_hz)
@@ -193,12 +213,13 @@ def test_sleeper_passing_frequency_in_the_contact_force() -> None:
             assert freqs[np.argmax(amp)] == pytest.approx(f_sp, abs=0.6)
             # every wheelset sees it
             for wid in WHEELS:
-                fw, aw = _spectrum(result.contact[wid].normal_force_n[sel],
-                                   result.output_rate_hz)
+                fw, aw = _spectrum(result.contact[wid].normal_force_n[sel], result.output_rate_hz)
                 assert fw[np.argmax(aw)] == pytest.approx(f_sp, abs=0.6)
     eps = MODEL.parameters["track.sleeper_passing_eps"]
-    print(f"N_2L at {f_sp:.2f} Hz: {amplitudes[eps] / 1e3:.3f} kN (eps = {eps}), "
-          f"{amplitudes[0.0]:.2e} N (eps = 0)")
+    print(
+        f"N_2L at {f_sp:.2f} Hz: {amplitudes[eps] / 1e3:.3f} kN (eps = {eps}), "
+        f"{amplitudes[0.0]:.2e} N (eps = 0)"
+    )
     assert amplitudes[eps] > 1e3
     assert amplitudes[0.0] < 1e-6 * amplitudes[eps]
 
@@ -216,20 +237,24 @@ def test_frf_matches_time_response(f: float) -> None:
     duration = settle + window
     start = 20.0  # all four wheelsets on the harmonic track from t = 0
     track = _harmonic_track(SPEED / f, start + SPEED * duration + 5.0, 1e-6)
-    result = simulate(SMOOTH, SPEED, SPEED * duration, irregularity=track,
-                      start_distance_m=start)
+    result = simulate(SMOOTH, SPEED, SPEED * duration, irregularity=track, start_distance_m=start)
     sel = result.time_s >= settle
     t = result.time_s[sel]
     u = _coefficient(t, track.at(result.distance_m[sel])[0], f)
-    h = frequency_response(SMOOTH, SPEED, [f], "rail_vertical",
-                           ["normal_force", "axlebox_acceleration"])
+    h = frequency_response(
+        SMOOTH, SPEED, [f], "rail_vertical", ["normal_force", "axlebox_acceleration"]
+    )
     for w, wid in enumerate(WHEELS):
-        for key, series in (("normal_force", result.contact[wid].normal_force_n),
-                            ("axlebox_acceleration", result.axlebox[wid].vertical_mps2)):
+        for key, series in (
+            ("normal_force", result.contact[wid].normal_force_n),
+            ("axlebox_acceleration", result.axlebox[wid].vertical_mps2),
+        ):
             ratio = _coefficient(t, series[sel], f) / u / h[key][w, 0]
             if wid == "2L":
-                print(f"rail {f:6.1f} Hz {wid} {key}: |H| time/linear - 1 = "
-                      f"{abs(ratio) - 1:+.2e}, phase {math.degrees(np.angle(ratio)):+.3f} deg")
+                print(
+                    f"rail {f:6.1f} Hz {wid} {key}: |H| time/linear - 1 = "
+                    f"{abs(ratio) - 1:+.2e}, phase {math.degrees(np.angle(ratio)):+.3f} deg"
+                )
             assert abs(ratio) == pytest.approx(1.0, abs=0.05), (wid, key)
             assert abs(math.degrees(np.angle(ratio))) < 5.0, (wid, key)
     # OOR on wheel 2L only, at the integer order nearest to f (an OOR is periodic on the wheel)
@@ -241,8 +266,7 @@ def test_frf_matches_time_response(f: float) -> None:
     sel = result.time_s >= settle
     t = result.time_s[sel]
     c = result.contact["2L"]
-    dr = np.interp(np.mod(c.rolling_angle_rad[sel], 2 * np.pi), theta, profile,
-                   period=2 * np.pi)
+    dr = np.interp(np.mod(c.rolling_angle_rad[sel], 2 * np.pi), theta, profile, period=2 * np.pi)
     u = _coefficient(t, dr, f_o)
     h = frequency_response(SMOOTH, SPEED, [f_o], "oor_2L", ["normal_force"])
     assert h["normal_force"].shape == (8, 1)
@@ -251,8 +275,10 @@ def test_frf_matches_time_response(f: float) -> None:
             ratio = _coefficient(t, result.contact[wid].normal_force_n[sel], f_o) / u
             ratio /= h["normal_force"][w, 0]
             if wid == "2L":
-                print(f"oor_2L {f_o:6.1f} Hz: |H| time/linear - 1 = {abs(ratio) - 1:+.2e}, "
-                      f"phase {math.degrees(np.angle(ratio)):+.3f} deg")
+                print(
+                    f"oor_2L {f_o:6.1f} Hz: |H| time/linear - 1 = {abs(ratio) - 1:+.2e}, "
+                    f"phase {math.degrees(np.angle(ratio)):+.3f} deg"
+                )
             assert abs(ratio) == pytest.approx(1.0, abs=0.05), wid
             assert abs(math.degrees(np.angle(ratio))) < 5.0, wid
 

@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from polywear_ros.contact.hertz import normal_stiffness
-from polywear_ros.dynamics import frequency_response, load_model
+from polywear_ros.physics.contact.hertz import normal_stiffness
+from polywear_ros.physics.dynamics import frequency_response, load_model
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -44,7 +44,8 @@ def _rigid_contact_hz(model) -> float:
     """Seed Eq. 3-4: sqrt(k_ballast / (m_wheelset + m_sleeper)) / (2 pi), contact rigid."""
     q = model.parameters
     return math.sqrt(q["ballast.kz_npm"] / (q["wheelset.mass_kg"] + q["sleeper.mass_kg"])) / (
-        2 * math.pi)
+        2 * math.pi
+    )
 
 
 def test_p2_table_3_1() -> None:
@@ -52,8 +53,10 @@ def test_p2_table_3_1() -> None:
     model = load_model(ROOT / "config" / "wheelset_table3_1.yaml")
     peak = _peak_hz(model, 120 / 3.6)
     independent = _independent_p2_hz(model)
-    print(f"Table 3-1: FRF peak {peak:.2f} Hz, independent 2-DOF {independent:.2f} Hz, "
-          f"Eq. 3-4 (rigid contact) {_rigid_contact_hz(model):.2f} Hz")
+    print(
+        f"Table 3-1: FRF peak {peak:.2f} Hz, independent 2-DOF {independent:.2f} Hz, "
+        f"Eq. 3-4 (rigid contact) {_rigid_contact_hz(model):.2f} Hz"
+    )
     assert peak == pytest.approx(independent, rel=0.02)
     assert 53.0 <= peak <= 62.0
 
@@ -71,8 +74,10 @@ def test_p2_table_6_1() -> None:
     independent = _independent_p2_hz(model)
     light = model.with_parameters(ballast__cz_nspm=1.9e4, primary__cz_nspm=4.0e3)
     peak_light = _peak_hz(light, 70 / 3.6)
-    print(f"Table 6-1: FRF peak {peak:.2f} Hz (damping x0.1: {peak_light:.2f} Hz), independent "
-          f"2-DOF {independent:.2f} Hz, Eq. 3-4 (rigid contact) {_rigid_contact_hz(model):.2f} Hz")
+    print(
+        f"Table 6-1: FRF peak {peak:.2f} Hz (damping x0.1: {peak_light:.2f} Hz), independent "
+        f"2-DOF {independent:.2f} Hz, Eq. 3-4 (rigid contact) {_rigid_contact_hz(model):.2f} Hz"
+    )
     assert 27.8 - 1.5 <= peak <= 27.8 + 1.5
     assert peak == pytest.approx(independent, rel=0.03)
     assert peak_light == pytest.approx(independent, rel=0.02)

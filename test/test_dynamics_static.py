@@ -10,21 +10,25 @@ import numpy as np
 import pytest
 import yaml
 
-from polywear_ros.dynamics import load_model, model_names, simulate
-from polywear_ros.errors import ConfigError, InputError
-from polywear_ros.oor.profile import theta_grid
+from polywear_ros.core.errors import ConfigError, InputError
+from polywear_ros.physics.dynamics import load_model, model_names, simulate
+from polywear_ros.physics.oor.profile import theta_grid
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLE3 = ROOT / "config" / "wheelset_table3_1.yaml"
 TABLE6 = ROOT / "config" / "wheelset_table6_1.yaml"
 
 
-@pytest.mark.parametrize(("path", "mass", "preload"), [
-    (TABLE3, 3562.0, 105e3),  # seed Table 3-1
-    (TABLE6, 4560.0, 89997.2),  # Table 6-1 wheelset, preload from Eq. 6-3 (112.364 kN)
-])
-def test_static_normal_force_is_weight_share_plus_preload(path: Path, mass: float,
-                                                          preload: float) -> None:
+@pytest.mark.parametrize(
+    ("path", "mass", "preload"),
+    [
+        (TABLE3, 3562.0, 105e3),  # seed Table 3-1
+        (TABLE6, 4560.0, 89997.2),  # Table 6-1 wheelset, preload from Eq. 6-3 (112.364 kN)
+    ],
+)
+def test_static_normal_force_is_weight_share_plus_preload(
+    path: Path, mass: float, preload: float
+) -> None:
     model = load_model(path)
     expected = mass * 9.81 / 2.0 + preload  # the sleeper is below the contact: not in N
     with warnings.catch_warnings():
@@ -105,15 +109,21 @@ def test_large_step_allowed_explicitly_and_outputs_exact_rate() -> None:
     model = load_model(TABLE3)
     result = simulate(model, 20.0, 1.0, dt_s=2e-4, output_rate_hz=1000.0, allow_large_step=True)
     assert result.dt_s == pytest.approx(2e-4)
-    result = simulate(model, 20.0, 1.0, dt_s=0.7e-4, output_rate_hz=5000.0,
-                      oor={"1R": 1e-6 * np.sin(3 * theta_grid(256))})
+    result = simulate(
+        model,
+        20.0,
+        1.0,
+        dt_s=0.7e-4,
+        output_rate_hz=5000.0,
+        oor={"1R": 1e-6 * np.sin(3 * theta_grid(256))},
+    )
     assert result.dt_s == pytest.approx(2e-4 / 3)  # 3 steps per 0.2 ms output period
     assert np.allclose(np.diff(result.time_s), 2e-4)
 
 
 def test_equilibrium_at_the_start_of_a_raised_track() -> None:
     """A track starting 5 mm high: the start equilibrium stands on it (no jump, no lift-off)."""
-    from polywear_ros.excitation.track import TrackIrregularity
+    from polywear_ros.physics.excitation.track import TrackIrregularity
 
     model = load_model(TABLE3)
     x = np.arange(0.0, 30.0, 0.01)

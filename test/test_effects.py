@@ -10,8 +10,10 @@ import numpy as np
 import numpy.typing as npt
 import pytest
 
-from polywear_ros.dynamics import linearize, load_model, static_equilibrium
-from polywear_ros.effects import (
+from polywear_ros.core.errors import InputError
+from polywear_ros.physics.dynamics import linearize, load_model, static_equilibrium
+from polywear_ros.programs.monitoring.limits import RunoutLimits, evaluate, load_order_speed_limits
+from polywear_ros.programs.studies.effects import (
     EFFECT_FIELDS,
     EffectsMap,
     EffectsSettings,
@@ -25,8 +27,6 @@ from polywear_ros.effects import (
     save_effects_map,
     write_limits_file,
 )
-from polywear_ros.errors import InputError
-from polywear_ros.monitoring.limits import RunoutLimits, evaluate, load_order_speed_limits
 
 ROOT = Path(__file__).resolve().parents[1]
 V70 = 70 / 3.6
@@ -57,15 +57,17 @@ def _p2_hz_independent(speed: float) -> float:
 @pytest.fixture(scope="module")
 def order_map() -> EffectsMap:
     """Orders 3-10, run-out 0 and 0.1 mm, 70 and 120 km/h (serial, short runs)."""
-    return effects_map(range(3, 11), [0.0, 0.1e-3], [V70, V120], serial=True, settings=SHORT,
-                       progress=False)
+    return effects_map(
+        range(3, 11), [0.0, 0.1e-3], [V70, V120], serial=True, settings=SHORT, progress=False
+    )
 
 
 @pytest.fixture(scope="module")
 def p2_map() -> EffectsMap:
     """Orders 7-9 around P2 at 70 km/h, run-out 0-0.3 mm."""
-    return effects_map([7, 8, 9], [0.0, 0.1e-3, 0.2e-3, 0.3e-3], [V70], serial=True,
-                       settings=SHORT, progress=False)
+    return effects_map(
+        [7, 8, 9], [0.0, 0.1e-3, 0.2e-3, 0.3e-3], [V70], serial=True, settings=SHORT, progress=False
+    )
 
 
 def test_dask_map_equals_serial_exactly() -> None:
@@ -92,8 +94,10 @@ def test_most_influential_order_is_the_p2_order_and_moves_with_speed(
     for speed, seed_order in ((V70, 8), (V120, 5)):
         nearest = int(order_map.orders[np.argmin(np.abs(speed * order_map.orders / C - p2))])
         got = most_influential_order(order_map, speed)
-        print(f"{speed * 3.6:.0f} km/h: most influential {got}, nearest P2 ({p2:.2f} Hz) "
-              f"{nearest}, seed {seed_order}")
+        print(
+            f"{speed * 3.6:.0f} km/h: most influential {got}, nearest P2 ({p2:.2f} Hz) "
+            f"{nearest}, seed {seed_order}"
+        )
         assert got == nearest == seed_order
         ex = explain_most_influential_order(order_map, speed)
         assert ex.matches_p2
@@ -106,13 +110,16 @@ def test_most_influential_order_is_the_p2_order_and_moves_with_speed(
         most_influential_order(order_map, V70, "nonsense")
 
 
-def test_thresholds_interpolate_and_limits_file_round_trips(tmp_path: Path,
-                                                            p2_map: EffectsMap) -> None:
+def test_thresholds_interpolate_and_limits_file_round_trips(
+    tmp_path: Path, p2_map: EffectsMap
+) -> None:
     th = runout_thresholds(p2_map)
     j8 = int(np.flatnonzero(p2_map.orders == 8)[0])
     t8 = th.runout_limit_m[0, j8]
-    print(f"order 8 at 70 km/h: 200 kN at {th.max_force_m[0, j8] * 1e3:.3f} mm, 49 kN at "
-          f"{th.min_force_m[0, j8] * 1e3:.3f} mm (seed 0.24 / 0.16 mm)")
+    print(
+        f"order 8 at 70 km/h: 200 kN at {th.max_force_m[0, j8] * 1e3:.3f} mm, 49 kN at "
+        f"{th.min_force_m[0, j8] * 1e3:.3f} mm (seed 0.24 / 0.16 mm)"
+    )
     assert 0.1e-3 < t8 < 0.3e-3  # seed: 0.16 mm (49 kN), 0.24 mm (200 kN)
     # the interpolated crossing lies between the grid points around it
     fmin = p2_map.field("min_force_n")[0, j8]

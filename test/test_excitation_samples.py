@@ -10,8 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
 
-from polywear_ros.errors import InputError
-from polywear_ros.excitation import (
+from polywear_ros.core.errors import InputError
+from polywear_ros.physics.excitation import (
     SPECTRA,
     channels_of,
     derive_seed,

@@ -10,8 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
 
-from polywear_ros.errors import InputError
-from polywear_ros.excitation import (
+from polywear_ros.core.errors import InputError
+from polywear_ros.physics.excitation import (
     SPECTRA,
     channels_of,
     equal_energy_psd_si,
@@ -110,17 +110,22 @@ def test_si_conversion_preserves_band_variance(spectrum: str) -> None:
             native = quad(lambda f, c=channel: china_formula(c, f), f1, f2, limit=200)[0] * 1e-6
         elif spectrum.startswith("fra"):
             cls = int(spectrum[3:])
-            native = quad(
-                lambda o, c=channel, k=cls: fra_formula(k, c, o),
-                2 * math.pi * f1,
-                2 * math.pi * f2,
-                limit=200,
-            )[0] * 1e-4  # cm^2 -> m^2
+            native = (
+                quad(
+                    lambda o, c=channel, k=cls: fra_formula(k, c, o),
+                    2 * math.pi * f1,
+                    2 * math.pi * f2,
+                    limit=200,
+                )[0]
+                * 1e-4
+            )  # cm^2 -> m^2
         else:
             level = spectrum.removeprefix("german_")
             native = quad(
-                lambda o, c=channel, lv=level: german_formula(lv, c, o), 2 * math.pi * f1,
-                2 * math.pi * f2, limit=200,
+                lambda o, c=channel, lv=level: german_formula(lv, c, o),
+                2 * math.pi * f1,
+                2 * math.pi * f2,
+                limit=200,
             )[0]
             if channel == "cross_level":
                 native *= (2 * 0.75) ** 2  # angle rad -> height difference over 2 b = 1.5 m
@@ -128,7 +133,9 @@ def test_si_conversion_preserves_band_variance(spectrum: str) -> None:
         # the rad/m SI form integrates to the same variance over Omega
         radpm = quad(
             lambda o, c=channel: float(psd_si_radpm(spectrum, c, o)),
-            2 * math.pi * f1, 2 * math.pi * f2, limit=200,
+            2 * math.pi * f1,
+            2 * math.pi * f2,
+            limit=200,
         )[0]
         assert radpm == pytest.approx(native, rel=1e-5), channel
 

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from polywear_ros.errors import InputError
-from polywear_ros.excitation import (
+from polywear_ros.core.errors import InputError
+from polywear_ros.physics.excitation import (
     derive_seed,
     irregularity,
     load_irregularity_csv,

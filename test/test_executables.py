@@ -9,8 +9,15 @@ from pathlib import Path
 from conftest import ROOT, polywear
 
 # Executables of DESIGN.md section 5; only those that exist are listed in setup.py.
-DESIGN_EXECUTABLES = ("track_excitation", "vehicle_dynamics", "contact_wear", "oor_estimator",
-                      "monitor", "bag_replay", "bag_record")
+DESIGN_EXECUTABLES = (
+    "track_excitation",
+    "vehicle_dynamics",
+    "contact_wear",
+    "oor_estimator",
+    "monitor",
+    "bag_replay",
+    "bag_record",
+)
 
 
 def _setup_nodes() -> set[str]:

@@ -10,11 +10,20 @@ import numpy as np
 import pytest
 
 POLYWEAR_TYPES = (
-    "AxleBoxAcceleration", "TrackIrregularity", "ContactState", "WearIncrement", "OorProfile",
-    "ReprofilingAlert", "AccelerationComparison",
+    "AxleBoxAcceleration",
+    "TrackIrregularity",
+    "ContactState",
+    "WearIncrement",
+    "OorProfile",
+    "ReprofilingAlert",
+    "AccelerationComparison",
 )
-STANDARD_TYPES = ("sensor_msgs/msg/Imu", "geometry_msgs/msg/TwistStamped",
-                  "std_msgs/msg/Float64MultiArray", "diagnostic_msgs/msg/DiagnosticArray")
+STANDARD_TYPES = (
+    "sensor_msgs/msg/Imu",
+    "geometry_msgs/msg/TwistStamped",
+    "std_msgs/msg/Float64MultiArray",
+    "diagnostic_msgs/msg/DiagnosticArray",
+)
 
 
 def _fill(msg: Any, seed: int) -> Any:
@@ -37,7 +46,7 @@ def _fill(msg: Any, seed: int) -> Any:
         elif kind.startswith(("double[", "float[")):
             setattr(msg, name, rng.normal(size=len(current)).astype(np.float32).tolist())
         elif kind.startswith("sequence<"):
-            inner = kind[len("sequence<"):-1]
+            inner = kind[len("sequence<") : -1]
             package, _, type_name = inner.partition("/")
             cls = getattr(importlib.import_module(f"{package}.msg"), type_name)
             setattr(msg, name, [_fill(cls(), seed + i + 1) for i in range(2)])
@@ -67,8 +76,9 @@ def test_generated_interfaces_import(ros_env: dict[str, str]) -> None:
     assert (alert.OK, alert.WARN, alert.ERROR, alert.STALE) == (0, 1, 2, 3)
 
 
-@pytest.mark.parametrize("typename", [f"polywear_msgs/msg/{n}" for n in POLYWEAR_TYPES]
-                         + list(STANDARD_TYPES))
+@pytest.mark.parametrize(
+    "typename", [f"polywear_msgs/msg/{n}" for n in POLYWEAR_TYPES] + list(STANDARD_TYPES)
+)
 def test_cdr_round_trip_rclpy_rosbags(ros_env: dict[str, str], typename: str) -> None:
     from rclpy.serialization import deserialize_message, serialize_message
 

@@ -10,7 +10,7 @@ import yaml
 from rosbags.interfaces import QosDurability, QosHistory, QosReliability
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 
-from polywear_ros.errors import BagError, InputError, MessageTypeError
+from polywear_ros.core.errors import BagError, InputError, MessageTypeError
 from polywear_ros.io import bags
 from polywear_ros.io import typestore as ts
 from polywear_ros.io.samplebag import AXLEBOX_TOPIC, SPEED_TOPIC, write_sample_bag

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import yaml
 
-from polywear_ros.errors import BagError, ConfigError, InputError
+from polywear_ros.core.errors import BagError, ConfigError, InputError
 from polywear_ros.io import bags
 from polywear_ros.io import typestore as ts
 from polywear_ros.io.convert import convert_csv, load_convert_config

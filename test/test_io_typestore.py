@@ -13,7 +13,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from polywear_ros.errors import BagError, InputError, MessageTypeError
+from polywear_ros.core.errors import BagError, InputError, MessageTypeError
 from polywear_ros.io import typestore as ts
 
 STAMP = 1_700_000_000_123_456_789

@@ -11,15 +11,17 @@ from conftest import polywear, start_polywear, wait_for_text
 
 def _suite(tmp: Path, replay_bag: str, extra: str = "") -> Path:
     params = tmp / "record.yaml"
-    params.write_text(f"bag_record:\n  ros__parameters:\n    output: {tmp / 'rec'}\n"
-                      "    topics: [/polywear/axlebox/measured]\n")
+    params.write_text(
+        f"bag_record:\n  ros__parameters:\n    output: {tmp / 'rec'}\n"
+        "    topics: [/polywear/axlebox/measured]\n"
+    )
     suite = tmp / "suite.yaml"
     suite.write_text(
         "nodes:\n"
         "  - executable: bag_record\n    params_file: record.yaml\n    on_exit: ignore\n"
         "  - executable: bag_replay\n    delay_s: 0.5\n"
-        f"    parameters: {{bag_path: {replay_bag}}}\n"
-        + extra)
+        f"    parameters: {{bag_path: {replay_bag}}}\n" + extra
+    )
     return suite
 
 
@@ -63,10 +65,21 @@ def test_bad_suite_file_is_one_line_error(tmp_path: Path) -> None:
     assert str(suite) in result.stderr
 
 
-def test_node_parameter_out_of_range_on_command_line(ros_env: dict[str, str],
-                                                     tmp_path: Path) -> None:
-    result = polywear(["run", "bag_record", "--ros-args", "-p", f"output:={tmp_path / 'x'}",
-                       "-p", "discovery_period_s:=100.0"], env=ros_env)
+def test_node_parameter_out_of_range_on_command_line(
+    ros_env: dict[str, str], tmp_path: Path
+) -> None:
+    result = polywear(
+        [
+            "run",
+            "bag_record",
+            "--ros-args",
+            "-p",
+            f"output:={tmp_path / 'x'}",
+            "-p",
+            "discovery_period_s:=100.0",
+        ],
+        env=ros_env,
+    )
     assert result.returncode == 2, result.stderr
     assert "Traceback" not in result.stderr
     assert "discovery_period_s" in result.stderr

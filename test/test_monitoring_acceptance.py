@@ -1,6 +1,7 @@
 """Acceptance of the condition monitoring (issue 6), offline: the pipeline on model-generated data.
 
-The data come from the demo bag's generator (:mod:`polywear_ros.demo_data`: the locomotive model
+The data come from the demo bag's generator (:mod:`polywear_ros.programs.studies.demo_data`: the
+locomotive model
 of config/locomotive.yaml over a random vertical FRA 5 track, sensor noise 0.05 m/s^2 RMS,
 causal 2 kHz anti-alias low-pass, 5 kHz, float32) with other seeds and another OOR than the
 demo bag:
@@ -11,7 +12,8 @@ demo bag:
   seed 5).
 
 Both at 50, 70 and 120 km/h, 8 s records. The blocks (0.1 s, as the demo bag's) go through
-:class:`~polywear_ros.monitoring.pipeline.MonitorPipeline` with the monitor's defaults (model
+:class:`~polywear_ros.programs.monitoring.pipeline.MonitorPipeline` with the monitor's defaults
+(model
 FRF of config/locomotive.yaml, coupled over the vehicle, 16-revolution windows); the last
 estimate of every wheel is compared with the OOR put into the generator.
 
@@ -39,13 +41,9 @@ import pytest
 import yaml
 from conftest import ROOT
 
-from polywear_ros.demo_data import (
-    DemoBagConfig,
-    acquisition_chain,
-    simulate_channels,
-    wheel_profiles,
-)
-from polywear_ros.monitoring.pipeline import (
+from polywear_ros.physics.oor.profile import runout
+from polywear_ros.physics.oor.spectrum import order_levels_db
+from polywear_ros.programs.monitoring.pipeline import (
     BlockResult,
     FrfProvider,
     MonitorConfig,
@@ -53,8 +51,12 @@ from polywear_ros.monitoring.pipeline import (
     WheelUpdate,
     build_frf_provider,
 )
-from polywear_ros.oor.profile import runout
-from polywear_ros.oor.spectrum import order_levels_db
+from polywear_ros.programs.studies.demo_data import (
+    DemoBagConfig,
+    acquisition_chain,
+    simulate_channels,
+    wheel_profiles,
+)
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -105,15 +107,27 @@ def _generate(model: Any, cfg: DemoBagConfig) -> Record:
 
 
 def _config(case: Case, speed_kmh: float, **extra: Any) -> DemoBagConfig:
-    return replace(DemoBagConfig(), duration_s=DURATION_S, speed_kmh=speed_kmh,
-                   model_config=str(MODEL), polygon_wheels=case.wheels,
-                   polygon_dominant_order=case.dominant, polygon_orders=case.orders,
-                   polygon_runout_m=case.runout_m, seed=case.seed, track_seed=case.track_seed,
-                   **extra)
+    return replace(
+        DemoBagConfig(),
+        duration_s=DURATION_S,
+        speed_kmh=speed_kmh,
+        model_config=str(MODEL),
+        polygon_wheels=case.wheels,
+        polygon_dominant_order=case.dominant,
+        polygon_orders=case.orders,
+        polygon_runout_m=case.runout_m,
+        seed=case.seed,
+        track_seed=case.track_seed,
+        **extra,
+    )
 
 
-def feed(pipe: MonitorPipeline, rec: Record, t0_s: float = 0.0,
-         on_block: Callable[[float, BlockResult], None] | None = None) -> None:
+def feed(
+    pipe: MonitorPipeline,
+    rec: Record,
+    t0_s: float = 0.0,
+    on_block: Callable[[float, BlockResult], None] | None = None,
+) -> None:
     """Feed a record block by block (bag time = ``t0_s`` + sample time; update at block end).
 
     Args:
@@ -127,15 +141,16 @@ def feed(pipe: MonitorPipeline, rec: Record, t0_s: float = 0.0,
     v = rec.cfg.speed_mps
     for k in range(rec.data.shape[1] // per):
         t = t0_s + k * per / fs
-        res = pipe.process_block(rec.channels, rec.data[:, k * per:(k + 1) * per], fs, t, v,
-                                 v * (t - t0_s))
+        res = pipe.process_block(
+            rec.channels, rec.data[:, k * per : (k + 1) * per], fs, t, v, v * (t - t0_s)
+        )
         if on_block is not None:
             on_block(t + per / fs, res)
 
 
 @pytest.fixture(scope="module")
 def model() -> Any:
-    from polywear_ros.dynamics import load_model
+    from polywear_ros.physics.dynamics import load_model
 
     return load_model(MODEL)
 
@@ -148,8 +163,11 @@ def provider() -> FrfProvider:
 
 @pytest.fixture(scope="module")
 def records(model: Any) -> dict[tuple[str, float], Record]:
-    return {(name, v): _generate(model, _config(case, v))
-            for name, case in CASES.items() for v in SPEEDS_KMH}
+    return {
+        (name, v): _generate(model, _config(case, v))
+        for name, case in CASES.items()
+        for v in SPEEDS_KMH
+    }
 
 
 def _last_updates(rec: Record, provider: FrfProvider) -> dict[str, WheelUpdate]:
@@ -178,22 +196,28 @@ def compare(upd: WheelUpdate, truth_m: FloatArray) -> Errors:
     counted = np.isfinite(est.noise_level_db) & (true_db >= est.noise_level_db + MARGIN_DB)
     err = (est.order_level_db - true_db)[counted]
     true_dom = int(np.argmax(true_db)) + 1
-    return Errors(est.orders[counted], err, est.runout_m / runout(truth_m) - 1.0,
-                  est.dominant_order, true_dom)
+    return Errors(
+        est.orders[counted], err, est.runout_m / runout(truth_m) - 1.0, est.dominant_order, true_dom
+    )
 
 
 def _fmt(e: Errors) -> str:
     worst = float(np.max(np.abs(e.level_error_db))) if e.orders.size else 0.0
     per = " ".join(f"{o}:{d:+.1f}" for o, d in zip(e.orders, e.level_error_db, strict=True))
-    return (f"run-out {e.runout_error * 100:+6.1f} %, dominant {e.dominant} (true "
-            f"{e.true_dominant}), {e.orders.size} orders counted, worst {worst:.2f} dB [{per}]")
+    return (
+        f"run-out {e.runout_error * 100:+6.1f} %, dominant {e.dominant} (true "
+        f"{e.true_dominant}), {e.orders.size} orders counted, worst {worst:.2f} dB [{per}]"
+    )
 
 
 @pytest.mark.parametrize("speed_kmh", SPEEDS_KMH)
 @pytest.mark.parametrize("case_name", sorted(CASES))
-def test_polygon_levels_runout_dominant(case_name: str, speed_kmh: float,
-                                        records: dict[tuple[str, float], Record],
-                                        provider: FrfProvider) -> None:
+def test_polygon_levels_runout_dominant(
+    case_name: str,
+    speed_kmh: float,
+    records: dict[tuple[str, float], Record],
+    provider: FrfProvider,
+) -> None:
     case = CASES[case_name]
     rec = records[(case_name, speed_kmh)]
     latest = _last_updates(rec, provider)
@@ -206,8 +230,9 @@ def test_polygon_levels_runout_dominant(case_name: str, speed_kmh: float,
         assert e.dominant == e.true_dominant == case.dominant, _fmt(e)
 
 
-def test_healthy_wheel_levels_within_2_db(records: dict[tuple[str, float], Record],
-                                          provider: FrfProvider) -> None:
+def test_healthy_wheel_levels_within_2_db(
+    records: dict[tuple[str, float], Record], provider: FrfProvider
+) -> None:
     worst: list[tuple[float, str]] = []
     for (name, v), rec in sorted(records.items()):
         latest = _last_updates(rec, provider)
@@ -216,8 +241,12 @@ def test_healthy_wheel_levels_within_2_db(records: dict[tuple[str, float], Recor
                 continue
             e = compare(upd, rec.profiles[wheel])
             if e.orders.size:
-                worst.append((float(np.max(np.abs(e.level_error_db))),
-                              f"{name} {v:g} km/h {wheel}: {_fmt(e)}"))
+                worst.append(
+                    (
+                        float(np.max(np.abs(e.level_error_db))),
+                        f"{name} {v:g} km/h {wheel}: {_fmt(e)}",
+                    )
+                )
     worst.sort(reverse=True)
     print("\n[levels, healthy wheels] worst five:\n  " + "\n  ".join(w for _, w in worst[:5]))
     assert all(w <= LEVEL_TOL_DB for w, _ in worst)
@@ -251,8 +280,8 @@ def _model_off(tmp: Path, factor: float) -> Path:
 
 @pytest.mark.parametrize("factor", [1.2, 0.8])
 def test_model_with_track_20_percent_off_is_reported(
-        factor: float, records: dict[tuple[str, float], Record],
-        tmp_path: Path) -> None:
+    factor: float, records: dict[tuple[str, float], Record], tmp_path: Path
+) -> None:
     """Not a pass criterion: the errors are printed (``-s``); the estimate must still run."""
     off = build_frf_provider(MonitorConfig(model_config=str(_model_off(tmp_path, factor))))
     for name in sorted(CASES):
@@ -270,24 +299,34 @@ def test_healthy_wheels_raise_nothing(model: Any, provider: FrfProvider) -> None
     worst = 0.0
     for i in range(20):
         v = float(rng.uniform(50.0, 120.0))
-        cfg = replace(DemoBagConfig(), duration_s=8.0, speed_kmh=v, model_config=str(MODEL),
-                      polygon_wheels=(), healthy_runout_m=float(rng.uniform(0.005e-3, 0.03e-3)),
-                      seed=1000 + i, track_seed=100 + i)
+        cfg = replace(
+            DemoBagConfig(),
+            duration_s=8.0,
+            speed_kmh=v,
+            model_config=str(MODEL),
+            polygon_wheels=(),
+            healthy_runout_m=float(rng.uniform(0.005e-3, 0.03e-3)),
+            seed=1000 + i,
+            track_seed=100 + i,
+        )
         rec = _generate(model, cfg)
         pipe = MonitorPipeline(MonitorConfig(), frf_provider=provider)
         levels: list[tuple[str, int, float]] = []
 
-        def collect(_t: float, res: BlockResult,
-                    out: list[tuple[str, int, float]] = levels) -> None:
+        def collect(
+            _t: float, res: BlockResult, out: list[tuple[str, int, float]] = levels
+        ) -> None:
             out.extend((u.wheel_id, u.alert.level, u.runout_m) for u in res.updates)
 
         feed(pipe, rec, on_block=collect)
         assert len({w for w, _, _ in levels}) == 8, "every wheel estimated"
         high = max(r for _, _, r in levels)
         worst = max(worst, high / LIMIT_M)
-        print(f"\n[healthy {i:2d}] {v:5.1f} km/h, true run-out "
-              f"{cfg.healthy_runout_m * 1e3:.3f} mm: {len(levels)} updates, largest estimated "
-              f"run-out {high * 1e3:.4f} mm, levels {sorted({lv for _, lv, _ in levels})}")
+        print(
+            f"\n[healthy {i:2d}] {v:5.1f} km/h, true run-out "
+            f"{cfg.healthy_runout_m * 1e3:.3f} mm: {len(levels)} updates, largest estimated "
+            f"run-out {high * 1e3:.4f} mm, levels {sorted({lv for _, lv, _ in levels})}"
+        )
         assert all(lv == 0 for _, lv, _ in levels), levels
     print(f"\n[healthy] largest run-out over 20 scenarios: {worst * 100:.1f} % of the limit")
 
@@ -304,18 +343,35 @@ def test_alert_latency_after_the_limit_is_crossed(model: Any, provider: FrfProvi
     cfg = MonitorConfig()
     results = []
     for v in SPEEDS_KMH:
-        healthy = _generate(model, replace(DemoBagConfig(), duration_s=6.0, speed_kmh=v,
-                                           model_config=str(MODEL), polygon_wheels=(),
-                                           seed=51, track_seed=7))
-        worn = _generate(model, replace(DemoBagConfig(), duration_s=6.0, speed_kmh=v,
-                                        model_config=str(MODEL), polygon_runout_m=3.0e-4,
-                                        seed=52, track_seed=8))
+        healthy = _generate(
+            model,
+            replace(
+                DemoBagConfig(),
+                duration_s=6.0,
+                speed_kmh=v,
+                model_config=str(MODEL),
+                polygon_wheels=(),
+                seed=51,
+                track_seed=7,
+            ),
+        )
+        worn = _generate(
+            model,
+            replace(
+                DemoBagConfig(),
+                duration_s=6.0,
+                speed_kmh=v,
+                model_config=str(MODEL),
+                polygon_runout_m=3.0e-4,
+                seed=52,
+                track_seed=8,
+            ),
+        )
         r_new = runout(worn.profiles["2L"])
         pipe = MonitorPipeline(cfg, frf_provider=provider)
         alerts: list[tuple[float, str, int]] = []
 
-        def collect(t: float, res: BlockResult,
-                    out: list[tuple[float, str, int]] = alerts) -> None:
+        def collect(t: float, res: BlockResult, out: list[tuple[float, str, int]] = alerts) -> None:
             out.extend((t, u.wheel_id, u.alert.level) for u in res.updates)
 
         feed(pipe, healthy, 0.0, collect)
@@ -326,9 +382,11 @@ def test_alert_latency_after_the_limit_is_crossed(model: Any, provider: FrfProvi
         t_cross = t_jump + LIMIT_M / r_new * cfg.window_revolutions * circ / worn.cfg.speed_mps
         t_err = min(t for t, w, lv in alerts if w == "2L" and lv == 2)
         results.append((v, t_err - t_cross, t_err - t_jump))
-        print(f"\n[latency] {v:g} km/h: jump at {t_jump:.2f} s, crossing {t_cross:.2f} s, "
-              f"ERROR at {t_err:.2f} s: {t_err - t_cross:.2f} s after the crossing "
-              f"({t_err - t_jump:.2f} s after the jump)")
+        print(
+            f"\n[latency] {v:g} km/h: jump at {t_jump:.2f} s, crossing {t_cross:.2f} s, "
+            f"ERROR at {t_err:.2f} s: {t_err - t_cross:.2f} s after the crossing "
+            f"({t_err - t_jump:.2f} s after the jump)"
+        )
     assert all(lat <= 1.0 for _, lat, _ in results), results
 
 
@@ -340,8 +398,9 @@ def test_stale_clock_runs_from_the_last_block_not_the_last_estimate() -> None:
     """
     import monitor_synth as ms
 
-    cfg = MonitorConfig(frf_kind="analytic_sdof", frf_f0_hz=ms.F0_HZ, frf_zeta=ms.ZETA,
-                        stale_timeout_s=1.0)
+    cfg = MonitorConfig(
+        frf_kind="analytic_sdof", frf_f0_hz=ms.F0_HZ, frf_zeta=ms.ZETA, stale_timeout_s=1.0
+    )
     pipe = MonitorPipeline(cfg)
     data = ms.acceleration(8.0)
     per = round(ms.BLOCK_S * ms.RATE_HZ)
@@ -349,8 +408,9 @@ def test_stale_clock_runs_from_the_last_block_not_the_last_estimate() -> None:
     t_end = 0.0
     for k in range(data.shape[1] // per):
         t_end = (k + 1) * ms.BLOCK_S
-        pipe.process_block(ms.CHANNELS, data[:, k * per:(k + 1) * per], ms.RATE_HZ,
-                           k * ms.BLOCK_S, ms.SPEED_MPS)
+        pipe.process_block(
+            ms.CHANNELS, data[:, k * per : (k + 1) * per], ms.RATE_HZ, k * ms.BLOCK_S, ms.SPEED_MPS
+        )
         stale += [(t_end, a.wheel_id) for a in pipe.check_stale(t_end)]
     assert stale == []
     assert pipe.check_stale(t_end + 0.99) == []

@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from polywear_ros.errors import InputError
-from polywear_ros.monitoring.alerts import (
+from polywear_ros.core.errors import InputError
+from polywear_ros.programs.monitoring.alerts import (
     Alert,
     AlertLevel,
     AlertLog,
@@ -18,7 +18,7 @@ from polywear_ros.monitoring.alerts import (
     AlertStateMachine,
     AlertTracker,
 )
-from polywear_ros.monitoring.limits import RunoutLimits, evaluate
+from polywear_ros.programs.monitoring.limits import RunoutLimits, evaluate
 
 
 class Oor:
@@ -92,8 +92,16 @@ def test_log_persists_and_restores(tmp_path: Path) -> None:
     path = tmp_path / "alerts" / "alerts.jsonl"
     with AlertLog(path) as log:
         tr = AlertTracker(stale_timeout_s=10.0, log=log)
-        tr.update("1L", check(0.21e-3), 0.0, runout_m=0.21e-3, dominant_order=19,
-                  dominant_order_level_db=21.5, speed_mps=V, source="estimated")
+        tr.update(
+            "1L",
+            check(0.21e-3),
+            0.0,
+            runout_m=0.21e-3,
+            dominant_order=19,
+            dominant_order_level_db=21.5,
+            speed_mps=V,
+            source="estimated",
+        )
         tr.update("1R", check(0.17e-3), 0.0)
         tr.update("1L", check(0.195e-3), 5.0)  # held ERROR
         assert [a.wheel_id for a in tr.check_stale(12.0)] == ["1R"]  # 1L reported at 5 s

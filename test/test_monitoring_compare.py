@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from polywear_ros.errors import InputError
-from polywear_ros.monitoring.compare import (
+from polywear_ros.core.errors import InputError
+from polywear_ros.programs.monitoring.compare import (
     band_levels_db,
     compare_acceleration,
     third_octave_bands_hz,
@@ -43,7 +43,7 @@ def test_identical_signals_correlate_one() -> None:
     assert res.band_center_hz.shape == res.measured_band_db.shape
 
 
-@pytest.mark.parametrize("freq", [95.0, 10 ** 1.9, 400.0])  # clear of band edges (Hann leakage)
+@pytest.mark.parametrize("freq", [95.0, 10**1.9, 400.0])  # clear of band edges (Hann leakage)
 def test_sinusoid_in_the_right_band_with_the_right_level(freq: float) -> None:
     amp = 4.0
     t = np.arange(int(20 * FS)) / FS

@@ -13,8 +13,10 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from polywear_ros.errors import InputError
-from polywear_ros.monitoring.estimate import (
+from polywear_ros.core.errors import InputError
+from polywear_ros.physics.oor.profile import runout, theta_grid
+from polywear_ros.physics.oor.spectrum import order_coefficients, order_levels_db
+from polywear_ros.programs.monitoring.estimate import (
     angle_domain_resample,
     confidence_from_snr,
     estimate_oor,
@@ -25,8 +27,6 @@ from polywear_ros.monitoring.estimate import (
     rolling_angle,
     synchronous_average,
 )
-from polywear_ros.oor.profile import runout, theta_grid
-from polywear_ros.oor.spectrum import order_coefficients, order_levels_db
 
 R = 0.625
 C = 2 * math.pi * R
@@ -178,19 +178,24 @@ def test_resample_anti_alias_removes_orders_above_the_grid_nyquist() -> None:
     phi = rolling_angle(t, V70, R)  # about 1010 time samples per turn
     # order 200 would alias onto order 56 of a 256-point grid without the low-pass
     sig = np.sin(10 * phi) + np.sin(200 * phi)
-    c = order_spectrum(synchronous_average(angle_domain_resample(sig, phi, 256), 256)
-                       .mean_revolution, 64)
+    c = order_spectrum(
+        synchronous_average(angle_domain_resample(sig, phi, 256), 256).mean_revolution, 64
+    )
     assert abs(abs(c[9]) - 1.0) < 1e-3
     assert abs(c[55]) < 1e-4
     raw = order_spectrum(
-        synchronous_average(angle_domain_resample(sig, phi, 256, antialias=False), 256)
-        .mean_revolution, 64)
+        synchronous_average(
+            angle_domain_resample(sig, phi, 256, antialias=False), 256
+        ).mean_revolution,
+        64,
+    )
     assert abs(raw[55]) > 0.1  # the alias the filter prevents
 
 
 def test_confidence_mapping() -> None:
-    np.testing.assert_allclose(confidence_from_snr([0.0, 1.0, 10.0, np.inf]),
-                               [0.0, 0.5, 10 / 11, 1.0])
+    np.testing.assert_allclose(
+        confidence_from_snr([0.0, 1.0, 10.0, np.inf]), [0.0, 0.5, 10 / 11, 1.0]
+    )
 
 
 # ---- OOR estimate -------------------------------------------------------------------------------
@@ -217,16 +222,20 @@ def test_estimate_recovers_levels_runout_and_dominant_order(prof: np.ndarray) ->
     assert est.radius_deviation_m.shape == (4096,)
     assert est.speed_mps == pytest.approx(V70)
     # the profile's own order content is the resolved coefficients
-    np.testing.assert_allclose(order_coefficients(est.radius_deviation_m, MAX_ORDER)[18],
-                               est.order_coefficients_m[18], rtol=1e-9)
+    np.testing.assert_allclose(
+        order_coefficients(est.radius_deviation_m, MAX_ORDER)[18],
+        est.order_coefficients_m[18],
+        rtol=1e-9,
+    )
 
 
 def test_estimate_noise_free_phase_and_amplitude_exact(prof: np.ndarray) -> None:
     t, a, _ = measure(prof, 5.0, noise_mps2=0.0)
     est = estimate_oor(t, a, V70, R, sdof_frf, MAX_ORDER)
     c = order_coefficients(prof, MAX_ORDER)
-    np.testing.assert_allclose(est.order_coefficients_m[SIGNIFICANT - 1], c[SIGNIFICANT - 1],
-                               rtol=3e-3)
+    np.testing.assert_allclose(
+        est.order_coefficients_m[SIGNIFICANT - 1], c[SIGNIFICANT - 1], rtol=3e-3
+    )
     # FRF given as an array at the window's speed gives the same
     est2 = estimate_oor(t, a, V70, R, sdof_frf(np.arange(1, 41), V70), MAX_ORDER)
     np.testing.assert_allclose(est2.order_coefficients_m, est.order_coefficients_m)
@@ -382,4 +391,3 @@ def test_coupled_axle_inversion_recovers_both_wheels_and_flags_singular_orders()
     np.testing.assert_array_equal(alone[1].noise_level_db, single[1].noise_level_db)
     with pytest.raises(InputError, match="groups"):
         estimate_oor_groups(t, acc, V70, R, [((0,), direct)])
-

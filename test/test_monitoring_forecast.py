@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from polywear_ros.errors import InputError
-from polywear_ros.monitoring.forecast import distance_to_limit
+from polywear_ros.core.errors import InputError
+from polywear_ros.programs.monitoring.forecast import distance_to_limit
 
 LIM = 0.2e-3
 
@@ -42,8 +42,9 @@ def test_not_growing_or_too_few_points_is_nan() -> None:
         for model in ("exponential", "linear"):
             assert math.isnan(distance_to_limit(d, y, LIM, model).distance_to_limit_m)
     assert math.isnan(distance_to_limit(d[:2], [0.1e-3, 0.12e-3], LIM).distance_to_limit_m)
-    assert math.isnan(distance_to_limit([1e6, 1e6, 1e6], [1e-4, 1.1e-4, 1.2e-4], LIM)
-                      .distance_to_limit_m)
+    assert math.isnan(
+        distance_to_limit([1e6, 1e6, 1e6], [1e-4, 1.1e-4, 1.2e-4], LIM).distance_to_limit_m
+    )
     # two points are enough when asked for, without an interval
     two = distance_to_limit(d[:2], [0.1e-3, 0.12e-3], LIM, min_points=2)
     assert math.isfinite(two.distance_to_limit_m)

@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from polywear_ros.errors import ConfigError, InputError
-from polywear_ros.monitoring.limits import (
+from polywear_ros.core.errors import ConfigError, InputError
+from polywear_ros.programs.monitoring.limits import (
     OrderSpeedLimits,
     RunoutLimits,
     evaluate,

@@ -35,7 +35,7 @@ def _params(**overrides: Any) -> dict[str, Any]:
 
 def _contact(n: int, rng: np.random.Generator, *, kalker: bool = True) -> dict[str, np.ndarray]:
     """A block like seed Table 4-3's contact with fluctuations, a few samples lifted (N = 0)."""
-    from polywear_ros.contact.kalker import creepage_coefficients
+    from polywear_ros.physics.contact.kalker import creepage_coefficients
 
     a = 0.0086 * (1 + 0.1 * rng.standard_normal(n))
     b = 0.0066 * (1 + 0.1 * rng.standard_normal(n))
@@ -76,10 +76,10 @@ class Graph:
         self.wear: list[Any] = []
         self.statuses: list[Any] = []
         self.publisher = self.node.create_publisher(ContactState, "/polywear/contact", SAMPLE_QOS)
-        self.node.create_subscription(WearIncrement, "/polywear/wear", self.wear.append,
-                                      SAMPLE_QOS)
+        self.node.create_subscription(WearIncrement, "/polywear/wear", self.wear.append, SAMPLE_QOS)
         self.node.create_subscription(
-            DiagnosticArray, "/diagnostics", self._on_diagnostics, STATUS_QOS)
+            DiagnosticArray, "/diagnostics", self._on_diagnostics, STATUS_QOS
+        )
 
     def _on_diagnostics(self, msg: Any) -> None:
         self.statuses.extend(msg.status)
@@ -91,8 +91,12 @@ class Graph:
             self.executor.spin_once(timeout_sec=0.05)
 
     def connect(self) -> None:
-        self.spin_until(lambda: self.publisher.get_subscription_count() >= 1
-                        and self.node.count_publishers("/polywear/wear") >= 1)
+        self.spin_until(
+            lambda: (
+                self.publisher.get_subscription_count() >= 1
+                and self.node.count_publishers("/polywear/wear") >= 1
+            )
+        )
 
     def send(self, wheel: str, arrays: dict[str, np.ndarray], speed_mps: float = 50 / 3.6) -> None:
         msg = self.ContactState()
@@ -109,8 +113,14 @@ class Graph:
         name = f"polywear/contact_wear/{wheel}"
 
         def match() -> Any:
-            return next((s for s in reversed(self.statuses[after:]) if s.name == name
-                         and s.level[0] == level and text in s.message), None)
+            return next(
+                (
+                    s
+                    for s in reversed(self.statuses[after:])
+                    if s.name == name and s.level[0] == level and text in s.message
+                ),
+                None,
+            )
 
         self.spin_until(lambda: match() is not None)
         return match()
@@ -121,8 +131,9 @@ class Graph:
 
 
 def _start(ros_env: dict[str, str], log: Path, *extra: str) -> subprocess.Popen[bytes]:
-    process = start_polywear(["run", "contact_wear", "--ros-args", "--params-file", str(CONFIG),
-                              *extra], ros_env, log)
+    process = start_polywear(
+        ["run", "contact_wear", "--ros-args", "--params-file", str(CONFIG), *extra], ros_env, log
+    )
     wait_for_text(log, "subscribed to /polywear/contact", timeout=60)
     return process
 
@@ -133,8 +144,9 @@ def _stop(process: subprocess.Popen[bytes], log: Path) -> None:
 
 
 @pytest.fixture(scope="module")
-def local_node(ros_env: dict[str, str],
-               tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Graph, Path]]:
+def local_node(
+    ros_env: dict[str, str], tmp_path_factory: pytest.TempPathFactory
+) -> Iterator[tuple[Graph, Path]]:
     log = tmp_path_factory.mktemp("contact_wear") / "contact_wear.log"
     process = _start(ros_env, log)
     graph = Graph()
@@ -147,7 +159,7 @@ def local_node(ros_env: dict[str, str],
 
 
 def test_block_comes_back_with_the_library_depths(local_node: tuple[Graph, Path]) -> None:
-    from polywear_ros.wear.local import local_wear_depth_batch
+    from polywear_ros.physics.wear.local import local_wear_depth_batch
 
     graph, _ = local_node
     p = _params()
@@ -156,16 +168,31 @@ def test_block_comes_back_with_the_library_depths(local_node: tuple[Graph, Path]
     graph.spin_until(lambda: any(w.wheel_id == "1L" for w in graph.wear))
     out = next(w for w in graph.wear if w.wheel_id == "1L")
     expected = local_wear_depth_batch(
-        block["semi_axis_a_m"], block["semi_axis_b_m"], block["normal_force_n"],
-        block["creepage_longitudinal"], block["creepage_lateral"], block["spin_1pm"],
-        p["model"], 50 / 3.6, friction=p["friction"], shear_modulus_pa=p["shear_modulus_pa"],
-        c11=block["kalker_c11"], c22=block["kalker_c22"], c23=block["kalker_c23"],
-        density_kgpm3=p["density_kgpm3"], hardness_pa=p["hardness_pa"], nx=p["nx"], ny=p["ny"],
-        bound=p["bound"], method=p["local_method"], handling=p["handling"],
-        element_length=p["element_length"], regimes=p["regimes"])
+        block["semi_axis_a_m"],
+        block["semi_axis_b_m"],
+        block["normal_force_n"],
+        block["creepage_longitudinal"],
+        block["creepage_lateral"],
+        block["spin_1pm"],
+        p["model"],
+        50 / 3.6,
+        friction=p["friction"],
+        shear_modulus_pa=p["shear_modulus_pa"],
+        c11=block["kalker_c11"],
+        c22=block["kalker_c22"],
+        c23=block["kalker_c23"],
+        density_kgpm3=p["density_kgpm3"],
+        hardness_pa=p["hardness_pa"],
+        nx=p["nx"],
+        ny=p["ny"],
+        bound=p["bound"],
+        method=p["local_method"],
+        handling=p["handling"],
+        element_length=p["element_length"],
+        regimes=p["regimes"],
+    )
     assert out.wear_model == "kth/local"
-    np.testing.assert_array_equal(np.frombuffer(out.rolling_angle_rad),
-                                  block["rolling_angle_rad"])
+    np.testing.assert_array_equal(np.frombuffer(out.rolling_angle_rad), block["rolling_angle_rad"])
     depth = np.frombuffer(out.wear_depth_m)
     np.testing.assert_allclose(depth, expected, rtol=1e-12, atol=0.0)
     assert np.all(depth[::17] == 0.0)  # lifted samples
@@ -178,8 +205,17 @@ def test_lifted_wheel_gives_zero_wear(local_node: tuple[Graph, Path]) -> None:
     graph, _ = local_node
     n = 50
     zeros = np.zeros(n)
-    fields = ("normal_force_n", "creepage_longitudinal", "creepage_lateral", "spin_1pm",
-              "semi_axis_a_m", "semi_axis_b_m", "kalker_c11", "kalker_c22", "kalker_c23")
+    fields = (
+        "normal_force_n",
+        "creepage_longitudinal",
+        "creepage_lateral",
+        "spin_1pm",
+        "semi_axis_a_m",
+        "semi_axis_b_m",
+        "kalker_c11",
+        "kalker_c22",
+        "kalker_c23",
+    )
     block: dict[str, np.ndarray] = dict.fromkeys(fields, zeros)
     block["rolling_angle_rad"] = np.arange(n) * 0.01
     graph.send("2R", block)
@@ -189,14 +225,19 @@ def test_lifted_wheel_gives_zero_wear(local_node: tuple[Graph, Path]) -> None:
     graph.wait_status("2R", 0)
 
 
-@pytest.mark.parametrize(("field", "index", "change"), [
-    ("creepage_lateral", 299, lambda b: b.update(creepage_lateral=b["creepage_lateral"][:-1])),
-    ("spin_1pm", 17, lambda b: b["spin_1pm"].__setitem__(17, np.nan)),
-    ("semi_axis_a_m", 40, lambda b: b["semi_axis_a_m"].__setitem__(40, np.inf)),
-    ("normal_force_n", 5, lambda b: b["normal_force_n"].__setitem__(5, -10.0)),
-])
+@pytest.mark.parametrize(
+    ("field", "index", "change"),
+    [
+        ("creepage_lateral", 299, lambda b: b.update(creepage_lateral=b["creepage_lateral"][:-1])),
+        ("spin_1pm", 17, lambda b: b["spin_1pm"].__setitem__(17, np.nan)),
+        ("semi_axis_a_m", 40, lambda b: b["semi_axis_a_m"].__setitem__(40, np.inf)),
+        ("normal_force_n", 5, lambda b: b["normal_force_n"].__setitem__(5, -10.0)),
+    ],
+)
 def test_bad_block_is_an_error_and_the_node_goes_on(
-    local_node: tuple[Graph, Path], field: str, index: int,
+    local_node: tuple[Graph, Path],
+    field: str,
+    index: int,
     change: Callable[[dict[str, np.ndarray]], None],
 ) -> None:
     graph, log = local_node
@@ -220,14 +261,15 @@ def test_bad_block_is_an_error_and_the_node_goes_on(
     assert values["blocks_processed"] == "2"
     assert values["blocks_rejected"] == "1"
     outs = [w for w in graph.wear if w.wheel_id == wheel]
-    np.testing.assert_array_equal(np.frombuffer(outs[0].wear_depth_m),
-                                  np.frombuffer(outs[1].wear_depth_m))
+    np.testing.assert_array_equal(
+        np.frombuffer(outs[0].wear_depth_m), np.frombuffer(outs[1].wear_depth_m)
+    )
 
 
 def test_global_method_without_kalker_arrays(ros_env: dict[str, str], tmp_path: Path) -> None:
     """usfd/global: batched FASTSIM forces, then global_wear_depth; C from the Poisson ratio."""
-    from polywear_ros.contact.fastsim import solve_batch
-    from polywear_ros.wear.global_ import global_wear_depth
+    from polywear_ros.physics.contact.fastsim import solve_batch
+    from polywear_ros.physics.wear.global_ import global_wear_depth
 
     log = tmp_path / "global.log"
     process = _start(ros_env, log, "-p", "model:=usfd", "-p", "method:=global")
@@ -243,7 +285,8 @@ def test_global_method_without_kalker_arrays(ros_env: dict[str, str], tmp_path: 
             graph.send("4L", block, speed_mps=speed)
             try:
                 graph.spin_until(
-                    lambda: any(w.wear_model == "usfd/global" for w in graph.wear), 1.5)
+                    lambda: any(w.wear_model == "usfd/global" for w in graph.wear), 1.5
+                )
                 break
             except AssertionError:
                 continue
@@ -252,28 +295,48 @@ def test_global_method_without_kalker_arrays(ros_env: dict[str, str], tmp_path: 
         graph.close()
         _stop(process, log)
     p = _params()
-    forces = solve_batch(block["semi_axis_a_m"], block["semi_axis_b_m"], block["normal_force_n"],
-                         block["creepage_longitudinal"], block["creepage_lateral"],
-                         block["spin_1pm"], p["friction"], p["shear_modulus_pa"],
-                         p["poisson_ratio"], p["nx"], p["ny"], p["bound"])
+    forces = solve_batch(
+        block["semi_axis_a_m"],
+        block["semi_axis_b_m"],
+        block["normal_force_n"],
+        block["creepage_longitudinal"],
+        block["creepage_lateral"],
+        block["spin_1pm"],
+        p["friction"],
+        p["shear_modulus_pa"],
+        p["poisson_ratio"],
+        p["nx"],
+        p["ny"],
+        p["bound"],
+    )
     expected = [
-        global_wear_depth("usfd", forces.fx_n[k], forces.fy_n[k], forces.mz_nm[k],
-                          block["creepage_longitudinal"][k], block["creepage_lateral"][k],
-                          block["spin_1pm"][k], block["semi_axis_a_m"][k],
-                          block["semi_axis_b_m"][k], speed, p["density_kgpm3"])
-        if block["normal_force_n"][k] > 0 else 0.0
+        global_wear_depth(
+            "usfd",
+            forces.fx_n[k],
+            forces.fy_n[k],
+            forces.mz_nm[k],
+            block["creepage_longitudinal"][k],
+            block["creepage_lateral"][k],
+            block["spin_1pm"][k],
+            block["semi_axis_a_m"][k],
+            block["semi_axis_b_m"][k],
+            speed,
+            p["density_kgpm3"],
+        )
+        if block["normal_force_n"][k] > 0
+        else 0.0
         for k in range(120)
     ]
     out = next(w for w in graph.wear if w.wear_model == "usfd/global")
     np.testing.assert_allclose(np.frombuffer(out.wear_depth_m), expected, rtol=1e-12, atol=0.0)
 
 
-def test_out_of_range_parameter_is_one_line_exit_2(ros_env: dict[str, str],
-                                                   tmp_path: Path) -> None:
+def test_out_of_range_parameter_is_one_line_exit_2(ros_env: dict[str, str], tmp_path: Path) -> None:
     bad = tmp_path / "contact_wear.yaml"
     bad.write_text(CONFIG.read_text().replace("friction: 0.3", "friction: 5.0"))
-    result = polywear(["run", "contact_wear", "--ros-args", "--params-file", str(bad)],
-                      env=ros_env, timeout=60)
+    result = polywear(
+        ["run", "contact_wear", "--ros-args", "--params-file", str(bad)], env=ros_env, timeout=60
+    )
     assert result.returncode == 2, result.stderr
     lines = [line for line in result.stderr.splitlines() if line.strip()]
     assert len(lines) == 1, result.stderr

@@ -48,16 +48,19 @@ class Graph:
         self.statuses: dict[str, Any] = {}
         self.comparisons: list[Any] = []
         self.AxleBoxAcceleration = AxleBoxAcceleration
-        self.node.create_subscription(ReprofilingAlert, "/polywear/alerts", self._on_alert,
-                                      ALERT_QOS)
-        self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag,
-                                      STATUS_QOS)
-        self.node.create_subscription(AccelerationComparison, "/polywear/comparison",
-                                      self.comparisons.append, SAMPLE_QOS)
-        self.measured = self.node.create_publisher(AxleBoxAcceleration,
-                                                   "/polywear/axlebox/measured", SAMPLE_QOS)
-        self.simulated = self.node.create_publisher(AxleBoxAcceleration,
-                                                    "/polywear/axlebox/simulated", SAMPLE_QOS)
+        self.node.create_subscription(
+            ReprofilingAlert, "/polywear/alerts", self._on_alert, ALERT_QOS
+        )
+        self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, STATUS_QOS)
+        self.node.create_subscription(
+            AccelerationComparison, "/polywear/comparison", self.comparisons.append, SAMPLE_QOS
+        )
+        self.measured = self.node.create_publisher(
+            AxleBoxAcceleration, "/polywear/axlebox/measured", SAMPLE_QOS
+        )
+        self.simulated = self.node.create_publisher(
+            AxleBoxAcceleration, "/polywear/axlebox/simulated", SAMPLE_QOS
+        )
 
     def _on_alert(self, msg: Any) -> None:
         self.alerts[msg.wheel_id] = msg
@@ -97,8 +100,7 @@ def _expected() -> dict[str, int]:
 
 
 def _start(env: dict[str, str], cfg: Path, log: Path) -> subprocess.Popen[bytes]:
-    process = start_polywear(["run", "monitor", "--ros-args", "--params-file", str(cfg)], env,
-                             log)
+    process = start_polywear(["run", "monitor", "--ros-args", "--params-file", str(cfg)], env, log)
     wait_for_text(log, READY, timeout=60)
     return process
 
@@ -109,13 +111,16 @@ def _logged_wheels(path: Path) -> set[str]:
     return {json.loads(line)["wheel_id"] for line in path.read_text().splitlines() if line}
 
 
-def test_alerts_latched_survive_kill_and_go_stale(ros_env: dict[str, str],
-                                                  tmp_path: Path) -> None:
+def test_alerts_latched_survive_kill_and_go_stale(ros_env: dict[str, str], tmp_path: Path) -> None:
     bag = ms.write_bag(tmp_path / "bag", duration_s=8.0)
     alert_log = tmp_path / "alerts.jsonl"
-    cfg = ms.monitor_config(tmp_path / "monitor.yaml", alert_log=str(alert_log),
-                            stale_timeout_s=STALE_TIMEOUT_S, alert_period_s=1.0,
-                            comparison_window_s=0.5)
+    cfg = ms.monitor_config(
+        tmp_path / "monitor.yaml",
+        alert_log=str(alert_log),
+        stale_timeout_s=STALE_TIMEOUT_S,
+        alert_period_s=1.0,
+        comparison_window_s=0.5,
+    )
     log1, log2 = tmp_path / "monitor1.log", tmp_path / "monitor2.log"
     node = _start(ros_env, cfg, log1)
     graph: Graph | None = None
@@ -137,12 +142,19 @@ def test_alerts_latched_survive_kill_and_go_stale(ros_env: dict[str, str],
         g.spin_until(lambda: "polywear/axle2/left/oor" in g.statuses)
         status = g.statuses["polywear/axle2/left/oor"]
         assert status.level[0] == ERROR
-        assert {kv.key for kv in status.values} >= {"runout_m", "dominant_order",
-                                                    "distance_to_limit_m"}
+        assert {kv.key for kv in status.values} >= {
+            "runout_m",
+            "dominant_order",
+            "distance_to_limit_m",
+        }
         # measured against simulated on one channel at the same speed
         rng = np.random.default_rng(5)
-        g.spin_until(lambda: g.simulated.get_subscription_count() >= 1
-                         and g.measured.get_subscription_count() >= 1)
+        g.spin_until(
+            lambda: (
+                g.simulated.get_subscription_count() >= 1
+                and g.measured.get_subscription_count() >= 1
+            )
+        )
         for k in range(6):
             g.measured.publish(g.block("cmp_z", rng.standard_normal(200), 50 + k / 10))
             g.simulated.publish(g.block("cmp_z", rng.standard_normal(200), 50 + k / 10))
@@ -165,10 +177,13 @@ def test_alerts_latched_survive_kill_and_go_stale(ros_env: dict[str, str],
         assert time.monotonic() - killed_at < STALE_TIMEOUT_S - 2, "restart slower than the test"
         assert g.levels() == _expected()
         # no new data: every wheel turns STALE, alert and diagnostics
-        g.spin_until(lambda: set(g.levels().values()) == {STALE},
-                         timeout=STALE_TIMEOUT_S + 15)
-        g.spin_until(lambda: g.statuses.get("polywear/axle2/right/oor") is not None
-                         and g.statuses["polywear/axle2/right/oor"].level[0] == STALE)
+        g.spin_until(lambda: set(g.levels().values()) == {STALE}, timeout=STALE_TIMEOUT_S + 15)
+        g.spin_until(
+            lambda: (
+                g.statuses.get("polywear/axle2/right/oor") is not None
+                and g.statuses["polywear/axle2/right/oor"].level[0] == STALE
+            )
+        )
         assert "STALE" in log2.read_text()
     finally:
         if graph is not None:

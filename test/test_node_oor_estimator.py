@@ -23,10 +23,10 @@ import numpy as np
 import pytest
 from conftest import ROOT, polywear, start_polywear, wait_for_text
 
-from polywear_ros.oor.accumulate import WearAccumulator
-from polywear_ros.oor.evolution import update_profile
-from polywear_ros.oor.profile import load_oor_csv, runout
-from polywear_ros.oor.spectrum import dominant_order, order_levels_db
+from polywear_ros.physics.oor.profile import load_oor_csv, runout
+from polywear_ros.physics.oor.spectrum import dominant_order, order_levels_db
+from polywear_ros.programs.prediction.accumulate import WearAccumulator
+from polywear_ros.programs.prediction.evolution import update_profile
 
 CONFIG = ROOT / "config" / "oor_estimator.yaml"
 CSV = ROOT / "data" / "measured_oor_example.csv"
@@ -42,8 +42,9 @@ def _wear(phi: np.ndarray) -> np.ndarray:
     return 2e-9 + 0.3e-9 * np.sin(11 * phi + 1.0) + 0.1e-9 * np.sin(3 * phi + 4.0)
 
 
-def _blocks(start_rev: float, revolutions: float, per_rev: int = 1500,
-            n_blocks: int = 4) -> list[tuple[np.ndarray, np.ndarray]]:
+def _blocks(
+    start_rev: float, revolutions: float, per_rev: int = 1500, n_blocks: int = 4
+) -> list[tuple[np.ndarray, np.ndarray]]:
     m = round(revolutions * per_rev)
     phi = 2 * math.pi * (start_rev + np.arange(m + 1) * (revolutions / m))
     w = _wear(phi)
@@ -62,10 +63,15 @@ def _expected(blocks: list[tuple[np.ndarray, np.ndarray]], start: np.ndarray) ->
 
 def _params_file(tmp: Path, state: Path, **extra: str) -> Path:
     text = CONFIG.read_text()
-    for key, value in {"revolutions_per_iteration": str(REVS), "state_file": f'"{state}"',
-                       **extra}.items():
-        lines = [f"    {key}: {value}" if line.strip().startswith(f"{key}:") else line
-                 for line in text.splitlines()]
+    for key, value in {
+        "revolutions_per_iteration": str(REVS),
+        "state_file": f'"{state}"',
+        **extra,
+    }.items():
+        lines = [
+            f"    {key}: {value}" if line.strip().startswith(f"{key}:") else line
+            for line in text.splitlines()
+        ]
         text = "\n".join(lines) + "\n"
     path = tmp / "oor_estimator.yaml"
     path.write_text(text)
@@ -95,7 +101,8 @@ class Graph:
         self.publisher = self.node.create_publisher(WearIncrement, "/polywear/wear", SAMPLE_QOS)
         self.node.create_subscription(OorProfile, "/polywear/oor", self.profiles.append, OOR_QOS)
         self.node.create_subscription(
-            DiagnosticArray, "/diagnostics", self._on_diagnostics, STATUS_QOS)
+            DiagnosticArray, "/diagnostics", self._on_diagnostics, STATUS_QOS
+        )
 
     def _on_diagnostics(self, msg: Any) -> None:
         self.statuses.extend(msg.status)
@@ -107,8 +114,12 @@ class Graph:
             self.executor.spin_once(timeout_sec=0.05)
 
     def connect(self) -> None:
-        self.spin_until(lambda: self.publisher.get_subscription_count() >= 1
-                        and self.node.count_publishers("/polywear/oor") >= 1)
+        self.spin_until(
+            lambda: (
+                self.publisher.get_subscription_count() >= 1
+                and self.node.count_publishers("/polywear/oor") >= 1
+            )
+        )
 
     def send(self, wheel: str, phi: np.ndarray, w: np.ndarray) -> None:
         msg = self.WearIncrement()
@@ -120,23 +131,37 @@ class Graph:
 
     def profile(self, wheel: str, iteration: int) -> Any:
         def match() -> Any:
-            return next((p for p in self.profiles
-                         if p.wheel_id == wheel and p.iteration == iteration), None)
+            return next(
+                (p for p in self.profiles if p.wheel_id == wheel and p.iteration == iteration), None
+            )
 
         self.spin_until(lambda: match() is not None)
         return match()
 
-    def wait_status(self, wheel: str, level: int, text: str = "", after: int = 0,
-                    values: dict[str, str] | None = None) -> Any:
+    def wait_status(
+        self,
+        wheel: str,
+        level: int,
+        text: str = "",
+        after: int = 0,
+        values: dict[str, str] | None = None,
+    ) -> Any:
         """The latest status of a wheel with this level (and these key values), from ``after``."""
         name = f"polywear/oor_estimator/{wheel}"
         want = values or {}
 
         def match() -> Any:
-            return next((s for s in reversed(self.statuses[after:]) if s.name == name
-                         and s.level[0] == level and text in s.message
-                         and all(kv.value == want[kv.key] for kv in s.values
-                                 if kv.key in want)), None)
+            return next(
+                (
+                    s
+                    for s in reversed(self.statuses[after:])
+                    if s.name == name
+                    and s.level[0] == level
+                    and text in s.message
+                    and all(kv.value == want[kv.key] for kv in s.values if kv.key in want)
+                ),
+                None,
+            )
 
         self.spin_until(lambda: match() is not None)
         return match()
@@ -147,8 +172,9 @@ class Graph:
 
 
 def _start(ros_env: dict[str, str], params: Path, log: Path) -> subprocess.Popen[bytes]:
-    process = start_polywear(["run", "oor_estimator", "--ros-args", "--params-file",
-                              str(params)], ros_env, log)
+    process = start_polywear(
+        ["run", "oor_estimator", "--ros-args", "--params-file", str(params)], ros_env, log
+    )
     wait_for_text(log, "subscribed to /polywear/wear", timeout=60)
     return process
 
@@ -159,8 +185,9 @@ def _stop(process: subprocess.Popen[bytes], log: Path) -> None:
 
 
 @pytest.fixture(scope="module")
-def node(ros_env: dict[str, str],
-         tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Graph, Path, Path]]:
+def node(
+    ros_env: dict[str, str], tmp_path_factory: pytest.TempPathFactory
+) -> Iterator[tuple[Graph, Path, Path]]:
     tmp = tmp_path_factory.mktemp("oor_estimator")
     state = tmp / "state.npz"
     params = _params_file(tmp, state, initial_profiles=f'["3L={CSV}"]', wheels='["1L"]')
@@ -198,8 +225,9 @@ def test_initial_profiles_are_published_at_start(node: tuple[Graph, Path, Path])
     assert not np.frombuffer(first.radius_deviation_m).any()
     csv = graph.profile("3L", 0)  # from initial_profiles
     expected = load_oor_csv(CSV, circumference_m=2 * math.pi * R0)
-    np.testing.assert_allclose(np.frombuffer(csv.radius_deviation_m), expected, rtol=1e-12,
-                               atol=1e-18)
+    np.testing.assert_allclose(
+        np.frombuffer(csv.radius_deviation_m), expected, rtol=1e-12, atol=1e-18
+    )
 
 
 def test_one_iteration_equals_the_library_update(node: tuple[Graph, Path, Path]) -> None:
@@ -221,21 +249,31 @@ def test_one_iteration_equals_the_library_update(node: tuple[Graph, Path, Path])
     blocks_3l = _blocks(0.0, REVS, n_blocks=2)
     for phi, w in blocks_3l:
         graph.send("3L", phi, w)
-    _check(graph.profile("3L", 1),
-           _expected(blocks_3l, load_oor_csv(CSV, circumference_m=2 * math.pi * R0)), 1)
+    _check(
+        graph.profile("3L", 1),
+        _expected(blocks_3l, load_oor_csv(CSV, circumference_m=2 * math.pi * R0)),
+        1,
+    )
 
 
-@pytest.mark.parametrize(("change", "field", "sample"), [
-    (lambda phi, w: (phi, np.where(np.arange(w.size) == 17, np.nan, w)), "wear_depth_m", 17),
-    (lambda phi, w: (phi, np.where(np.arange(w.size) == 40, -1e-12, w)), "wear_depth_m", 40),
-    (lambda phi, w: (phi, w[:-1]), "wear_depth_m", None),
-    (lambda phi, w: (np.where(np.arange(phi.size) == 99, phi[98] - 0.01, phi), w),
-     "rolling_angle_rad", 99),
-])
+@pytest.mark.parametrize(
+    ("change", "field", "sample"),
+    [
+        (lambda phi, w: (phi, np.where(np.arange(w.size) == 17, np.nan, w)), "wear_depth_m", 17),
+        (lambda phi, w: (phi, np.where(np.arange(w.size) == 40, -1e-12, w)), "wear_depth_m", 40),
+        (lambda phi, w: (phi, w[:-1]), "wear_depth_m", None),
+        (
+            lambda phi, w: (np.where(np.arange(phi.size) == 99, phi[98] - 0.01, phi), w),
+            "rolling_angle_rad",
+            99,
+        ),
+    ],
+)
 def test_bad_block_is_an_error_and_the_node_goes_on(
     node: tuple[Graph, Path, Path],
     change: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]],
-    field: str, sample: int | None,
+    field: str,
+    sample: int | None,
 ) -> None:
     graph, log, _ = node
     wheel = f"2R-{field}-{sample}"
@@ -253,8 +291,9 @@ def test_bad_block_is_an_error_and_the_node_goes_on(
     for phi, w in blocks[1:]:  # the good blocks complete the iteration as if nothing happened
         graph.send(wheel, phi, w)
     _check(graph.profile(wheel, 1), _expected(blocks, np.zeros(4096)), 1)
-    status = graph.wait_status(wheel, 0, "accumulating", after=len(graph.statuses),
-                               values={"blocks_processed": "4"})  # the 1 s periodic status
+    status = graph.wait_status(
+        wheel, 0, "accumulating", after=len(graph.statuses), values={"blocks_processed": "4"}
+    )  # the 1 s periodic status
     values = {kv.key: kv.value for kv in status.values}
     assert values["blocks_rejected"] == "1"
     assert values["iteration"] == "1"
@@ -300,13 +339,19 @@ def test_restart_resumes_from_the_state_file(ros_env: dict[str, str], tmp_path: 
     _check(msg, _expected(second_blocks, profile_1), 2)
 
 
-def test_unknown_mode_and_bad_values_are_one_line_exit_2(ros_env: dict[str, str],
-                                                          tmp_path: Path) -> None:
-    for key, value, needle in (("mode", "estimated", "'measured'"),
-                               ("amplification", "-1.0", "[0, 1e+12]")):
+def test_unknown_mode_and_bad_values_are_one_line_exit_2(
+    ros_env: dict[str, str], tmp_path: Path
+) -> None:
+    for key, value, needle in (
+        ("mode", "estimated", "'measured'"),
+        ("amplification", "-1.0", "[0, 1e+12]"),
+    ):
         params = _params_file(tmp_path, tmp_path / "s.npz", **{key: value})
-        result = polywear(["run", "oor_estimator", "--ros-args", "--params-file", str(params)],
-                          env=ros_env, timeout=60)
+        result = polywear(
+            ["run", "oor_estimator", "--ros-args", "--params-file", str(params)],
+            env=ros_env,
+            timeout=60,
+        )
         assert result.returncode == 2, result.stderr
         lines = [line for line in result.stderr.splitlines() if line.strip()]
         assert len(lines) == 1, result.stderr

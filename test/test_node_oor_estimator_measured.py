@@ -28,9 +28,14 @@ ERROR = 2
 
 
 def _params(path: Path, **extra: object) -> Path:
-    lines = ["oor_estimator:", "  ros__parameters:", "    mode: measured",
-             "    frf_kind: analytic_sdof", f"    frf_f0_hz: {ms.F0_HZ}",
-             f"    frf_zeta: {ms.ZETA}"]
+    lines = [
+        "oor_estimator:",
+        "  ros__parameters:",
+        "    mode: measured",
+        "    frf_kind: analytic_sdof",
+        f"    frf_f0_hz: {ms.F0_HZ}",
+        f"    frf_zeta: {ms.ZETA}",
+    ]
     lines += [f"    {k}: {v}" for k, v in extra.items()]
     path.write_text("\n".join(lines) + "\n")
     return path
@@ -58,14 +63,14 @@ class Graph:
         self.statuses: dict[str, Any] = {}
         self.AxleBoxAcceleration = AxleBoxAcceleration
         self.TwistStamped = TwistStamped
-        self.node.create_subscription(OorProfile, "/polywear/oor/estimated",
-                                      self.profiles.append, OOR_QOS)
-        self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag,
-                                      STATUS_QOS)
-        self.blocks = self.node.create_publisher(AxleBoxAcceleration,
-                                                 "/polywear/axlebox/measured", SAMPLE_QOS)
-        self.speed = self.node.create_publisher(TwistStamped, "/polywear/vehicle/speed",
-                                                SAMPLE_QOS)
+        self.node.create_subscription(
+            OorProfile, "/polywear/oor/estimated", self.profiles.append, OOR_QOS
+        )
+        self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, STATUS_QOS)
+        self.blocks = self.node.create_publisher(
+            AxleBoxAcceleration, "/polywear/axlebox/measured", SAMPLE_QOS
+        )
+        self.speed = self.node.create_publisher(TwistStamped, "/polywear/vehicle/speed", SAMPLE_QOS)
 
     def _on_diag(self, msg: Any) -> None:
         for s in msg.status:
@@ -109,8 +114,9 @@ def test_replayed_bag_gives_estimated_profiles(ros_env: dict[str, str], tmp_path
     bag = ms.write_bag(tmp_path / "bag", duration_s=8.0)
     params = _params(tmp_path / "oor_estimator.yaml")
     log = tmp_path / "oor_estimator.log"
-    node = start_polywear(["run", "oor_estimator", "--ros-args", "--params-file", str(params)],
-                          ros_env, log)
+    node = start_polywear(
+        ["run", "oor_estimator", "--ros-args", "--params-file", str(params)], ros_env, log
+    )
     graph: Graph | None = None
     try:
         wait_for_text(log, READY, timeout=60)
@@ -118,8 +124,10 @@ def test_replayed_bag_gives_estimated_profiles(ros_env: dict[str, str], tmp_path
         played = polywear(["bag", "play", str(bag), "--rate", "4"], env=ros_env, timeout=90)
         assert played.returncode == 0, played.stderr + played.stdout
         # 8 s at 19.44 m/s is 39.6 revolutions: estimates at 16, 24, 32 revolutions
-        g.spin_until(lambda: all(sum(p.wheel_id == w for p in g.profiles) >= 3
-                                 for w in ms.WHEELS), timeout=60)
+        g.spin_until(
+            lambda: all(sum(p.wheel_id == w for p in g.profiles) >= 3 for w in ms.WHEELS),
+            timeout=60,
+        )
         latest = g.latest()
         assert set(latest) == set(ms.WHEELS)
         for wheel, msg in latest.items():
@@ -132,7 +140,8 @@ def test_replayed_bag_gives_estimated_profiles(ros_env: dict[str, str], tmp_path
                 assert msg.runout_m == pytest.approx(ms.POLYGON_RUNOUT_M, rel=0.05), wheel
                 assert msg.dominant_order == 19, wheel
                 assert msg.order_level_db[18] == pytest.approx(
-                    ms.expected_dominant_level_db(wheel), abs=0.5)
+                    ms.expected_dominant_level_db(wheel), abs=0.5
+                )
             else:
                 assert msg.runout_m < 0.5 * ms.POLYGON_RUNOUT_M, wheel
         iterations = [p.iteration for p in g.profiles if p.wheel_id == "2L"]
@@ -145,8 +154,12 @@ def test_replayed_bag_gives_estimated_profiles(ros_env: dict[str, str], tmp_path
         bad = np.zeros(200)
         bad[7] = np.nan
         g.blocks.publish(g.block(bad, t0, ms.SPEED_MPS))
-        g.spin_until(lambda: g.statuses.get("polywear/oor_estimator/2L") is not None
-                     and g.statuses["polywear/oor_estimator/2L"].level[0] == ERROR)
+        g.spin_until(
+            lambda: (
+                g.statuses.get("polywear/oor_estimator/2L") is not None
+                and g.statuses["polywear/oor_estimator/2L"].level[0] == ERROR
+            )
+        )
         assert "sample 7" in g.statuses["polywear/oor_estimator/2L"].message
         # blocks without speed use /polywear/vehicle/speed: 2L is estimated again from them
         speed = g.TwistStamped()
@@ -157,8 +170,9 @@ def test_replayed_bag_gives_estimated_profiles(ros_env: dict[str, str], tmp_path
         data = ms.acceleration(4.0)[ms.WHEELS.index("2L")]
         per = round(ms.BLOCK_S * ms.RATE_HZ)
         for k in range(data.size // per):
-            g.blocks.publish(g.block(data[k * per:(k + 1) * per], t0 + 1 + k * ms.BLOCK_S,
-                                     float("nan")))
+            g.blocks.publish(
+                g.block(data[k * per : (k + 1) * per], t0 + 1 + k * ms.BLOCK_S, float("nan"))
+            )
         g.spin_until(lambda: len(g.profiles) > n_before, timeout=30)
         again = g.profiles[-1]
         assert again.wheel_id == "2L"
@@ -170,11 +184,15 @@ def test_replayed_bag_gives_estimated_profiles(ros_env: dict[str, str], tmp_path
         _stop(node, log)
 
 
-def test_measured_mode_bad_max_order_is_one_line_exit_2(ros_env: dict[str, str],
-                                                        tmp_path: Path) -> None:
+def test_measured_mode_bad_max_order_is_one_line_exit_2(
+    ros_env: dict[str, str], tmp_path: Path
+) -> None:
     params = _params(tmp_path / "p.yaml", max_order=100)
-    result = polywear(["run", "oor_estimator", "--ros-args", "--params-file", str(params)],
-                      env=ros_env, timeout=60)
+    result = polywear(
+        ["run", "oor_estimator", "--ros-args", "--params-file", str(params)],
+        env=ros_env,
+        timeout=60,
+    )
     assert result.returncode == 2, result.stderr
     lines = [line for line in result.stderr.splitlines() if line.strip()]
     assert len(lines) == 1, result.stderr

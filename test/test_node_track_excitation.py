@@ -3,7 +3,7 @@
 The node runs as a separate process (``polywear run track_excitation --ros-args --params-file
 config/track_excitation.yaml`` with a few ``-p`` overrides) and waits for this process's
 subscription; the received blocks concatenated must equal
-:func:`polywear_ros.excitation.track.track_irregularity` with the same seed (float32), and
+:func:`polywear_ros.physics.excitation.track.track_irregularity` with the same seed (float32), and
 another seed must give another track.
 """
 
@@ -39,12 +39,14 @@ def _receive(ros_env: dict[str, str], log: Path, seed: int, **overrides: Any) ->
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     blocks: list[Any] = []
-    node.create_subscription(TrackIrregularity, "/polywear/track/irregularity", blocks.append,
-                             SAMPLE_QOS)
+    node.create_subscription(
+        TrackIrregularity, "/polywear/track/irregularity", blocks.append, SAMPLE_QOS
+    )
     values = {"seed": seed, "length_m": LENGTH_M, "lookahead_m": 1.0e6, **overrides}
     args = [arg for k, v in values.items() for arg in ("-p", f"{k}:={v}")]
-    process = start_polywear(["run", "track_excitation", "--ros-args", "--params-file",
-                              str(CONFIG), *args], ros_env, log)
+    process = start_polywear(
+        ["run", "track_excitation", "--ros-args", "--params-file", str(CONFIG), *args], ros_env, log
+    )
     try:
         deadline = time.monotonic() + 60
         while process.poll() is None:
@@ -62,17 +64,25 @@ def _receive(ros_env: dict[str, str], log: Path, seed: int, **overrides: Any) ->
 
 
 def _concatenate(blocks: list[Any]) -> dict[str, np.ndarray]:
-    return {name: np.concatenate([np.frombuffer(getattr(b, name), dtype=np.float32)
-                                  for b in blocks]) for name in CHANNELS}
+    return {
+        name: np.concatenate([np.frombuffer(getattr(b, name), dtype=np.float32) for b in blocks])
+        for name in CHANNELS
+    }
 
 
 def _library(seed: int, length_m: float = LENGTH_M) -> Any:
     """The library's track for the config file's parameters."""
-    from polywear_ros.excitation.track import track_irregularity
+    from polywear_ros.physics.excitation.track import track_irregularity
 
     p = validate_parameters(TRACK_EXCITATION, load_parameter_file(CONFIG, "track_excitation"))
-    return track_irregularity(p["spectrum"], length_m, p["spacing_m"], seed,
-                              tuple(p["band_m"]), include=p["include"] or None)
+    return track_irregularity(
+        p["spectrum"],
+        length_m,
+        p["spacing_m"],
+        seed,
+        tuple(p["band_m"]),
+        include=p["include"] or None,
+    )
 
 
 def test_blocks_are_the_seeded_library_track(ros_env: dict[str, str], tmp_path: Path) -> None:
@@ -89,15 +99,15 @@ def test_blocks_are_the_seeded_library_track(ros_env: dict[str, str], tmp_path: 
     got = _concatenate(blocks)
     for name in CHANNELS:
         assert got[name].shape == (n,), name
-        np.testing.assert_array_equal(got[name], np.asarray(getattr(expected, name), np.float32),
-                                      err_msg=name)
+        np.testing.assert_array_equal(
+            got[name], np.asarray(getattr(expected, name), np.float32), err_msg=name
+        )
         assert np.std(got[name]) > 0, name
 
     other = _concatenate(_receive(ros_env, tmp_path / "seed8.log", 8))
     expected8 = _library(8)
     for name in CHANNELS:
-        np.testing.assert_array_equal(other[name],
-                                      np.asarray(getattr(expected8, name), np.float32))
+        np.testing.assert_array_equal(other[name], np.asarray(getattr(expected8, name), np.float32))
         correlation = np.corrcoef(other[name], got[name])[0, 1]
         assert abs(correlation) < 0.5, (name, correlation)
 
@@ -118,12 +128,14 @@ def test_position_paces_the_blocks(ros_env: dict[str, str], tmp_path: Path) -> N
     assert stamps[-1] - stamps[0] > 1.0
 
 
-def test_out_of_range_parameter_is_one_line_exit_2(ros_env: dict[str, str],
-                                                   tmp_path: Path) -> None:
+def test_out_of_range_parameter_is_one_line_exit_2(ros_env: dict[str, str], tmp_path: Path) -> None:
     bad = tmp_path / "track_excitation.yaml"
     bad.write_text(CONFIG.read_text().replace("spacing_m: 0.05", "spacing_m: -0.05"))
-    result = polywear(["run", "track_excitation", "--ros-args", "--params-file", str(bad)],
-                      env=ros_env, timeout=60)
+    result = polywear(
+        ["run", "track_excitation", "--ros-args", "--params-file", str(bad)],
+        env=ros_env,
+        timeout=60,
+    )
     assert result.returncode == 2, result.stderr
     lines = [line for line in result.stderr.splitlines() if line.strip()]
     assert len(lines) == 1, result.stderr
@@ -132,13 +144,17 @@ def test_out_of_range_parameter_is_one_line_exit_2(ros_env: dict[str, str],
 
 
 @pytest.mark.parametrize(("name", "value"), [("band_m", "[0.05, 50.0]")])
-def test_band_below_nyquist_is_one_line_exit_2(ros_env: dict[str, str], tmp_path: Path,
-                                               name: str, value: str) -> None:
+def test_band_below_nyquist_is_one_line_exit_2(
+    ros_env: dict[str, str], tmp_path: Path, name: str, value: str
+) -> None:
     """A band the spacing cannot hold fails in the node (the library's check), exit 2."""
     bad = tmp_path / "track_excitation.yaml"
     bad.write_text(CONFIG.read_text().replace("band_m: [1.0, 50.0]", f"{name}: {value}"))
-    result = polywear(["run", "track_excitation", "--ros-args", "--params-file", str(bad)],
-                      env=ros_env, timeout=60)
+    result = polywear(
+        ["run", "track_excitation", "--ros-args", "--params-file", str(bad)],
+        env=ros_env,
+        timeout=60,
+    )
     assert result.returncode == 2, result.stderr
     assert name in result.stderr
     assert "Nyquist" in result.stderr
@@ -174,15 +190,22 @@ def test_follow_speed_topic(ros_env: dict[str, str], tmp_path: Path) -> None:
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     blocks: list[Any] = []
-    node.create_subscription(TrackIrregularity, "/polywear/track/irregularity", blocks.append,
-                             SAMPLE_QOS)
+    node.create_subscription(
+        TrackIrregularity, "/polywear/track/irregularity", blocks.append, SAMPLE_QOS
+    )
     speed = node.create_publisher(TwistStamped, "/polywear/vehicle/speed", SAMPLE_QOS)
     log = tmp_path / "speed.log"
-    values = {"seed": 7, "length_m": 100.0, "lookahead_m": 20.0, "speed_mps": 0.0,
-              "follow_speed_topic": "true"}
+    values = {
+        "seed": 7,
+        "length_m": 100.0,
+        "lookahead_m": 20.0,
+        "speed_mps": 0.0,
+        "follow_speed_topic": "true",
+    }
     args = [arg for k, v in values.items() for arg in ("-p", f"{k}:={v}")]
-    process = start_polywear(["run", "track_excitation", "--ros-args", "--params-file",
-                              str(CONFIG), *args], ros_env, log)
+    process = start_polywear(
+        ["run", "track_excitation", "--ros-args", "--params-file", str(CONFIG), *args], ros_env, log
+    )
 
     def spin_for(seconds: float) -> None:
         deadline = time.monotonic() + seconds
@@ -234,14 +257,21 @@ def test_forever_repeats_the_sample_seamlessly(ros_env: dict[str, str], tmp_path
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     blocks: list[Any] = []
-    node.create_subscription(TrackIrregularity, "/polywear/track/irregularity", blocks.append,
-                             SAMPLE_QOS)
+    node.create_subscription(
+        TrackIrregularity, "/polywear/track/irregularity", blocks.append, SAMPLE_QOS
+    )
     log = tmp_path / "forever.log"
-    values = {"seed": 3, "length_m": 0.0, "repeat_length_m": 60.0, "lookahead_m": 200.0,
-              "speed_mps": 0.0}
+    values = {
+        "seed": 3,
+        "length_m": 0.0,
+        "repeat_length_m": 60.0,
+        "lookahead_m": 200.0,
+        "speed_mps": 0.0,
+    }
     args = [arg for k, v in values.items() for arg in ("-p", f"{k}:={v}")]
-    process = start_polywear(["run", "track_excitation", "--ros-args", "--params-file",
-                              str(CONFIG), *args], ros_env, log)
+    process = start_polywear(
+        ["run", "track_excitation", "--ros-args", "--params-file", str(CONFIG), *args], ros_env, log
+    )
     try:
         deadline = time.monotonic() + 60
         while not blocks or blocks[-1].start_distance_m < 200.0:

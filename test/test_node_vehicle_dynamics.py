@@ -2,7 +2,8 @@
 
 Over a real ROS 2 graph the nodes run as separate processes (``polywear run <node> --ros-args
 --params-file <file written by the test>``): track_excitation feeds vehicle_dynamics, and the
-received ContactState blocks concatenated must equal :func:`polywear_ros.dynamics.simulate` over
+received ContactState blocks concatenated must equal :func:`polywear_ros.physics.dynamics.simulate`
+over
 the whole distance on the same seeded track (float32, as the track travels on the topic). The
 block stitching (each block continues from the previous final state) is measured and asserted
 at 1e-9 of the signal's largest value (about 1e-12 is measured). A latched OorProfile published
@@ -33,14 +34,30 @@ SPEED = 19.44
 RATE = 5000.0
 DURATION_S = 0.3  # three blocks of 0.1 s
 STITCH_TOL = 1e-9  # of the largest |value| of a signal; measured about 1e-12
-CONTACT_FIELDS = ("rolling_angle_rad", "normal_force_n", "creepage_longitudinal",
-                  "creepage_lateral", "spin_1pm", "semi_axis_a_m", "semi_axis_b_m",
-                  "kalker_c11", "kalker_c22", "kalker_c23")
-LIBRARY_FIELDS = {"rolling_angle_rad": "rolling_angle_rad", "normal_force_n": "normal_force_n",
-                  "creepage_longitudinal": "creepage_longitudinal",
-                  "creepage_lateral": "creepage_lateral", "spin_1pm": "spin_1pm",
-                  "semi_axis_a_m": "semi_axis_a_m", "semi_axis_b_m": "semi_axis_b_m",
-                  "kalker_c11": "c11", "kalker_c22": "c22", "kalker_c23": "c23"}
+CONTACT_FIELDS = (
+    "rolling_angle_rad",
+    "normal_force_n",
+    "creepage_longitudinal",
+    "creepage_lateral",
+    "spin_1pm",
+    "semi_axis_a_m",
+    "semi_axis_b_m",
+    "kalker_c11",
+    "kalker_c22",
+    "kalker_c23",
+)
+LIBRARY_FIELDS = {
+    "rolling_angle_rad": "rolling_angle_rad",
+    "normal_force_n": "normal_force_n",
+    "creepage_longitudinal": "creepage_longitudinal",
+    "creepage_lateral": "creepage_lateral",
+    "spin_1pm": "spin_1pm",
+    "semi_axis_a_m": "semi_axis_a_m",
+    "semi_axis_b_m": "semi_axis_b_m",
+    "kalker_c11": "c11",
+    "kalker_c22": "c22",
+    "kalker_c23": "c23",
+}
 
 
 def _params_file(path: Path, node: str, base: Path, **overrides: Any) -> Path:
@@ -52,13 +69,18 @@ def _params_file(path: Path, node: str, base: Path, **overrides: Any) -> Path:
 
 
 def _vd_file(tmp_path: Path, **overrides: Any) -> Path:
-    values: dict[str, Any] = {"model_config": str(MODEL_CONFIG), "speed_mps": SPEED,
-                              "length_m": SPEED * DURATION_S, "block_s": 0.1,
-                              "output_rate_hz": RATE, "stamp_origin": "zero",
-                              "wait_for_subscribers": 1, "exit_when_done": True}
+    values: dict[str, Any] = {
+        "model_config": str(MODEL_CONFIG),
+        "speed_mps": SPEED,
+        "length_m": SPEED * DURATION_S,
+        "block_s": 0.1,
+        "output_rate_hz": RATE,
+        "stamp_origin": "zero",
+        "wait_for_subscribers": 1,
+        "exit_when_done": True,
+    }
     values.update(overrides)
-    return _params_file(tmp_path / "vehicle_dynamics.yaml", "vehicle_dynamics", VD_CONFIG,
-                        **values)
+    return _params_file(tmp_path / "vehicle_dynamics.yaml", "vehicle_dynamics", VD_CONFIG, **values)
 
 
 class Graph:
@@ -81,12 +103,15 @@ class Graph:
         self.axlebox: list[Any] = []
         self.statuses: list[Any] = []
         self.OorProfile = OorProfile
-        self.node.create_subscription(ContactState, "/polywear/contact", self.contact.append,
-                                      SAMPLE_QOS)
-        self.node.create_subscription(AxleBoxAcceleration, "/polywear/axlebox/simulated",
-                                      self.axlebox.append, SAMPLE_QOS)
-        self.node.create_subscription(DiagnosticArray, "/diagnostics",
-                                      lambda m: self.statuses.extend(m.status), STATUS_QOS)
+        self.node.create_subscription(
+            ContactState, "/polywear/contact", self.contact.append, SAMPLE_QOS
+        )
+        self.node.create_subscription(
+            AxleBoxAcceleration, "/polywear/axlebox/simulated", self.axlebox.append, SAMPLE_QOS
+        )
+        self.node.create_subscription(
+            DiagnosticArray, "/diagnostics", lambda m: self.statuses.extend(m.status), STATUS_QOS
+        )
         self.oor = self.node.create_publisher(OorProfile, "/polywear/oor", ALERT_QOS)
 
     def spin_until(self, condition: Callable[[], bool], timeout: float, log: Path) -> None:
@@ -104,15 +129,18 @@ class Graph:
 
 def _wheel_arrays(blocks: Sequence[Any], wheel: str) -> dict[str, np.ndarray]:
     mine = [b for b in blocks if b.wheel_id == wheel]
-    return {f: np.concatenate([np.frombuffer(getattr(b, f), dtype=np.float64) for b in mine])
-            for f in CONTACT_FIELDS}
+    return {
+        f: np.concatenate([np.frombuffer(getattr(b, f), dtype=np.float64) for b in mine])
+        for f in CONTACT_FIELDS
+    }
 
 
 def _relative_error(got: np.ndarray, expected: np.ndarray) -> float:
     assert got.shape == expected.shape, (got.shape, expected.shape)
     scale = float(np.max(np.abs(expected)))
-    return float(np.max(np.abs(got - expected))) / scale if scale > 0 else float(
-        np.max(np.abs(got)))
+    return (
+        float(np.max(np.abs(got - expected))) / scale if scale > 0 else float(np.max(np.abs(got)))
+    )
 
 
 def _run(process: Any, graph: Graph, log: Path, timeout: float = 90.0) -> None:
@@ -120,24 +148,34 @@ def _run(process: Any, graph: Graph, log: Path, timeout: float = 90.0) -> None:
     assert process.wait(timeout=30) == 0, log.read_text()
 
 
-def test_fed_by_track_excitation_equals_one_library_run(ros_env: dict[str, str],
-                                                        tmp_path: Path) -> None:
+def test_fed_by_track_excitation_equals_one_library_run(
+    ros_env: dict[str, str], tmp_path: Path
+) -> None:
     """(a) track_excitation -> vehicle_dynamics over topics = simulate() on the whole distance."""
-    from polywear_ros.dynamics import load_model, simulate
-    from polywear_ros.excitation.track import track_from_profiles, track_irregularity
+    from polywear_ros.physics.dynamics import load_model, simulate
+    from polywear_ros.physics.excitation.track import track_from_profiles, track_irregularity
 
     seed, track_length = 11, 12.0
-    te_file = _params_file(tmp_path / "track_excitation.yaml", "track_excitation", TE_CONFIG,
-                           seed=seed, length_m=track_length, block_length_m=2.0,
-                           lookahead_m=1.0e6, speed_mps=SPEED, wait_for_subscribers=1)
-    vd_file = _vd_file(tmp_path, use_irregularity_topic=True, realtime_factor=0.0,
-                       oor_wait_s=0.0)
+    te_file = _params_file(
+        tmp_path / "track_excitation.yaml",
+        "track_excitation",
+        TE_CONFIG,
+        seed=seed,
+        length_m=track_length,
+        block_length_m=2.0,
+        lookahead_m=1.0e6,
+        speed_mps=SPEED,
+        wait_for_subscribers=1,
+    )
+    vd_file = _vd_file(tmp_path, use_irregularity_topic=True, realtime_factor=0.0, oor_wait_s=0.0)
     graph = Graph("vehicle_dynamics_test_a")
     vd_log, te_log = tmp_path / "vd.log", tmp_path / "te.log"
-    vd = start_polywear(["run", "vehicle_dynamics", "--ros-args", "--params-file",
-                         str(vd_file)], ros_env, vd_log)
-    te = start_polywear(["run", "track_excitation", "--ros-args", "--params-file",
-                         str(te_file)], ros_env, te_log)
+    vd = start_polywear(
+        ["run", "vehicle_dynamics", "--ros-args", "--params-file", str(vd_file)], ros_env, vd_log
+    )
+    te = start_polywear(
+        ["run", "track_excitation", "--ros-args", "--params-file", str(te_file)], ros_env, te_log
+    )
     try:
         _run(vd, graph, vd_log)
         assert te.wait(timeout=60) == 0, te_log.read_text()
@@ -149,14 +187,21 @@ def test_fed_by_track_excitation_equals_one_library_run(ros_env: dict[str, str],
 
     # The library on the same track (as it travels on the topic: float32 samples).
     p = load_parameter_file(te_file, "track_excitation")
-    exact = track_irregularity(p["spectrum"], track_length, p["spacing_m"], seed,
-                               tuple(p["band_m"]), include=p["include"] or None)
+    exact = track_irregularity(
+        p["spectrum"],
+        track_length,
+        p["spacing_m"],
+        seed,
+        tuple(p["band_m"]),
+        include=p["include"] or None,
+    )
     rails = ("vertical_left_m", "vertical_right_m", "lateral_left_m", "lateral_right_m")
-    track = track_from_profiles(exact.distance_m, **{
-        n: np.asarray(getattr(exact, n), np.float32).astype(np.float64) for n in rails})
+    track = track_from_profiles(
+        exact.distance_m,
+        **{n: np.asarray(getattr(exact, n), np.float32).astype(np.float64) for n in rails},
+    )
     model = load_model(MODEL_CONFIG)
-    expected = simulate(model, SPEED, SPEED * DURATION_S, irregularity=track,
-                        output_rate_hz=RATE)
+    expected = simulate(model, SPEED, SPEED * DURATION_S, irregularity=track, output_rate_hz=RATE)
     n = expected.time_s.shape[0]
     assert n == round(DURATION_S * RATE) + 1
 
@@ -168,12 +213,15 @@ def test_fed_by_track_excitation_equals_one_library_run(ros_env: dict[str, str],
         ref = expected.contact[wheel]
         for field in CONTACT_FIELDS:
             errors[f"{wheel}.{field}"] = _relative_error(
-                got[field], np.asarray(getattr(ref, LIBRARY_FIELDS[field])))
+                got[field], np.asarray(getattr(ref, LIBRARY_FIELDS[field]))
+            )
         assert np.std(got["normal_force_n"]) > 100.0  # the track does excite the wheel
         assert np.all(np.diff(got["rolling_angle_rad"]) > 0)  # unwrapped, continuous
     worst = max(errors, key=lambda k: errors[k])
-    print(f"stitching error (max |block run - one run| / max |one run|): worst {worst} "
-          f"{errors[worst]:.3g}; " + ", ".join(f"{k} {v:.2g}" for k, v in errors.items()))
+    print(
+        f"stitching error (max |block run - one run| / max |one run|): worst {worst} "
+        f"{errors[worst]:.3g}; " + ", ".join(f"{k} {v:.2g}" for k, v in errors.items())
+    )
     assert errors[worst] <= STITCH_TOL, errors
 
     first = [b for b in graph.contact if b.wheel_id == "1L"]
@@ -184,10 +232,17 @@ def test_fed_by_track_excitation_equals_one_library_run(ros_env: dict[str, str],
     assert all(b.sample_rate_hz == RATE for b in first)
 
     box = graph.axlebox
-    assert list(box[0].channels) == ["axle1_left_z", "axle1_left_y", "axle1_left_x",
-                                     "axle1_right_z", "axle1_right_y", "axle1_right_x"]
-    np.testing.assert_allclose([b.distance_m for b in box], [0.0, 0.1 * SPEED, 0.2 * SPEED],
-                               rtol=1e-12, atol=1e-12)
+    assert list(box[0].channels) == [
+        "axle1_left_z",
+        "axle1_left_y",
+        "axle1_left_x",
+        "axle1_right_z",
+        "axle1_right_y",
+        "axle1_right_x",
+    ]
+    np.testing.assert_allclose(
+        [b.distance_m for b in box], [0.0, 0.1 * SPEED, 0.2 * SPEED], rtol=1e-12, atol=1e-12
+    )
     data = [np.frombuffer(b.data, np.float32).reshape(6, b.samples_per_channel) for b in box]
     joined = np.concatenate(data, axis=1)
     ref_z = np.asarray(expected.axlebox["1L"].vertical_mps2, np.float32)
@@ -195,14 +250,14 @@ def test_fed_by_track_excitation_equals_one_library_run(ros_env: dict[str, str],
 
 
 def _order_profile(order: int, amplitude_m: float, n: int = 4096) -> np.ndarray:
-    from polywear_ros.oor.profile import theta_grid
+    from polywear_ros.physics.oor.profile import theta_grid
 
     return amplitude_m * np.sin(order * np.asarray(theta_grid(n)))
 
 
 def test_latched_oor_profile_takes_effect(ros_env: dict[str, str], tmp_path: Path) -> None:
     """(b) An order-O profile published before the start: the force fluctuates at V O / C."""
-    from polywear_ros.dynamics import load_model, simulate
+    from polywear_ros.physics.dynamics import load_model, simulate
 
     order, amplitude = 20, 5e-6
     profile = _order_profile(order, amplitude)
@@ -214,11 +269,17 @@ def test_latched_oor_profile_takes_effect(ros_env: dict[str, str], tmp_path: Pat
     msg.runout_m = float(profile.max() - profile.min())
     msg.dominant_order = order
     graph.oor.publish(msg)  # latched: transient local
-    vd_file = _vd_file(tmp_path, use_irregularity_topic=False, realtime_factor=1.0,
-                       revolutions_per_iteration=1, oor_wait_s=10.0)
+    vd_file = _vd_file(
+        tmp_path,
+        use_irregularity_topic=False,
+        realtime_factor=1.0,
+        revolutions_per_iteration=1,
+        oor_wait_s=10.0,
+    )
     log = tmp_path / "vd.log"
-    vd = start_polywear(["run", "vehicle_dynamics", "--ros-args", "--params-file",
-                         str(vd_file)], ros_env, log)
+    vd = start_polywear(
+        ["run", "vehicle_dynamics", "--ros-args", "--params-file", str(vd_file)], ros_env, log
+    )
     try:
         _run(vd, graph, log)
     finally:
@@ -240,8 +301,7 @@ def test_latched_oor_profile_takes_effect(ros_env: dict[str, str], tmp_path: Pat
     assert np.std(fluct) > 100.0
     # And it is the library's run with that OOR from the start.
     model = load_model(MODEL_CONFIG)
-    expected = simulate(model, SPEED, SPEED * DURATION_S, oor={"1L": profile},
-                        output_rate_hz=RATE)
+    expected = simulate(model, SPEED, SPEED * DURATION_S, oor={"1L": profile}, output_rate_hz=RATE)
     assert _relative_error(force, expected.contact["1L"].normal_force_n) <= STITCH_TOL
 
     # Paced at real time: the achieved real-time factor reported on /diagnostics is about 1.
@@ -254,19 +314,22 @@ def test_latched_oor_profile_takes_effect(ros_env: dict[str, str], tmp_path: Pat
     assert float(values["compute_realtime_factor"]) > float(values["realtime_factor"])
 
 
-def test_contact_loss_is_a_warning_naming_the_wheel(ros_env: dict[str, str],
-                                                    tmp_path: Path) -> None:
+def test_contact_loss_is_a_warning_naming_the_wheel(
+    ros_env: dict[str, str], tmp_path: Path
+) -> None:
     """A 1 mm order-20 bump train on 1L lifts the wheel: N = 0 there, /diagnostics WARN on 1L."""
     graph = Graph("vehicle_dynamics_test_loss")
     msg = graph.OorProfile()
     msg.wheel_id, msg.source = "1L", "measured"
     msg.radius_deviation_m = _order_profile(20, 1e-3).tolist()
     graph.oor.publish(msg)
-    vd_file = _vd_file(tmp_path, use_irregularity_topic=False, length_m=0.1 * SPEED,
-                       oor_wait_s=10.0)
+    vd_file = _vd_file(
+        tmp_path, use_irregularity_topic=False, length_m=0.1 * SPEED, oor_wait_s=10.0
+    )
     log = tmp_path / "vd.log"
-    vd = start_polywear(["run", "vehicle_dynamics", "--ros-args", "--params-file",
-                         str(vd_file)], ros_env, log)
+    vd = start_polywear(
+        ["run", "vehicle_dynamics", "--ros-args", "--params-file", str(vd_file)], ros_env, log
+    )
     try:
         _run(vd, graph, log)
     finally:
@@ -277,8 +340,11 @@ def test_contact_loss_is_a_warning_naming_the_wheel(ros_env: dict[str, str],
     assert np.all(np.isfinite(force))
     assert force.min() == 0.0
     assert np.count_nonzero(force == 0.0) > 10
-    warn = [s for s in graph.statuses
-            if s.name == "polywear/vehicle_dynamics/simulation" and s.level[0] == 1]
+    warn = [
+        s
+        for s in graph.statuses
+        if s.name == "polywear/vehicle_dynamics/simulation" and s.level[0] == 1
+    ]
     assert warn, [(s.name, s.level[0], s.message) for s in graph.statuses]
     assert "contact lost" in warn[-1].message
     assert "wheel 1L" in warn[-1].message
@@ -294,8 +360,9 @@ def test_until_stopped_exits_0_on_sigint(ros_env: dict[str, str], tmp_path: Path
     graph = Graph("vehicle_dynamics_test_sigint")
     vd_file = _vd_file(tmp_path, use_irregularity_topic=False, length_m=0.0, oor_wait_s=0.0)
     log = tmp_path / "vd.log"
-    vd = start_polywear(["run", "vehicle_dynamics", "--ros-args", "--params-file",
-                         str(vd_file)], ros_env, log)
+    vd = start_polywear(
+        ["run", "vehicle_dynamics", "--ros-args", "--params-file", str(vd_file)], ros_env, log
+    )
     try:
         graph.spin_until(lambda: len(graph.contact) >= 6, 90.0, log)
         vd.send_signal(signal.SIGINT)
@@ -315,8 +382,8 @@ def test_profile_arriving_mid_run_waits_for_the_iteration_boundary() -> None:
     With one revolution per iteration, a profile offered after the first block takes effect at
     the first sample with phi >= 2 pi; the cut run equals the library's two runs.
     """
-    from polywear_ros.dynamics import load_model, simulate
     from polywear_ros.nodes.vehicle_dynamics import BlockSimulator
+    from polywear_ros.physics.dynamics import load_model, simulate
 
     model = load_model(MODEL_CONFIG)
     profile = _order_profile(10, 5e-6)
@@ -333,25 +400,32 @@ def test_profile_arriving_mid_run_waits_for_the_iteration_boundary() -> None:
     assert len(applied) == 1
     assert applied[0].applied == ("1L",)
     k = applied[0].first_sample
-    phi = np.concatenate([b.result.contact["1L"].rolling_angle_rad[:b.count] for b in blocks])
+    phi = np.concatenate([b.result.contact["1L"].rolling_angle_rad[: b.count] for b in blocks])
     assert phi[k] >= 2 * math.pi > phi[k - 1]
     assert starts == sorted(starts)
     assert k in starts
-    got = np.concatenate([b.result.contact["1L"].normal_force_n[:b.count] for b in blocks])
+    got = np.concatenate([b.result.contact["1L"].normal_force_n[: b.count] for b in blocks])
     assert got.shape == (1501,)
     # The library: round wheels up to sample k, then the profile from the state there.
     before = simulate(model, SPEED, SPEED * k / RATE, output_rate_hz=RATE)
-    after = simulate(model, SPEED, SPEED * (1500 - k) / RATE, oor={"1L": profile},
-                     output_rate_hz=RATE, start_distance_m=SPEED * k / RATE,
-                     initial_state=before.state[-1])
-    ref = np.concatenate([before.contact["1L"].normal_force_n[:-1],
-                          after.contact["1L"].normal_force_n])
+    after = simulate(
+        model,
+        SPEED,
+        SPEED * (1500 - k) / RATE,
+        oor={"1L": profile},
+        output_rate_hz=RATE,
+        start_distance_m=SPEED * k / RATE,
+        initial_state=before.state[-1],
+    )
+    ref = np.concatenate(
+        [before.contact["1L"].normal_force_n[:-1], after.contact["1L"].normal_force_n]
+    )
     assert _relative_error(got, ref) <= STITCH_TOL
     assert np.std(got[k:]) > 10 * np.std(got[:k])
 
 
 def test_track_buffer_stitches_and_rejects_gaps() -> None:
-    from polywear_ros.errors import InputError
+    from polywear_ros.core.errors import InputError
     from polywear_ros.nodes.vehicle_dynamics import TrackBuffer, axlebox_channels
 
     buf = TrackBuffer()
@@ -365,8 +439,9 @@ def test_track_buffer_stitches_and_rejects_gaps() -> None:
     assert window.distance_m[0] <= 0.42
     assert window.distance_m[-1] >= 1.13
     i0 = round(window.distance_m[0] / 0.05)
-    np.testing.assert_array_equal(window.vertical_left_m,
-                                  rails[0][i0:i0 + window.distance_m.size])
+    np.testing.assert_array_equal(
+        window.vertical_left_m, rails[0][i0 : i0 + window.distance_m.size]
+    )
     with pytest.raises(InputError, match="gap"):
         buf.add(2.5, 0.05, [r[:5] for r in rails])
     with pytest.raises(InputError, match="overlap"):
@@ -376,20 +451,35 @@ def test_track_buffer_stitches_and_rejects_gaps() -> None:
     buf.trim(1.2)
     assert buf.extent() == pytest.approx((1.15, 1.95))  # one point before 1.2 is kept
     assert axlebox_channels(["1L", "2R", "front"]) == [
-        "axle1_left_z", "axle1_left_y", "axle1_left_x", "axle2_right_z", "axle2_right_y",
-        "axle2_right_x", "front_z", "front_y", "front_x"]
+        "axle1_left_z",
+        "axle1_left_y",
+        "axle1_left_x",
+        "axle2_right_z",
+        "axle2_right_y",
+        "axle2_right_x",
+        "front_z",
+        "front_y",
+        "front_x",
+    ]
 
 
-@pytest.mark.parametrize(("name", "value", "needles"), [
-    ("block_s", -0.1, ("block_s", "-0.1", "[0.001, 60]")),
-    ("model_config", "no/such/model.yaml", ("model_config", "no/such/model.yaml")),
-])
-def test_bad_parameter_is_one_line_exit_2(ros_env: dict[str, str], tmp_path: Path, name: str,
-                                          value: Any, needles: tuple[str, ...]) -> None:
+@pytest.mark.parametrize(
+    ("name", "value", "needles"),
+    [
+        ("block_s", -0.1, ("block_s", "-0.1", "[0.001, 60]")),
+        ("model_config", "no/such/model.yaml", ("model_config", "no/such/model.yaml")),
+    ],
+)
+def test_bad_parameter_is_one_line_exit_2(
+    ros_env: dict[str, str], tmp_path: Path, name: str, value: Any, needles: tuple[str, ...]
+) -> None:
     """(c) An out-of-range value (checked before ROS starts) or a missing model file."""
     bad = _vd_file(tmp_path, **{name: value})
-    result = polywear(["run", "vehicle_dynamics", "--ros-args", "--params-file", str(bad)],
-                      env=ros_env, timeout=90)
+    result = polywear(
+        ["run", "vehicle_dynamics", "--ros-args", "--params-file", str(bad)],
+        env=ros_env,
+        timeout=90,
+    )
     assert result.returncode == 2, result.stderr
     lines = [line for line in result.stderr.splitlines() if line.strip()]
     assert len(lines) == 1, result.stderr

@@ -1,4 +1,4 @@
-"""Tests of polywear_ros.oor.profile.load_oor_csv: measured OOR import."""
+"""Tests of polywear_ros.physics.oor.profile.load_oor_csv: measured OOR import."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from polywear_ros.errors import InputError
-from polywear_ros.oor.profile import load_oor_csv, runout, theta_grid
-from polywear_ros.oor.spectrum import order_amplitudes_m, order_phases_rad
+from polywear_ros.core.errors import InputError
+from polywear_ros.physics.oor.profile import load_oor_csv, runout, theta_grid
+from polywear_ros.physics.oor.spectrum import order_amplitudes_m, order_phases_rad
 
 TH = theta_grid()
 C = 3.925

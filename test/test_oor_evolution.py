@@ -1,4 +1,4 @@
-"""Tests of polywear_ros.oor.evolution: seed Eq. 3-3 (growth ratio) and Eq. 3-6 (revolutions)."""
+"""Tests of prediction.evolution: seed Eq. 3-3 (growth ratio) and Eq. 3-6 (revolutions)."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from polywear_ros.errors import InputError
-from polywear_ros.oor.evolution import growth_ratio, revolutions_for_repetition
+from polywear_ros.core.errors import InputError
+from polywear_ros.programs.prediction.evolution import growth_ratio, revolutions_for_repetition
 
 C = 3.925  # the seed's locomotive wheel circumference, m
 

@@ -1,4 +1,4 @@
-"""Tests of polywear_ros.oor.accumulate: wear accumulation on the 4096-point grid (seed 3.2.2).
+"""Tests of prediction.accumulate: wear accumulation on the 4096-point grid (seed 3.2.2).
 
 The numba kernel is checked against a plain-numpy reference (np.bincount over the pieces of the
 piecewise-linear wear between samples and cell edges), and the weighting against analytic cases:
@@ -13,15 +13,15 @@ import math
 import numpy as np
 import pytest
 
-from polywear_ros.errors import InputError
-from polywear_ros.oor.accumulate import (
+from polywear_ros.core.errors import InputError
+from polywear_ros.physics.oor.profile import theta_grid
+from polywear_ros.physics.oor.spectrum import order_coefficients
+from polywear_ros.programs.prediction.accumulate import (
     WearAccumulator,
     accumulate_kernel,
     accumulate_wear,
     check_wear_block,
 )
-from polywear_ros.oor.profile import theta_grid
-from polywear_ros.oor.spectrum import order_coefficients
 
 TWO_PI = 2.0 * math.pi
 N = 4096
@@ -49,13 +49,17 @@ def reference_sums(phi: np.ndarray, w: np.ndarray, n: int) -> np.ndarray:
     return np.bincount(cell, weights=0.5 * (hi - lo) * (w_lo + w_hi) / d, minlength=n)
 
 
-@pytest.mark.parametrize(("samples_per_rev", "revolutions", "start"), [
-    (800, 3.0, 0.0),       # sparser than the grid (4 kHz at 70 km/h)
-    (20000, 1.3, 2.1),     # denser than the grid, non-integer span, arbitrary start
-    (97, 7.25, 100.0),     # very sparse, far from phi = 0
-])
-def test_kernel_equals_numpy_reference(samples_per_rev: int, revolutions: float,
-                                       start: float) -> None:
+@pytest.mark.parametrize(
+    ("samples_per_rev", "revolutions", "start"),
+    [
+        (800, 3.0, 0.0),  # sparser than the grid (4 kHz at 70 km/h)
+        (20000, 1.3, 2.1),  # denser than the grid, non-integer span, arbitrary start
+        (97, 7.25, 100.0),  # very sparse, far from phi = 0
+    ],
+)
+def test_kernel_equals_numpy_reference(
+    samples_per_rev: int, revolutions: float, start: float
+) -> None:
     rng = np.random.default_rng(samples_per_rev)
     m = int(samples_per_rev * revolutions)
     steps = rng.uniform(0.2, 1.8, m) * (TWO_PI / samples_per_rev)
@@ -103,8 +107,11 @@ def test_harmonic_wear_comes_back_with_its_phase(order: int, phase: float) -> No
     # pointwise on the grid positions (the interpolation leaves small components near order
     # per_rev - O)
     theta = theta_grid(N)
-    np.testing.assert_allclose(big_w, mean + amplitude * np.sin(order * theta + phase),
-                               atol=((order * h) ** 2 / 2 + 1e-9) * amplitude)
+    np.testing.assert_allclose(
+        big_w,
+        mean + amplitude * np.sin(order * theta + phase),
+        atol=((order * h) ** 2 / 2 + 1e-9) * amplitude,
+    )
 
 
 def test_single_sample_and_empty_blocks_add_nothing() -> None:
@@ -127,8 +134,9 @@ def test_kernel_direct_call_adds_in_place() -> None:
 # --------------------------------------------------------------------------------------------
 
 
-def _stream(revolutions: float, per_rev: int = 1000, order: int = 7,
-            phase: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+def _stream(
+    revolutions: float, per_rev: int = 1000, order: int = 7, phase: float = 1.0
+) -> tuple[np.ndarray, np.ndarray]:
     phi = np.linspace(0.0, revolutions * TWO_PI, round(revolutions * per_rev) + 1)
     return phi, 1e-9 * (2.0 + 0.4 * np.sin(order * phi + phase))
 
@@ -199,16 +207,20 @@ def test_angle_going_back_starts_a_new_chain() -> None:
     np.testing.assert_allclose(acc.average("1L"), 1e-9, rtol=1e-10)
 
 
-@pytest.mark.parametrize(("phi", "w", "name", "sample"), [
-    ([0.0, 0.1, 0.2], [1e-9, np.nan, 1e-9], "wear_depth_m", 1),
-    ([0.0, 0.1, 0.2], [1e-9, 1e-9, -1e-12], "wear_depth_m", 2),
-    ([0.0, np.inf, 0.2], [1e-9, 1e-9, 1e-9], "rolling_angle_rad", 1),
-    ([0.0, 0.2, 0.1, 0.3], [1e-9] * 4, "rolling_angle_rad", 2),
-    ([0.0, 0.1, 0.2], [1e-9, 1e-9], "wear_depth_m", 2),
-    ([0.0, 0.1, 0.2], [1e-9, 1e-3, 1e-9], "wear_depth_m", 1),
-])
-def test_bad_blocks_name_the_array_and_sample(phi: list[float], w: list[float], name: str,
-                                              sample: int) -> None:
+@pytest.mark.parametrize(
+    ("phi", "w", "name", "sample"),
+    [
+        ([0.0, 0.1, 0.2], [1e-9, np.nan, 1e-9], "wear_depth_m", 1),
+        ([0.0, 0.1, 0.2], [1e-9, 1e-9, -1e-12], "wear_depth_m", 2),
+        ([0.0, np.inf, 0.2], [1e-9, 1e-9, 1e-9], "rolling_angle_rad", 1),
+        ([0.0, 0.2, 0.1, 0.3], [1e-9] * 4, "rolling_angle_rad", 2),
+        ([0.0, 0.1, 0.2], [1e-9, 1e-9], "wear_depth_m", 2),
+        ([0.0, 0.1, 0.2], [1e-9, 1e-3, 1e-9], "wear_depth_m", 1),
+    ],
+)
+def test_bad_blocks_name_the_array_and_sample(
+    phi: list[float], w: list[float], name: str, sample: int
+) -> None:
     with pytest.raises(InputError) as info:
         check_wear_block(phi, w)
     assert info.value.input_name == name

@@ -15,8 +15,10 @@ import math
 import numpy as np
 import pytest
 
-from polywear_ros.errors import InputError
-from polywear_ros.oor.evolution import (
+from polywear_ros.core.errors import InputError
+from polywear_ros.physics.oor.profile import theta_grid
+from polywear_ros.physics.oor.spectrum import order_coefficients, relative_phase_rad
+from polywear_ros.programs.prediction.evolution import (
     frequency_domain_predictor,
     growth_ratio,
     linear_wear,
@@ -24,8 +26,6 @@ from polywear_ros.oor.evolution import (
     tendency_curve,
     update_profile,
 )
-from polywear_ros.oor.profile import theta_grid
-from polywear_ros.oor.spectrum import order_coefficients, relative_phase_rad
 
 N = 4096
 THETA = theta_grid(N)
@@ -72,10 +72,12 @@ def test_update_matches_eq_3_2_for_any_phase() -> None:
         c = order_coefficients(new, 7)[6]
         bk = k * b
         # Eq. 3-2: amplitude sqrt(A^2 - 2 A B cos p + B^2), phase atan(-B sin p / (A - B cos p))
-        assert abs(c) == pytest.approx(math.sqrt(a * a - 2 * a * bk * math.cos(p) + bk * bk),
-                                       rel=1e-12)
-        assert np.angle(c) == pytest.approx(math.atan2(-bk * math.sin(p), a - bk * math.cos(p)),
-                                            abs=1e-10)
+        assert abs(c) == pytest.approx(
+            math.sqrt(a * a - 2 * a * bk * math.cos(p) + bk * bk), rel=1e-12
+        )
+        assert np.angle(c) == pytest.approx(
+            math.atan2(-bk * math.sin(p), a - bk * math.cos(p)), abs=1e-10
+        )
 
 
 def test_update_errors() -> None:
@@ -135,8 +137,7 @@ def test_growing_diminishing_and_dominant_orders_at_70_kmh() -> None:
     # 59 Hz is order 11.9 at 70 km/h: orders up to 11 grow (seed Figure 3-7's shape), 12..35
     # diminish (177 Hz = order 35.7), 36..40 grow again
     assert at.growing_orders.tolist() == [*range(1, 12), *range(36, 41)]
-    np.testing.assert_allclose(at.boundary_orders, np.array([59.0, 177.0]) * C / V70,
-                               rtol=1e-4)
+    np.testing.assert_allclose(at.boundary_orders, np.array([59.0, 177.0]) * C / V70, rtol=1e-4)
     assert at.dominant_growing_order == int(orders[np.argmax(exact)])
     np.testing.assert_allclose(at.frequencies_hz, f_orders, rtol=1e-15)
     for o in at.growing_orders:  # each growing order grows under Eq. 3-3
@@ -195,8 +196,9 @@ def test_synthesize_inverts_order_coefficients() -> None:
     rng = np.random.default_rng(1)
     c = rng.normal(size=40) + 1j * rng.normal(size=40)
     np.testing.assert_allclose(order_coefficients(synthesize_orders(c, N), 40), c, rtol=1e-12)
-    np.testing.assert_allclose(synthesize_orders(np.array([1.0 + 0j]), N), np.sin(THETA),
-                               atol=1e-15)
+    np.testing.assert_allclose(
+        synthesize_orders(np.array([1.0 + 0j]), N), np.sin(THETA), atol=1e-15
+    )
 
 
 def test_linear_wear_of_a_sine_has_the_frf_phase() -> None:
@@ -223,11 +225,16 @@ def test_predictor_equals_repeated_update_profile() -> None:
         scale = np.max(np.abs(current))
         assert np.max(np.abs(result.profiles_m[i] - current)) <= 1e-10 * scale, i
     c_first = order_coefficients(result.profiles_m[1], m)
-    np.testing.assert_allclose(np.abs(c_first) / np.abs(order_coefficients(profile, m)),
-                               result.growth_per_iteration, rtol=1e-10)
-    np.testing.assert_allclose(result.growth_per_iteration,
-                               growth_ratio(k * np.abs(h), np.mod(np.angle(h), 2 * math.pi)),
-                               rtol=1e-12)
+    np.testing.assert_allclose(
+        np.abs(c_first) / np.abs(order_coefficients(profile, m)),
+        result.growth_per_iteration,
+        rtol=1e-10,
+    )
+    np.testing.assert_allclose(
+        result.growth_per_iteration,
+        growth_ratio(k * np.abs(h), np.mod(np.angle(h), 2 * math.pi)),
+        rtol=1e-12,
+    )
     assert result.represented_revolutions[-1] == pytest.approx(iterations * k)
     assert result.revolutions_per_iteration == 5
 

@@ -1,4 +1,4 @@
-"""Tests of polywear_ros.oor.loop: the per-wheel prediction loop and its NPZ state (resume)."""
+"""Tests of prediction.loop: the per-wheel prediction loop and its NPZ state (resume)."""
 
 from __future__ import annotations
 
@@ -8,11 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from polywear_ros.errors import InputError
-from polywear_ros.oor.accumulate import accumulate_wear
-from polywear_ros.oor.evolution import update_profile
-from polywear_ros.oor.loop import IterationResult, PredictionLoop
-from polywear_ros.oor.profile import theta_grid
+from polywear_ros.core.errors import InputError
+from polywear_ros.physics.oor.profile import theta_grid
+from polywear_ros.programs.prediction.accumulate import accumulate_wear
+from polywear_ros.programs.prediction.evolution import update_profile
+from polywear_ros.programs.prediction.loop import IterationResult, PredictionLoop
 
 TWO_PI = 2.0 * math.pi
 
@@ -50,8 +50,9 @@ def test_state_round_trip_and_resume(tmp_path: Path) -> None:
         assert again.iteration(wheel) == loop.iteration(wheel)
         assert again.distance_m(wheel) == loop.distance_m(wheel)
     # continuing after the resume gives what the uninterrupted loop gives
-    np.testing.assert_array_equal(_run(again, "1L", 1)[0].profile_m,
-                                  _run(loop, "1L", 1)[0].profile_m)
+    np.testing.assert_array_equal(
+        _run(again, "1L", 1)[0].profile_m, _run(loop, "1L", 1)[0].profile_m
+    )
 
 
 def test_bad_state_files(tmp_path: Path) -> None:

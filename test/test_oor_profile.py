@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from polywear_ros.errors import InputError
-from polywear_ros.oor.profile import (
+from polywear_ros.core.errors import InputError
+from polywear_ros.physics.oor.profile import (
     GRID_SIZE,
     curvature_processing,
     detrend_endpoints,

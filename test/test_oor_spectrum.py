@@ -1,4 +1,4 @@
-"""Tests of polywear_ros.oor.spectrum: Eq. 5-3 order levels, Eq. 5-2 one-third octaves, ISO 3095."""
+"""Tests of physics.oor.spectrum: Eq. 5-3 order levels, Eq. 5-2 one-third octaves, ISO 3095."""
 
 from __future__ import annotations
 
@@ -11,10 +11,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from polywear_ros.errors import InputError
-from polywear_ros.oor.evolution import growth_ratio
-from polywear_ros.oor.profile import GRID_SIZE, fourier_filter, theta_grid
-from polywear_ros.oor.spectrum import (
+from polywear_ros.core.errors import InputError
+from polywear_ros.physics.oor.profile import GRID_SIZE, fourier_filter, theta_grid
+from polywear_ros.physics.oor.spectrum import (
     dominant_order,
     iso3095_exceedance_db,
     iso3095_limit,
@@ -26,6 +25,7 @@ from polywear_ros.oor.spectrum import (
     third_octave_band_edges_per_m,
     third_octave_levels,
 )
+from polywear_ros.programs.prediction.evolution import growth_ratio
 
 C = 3.925
 TH = theta_grid()

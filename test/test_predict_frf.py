@@ -9,10 +9,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from polywear_ros.dynamics import frequency_response, load_model
-from polywear_ros.errors import InputError
-from polywear_ros.oor.evolution import tendency_curve
-from polywear_ros.oor.studies import local_wear_frf, tendency, wear_frf_sweep
+from polywear_ros.core.errors import InputError
+from polywear_ros.physics.dynamics import frequency_response, load_model
+from polywear_ros.programs.prediction.evolution import tendency_curve
+from polywear_ros.programs.prediction.studies import local_wear_frf, tendency, wear_frf_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 V70 = 70.0 / 3.6
@@ -67,8 +67,10 @@ def test_boundary_order_at_70_kmh_is_f2_c_over_v(sweep, model) -> None:
     h = local_wear_frf(model, V70, V70 * o / circ).frf
     grows = -h.real > 0
     last_growing = int(o[(o < 20) & grows].max())
-    print(f"f2 = {f2:.2f} Hz, boundary order {orders.boundary_orders[0]:.2f} (seed 12), last "
-          f"growing order of the linearized FRF {last_growing}")
+    print(
+        f"f2 = {f2:.2f} Hz, boundary order {orders.boundary_orders[0]:.2f} (seed 12), last "
+        f"growing order of the linearized FRF {last_growing}"
+    )
     assert abs(orders.boundary_orders[0] - f2 * circ / V70) < 1e-9
     assert abs(last_growing + 0.5 - f2 * circ / V70) <= 1.0
     assert orders.dominant_growing_order in (10, 11)  # seed: 11

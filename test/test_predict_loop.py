@@ -13,21 +13,25 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from polywear_ros.dynamics import load_model
-from polywear_ros.errors import InputError
-from polywear_ros.excitation.samples import equal_energy_white_noise
-from polywear_ros.excitation.track import track_from_profiles
-from polywear_ros.oor.evolution import frequency_domain_predictor
-from polywear_ros.oor.predict import (
+from polywear_ros.core.errors import InputError
+from polywear_ros.physics.dynamics import load_model
+from polywear_ros.physics.excitation.samples import equal_energy_white_noise
+from polywear_ros.physics.excitation.track import track_from_profiles
+from polywear_ros.physics.oor.profile import load_oor_csv
+from polywear_ros.physics.oor.spectrum import order_levels_db
+from polywear_ros.programs.prediction.evolution import frequency_domain_predictor
+from polywear_ros.programs.prediction.predict import (
     TrackSpec,
     history_path,
     load_predict_config,
     predict,
     run_prediction,
 )
-from polywear_ros.oor.profile import load_oor_csv
-from polywear_ros.oor.spectrum import order_levels_db
-from polywear_ros.oor.studies import linearity_check, order_frf, predictor_with_track
+from polywear_ros.programs.prediction.studies import (
+    linearity_check,
+    order_frf,
+    predictor_with_track,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 V70 = 70.0 / 3.6
@@ -41,8 +45,9 @@ def model():
 
 @pytest.fixture(scope="module")
 def measured() -> np.ndarray:
-    return load_oor_csv(ROOT / "data" / "measured_oor_example.csv", spikes="remove",
-                        circumference_m=3.927)
+    return load_oor_csv(
+        ROOT / "data" / "measured_oor_example.csv", spikes="remove", circumference_m=3.927
+    )
 
 
 @pytest.fixture(scope="module")
@@ -51,7 +56,8 @@ def h70(model) -> np.ndarray:
 
 
 def test_predictor_many_iterations_grow_below_and_diminish_above_the_boundary(
-        measured, h70) -> None:
+    measured, h70
+) -> None:
     """From the measured-like OOR at 70 km/h, no track: 10 iterations, k = 1e6 (Figure 3-8)."""
     pred = frequency_domain_predictor(measured, h70, K, 10, 5)
     change = pred.order_level_db[-1] - pred.order_level_db[0]
@@ -65,8 +71,16 @@ def test_predictor_many_iterations_grow_below_and_diminish_above_the_boundary(
 
 def test_time_domain_loop_agrees_with_the_predictor(model, measured, h70) -> None:
     """Two real iterations (5 revolutions each after the lead-in) against the predictor."""
-    loop = run_prediction(model, measured, iterations=2, speed_mps=V70, amplification=K,
-                          revolutions_per_iteration=5, max_order=40, progress=False)
+    loop = run_prediction(
+        model,
+        measured,
+        iterations=2,
+        speed_mps=V70,
+        amplification=K,
+        revolutions_per_iteration=5,
+        max_order=40,
+        progress=False,
+    )
     pred = frequency_domain_predictor(measured, h70, K, 2, 5)
     assert loop.profiles_m.shape == (3, 2, 4096)
     assert np.allclose(loop.profiles_m[:, 0], loop.profiles_m[:, 1], atol=1e-12)  # symmetric
@@ -77,8 +91,9 @@ def test_time_domain_loop_agrees_with_the_predictor(model, measured, h70) -> Non
         assert got[-1, o - 1] == pytest.approx(want[-1, o - 1], abs=0.3), o
     # order 11 starts in the noise (-41 dB) and grows in both; the loop adds the wear's
     # difference tone of orders 19 and 8 (non-linear in N), which the predictor leaves out
-    print(f"order 11 after 2 iterations: loop {got[-1, 10]:+.2f} dB, predictor "
-          f"{want[-1, 10]:+.2f} dB")
+    print(
+        f"order 11 after 2 iterations: loop {got[-1, 10]:+.2f} dB, predictor {want[-1, 10]:+.2f} dB"
+    )
     assert got[-1, 10] > 2.0
     assert want[-1, 10] > 2.0
     assert got[-1, 7] > 0 > got[-1, 18]  # order 8 grows, 19 diminishes
@@ -89,17 +104,27 @@ def test_time_domain_loop_agrees_with_the_predictor(model, measured, h70) -> Non
 
 def _short(model, measured, **kw):
     """Three short iterations with speed and k changing per iteration."""
-    return run_prediction(model, measured, iterations=3, speed_mps=[V70, 25.0, V70],
-                          amplification=[1e6, 5e5, 1e6], revolutions_per_iteration=1,
-                          settling_s=0.1, output_rate_hz=2000.0, progress=False, **kw)
+    return run_prediction(
+        model,
+        measured,
+        iterations=3,
+        speed_mps=[V70, 25.0, V70],
+        amplification=[1e6, 5e5, 1e6],
+        revolutions_per_iteration=1,
+        settling_s=0.1,
+        output_rate_hz=2000.0,
+        progress=False,
+        **kw,
+    )
 
 
 class _StopError(Exception):
     pass
 
 
-def test_stopped_run_resumes_and_ends_with_the_uninterrupted_result(model, measured,
-                                                                      tmp_path) -> None:
+def test_stopped_run_resumes_and_ends_with_the_uninterrupted_result(
+    model, measured, tmp_path
+) -> None:
     full = _short(model, measured, state_file=tmp_path / "a" / "state.npz")
 
     def stop_after_two(i: int, _loop) -> None:
@@ -121,9 +146,18 @@ def test_stopped_run_resumes_and_ends_with_the_uninterrupted_result(model, measu
     assert again.resumed_from == 3
     assert np.array_equal(again.profiles_m, full.profiles_m)
     with pytest.raises(InputError, match="state_file"):
-        run_prediction(model, measured, iterations=3, speed_mps=30.0,
-                       revolutions_per_iteration=1, settling_s=0.1, output_rate_hz=2000.0,
-                       state_file=state, resume=True, progress=False)
+        run_prediction(
+            model,
+            measured,
+            iterations=3,
+            speed_mps=30.0,
+            revolutions_per_iteration=1,
+            settling_s=0.1,
+            output_rate_hz=2000.0,
+            state_file=state,
+            resume=True,
+            progress=False,
+        )
 
 
 def test_bad_inputs(model, measured) -> None:
@@ -151,8 +185,7 @@ def test_linearity_of_oor_and_irregularity(model, measured) -> None:
     assert np.std(res.track_only_m) > 0
 
 
-def test_harmonic_irregularity_at_a_diminishing_order_grows_oor_only_to_its_level(
-        model) -> None:
+def test_harmonic_irregularity_at_a_diminishing_order_grows_oor_only_to_its_level(model) -> None:
     """Seed Figure 3-13: rail C/13, 10 um, k = 1e6, 10 iterations at 70 km/h (predictor)."""
     h_oor = order_frf(model, V70, 40, "oor")
     h_rail = order_frf(model, V70, 40, "rail_vertical")
@@ -163,8 +196,10 @@ def test_harmonic_irregularity_at_a_diminishing_order_grows_oor_only_to_its_leve
         res = predictor_with_track(np.zeros(4096), h_oor, e, K, 10)
         lv = res.order_level_db[:, order - 1]
         track_alone = res.track_only_level_db[-1, order - 1]
-        print(f"order {order}: level per iteration {np.round(lv[1:], 2)} dB, "
-              f"track alone {track_alone:.2f} dB")
+        print(
+            f"order {order}: level per iteration {np.round(lv[1:], 2)} dB, "
+            f"track alone {track_alone:.2f} dB"
+        )
         if expect_stop:  # diminishing order: stops near the irregularity's 20 dB
             assert lv[-1] == pytest.approx(20.0, abs=3.0)
             assert 0 <= lv[-1] - lv[-2] < 0.25  # the growth stops (seed: after about 5)
@@ -177,9 +212,16 @@ def test_harmonic_track_in_the_time_domain_loop(model) -> None:
     """One real iteration with the C/13 irregularity: W at order 13 is k H_rail A (linearity)."""
     circ = 2 * math.pi * model.parameters["wheelset.radius_m"]
     track = TrackSpec(kind="harmonic", wavelength_m=circ / 13, amplitude_m=10e-6)
-    res = run_prediction(model, np.zeros(4096), iterations=1, speed_mps=V70,
-                         amplification=K, track=track, revolutions_per_iteration=1,
-                         progress=False)
+    res = run_prediction(
+        model,
+        np.zeros(4096),
+        iterations=1,
+        speed_mps=V70,
+        amplification=K,
+        track=track,
+        revolutions_per_iteration=1,
+        progress=False,
+    )
     level = order_levels_db(res.profiles_m[1, 0], 40)[12]
     h_rail = order_frf(model, V70, 40, "rail_vertical")
     want = 20 * math.log10(K * abs(h_rail[12]) * 10e-6 / 1e-6)
@@ -201,8 +243,9 @@ def test_config_file_is_the_seed_figure_3_8_scenario() -> None:
 @pytest.mark.slow
 @pytest.mark.skipif(os.environ.get("POLYWEAR_SLOW") != "1", reason="seed-scale: POLYWEAR_SLOW=1")
 def test_seed_figure_3_8_scenario(tmp_path) -> None:
-    res = predict(ROOT / "config" / "predict_table3_1.yaml", state_file=tmp_path / "s.npz",
-                  progress=False)
+    res = predict(
+        ROOT / "config" / "predict_table3_1.yaml", state_file=tmp_path / "s.npz", progress=False
+    )
     change = res.order_level_db[-1, 0] - res.order_level_db[0, 0]
     assert int(np.argmax(change)) + 1 == 11
     assert np.all(change[11:14] < 0)  # 12, 13, 14 diminish (seed: 13 and above)

@@ -2,7 +2,8 @@
 
 A short scenario of config/predict_table3_1.yaml (Table 3-1 wheelset, the synthetic measured
 initial OOR data/measured_oor_example.csv, 70 km/h, no track irregularity): 2 iterations of
-2 revolutions, run in process (:func:`polywear_ros.oor.predict.predict`) and through the nodes
+2 revolutions, run in process (:func:`polywear_ros.programs.prediction.predict.predict`) and
+through the nodes
 vehicle_dynamics (iteration_mode) -> contact_wear -> oor_estimator (reset_after_iteration) ->
 /polywear/oor as a separate ``polywear`` process. The profiles must agree within 1e-6 relative;
 the measured difference is 0 (bit-identical: the same library calls on the same float64 samples,
@@ -19,7 +20,7 @@ import numpy as np
 import pytest
 from conftest import ROOT, polywear
 
-from polywear_ros.errors import InputError
+from polywear_ros.core.errors import InputError
 
 CONFIG = ROOT / "config" / "predict_table3_1.yaml"
 ITERATIONS = 2
@@ -28,16 +29,37 @@ SPEED_KMH = 70.0
 
 
 def test_over_ros_equals_in_process(ros_env: dict[str, str], tmp_path: Path) -> None:
-    from polywear_ros.oor.predict import predict
+    from polywear_ros.programs.prediction.predict import predict
 
     out = tmp_path / "ros"
-    proc = polywear(["predict", "--config", str(CONFIG), "--iterations", str(ITERATIONS),
-                     "--revolutions", str(REVOLUTIONS), "--speed-kmh", str(SPEED_KMH),
-                     "--out", str(out), "--over-ros"], env=ros_env, timeout=140.0, cwd=ROOT)
+    proc = polywear(
+        [
+            "predict",
+            "--config",
+            str(CONFIG),
+            "--iterations",
+            str(ITERATIONS),
+            "--revolutions",
+            str(REVOLUTIONS),
+            "--speed-kmh",
+            str(SPEED_KMH),
+            "--out",
+            str(out),
+            "--over-ros",
+        ],
+        env=ros_env,
+        timeout=140.0,
+        cwd=ROOT,
+    )
     log = out / "ros" / "nodes.log"
     assert proc.returncode == 0, (proc.stderr, log.read_text() if log.exists() else "")
-    expected = predict(CONFIG, iterations=ITERATIONS, revolutions_per_iteration=REVOLUTIONS,
-                       speed_mps=SPEED_KMH / 3.6, progress=False)
+    expected = predict(
+        CONFIG,
+        iterations=ITERATIONS,
+        revolutions_per_iteration=REVOLUTIONS,
+        speed_mps=SPEED_KMH / 3.6,
+        progress=False,
+    )
     with np.load(out / "prediction.npz") as data:
         got = np.array(data["profiles_m"])
         wheels = [str(w) for w in data["wheel_ids"]]
@@ -48,8 +70,10 @@ def test_over_ros_equals_in_process(ros_env: dict[str, str], tmp_path: Path) -> 
     change = float(np.max(np.abs(expected.profiles_m[-1] - expected.profiles_m[0])))
     assert change > 0.01 * scale  # the wear really changed the profiles (about 3.5 um of 37 um)
     diff = float(np.max(np.abs(got - expected.profiles_m)))
-    print(f"over-ros vs in-process: max |difference| {diff:.3e} m of max |profile| "
-          f"{scale:.3e} m (relative {diff / scale:.3e}); profile change {change:.3e} m")
+    print(
+        f"over-ros vs in-process: max |difference| {diff:.3e} m of max |profile| "
+        f"{scale:.3e} m (relative {diff / scale:.3e}); profile change {change:.3e} m"
+    )
     np.testing.assert_allclose(got, expected.profiles_m, rtol=1e-6, atol=1e-6 * scale)
     np.testing.assert_allclose(distance, expected.distance_m, rtol=1e-12)
     summary = json.loads((out / "summary.json").read_text())
@@ -63,9 +87,9 @@ def test_over_ros_equals_in_process(ros_env: dict[str, str], tmp_path: Path) -> 
 
 
 def test_unsupported_scenarios_are_rejected(tmp_path: Path) -> None:
-    from polywear_ros.commands.predict_ros import node_parameters
-    from polywear_ros.dynamics import load_model
-    from polywear_ros.oor.predict import TrackSpec, load_predict_config
+    from polywear_ros.cli.predict_ros import node_parameters
+    from polywear_ros.physics.dynamics import load_model
+    from polywear_ros.programs.prediction.predict import TrackSpec, load_predict_config
 
     cfg = replace(load_predict_config(CONFIG), iterations=2)
     model = load_model(cfg.model_config)

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from polywear_ros.report import HtmlReport, new_figure
+from polywear_ros.programs.report import HtmlReport, new_figure
 
 
 def test_report_writes_page_with_figure_and_table(tmp_path: Path) -> None:

@@ -1,4 +1,4 @@
-"""Parameter sweeps (polywear_ros.sweep): grid order and seeds, Dask vs serial, errors, storage.
+"""Parameter sweeps (studies.sweep): grid order and seeds, Dask vs serial, errors, storage.
 
 One LocalCluster (module fixture) serves the tests that use an existing scheduler; the tests of
 run_sweep's own local cluster (equality with serial, NUMBA_NUM_THREADS, shutdown after a failing
@@ -19,10 +19,10 @@ import psutil
 import pytest
 from distributed import Client, LocalCluster
 
-from polywear_ros import sweep
-from polywear_ros.contact import fastsim
-from polywear_ros.errors import InputError, SweepError
-from polywear_ros.sweep import (
+from polywear_ros.core.errors import InputError, SweepError
+from polywear_ros.physics.contact import fastsim
+from polywear_ros.programs.studies import sweep
+from polywear_ros.programs.studies.sweep import (
     SweepTask,
     grid,
     load_sweep,

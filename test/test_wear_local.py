@@ -13,10 +13,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from polywear_ros.contact import fastsim, kalker
-from polywear_ros.errors import InputError
-from polywear_ros.wear.global_ import global_wear_depth
-from polywear_ros.wear.local import (
+from polywear_ros.core.errors import InputError
+from polywear_ros.physics.contact import fastsim, kalker
+from polywear_ros.physics.wear.global_ import global_wear_depth
+from polywear_ros.physics.wear.local import (
     local_wear_depth,
     local_wear_depth_batch,
     local_wear_distribution,

@@ -9,8 +9,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from polywear_ros.errors import ConfigError, InputError
-from polywear_ros.wear.models import (
+from polywear_ros.core.errors import ConfigError, InputError
+from polywear_ros.physics.wear.models import (
     brr_regime,
     brr_wear_rate,
     kth_regime,
@@ -21,7 +21,7 @@ from polywear_ros.wear.models import (
     zobory_wear_coefficient,
     zobory_wear_rate,
 )
-from polywear_ros.wear.parameters import (
+from polywear_ros.physics.wear.parameters import (
     WearMaterial,
     WearParameters,
     load_wear_config,

@@ -13,11 +13,11 @@ import math
 import numpy as np
 import pytest
 
-from polywear_ros.contact import fastsim
-from polywear_ros.errors import InputError
-from polywear_ros.wear.coefficients import equivalent_coefficient
-from polywear_ros.wear.global_ import global_wear_depth, global_wear_index
-from polywear_ros.wear.local import local_wear_depth, local_wear_distribution
+from polywear_ros.core.errors import InputError
+from polywear_ros.physics.contact import fastsim
+from polywear_ros.physics.wear.coefficients import equivalent_coefficient
+from polywear_ros.physics.wear.global_ import global_wear_depth, global_wear_index
+from polywear_ros.physics.wear.local import local_wear_depth, local_wear_distribution
 
 # Inputs of Table 4-3.
 N = 122e3

@@ -20,7 +20,8 @@ from pathlib import Path
 import numpy as np
 
 NUMPY_INCLUDE = re.compile(
-    r"/opt/python/cp\d+-cp\d+t?/lib/python3\.\d+t?/site-packages/numpy/_core/include")
+    r"/opt/python/cp\d+-cp\d+t?/lib/python3\.\d+t?/site-packages/numpy/_core/include"
+)
 PYTHON_INCLUDE = re.compile(r"/opt/python/cp\d+-cp\d+t?/include/python3\.\d+t?")
 
 

@@ -7,8 +7,8 @@ message definition (from the project's type store) and offered QoS profiles, and
 ``metadata.yaml`` in rosbag2 format version 9, the version ROS 2 Jazzy's rosbag2 writes and reads.
 
 Every failure of the layers below (a missing path, a folder that is not a bag, a truncated or
-corrupt file, an unknown type) is raised as :class:`~polywear_ros.errors.BagError` or
-:class:`~polywear_ros.errors.MessageTypeError` with a message naming the path and the problem;
+corrupt file, an unknown type) is raised as :class:`~polywear_ros.core.errors.BagError` or
+:class:`~polywear_ros.core.errors.MessageTypeError` with a message naming the path and the problem;
 the original exception is kept as ``__cause__``.
 """
 
@@ -33,7 +33,7 @@ from rosbags.interfaces import (
 )
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 
-from polywear_ros.errors import BagError, InputError, MessageTypeError, PolywearError
+from polywear_ros.core.errors import BagError, InputError, MessageTypeError, PolywearError
 from polywear_ros.io.typestore import deserialize, msgdef
 
 if TYPE_CHECKING:

@@ -2,7 +2,7 @@
 
 Every node declares its parameters from a schema (a tuple of :class:`ParamSpec`); the same schema
 validates a ROS 2 parameter file (``node_name: ros__parameters: {...}``) read by the CLI and the
-values a running node received. All errors are :class:`~polywear_ros.errors.ConfigError` naming
+values a running node received. All errors are :class:`~polywear_ros.core.errors.ConfigError` naming
 the file, the parameter, the value and the allowed range, so a user sees one line, not a
 traceback.
 """
@@ -17,7 +17,7 @@ from typing import Any
 
 import yaml
 
-from polywear_ros.errors import ConfigError
+from polywear_ros.core.errors import ConfigError
 
 __all__ = [
     "ParamSpec",
@@ -62,8 +62,11 @@ class ParamSpec:
         if self.kind in ("int", "float", "float_list"):
             lo = "-inf" if self.minimum is None else f"{self.minimum:g}"
             hi = "inf" if self.maximum is None else f"{self.maximum:g}"
-            what = "a number" if self.kind == "float" else (
-                "an integer" if self.kind == "int" else "a list of numbers")
+            what = (
+                "a number"
+                if self.kind == "float"
+                else ("an integer" if self.kind == "int" else "a list of numbers")
+            )
             return f"{what} in [{lo}, {hi}]"
         return {"bool": "true or false", "str": "a string", "str_list": "a list of strings"}[
             self.kind
@@ -139,8 +142,9 @@ def validate_parameters(
     by_name = {spec.name: spec for spec in schema}
     for name in values:
         if name not in by_name and name != "use_sim_time" and not allow_unknown:
-            raise ConfigError(source, name, values[name],
-                              "a known parameter: " + ", ".join(sorted(by_name)))
+            raise ConfigError(
+                source, name, values[name], "a known parameter: " + ", ".join(sorted(by_name))
+            )
     checked: dict[str, Any] = {}
     for spec in schema:
         checked[spec.name] = _check_value(spec, values.get(spec.name, spec.default), source)
@@ -176,8 +180,12 @@ def load_parameter_file(path: str | Path, node_name: str) -> dict[str, Any]:
     if document is None:
         return {}
     if not isinstance(document, dict):
-        raise ConfigError(source, "<top level>", type(document).__name__,
-                          "a mapping of node names to {ros__parameters: ...}")
+        raise ConfigError(
+            source,
+            "<top level>",
+            type(document).__name__,
+            "a mapping of node names to {ros__parameters: ...}",
+        )
     values: dict[str, Any] = {}
     for key in ("/**", node_name, f"/{node_name}"):
         section = document.get(key)

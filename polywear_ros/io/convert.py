@@ -43,7 +43,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import yaml
 
-from polywear_ros.errors import ConfigError, InputError
+from polywear_ros.core.errors import ConfigError, InputError
 from polywear_ros.io.bags import QOS_SAMPLES, Storage, open_writer
 from polywear_ros.io.typestore import (
     AXLEBOX_TYPE,

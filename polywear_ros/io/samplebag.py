@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from polywear_ros.errors import InputError
+from polywear_ros.core.errors import InputError
 from polywear_ros.io.bags import QOS_SAMPLES, Storage, open_writer
 from polywear_ros.io.typestore import (
     AXLEBOX_TYPE,

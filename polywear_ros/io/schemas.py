@@ -8,310 +8,889 @@ from __future__ import annotations
 
 from polywear_ros.io.config import ParamSpec
 
-__all__ = ["BAG_RECORD", "BAG_REPLAY", "CONTACT_WEAR", "MONITOR", "OOR_ESTIMATOR", "SCHEMAS",
-           "TRACK_EXCITATION",
-           "VEHICLE_DYNAMICS"]
+__all__ = [
+    "BAG_RECORD",
+    "BAG_REPLAY",
+    "CONTACT_WEAR",
+    "MONITOR",
+    "OOR_ESTIMATOR",
+    "SCHEMAS",
+    "TRACK_EXCITATION",
+    "VEHICLE_DYNAMICS",
+]
 
 BAG_REPLAY: tuple[ParamSpec, ...] = (
-    ParamSpec("bag_path", "str", "",
-              "Path of the rosbag2 bag to replay (folder or .mcap/.db3 file)."),
-    ParamSpec("rate", "float", 1.0, "Replay rate, bag seconds per wall-clock second (like ros2 bag "
-              "play --rate).", minimum=0.01, maximum=1000.0),
+    ParamSpec(
+        "bag_path", "str", "", "Path of the rosbag2 bag to replay (folder or .mcap/.db3 file)."
+    ),
+    ParamSpec(
+        "rate",
+        "float",
+        1.0,
+        "Replay rate, bag seconds per wall-clock second (like ros2 bag play --rate).",
+        minimum=0.01,
+        maximum=1000.0,
+    ),
     ParamSpec("loop", "bool", False, "Start again from the beginning when the bag ends."),
-    ParamSpec("start_offset_s", "float", 0.0, "Skip this many seconds from the bag start, s.",
-              minimum=0.0),
+    ParamSpec(
+        "start_offset_s", "float", 0.0, "Skip this many seconds from the bag start, s.", minimum=0.0
+    ),
     ParamSpec("topics", "str_list", [], "Replay only these topics (empty: all topics)."),
     ParamSpec("remap", "str_list", [], "Topic remappings 'from:=to', applied to bag topics."),
-    ParamSpec("publish_clock", "bool", False, "Publish the bag time on /clock "
-              "(rosgraph_msgs/Clock)."),
-    ParamSpec("clock_rate_hz", "float", 100.0, "Rate of /clock messages, Hz.", minimum=0.1,
-              maximum=10000.0),
-    ParamSpec("wait_for_subscribers", "int", 1, "Wait until every replayed topic has at least this "
-              "many subscribers before the first message (0: do not wait).", minimum=0,
-              maximum=1000),
-    ParamSpec("wait_timeout_s", "float", 30.0, "Give up waiting for subscribers after this long "
-              "and exit with an error, s.", minimum=0.0),
-    ParamSpec("ack_timeout_s", "float", 10.0, "At the end, wait this long for reliable "
-              "subscribers to acknowledge every message, s.", minimum=0.0),
-    ParamSpec("timing_log", "str", "", "If set, write a CSV of scheduled and actual publish times "
-              "(bag_time_ns, scheduled_wall_s, publish_wall_s) for timing benchmarks."),
+    ParamSpec(
+        "publish_clock", "bool", False, "Publish the bag time on /clock (rosgraph_msgs/Clock)."
+    ),
+    ParamSpec(
+        "clock_rate_hz",
+        "float",
+        100.0,
+        "Rate of /clock messages, Hz.",
+        minimum=0.1,
+        maximum=10000.0,
+    ),
+    ParamSpec(
+        "wait_for_subscribers",
+        "int",
+        1,
+        "Wait until every replayed topic has at least this "
+        "many subscribers before the first message (0: do not wait).",
+        minimum=0,
+        maximum=1000,
+    ),
+    ParamSpec(
+        "wait_timeout_s",
+        "float",
+        30.0,
+        "Give up waiting for subscribers after this long and exit with an error, s.",
+        minimum=0.0,
+    ),
+    ParamSpec(
+        "ack_timeout_s",
+        "float",
+        10.0,
+        "At the end, wait this long for reliable subscribers to acknowledge every message, s.",
+        minimum=0.0,
+    ),
+    ParamSpec(
+        "timing_log",
+        "str",
+        "",
+        "If set, write a CSV of scheduled and actual publish times "
+        "(bag_time_ns, scheduled_wall_s, publish_wall_s) for timing benchmarks.",
+    ),
 )
 
 BAG_RECORD: tuple[ParamSpec, ...] = (
     ParamSpec("output", "str", "", "Folder of the bag to write (must not exist yet)."),
-    ParamSpec("storage", "str", "mcap", "Storage plugin of the written bag.",
-              choices=("mcap", "sqlite3")),
-    ParamSpec("topics", "str_list", [], "Topics to record (empty: every topic discovered whose "
-              "type is known, like ros2 bag record --all)."),
-    ParamSpec("discovery_period_s", "float", 0.2, "How often to look for new topics, s.",
-              minimum=0.01, maximum=60.0),
-    ParamSpec("max_duration_s", "float", 0.0, "Stop after this long, s (0: until SIGINT).",
-              minimum=0.0),
-    ParamSpec("max_messages", "int", 0, "Stop after this many messages (0: no limit).",
-              minimum=0),
+    ParamSpec(
+        "storage", "str", "mcap", "Storage plugin of the written bag.", choices=("mcap", "sqlite3")
+    ),
+    ParamSpec(
+        "topics",
+        "str_list",
+        [],
+        "Topics to record (empty: every topic discovered whose "
+        "type is known, like ros2 bag record --all).",
+    ),
+    ParamSpec(
+        "discovery_period_s",
+        "float",
+        0.2,
+        "How often to look for new topics, s.",
+        minimum=0.01,
+        maximum=60.0,
+    ),
+    ParamSpec(
+        "max_duration_s", "float", 0.0, "Stop after this long, s (0: until SIGINT).", minimum=0.0
+    ),
+    ParamSpec("max_messages", "int", 0, "Stop after this many messages (0: no limit).", minimum=0),
 )
 
 CONTACT_WEAR: tuple[ParamSpec, ...] = (
-    ParamSpec("model", "str", "kth", "Wear model (seed Table 4-1): brr (global only), kth (local "
-              "only), usfd or zobory.", choices=("brr", "kth", "usfd", "zobory")),
-    ParamSpec("method", "str", "local", "Wear method: global (H = K* T gamma, Eq. 4-1) or local "
-              "(h = K# tau xi, Eq. 4-2).", choices=("global", "local")),
-    ParamSpec("local_method", "int", 1, "Local wear index: 1 = |tau| |xi| (Eq. 4-36), "
-              "2 = tau . xi (Eq. 4-37).", minimum=1, maximum=2),
-    ParamSpec("handling", "str", "average", "Local wear distribution: average (accumulate "
-              "longitudinally, average laterally) or maximum (largest strip).",
-              choices=("average", "maximum")),
-    ParamSpec("element_length", "str", "strip", "Local element length: strip (2 a(y) / nx, "
-              "Eq. 4-19) or nominal (2 a / nx, Eq. 4-20).", choices=("strip", "nominal")),
-    ParamSpec("nx", "int", 50, "FASTSIM elements along the rolling direction per strip.",
-              minimum=1, maximum=1000),
-    ParamSpec("ny", "int", 50, "FASTSIM strips across the contact patch.", minimum=1,
-              maximum=1000),
-    ParamSpec("friction", "float", 0.3, "Wheel-rail friction coefficient mu [-].",
-              minimum=0.01, maximum=1.0),
-    ParamSpec("shear_modulus_pa", "float", 8.1e10, "Combined shear modulus G of wheel and rail "
-              "[Pa].", minimum=1.0e9, maximum=1.0e12),
-    ParamSpec("poisson_ratio", "float", 0.3, "Poisson ratio [-]; gives Kalker's C11, C22, C23 "
-              "when a ContactState carries none (empty kalker_c* arrays).", minimum=0.0,
-              maximum=0.5),
-    ParamSpec("density_kgpm3", "float", 7850.0, "Wheel material density rho [kg/m^3] (USFD, "
-              "Zobory).", minimum=1000.0, maximum=20000.0),
-    ParamSpec("hardness_pa", "float", 2.94e9, "Wheel material hardness H [Pa] (KTH).",
-              minimum=1.0e8, maximum=1.0e11),
-    ParamSpec("bound", "str", "parabolic", "FASTSIM traction bound: parabolic (FASTSIM default) "
-              "or elliptic (Hertz pressure).", choices=("parabolic", "elliptic")),
-    ParamSpec("regimes", "bool", True, "Apply the wear regimes of Table 4-1 (false: mild "
-              "coefficient everywhere)."),
-    ParamSpec("wear_constants_file", "str", "", "ROS 2 parameter file with a 'wear' block of "
-              "model constants (config/wear_models.yaml); empty: the library's Table 4-1 "
-              "defaults."),
+    ParamSpec(
+        "model",
+        "str",
+        "kth",
+        "Wear model (seed Table 4-1): brr (global only), kth (local only), usfd or zobory.",
+        choices=("brr", "kth", "usfd", "zobory"),
+    ),
+    ParamSpec(
+        "method",
+        "str",
+        "local",
+        "Wear method: global (H = K* T gamma, Eq. 4-1) or local (h = K# tau xi, Eq. 4-2).",
+        choices=("global", "local"),
+    ),
+    ParamSpec(
+        "local_method",
+        "int",
+        1,
+        "Local wear index: 1 = |tau| |xi| (Eq. 4-36), 2 = tau . xi (Eq. 4-37).",
+        minimum=1,
+        maximum=2,
+    ),
+    ParamSpec(
+        "handling",
+        "str",
+        "average",
+        "Local wear distribution: average (accumulate "
+        "longitudinally, average laterally) or maximum (largest strip).",
+        choices=("average", "maximum"),
+    ),
+    ParamSpec(
+        "element_length",
+        "str",
+        "strip",
+        "Local element length: strip (2 a(y) / nx, Eq. 4-19) or nominal (2 a / nx, Eq. 4-20).",
+        choices=("strip", "nominal"),
+    ),
+    ParamSpec(
+        "nx",
+        "int",
+        50,
+        "FASTSIM elements along the rolling direction per strip.",
+        minimum=1,
+        maximum=1000,
+    ),
+    ParamSpec("ny", "int", 50, "FASTSIM strips across the contact patch.", minimum=1, maximum=1000),
+    ParamSpec(
+        "friction",
+        "float",
+        0.3,
+        "Wheel-rail friction coefficient mu [-].",
+        minimum=0.01,
+        maximum=1.0,
+    ),
+    ParamSpec(
+        "shear_modulus_pa",
+        "float",
+        8.1e10,
+        "Combined shear modulus G of wheel and rail [Pa].",
+        minimum=1.0e9,
+        maximum=1.0e12,
+    ),
+    ParamSpec(
+        "poisson_ratio",
+        "float",
+        0.3,
+        "Poisson ratio [-]; gives Kalker's C11, C22, C23 "
+        "when a ContactState carries none (empty kalker_c* arrays).",
+        minimum=0.0,
+        maximum=0.5,
+    ),
+    ParamSpec(
+        "density_kgpm3",
+        "float",
+        7850.0,
+        "Wheel material density rho [kg/m^3] (USFD, Zobory).",
+        minimum=1000.0,
+        maximum=20000.0,
+    ),
+    ParamSpec(
+        "hardness_pa",
+        "float",
+        2.94e9,
+        "Wheel material hardness H [Pa] (KTH).",
+        minimum=1.0e8,
+        maximum=1.0e11,
+    ),
+    ParamSpec(
+        "bound",
+        "str",
+        "parabolic",
+        "FASTSIM traction bound: parabolic (FASTSIM default) or elliptic (Hertz pressure).",
+        choices=("parabolic", "elliptic"),
+    ),
+    ParamSpec(
+        "regimes",
+        "bool",
+        True,
+        "Apply the wear regimes of Table 4-1 (false: mild coefficient everywhere).",
+    ),
+    ParamSpec(
+        "wear_constants_file",
+        "str",
+        "",
+        "ROS 2 parameter file with a 'wear' block of "
+        "model constants (config/wear_models.yaml); empty: the library's Table 4-1 "
+        "defaults.",
+    ),
 )
 
 OOR_ESTIMATOR: tuple[ParamSpec, ...] = (
-    ParamSpec("mode", "str", "simulation", "simulation: accumulate WearIncrement blocks and "
-              "update each wheel's OOR (seed 3.2 prediction loop); measured: estimate each "
-              "wheel's OOR from /polywear/axlebox/measured over a sliding window of revolutions "
-              "(polywear_ros.monitoring.pipeline) and publish it on /polywear/oor/estimated.",
-              choices=("simulation", "measured")),
-    ParamSpec("revolutions_per_iteration", "int", 5, "Wheel revolutions whose wear is averaged "
-              "per iteration (seed 3.3.4: 1 is enough for OOR alone, about 1000 with random "
-              "track irregularity).", minimum=1, maximum=1000000),
-    ParamSpec("amplification", "float", 1.0e6, "Amplification coefficient k [-]: one iteration "
-              "stands for k revolutions of the averaged wear, OOR_new = OOR - k W (seed 3.2.2; "
-              "1e6 in 3.3.3, 1e4 with random track irregularity in 3.3.7).", minimum=0.0,
-              maximum=1.0e12),
-    ParamSpec("max_order", "int", 40, "Highest OOR order kept by the modified Fourier filter, "
-              "and the length of order_level_db (seed 3.3.3 filters above 40).", minimum=1,
-              maximum=32767),
-    ParamSpec("grid_size", "int", 4096, "Points of the circumferential grid N (MODELS.md; must "
-              "exceed 2 max_order).", minimum=16, maximum=65536),
-    ParamSpec("nominal_radius_m", "float", 0.625, "Nominal wheel radius r0, m (seed Table 3-1); "
-              "gives the circumference 2 pi r0 for the represented distance and CSV arc "
-              "lengths.", minimum=0.1, maximum=2.0),
-    ParamSpec("initial_profile_csv", "str", "", "Measured OOR CSV (polywear_ros.oor.profile."
-              "load_oor_csv) used as the initial profile of every wheel without its own; empty: "
-              "zeros."),
-    ParamSpec("initial_profiles", "str_list", [], "Per-wheel initial profiles as "
-              "'wheel_id=path.csv' entries (override initial_profile_csv)."),
-    ParamSpec("csv_angle_unit", "str", "deg", "Angle column unit of the CSV files: deg, rad or "
-              "m (arc length).", choices=("deg", "rad", "m")),
-    ParamSpec("csv_value_unit", "str", "um", "Radius deviation column unit of the CSV files.",
-              choices=("m", "mm", "um")),
-    ParamSpec("csv_angle_direction", "str", "with_rolling", "Which way the CSV angle runs "
-              "against the theta convention of MODELS.md.",
-              choices=("with_rolling", "against_rolling")),
-    ParamSpec("wheels", "str_list", [], "Wheels whose initial (or resumed) profile is published "
-              "at start-up (wheels in initial_profiles and in the state file are published "
-              "anyway); wear of any other wheel id is accepted too."),
-    ParamSpec("state_file", "str", "", "NPZ file of the profiles and iteration counters, saved "
-              "after every iteration and reloaded at start if present (resume); empty: no "
-              "state is kept."),
+    ParamSpec(
+        "mode",
+        "str",
+        "simulation",
+        "simulation: accumulate WearIncrement blocks and "
+        "update each wheel's OOR (seed 3.2 prediction loop); measured: estimate each "
+        "wheel's OOR from /polywear/axlebox/measured over a sliding window of revolutions "
+        "(polywear_ros.programs.monitoring.pipeline) and publish it on /polywear/oor/estimated.",
+        choices=("simulation", "measured"),
+    ),
+    ParamSpec(
+        "revolutions_per_iteration",
+        "int",
+        5,
+        "Wheel revolutions whose wear is averaged "
+        "per iteration (seed 3.3.4: 1 is enough for OOR alone, about 1000 with random "
+        "track irregularity).",
+        minimum=1,
+        maximum=1000000,
+    ),
+    ParamSpec(
+        "amplification",
+        "float",
+        1.0e6,
+        "Amplification coefficient k [-]: one iteration "
+        "stands for k revolutions of the averaged wear, OOR_new = OOR - k W (seed 3.2.2; "
+        "1e6 in 3.3.3, 1e4 with random track irregularity in 3.3.7).",
+        minimum=0.0,
+        maximum=1.0e12,
+    ),
+    ParamSpec(
+        "max_order",
+        "int",
+        40,
+        "Highest OOR order kept by the modified Fourier filter, "
+        "and the length of order_level_db (seed 3.3.3 filters above 40).",
+        minimum=1,
+        maximum=32767,
+    ),
+    ParamSpec(
+        "grid_size",
+        "int",
+        4096,
+        "Points of the circumferential grid N (MODELS.md; must exceed 2 max_order).",
+        minimum=16,
+        maximum=65536,
+    ),
+    ParamSpec(
+        "nominal_radius_m",
+        "float",
+        0.625,
+        "Nominal wheel radius r0, m (seed Table 3-1); "
+        "gives the circumference 2 pi r0 for the represented distance and CSV arc "
+        "lengths.",
+        minimum=0.1,
+        maximum=2.0,
+    ),
+    ParamSpec(
+        "initial_profile_csv",
+        "str",
+        "",
+        "Measured OOR CSV (polywear_ros.physics.oor.profile."
+        "load_oor_csv) used as the initial profile of every wheel without its own; empty: "
+        "zeros.",
+    ),
+    ParamSpec(
+        "initial_profiles",
+        "str_list",
+        [],
+        "Per-wheel initial profiles as 'wheel_id=path.csv' entries (override initial_profile_csv).",
+    ),
+    ParamSpec(
+        "csv_angle_unit",
+        "str",
+        "deg",
+        "Angle column unit of the CSV files: deg, rad or m (arc length).",
+        choices=("deg", "rad", "m"),
+    ),
+    ParamSpec(
+        "csv_value_unit",
+        "str",
+        "um",
+        "Radius deviation column unit of the CSV files.",
+        choices=("m", "mm", "um"),
+    ),
+    ParamSpec(
+        "csv_angle_direction",
+        "str",
+        "with_rolling",
+        "Which way the CSV angle runs against the theta convention of MODELS.md.",
+        choices=("with_rolling", "against_rolling"),
+    ),
+    ParamSpec(
+        "wheels",
+        "str_list",
+        [],
+        "Wheels whose initial (or resumed) profile is published "
+        "at start-up (wheels in initial_profiles and in the state file are published "
+        "anyway); wear of any other wheel id is accepted too.",
+    ),
+    ParamSpec(
+        "state_file",
+        "str",
+        "",
+        "NPZ file of the profiles and iteration counters, saved "
+        "after every iteration and reloaded at start if present (resume); empty: no "
+        "state is kept.",
+    ),
     ParamSpec("frame_id", "str", "wheel", "header.frame_id of the published OorProfile."),
-    ParamSpec("reset_after_iteration", "bool", False, "Simulation mode: when a block completes "
-              "a wheel's iteration, drop the rest of that block instead of starting the next "
-              "iteration with it (each iteration is its own run, as in polywear predict and "
-              "vehicle_dynamics iteration_mode)."),
+    ParamSpec(
+        "reset_after_iteration",
+        "bool",
+        False,
+        "Simulation mode: when a block completes "
+        "a wheel's iteration, drop the rest of that block instead of starting the next "
+        "iteration with it (each iteration is its own run, as in polywear predict and "
+        "vehicle_dynamics iteration_mode).",
+    ),
 )
 
 MONITOR: tuple[ParamSpec, ...] = (
-    ParamSpec("estimate_in_monitor", "bool", True, "Estimate each wheel's OOR from "
-              "/polywear/axlebox/measured in the monitor (pipeline of polywear_ros.monitoring."
-              "pipeline); a wheel with a recent OorProfile on /polywear/oor/estimated uses that "
-              "instead."),
-    ParamSpec("channel_map", "str_list", [], "Channels to monitor as 'channel=wheel' or "
-              "'channel=wheel:radius_m' (empty: every channel named axle<N>_<left|right>_z is "
-              "wheel <N>L/<N>R with nominal_radius_m)."),
-    ParamSpec("nominal_radius_m", "float", 0.625, "Rolling radius of wheels without their own "
-              "in channel_map, m (seed Table 3-1).", minimum=0.1, maximum=2.0),
-    ParamSpec("window_revolutions", "int", 16, "Wheel revolutions averaged per estimate "
-              "(synchronous average).", minimum=2, maximum=100000),
-    ParamSpec("hop_revolutions", "int", 8, "New revolutions between two estimates of a "
-              "wheel.", minimum=1, maximum=100000),
-    ParamSpec("gap_tolerance", "float", 0.5, "A block starting more than this many sample "
-              "periods away from where the previous one ended splits the window.",
-              minimum=0.0, maximum=1.0e6),
-    ParamSpec("max_order", "int", 40, "Highest OOR order estimated (<= "
-              "samples_per_revolution / 4).", minimum=1, maximum=1024),
-    ParamSpec("samples_per_revolution", "int", 256, "Angle-domain points per wheel turn "
-              "(even).", minimum=8, maximum=65536),
-    ParamSpec("min_snr_db", "float", 10.0, "SNR an order needs to enter the reconstructed "
-              "profile, run-out and dominant order, dB.", minimum=-100.0, maximum=200.0),
-    ParamSpec("frf_kind", "str", "model", "FRF of axle-box acceleration per OOR: model (the "
-              "dynamics model of model_config, linearized) or analytic_sdof (test/diagnostic "
-              "oscillator frf_f0_hz, frf_zeta; not a vehicle model).",
-              choices=("model", "analytic_sdof")),
-    ParamSpec("model_config", "str", "config/locomotive.yaml", "Dynamics parameter file "
-              "of the FRF (polywear_ros.dynamics.load_model): absolute, relative to the working "
-              "directory, else to the package share folder."),
-    ParamSpec("frf_excitation", "str", "oor", "FRF of a wheel inverted alone (no partner "
-              "mapped; wheels mapped together are inverted jointly through the per-wheel FRF "
-              "matrix): oor, the same OOR on every model wheel ('oor'); per_wheel, only the "
-              "wheel itself ('oor_<wheel>').", choices=("oor", "per_wheel")),
-    ParamSpec("model_wheels", "str_list", [], "Model wheel standing for a monitored wheel, "
-              "'2L=1L' (default: the same id, else the same side of axle ((N-1) mod "
-              "n_axles) + 1)."),
-    ParamSpec("frf_speed_bin_mps", "float", 0.5, "Width of the speed bins the model FRF is "
-              "computed for (once per bin, at its centre), m/s.", minimum=0.01, maximum=50.0),
-    ParamSpec("frf_df_hz", "float", 0.25, "Frequency step of the cached model FRF grid, Hz "
-              "(orders are interpolated on it).", minimum=0.001, maximum=50.0),
-    ParamSpec("frf_f0_hz", "float", 80.0, "analytic_sdof only: natural frequency, Hz.",
-              minimum=0.1, maximum=10000.0),
-    ParamSpec("frf_zeta", "float", 0.2, "analytic_sdof only: damping ratio.", minimum=0.001,
-              maximum=10.0),
-    ParamSpec("depot_runout_limit_m", "float", 2.0e-4, "Depot re-profiling run-out limit, m "
-              "(seed 5.3: 0.2 mm).", minimum=1.0e-6, maximum=5.0e-3),
-    ParamSpec("warn_fraction", "float", 0.8, "WARN from this fraction of a limit.",
-              minimum=0.01, maximum=0.99),
-    ParamSpec("hysteresis", "float", 0.05, "A level clears only below threshold x (1 - "
-              "hysteresis).", minimum=0.0, maximum=0.9),
-    ParamSpec("limits_file", "str", "", "Order/speed limits file (CSV or YAML, schema of "
-              "polywear_ros.monitoring.limits); empty: the depot limit only."),
-    ParamSpec("limits_interpolation", "str", "linear", "Order limits between the file's "
-              "speeds.", choices=("linear", "nearest")),
-    ParamSpec("stale_timeout_s", "float", 60.0, "A wheel without data for this long is STALE, "
-              "s.", minimum=0.1, maximum=1.0e6),
-    ParamSpec("alert_period_s", "float", 5.0, "Every wheel's alert is published again at this "
-              "period, s (and at once on a change).", minimum=0.1, maximum=3600.0),
-    ParamSpec("alert_log", "str", "", "JSONL file every alert is appended to (fsync per line) "
-              "and the last state of every wheel is reloaded from at start; empty: none."),
-    ParamSpec("log_changes_only", "bool", False, "Write only alerts whose level changed to "
-              "alert_log."),
-    ParamSpec("forecast_model", "str", "exponential", "Run-out trend of the distance-to-limit "
-              "forecast.", choices=("exponential", "linear")),
-    ParamSpec("forecast_min_points", "int", 3, "Fewest estimates since re-profiling for a "
-              "forecast.", minimum=2, maximum=100000),
-    ParamSpec("reprofile_drop_fraction", "float", 0.5, "A run-out below this fraction of the "
-              "history's largest is a re-profiling: the forecast history restarts.",
-              minimum=0.0, maximum=1.0),
-    ParamSpec("comparison_window_s", "float", 2.0, "Seconds of measured and simulated "
-              "acceleration compared per channel, s.", minimum=0.01, maximum=3600.0),
-    ParamSpec("comparison_speed_tolerance", "float", 0.05, "Largest relative speed difference "
-              "of a measured and a simulated record compared.", minimum=0.0, maximum=1.0),
-    ParamSpec("comparison_f_min_hz", "float", 5.0, "Lowest one-third octave band edge of the "
-              "comparison, Hz.", minimum=0.1, maximum=10000.0),
-    ParamSpec("oor_topic_timeout_s", "float", 0.0, "A wheel uses /polywear/oor/estimated "
-              "instead of its own estimate while its last OorProfile is younger than this, s "
-              "(0: stale_timeout_s).", minimum=0.0, maximum=1.0e6),
+    ParamSpec(
+        "estimate_in_monitor",
+        "bool",
+        True,
+        "Estimate each wheel's OOR from "
+        "/polywear/axlebox/measured in the monitor (pipeline of polywear_ros.programs.monitoring."
+        "pipeline); a wheel with a recent OorProfile on /polywear/oor/estimated uses that "
+        "instead.",
+    ),
+    ParamSpec(
+        "channel_map",
+        "str_list",
+        [],
+        "Channels to monitor as 'channel=wheel' or "
+        "'channel=wheel:radius_m' (empty: every channel named axle<N>_<left|right>_z is "
+        "wheel <N>L/<N>R with nominal_radius_m).",
+    ),
+    ParamSpec(
+        "nominal_radius_m",
+        "float",
+        0.625,
+        "Rolling radius of wheels without their own in channel_map, m (seed Table 3-1).",
+        minimum=0.1,
+        maximum=2.0,
+    ),
+    ParamSpec(
+        "window_revolutions",
+        "int",
+        16,
+        "Wheel revolutions averaged per estimate (synchronous average).",
+        minimum=2,
+        maximum=100000,
+    ),
+    ParamSpec(
+        "hop_revolutions",
+        "int",
+        8,
+        "New revolutions between two estimates of a wheel.",
+        minimum=1,
+        maximum=100000,
+    ),
+    ParamSpec(
+        "gap_tolerance",
+        "float",
+        0.5,
+        "A block starting more than this many sample "
+        "periods away from where the previous one ended splits the window.",
+        minimum=0.0,
+        maximum=1.0e6,
+    ),
+    ParamSpec(
+        "max_order",
+        "int",
+        40,
+        "Highest OOR order estimated (<= samples_per_revolution / 4).",
+        minimum=1,
+        maximum=1024,
+    ),
+    ParamSpec(
+        "samples_per_revolution",
+        "int",
+        256,
+        "Angle-domain points per wheel turn (even).",
+        minimum=8,
+        maximum=65536,
+    ),
+    ParamSpec(
+        "min_snr_db",
+        "float",
+        10.0,
+        "SNR an order needs to enter the reconstructed profile, run-out and dominant order, dB.",
+        minimum=-100.0,
+        maximum=200.0,
+    ),
+    ParamSpec(
+        "frf_kind",
+        "str",
+        "model",
+        "FRF of axle-box acceleration per OOR: model (the "
+        "dynamics model of model_config, linearized) or analytic_sdof (test/diagnostic "
+        "oscillator frf_f0_hz, frf_zeta; not a vehicle model).",
+        choices=("model", "analytic_sdof"),
+    ),
+    ParamSpec(
+        "model_config",
+        "str",
+        "config/locomotive.yaml",
+        "Dynamics parameter file "
+        "of the FRF (polywear_ros.physics.dynamics.load_model): absolute, relative to the working "
+        "directory, else to the package share folder.",
+    ),
+    ParamSpec(
+        "frf_excitation",
+        "str",
+        "oor",
+        "FRF of a wheel inverted alone (no partner "
+        "mapped; wheels mapped together are inverted jointly through the per-wheel FRF "
+        "matrix): oor, the same OOR on every model wheel ('oor'); per_wheel, only the "
+        "wheel itself ('oor_<wheel>').",
+        choices=("oor", "per_wheel"),
+    ),
+    ParamSpec(
+        "model_wheels",
+        "str_list",
+        [],
+        "Model wheel standing for a monitored wheel, "
+        "'2L=1L' (default: the same id, else the same side of axle ((N-1) mod "
+        "n_axles) + 1).",
+    ),
+    ParamSpec(
+        "frf_speed_bin_mps",
+        "float",
+        0.5,
+        "Width of the speed bins the model FRF is computed for (once per bin, at its centre), m/s.",
+        minimum=0.01,
+        maximum=50.0,
+    ),
+    ParamSpec(
+        "frf_df_hz",
+        "float",
+        0.25,
+        "Frequency step of the cached model FRF grid, Hz (orders are interpolated on it).",
+        minimum=0.001,
+        maximum=50.0,
+    ),
+    ParamSpec(
+        "frf_f0_hz",
+        "float",
+        80.0,
+        "analytic_sdof only: natural frequency, Hz.",
+        minimum=0.1,
+        maximum=10000.0,
+    ),
+    ParamSpec(
+        "frf_zeta", "float", 0.2, "analytic_sdof only: damping ratio.", minimum=0.001, maximum=10.0
+    ),
+    ParamSpec(
+        "depot_runout_limit_m",
+        "float",
+        2.0e-4,
+        "Depot re-profiling run-out limit, m (seed 5.3: 0.2 mm).",
+        minimum=1.0e-6,
+        maximum=5.0e-3,
+    ),
+    ParamSpec(
+        "warn_fraction",
+        "float",
+        0.8,
+        "WARN from this fraction of a limit.",
+        minimum=0.01,
+        maximum=0.99,
+    ),
+    ParamSpec(
+        "hysteresis",
+        "float",
+        0.05,
+        "A level clears only below threshold x (1 - hysteresis).",
+        minimum=0.0,
+        maximum=0.9,
+    ),
+    ParamSpec(
+        "limits_file",
+        "str",
+        "",
+        "Order/speed limits file (CSV or YAML, schema of "
+        "polywear_ros.programs.monitoring.limits); empty: the depot limit only.",
+    ),
+    ParamSpec(
+        "limits_interpolation",
+        "str",
+        "linear",
+        "Order limits between the file's speeds.",
+        choices=("linear", "nearest"),
+    ),
+    ParamSpec(
+        "stale_timeout_s",
+        "float",
+        60.0,
+        "A wheel without data for this long is STALE, s.",
+        minimum=0.1,
+        maximum=1.0e6,
+    ),
+    ParamSpec(
+        "alert_period_s",
+        "float",
+        5.0,
+        "Every wheel's alert is published again at this period, s (and at once on a change).",
+        minimum=0.1,
+        maximum=3600.0,
+    ),
+    ParamSpec(
+        "alert_log",
+        "str",
+        "",
+        "JSONL file every alert is appended to (fsync per line) "
+        "and the last state of every wheel is reloaded from at start; empty: none.",
+    ),
+    ParamSpec(
+        "log_changes_only", "bool", False, "Write only alerts whose level changed to alert_log."
+    ),
+    ParamSpec(
+        "forecast_model",
+        "str",
+        "exponential",
+        "Run-out trend of the distance-to-limit forecast.",
+        choices=("exponential", "linear"),
+    ),
+    ParamSpec(
+        "forecast_min_points",
+        "int",
+        3,
+        "Fewest estimates since re-profiling for a forecast.",
+        minimum=2,
+        maximum=100000,
+    ),
+    ParamSpec(
+        "reprofile_drop_fraction",
+        "float",
+        0.5,
+        "A run-out below this fraction of the "
+        "history's largest is a re-profiling: the forecast history restarts.",
+        minimum=0.0,
+        maximum=1.0,
+    ),
+    ParamSpec(
+        "comparison_window_s",
+        "float",
+        2.0,
+        "Seconds of measured and simulated acceleration compared per channel, s.",
+        minimum=0.01,
+        maximum=3600.0,
+    ),
+    ParamSpec(
+        "comparison_speed_tolerance",
+        "float",
+        0.05,
+        "Largest relative speed difference of a measured and a simulated record compared.",
+        minimum=0.0,
+        maximum=1.0,
+    ),
+    ParamSpec(
+        "comparison_f_min_hz",
+        "float",
+        5.0,
+        "Lowest one-third octave band edge of the comparison, Hz.",
+        minimum=0.1,
+        maximum=10000.0,
+    ),
+    ParamSpec(
+        "oor_topic_timeout_s",
+        "float",
+        0.0,
+        "A wheel uses /polywear/oor/estimated "
+        "instead of its own estimate while its last OorProfile is younger than this, s "
+        "(0: stale_timeout_s).",
+        minimum=0.0,
+        maximum=1.0e6,
+    ),
     ParamSpec("frame_id", "str", "wheel", "header.frame_id of the published alerts."),
 )
 
 #: Parameters of the measured mode, the same as the monitor's estimation parameters (one
 #: definition: the oor_estimator and the monitor run the same pipeline).
-_MEASURED_MODE = ("channel_map", "window_revolutions", "hop_revolutions", "gap_tolerance",
-                  "samples_per_revolution", "min_snr_db", "frf_kind", "model_config",
-                  "frf_excitation", "model_wheels", "frf_speed_bin_mps", "frf_df_hz",
-                  "frf_f0_hz", "frf_zeta")
+_MEASURED_MODE = (
+    "channel_map",
+    "window_revolutions",
+    "hop_revolutions",
+    "gap_tolerance",
+    "samples_per_revolution",
+    "min_snr_db",
+    "frf_kind",
+    "model_config",
+    "frf_excitation",
+    "model_wheels",
+    "frf_speed_bin_mps",
+    "frf_df_hz",
+    "frf_f0_hz",
+    "frf_zeta",
+)
 OOR_ESTIMATOR += tuple(p for p in MONITOR if p.name in _MEASURED_MODE)
 
 TRACK_EXCITATION: tuple[ParamSpec, ...] = (
-    ParamSpec("spectrum", "str", "fra5", "Track irregularity spectrum.",
-              choices=("fra1", "fra2", "fra3", "fra4", "fra5", "fra6", "german_low",
-                       "german_high", "china_trunk")),
-    ParamSpec("include", "str_list", [], "Channels to generate among vertical, cross_level, "
-              "alignment, gauge (empty: all the spectrum defines; china_trunk has no gauge).",
-              choices=("vertical", "cross_level", "alignment", "gauge")),
-    ParamSpec("band_m", "float_list", [1.0, 50.0], "Wavelength band [shortest, longest], m.",
-              minimum=0.001, maximum=10000.0),
-    ParamSpec("seed", "int", 0, "Base seed of the random sample (the same seed gives the same "
-              "track).", minimum=0, maximum=2**63 - 1),
-    ParamSpec("spacing_m", "float", 0.05, "Distance between samples, m (at most half the "
-              "shortest wavelength).", minimum=1.0e-4, maximum=10.0),
-    ParamSpec("length_m", "float", 0.0, "Track length to cover, m (0: forever, repeating a "
-              "sample of repeat_length_m).", minimum=0.0),
-    ParamSpec("repeat_length_m", "float", 2000.0, "With length_m = 0, length of the sample "
-              "that is repeated periodically (the random-phase sample is periodic, so the "
-              "repetition is seamless), m.", minimum=1.0, maximum=1.0e6),
-    ParamSpec("block_length_m", "float", 10.0, "Length of one published block, m.",
-              minimum=1.0e-3, maximum=1.0e5),
-    ParamSpec("lookahead_m", "float", 100.0, "Publish blocks up to this far ahead of the "
-              "vehicle position, m.", minimum=0.0),
-    ParamSpec("speed_mps", "float", 19.44, "Vehicle speed that advances the position with time "
-              "(also the speed before the first speed message when follow_speed_topic), m/s.",
-              minimum=0.0, maximum=200.0),
-    ParamSpec("follow_speed_topic", "bool", False, "Advance the position with the speed of "
-              "/polywear/vehicle/speed (geometry_msgs/TwistStamped, twist.linear.x)."),
-    ParamSpec("wait_for_subscribers", "int", 1, "Wait until the topic has at least this many "
-              "subscribers before the first block (0: do not wait).", minimum=0, maximum=1000),
-    ParamSpec("max_unacked_blocks", "int", 100, "Wait for reliable subscribers to acknowledge "
-              "every block after this many blocks (flow control).", minimum=1, maximum=1000),
-    ParamSpec("exit_when_done", "bool", True, "Exit (code 0) when length_m is covered and "
-              "every block is acknowledged; false: keep running idle."),
+    ParamSpec(
+        "spectrum",
+        "str",
+        "fra5",
+        "Track irregularity spectrum.",
+        choices=(
+            "fra1",
+            "fra2",
+            "fra3",
+            "fra4",
+            "fra5",
+            "fra6",
+            "german_low",
+            "german_high",
+            "china_trunk",
+        ),
+    ),
+    ParamSpec(
+        "include",
+        "str_list",
+        [],
+        "Channels to generate among vertical, cross_level, "
+        "alignment, gauge (empty: all the spectrum defines; china_trunk has no gauge).",
+        choices=("vertical", "cross_level", "alignment", "gauge"),
+    ),
+    ParamSpec(
+        "band_m",
+        "float_list",
+        [1.0, 50.0],
+        "Wavelength band [shortest, longest], m.",
+        minimum=0.001,
+        maximum=10000.0,
+    ),
+    ParamSpec(
+        "seed",
+        "int",
+        0,
+        "Base seed of the random sample (the same seed gives the same track).",
+        minimum=0,
+        maximum=2**63 - 1,
+    ),
+    ParamSpec(
+        "spacing_m",
+        "float",
+        0.05,
+        "Distance between samples, m (at most half the shortest wavelength).",
+        minimum=1.0e-4,
+        maximum=10.0,
+    ),
+    ParamSpec(
+        "length_m",
+        "float",
+        0.0,
+        "Track length to cover, m (0: forever, repeating a sample of repeat_length_m).",
+        minimum=0.0,
+    ),
+    ParamSpec(
+        "repeat_length_m",
+        "float",
+        2000.0,
+        "With length_m = 0, length of the sample "
+        "that is repeated periodically (the random-phase sample is periodic, so the "
+        "repetition is seamless), m.",
+        minimum=1.0,
+        maximum=1.0e6,
+    ),
+    ParamSpec(
+        "block_length_m",
+        "float",
+        10.0,
+        "Length of one published block, m.",
+        minimum=1.0e-3,
+        maximum=1.0e5,
+    ),
+    ParamSpec(
+        "lookahead_m",
+        "float",
+        100.0,
+        "Publish blocks up to this far ahead of the vehicle position, m.",
+        minimum=0.0,
+    ),
+    ParamSpec(
+        "speed_mps",
+        "float",
+        19.44,
+        "Vehicle speed that advances the position with time "
+        "(also the speed before the first speed message when follow_speed_topic), m/s.",
+        minimum=0.0,
+        maximum=200.0,
+    ),
+    ParamSpec(
+        "follow_speed_topic",
+        "bool",
+        False,
+        "Advance the position with the speed of "
+        "/polywear/vehicle/speed (geometry_msgs/TwistStamped, twist.linear.x).",
+    ),
+    ParamSpec(
+        "wait_for_subscribers",
+        "int",
+        1,
+        "Wait until the topic has at least this many "
+        "subscribers before the first block (0: do not wait).",
+        minimum=0,
+        maximum=1000,
+    ),
+    ParamSpec(
+        "max_unacked_blocks",
+        "int",
+        100,
+        "Wait for reliable subscribers to acknowledge "
+        "every block after this many blocks (flow control).",
+        minimum=1,
+        maximum=1000,
+    ),
+    ParamSpec(
+        "exit_when_done",
+        "bool",
+        True,
+        "Exit (code 0) when length_m is covered and "
+        "every block is acknowledged; false: keep running idle.",
+    ),
     ParamSpec("frame_id", "str", "track", "header.frame_id of the published blocks."),
 )
 
 VEHICLE_DYNAMICS: tuple[ParamSpec, ...] = (
-    ParamSpec("model_config", "str", "config/wheelset_table3_1.yaml", "Dynamics parameter file "
-              "(polywear_ros.dynamics.load_model): an absolute path, or relative to the working "
-              "directory, else to the package share folder (share/polywear_ros)."),
-    ParamSpec("speed_mps", "float", 19.44, "Constant vehicle speed V, m/s.", minimum=0.01,
-              maximum=200.0),
-    ParamSpec("block_s", "float", 0.1, "Simulated time per published block, s (rounded to whole "
-              "output samples).", minimum=1.0e-3, maximum=60.0),
-    ParamSpec("length_m", "float", 0.0, "Distance to simulate, m (0: until stopped).",
-              minimum=0.0),
-    ParamSpec("dt_s", "float", 1.0e-4, "Largest integration step, s (RK4 fixed step; reduced to "
-              "divide the output period).", minimum=1.0e-7, maximum=1.0e-4),
-    ParamSpec("output_rate_hz", "float", 5000.0, "Output sample rate of the contact and "
-              "axle-box blocks, Hz (<= 1 / dt_s).", minimum=1.0, maximum=1.0e7),
-    ParamSpec("traction_torque_nm", "float", 0.0, "Traction torque on each axle about +y, N m "
-              "(> 0 tractive, < 0 braking).", minimum=-1.0e6, maximum=1.0e6),
-    ParamSpec("use_irregularity_topic", "bool", True, "Run on the track irregularity of "
-              "/polywear/track/irregularity (a block is simulated only when the track covers "
-              "it); false: a perfect track."),
-    ParamSpec("irregularity_margin_m", "float", 1.0, "Track needed beyond both ends of a "
-              "block's contact positions before it is simulated, m.", minimum=0.0,
-              maximum=1000.0),
-    ParamSpec("realtime_factor", "float", 0.0, "Pacing: simulated seconds per wall-clock "
-              "second (0: as fast as possible; 1: real time).", minimum=0.0, maximum=1.0e6),
-    ParamSpec("revolutions_per_iteration", "int", 5, "OOR update boundary: the newest "
-              "OorProfile of a wheel takes effect when the wheel's rolling angle reaches the "
-              "next multiple of this many revolutions (0: at the next block).", minimum=0,
-              maximum=1000000),
-    ParamSpec("oor_wait_s", "float", 2.0, "Before the first block, wait up to this long for "
-              "the latched profile of a /polywear/oor publisher that is present, s (0: do not "
-              "wait).", minimum=0.0, maximum=600.0),
-    ParamSpec("wait_for_subscribers", "int", 1, "Wait until /polywear/contact has at least "
-              "this many subscribers before the first block (0: do not wait).", minimum=0,
-              maximum=1000),
-    ParamSpec("exit_when_done", "bool", True, "Exit (code 0) when length_m is simulated and "
-              "every block is acknowledged; false: keep running idle."),
-    ParamSpec("stamp_origin", "str", "ros_time", "Header stamps: ros_time (the node's clock at "
-              "the first block plus the simulated time) or zero (the simulated time itself).",
-              choices=("ros_time", "zero")),
+    ParamSpec(
+        "model_config",
+        "str",
+        "config/wheelset_table3_1.yaml",
+        "Dynamics parameter file "
+        "(polywear_ros.physics.dynamics.load_model): an absolute path, or relative to the working "
+        "directory, else to the package share folder (share/polywear_ros).",
+    ),
+    ParamSpec(
+        "speed_mps", "float", 19.44, "Constant vehicle speed V, m/s.", minimum=0.01, maximum=200.0
+    ),
+    ParamSpec(
+        "block_s",
+        "float",
+        0.1,
+        "Simulated time per published block, s (rounded to whole output samples).",
+        minimum=1.0e-3,
+        maximum=60.0,
+    ),
+    ParamSpec("length_m", "float", 0.0, "Distance to simulate, m (0: until stopped).", minimum=0.0),
+    ParamSpec(
+        "dt_s",
+        "float",
+        1.0e-4,
+        "Largest integration step, s (RK4 fixed step; reduced to divide the output period).",
+        minimum=1.0e-7,
+        maximum=1.0e-4,
+    ),
+    ParamSpec(
+        "output_rate_hz",
+        "float",
+        5000.0,
+        "Output sample rate of the contact and axle-box blocks, Hz (<= 1 / dt_s).",
+        minimum=1.0,
+        maximum=1.0e7,
+    ),
+    ParamSpec(
+        "traction_torque_nm",
+        "float",
+        0.0,
+        "Traction torque on each axle about +y, N m (> 0 tractive, < 0 braking).",
+        minimum=-1.0e6,
+        maximum=1.0e6,
+    ),
+    ParamSpec(
+        "use_irregularity_topic",
+        "bool",
+        True,
+        "Run on the track irregularity of "
+        "/polywear/track/irregularity (a block is simulated only when the track covers "
+        "it); false: a perfect track.",
+    ),
+    ParamSpec(
+        "irregularity_margin_m",
+        "float",
+        1.0,
+        "Track needed beyond both ends of a block's contact positions before it is simulated, m.",
+        minimum=0.0,
+        maximum=1000.0,
+    ),
+    ParamSpec(
+        "realtime_factor",
+        "float",
+        0.0,
+        "Pacing: simulated seconds per wall-clock second (0: as fast as possible; 1: real time).",
+        minimum=0.0,
+        maximum=1.0e6,
+    ),
+    ParamSpec(
+        "revolutions_per_iteration",
+        "int",
+        5,
+        "OOR update boundary: the newest "
+        "OorProfile of a wheel takes effect when the wheel's rolling angle reaches the "
+        "next multiple of this many revolutions (0: at the next block).",
+        minimum=0,
+        maximum=1000000,
+    ),
+    ParamSpec(
+        "oor_wait_s",
+        "float",
+        2.0,
+        "Before the first block, wait up to this long for "
+        "the latched profile of a /polywear/oor publisher that is present, s (0: do not "
+        "wait).",
+        minimum=0.0,
+        maximum=600.0,
+    ),
+    ParamSpec(
+        "wait_for_subscribers",
+        "int",
+        1,
+        "Wait until /polywear/contact has at least "
+        "this many subscribers before the first block (0: do not wait).",
+        minimum=0,
+        maximum=1000,
+    ),
+    ParamSpec(
+        "exit_when_done",
+        "bool",
+        True,
+        "Exit (code 0) when length_m is simulated and "
+        "every block is acknowledged; false: keep running idle.",
+    ),
+    ParamSpec(
+        "stamp_origin",
+        "str",
+        "ros_time",
+        "Header stamps: ros_time (the node's clock at "
+        "the first block plus the simulated time) or zero (the simulated time itself).",
+        choices=("ros_time", "zero"),
+    ),
     ParamSpec("frame_id", "str", "vehicle", "header.frame_id of the published blocks."),
-    ParamSpec("iteration_mode", "bool", False, "Prediction-loop iterations (polywear predict "
-              "--over-ros): every iteration is a new run from the static equilibrium at "
-              "distance 0 with the latest OorProfile of every wheel (a perfect track); the "
-              "settling_s lead-in is simulated, not published; then every wheel's samples "
-              "over exactly revolutions_per_iteration revolutions are published (through the "
-              "first sample at or past the end); the next run starts once every wheel has an "
-              "OorProfile of a higher iteration. length_m and use_irregularity_topic are not "
-              "used."),
-    ParamSpec("settling_s", "float", 0.3, "iteration_mode: lead-in simulated and not "
-              "published at the start of every run, s (as polywear predict).", minimum=0.0,
-              maximum=60.0),
-    ParamSpec("iterations", "int", 0, "iteration_mode: finish once every wheel's OorProfile "
-              "has reached this iteration (0: until stopped).", minimum=0, maximum=1000000),
+    ParamSpec(
+        "iteration_mode",
+        "bool",
+        False,
+        "Prediction-loop iterations (polywear predict "
+        "--over-ros): every iteration is a new run from the static equilibrium at "
+        "distance 0 with the latest OorProfile of every wheel (a perfect track); the "
+        "settling_s lead-in is simulated, not published; then every wheel's samples "
+        "over exactly revolutions_per_iteration revolutions are published (through the "
+        "first sample at or past the end); the next run starts once every wheel has an "
+        "OorProfile of a higher iteration. length_m and use_irregularity_topic are not "
+        "used.",
+    ),
+    ParamSpec(
+        "settling_s",
+        "float",
+        0.3,
+        "iteration_mode: lead-in simulated and not "
+        "published at the start of every run, s (as polywear predict).",
+        minimum=0.0,
+        maximum=60.0,
+    ),
+    ParamSpec(
+        "iterations",
+        "int",
+        0,
+        "iteration_mode: finish once every wheel's OorProfile "
+        "has reached this iteration (0: until stopped).",
+        minimum=0,
+        maximum=1000000,
+    ),
 )
 
 #: Every node's schema by executable name.

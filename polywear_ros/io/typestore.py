@@ -23,7 +23,8 @@ from rosbags.serde import SerdeError
 from rosbags.typesys import Stores, TypesysError, get_types_from_msg
 from rosbags.typesys import get_typestore as _rb_store
 
-from polywear_ros.errors import BagError, InputError, MessageTypeError
+from polywear_ros.core.errors import BagError, InputError, MessageTypeError
+from polywear_ros.core.paths import REPO_ROOT
 
 if TYPE_CHECKING:
     from collections.abc import Iterable, Mapping, Sequence
@@ -73,7 +74,7 @@ AXLEBOX_TYPE = f"{MSG_PACKAGE}/msg/AxleBoxAcceleration"
 TWIST_STAMPED_TYPE = "geometry_msgs/msg/TwistStamped"
 
 _NS_PER_S = 1_000_000_000
-_SOURCE_MSG_DIR = Path(__file__).resolve().parents[2] / "msg"
+_SOURCE_MSG_DIR = REPO_ROOT / "msg"
 
 
 def _candidate_msg_dirs() -> list[Path]:

@@ -18,7 +18,7 @@ from pathlib import Path
 import rclpy
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from polywear_ros.errors import ConfigError, MessageTypeError
+from polywear_ros.core.errors import ConfigError, MessageTypeError
 from polywear_ros.io.bags import BagWriter, open_writer, qos_profile
 from polywear_ros.io.schemas import BAG_RECORD
 from polywear_ros.io.typestore import msgdef
@@ -50,14 +50,16 @@ class BagRecordNode(PolywearNode):
         self._discover()
         self.get_logger().info(
             f"recording {'all topics' if not self.wanted else ', '.join(sorted(self.wanted))} "
-            f"into {self.output} ({params['storage']})")
+            f"into {self.output} ({params['storage']})"
+        )
 
     def _qos_for(self, topic: str) -> QoSProfile:
         infos = self.get_publishers_info_by_topic(topic)
         qos = QoSProfile(depth=SAMPLE_QOS.depth, history=SAMPLE_QOS.history)
         reliable = all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
         latched = bool(infos) and all(
-            i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
+            i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos
+        )
         qos.reliability = ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT
         qos.durability = DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE
         return qos
@@ -86,12 +88,18 @@ class BagRecordNode(PolywearNode):
                     self.get_logger().warning(f"not recording {topic}: {exc}")
                 continue
             qos = self._qos_for(topic)
-            self.writer.add_topic(topic, msgtype, qos_profile(
-                qos.depth,
-                reliable=qos.reliability == ReliabilityPolicy.RELIABLE,
-                transient_local=qos.durability == DurabilityPolicy.TRANSIENT_LOCAL))
+            self.writer.add_topic(
+                topic,
+                msgtype,
+                qos_profile(
+                    qos.depth,
+                    reliable=qos.reliability == ReliabilityPolicy.RELIABLE,
+                    transient_local=qos.durability == DurabilityPolicy.TRANSIENT_LOCAL,
+                ),
+            )
             self._recorded_subscriptions[topic] = self.create_subscription(
-                cls, topic, functools.partial(self._on_message, topic), qos, raw=True)
+                cls, topic, functools.partial(self._on_message, topic), qos, raw=True
+            )
             self.get_logger().info(f"subscribed to {topic} ({msgtype})")
 
     def _on_message(self, topic: str, data: bytes) -> None:

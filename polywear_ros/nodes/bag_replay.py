@@ -19,7 +19,7 @@ import rclpy
 from rclpy.duration import Duration
 from rosgraph_msgs.msg import Clock
 
-from polywear_ros.errors import ConfigError, PolywearError
+from polywear_ros.core.errors import ConfigError, PolywearError
 from polywear_ros.io.bags import check_types, iter_messages
 from polywear_ros.io.schemas import BAG_REPLAY
 from polywear_ros.nodes.base import ALERT_QOS, SAMPLE_QOS, PolywearNode, run_node
@@ -68,8 +68,9 @@ class BagReplayNode(PolywearNode):
             missing = sorted(set(selected) - set(self.types))
             if len(missing) == len(selected):
                 available = ", ".join(sorted(check_types(self.bag_path)))
-                raise ConfigError("<ros parameters>", "topics", selected,
-                                  f"topics of the bag ({available})")
+                raise ConfigError(
+                    "<ros parameters>", "topics", selected, f"topics of the bag ({available})"
+                )
             for topic in missing:
                 self.get_logger().warning(f"topic {topic} is not in {self.bag_path}")
         self.remaps = parse_remaps(params["remap"])
@@ -78,7 +79,8 @@ class BagReplayNode(PolywearNode):
             qos = ALERT_QOS if msgtype.endswith("/ReprofilingAlert") else SAMPLE_QOS
             out_topic = self.remaps.get(topic, topic)
             self.publishers_by_topic[topic] = self.create_publisher(
-                message_class(msgtype), out_topic, qos)
+                message_class(msgtype), out_topic, qos
+            )
             self.get_logger().info(f"replaying {topic} ({msgtype}) on {out_topic}")
         self._clock_publisher = None
         if params["publish_clock"]:
@@ -98,7 +100,8 @@ class BagReplayNode(PolywearNode):
             if self._bag_start_ns is None or self._clock_publisher is None:
                 return
             now_ns = self._bag_start_ns + int(
-                (time.monotonic() - self._wall_start) * self.rate * 1e9)
+                (time.monotonic() - self._wall_start) * self.rate * 1e9
+            )
         msg = Clock()
         msg.clock.sec, msg.clock.nanosec = divmod(now_ns, 1_000_000_000)
         self._clock_publisher.publish(msg)
@@ -109,22 +112,27 @@ class BagReplayNode(PolywearNode):
             return True
         deadline = time.monotonic() + self.params["wait_timeout_s"]
         while rclpy.ok():
-            waiting = [self.remaps.get(t, t) for t, pub in self.publishers_by_topic.items()
-                       if pub.get_subscription_count() < needed]
+            waiting = [
+                self.remaps.get(t, t)
+                for t, pub in self.publishers_by_topic.items()
+                if pub.get_subscription_count() < needed
+            ]
             if not waiting:
                 return True
             if time.monotonic() > deadline:
                 self.get_logger().error(
                     f"no subscriber on {', '.join(waiting)} after "
-                    f"{self.params['wait_timeout_s']:g} s; nothing replayed")
+                    f"{self.params['wait_timeout_s']:g} s; nothing replayed"
+                )
                 return False
             time.sleep(0.02)
         return False
 
     def _replay_once(self, timing: list[tuple[int, float, float]] | None) -> None:
         first = True
-        for message in iter_messages(self.bag_path, list(self.types),
-                                     self.params["start_offset_s"]):
+        for message in iter_messages(
+            self.bag_path, list(self.types), self.params["start_offset_s"]
+        ):
             if not rclpy.ok():
                 return
             if first:
@@ -134,7 +142,8 @@ class BagReplayNode(PolywearNode):
                 first = False
             assert self._bag_start_ns is not None
             scheduled = self._wall_start + (message.log_time_ns - self._bag_start_ns) / (
-                1e9 * self.rate)
+                1e9 * self.rate
+            )
             delay = scheduled - time.monotonic()
             if delay > 0:
                 time.sleep(delay)
@@ -144,8 +153,7 @@ class BagReplayNode(PolywearNode):
                 timing.append((message.log_time_ns, scheduled, time.monotonic()))
 
     def _run(self) -> None:
-        timing: list[tuple[int, float, float]] | None = (
-            [] if self.params["timing_log"] else None)
+        timing: list[tuple[int, float, float]] | None = [] if self.params["timing_log"] else None
         try:
             if not self._wait_for_subscribers():
                 self.exit_code = 2
@@ -159,8 +167,7 @@ class BagReplayNode(PolywearNode):
                 if not publisher.wait_for_all_acked(ack):
                     self.get_logger().warning(f"not every message on {topic} was acknowledged")
             self.get_logger().info(f"replayed {self.published} messages from {self.bag_path}")
-            self.health.update(f"polywear/{NODE_NAME}/node", 0, "finished",
-                               messages=self.published)
+            self.health.update(f"polywear/{NODE_NAME}/node", 0, "finished", messages=self.published)
         except PolywearError as exc:
             self.get_logger().error(str(exc))
             self.health.update(f"polywear/{NODE_NAME}/node", 2, str(exc))

@@ -24,7 +24,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
-from polywear_ros.errors import PolywearError
+from polywear_ros.core.errors import PolywearError
 from polywear_ros.io.config import (
     ParamSpec,
     load_parameter_file,
@@ -137,8 +137,10 @@ class HealthReporter:
             self._statuses[name] = status
         # A change of level, and every new ERROR message, is published at once; the rest waits
         # for the period.
-        if previous is None or previous.level != status.level or (
-            level >= 2 and previous.message != status.message
+        if (
+            previous is None
+            or previous.level != status.level
+            or (level >= 2 and previous.message != status.message)
         ):
             self.publish()
 
@@ -183,7 +185,8 @@ class PolywearNode(Node):
             default = spec.default
             if isinstance(default, list) and not default:
                 parameter = self.declare_parameter(
-                    spec.name, _ROS_TYPES[spec.kind], _descriptor(spec))
+                    spec.name, _ROS_TYPES[spec.kind], _descriptor(spec)
+                )
                 value = parameter.value
                 raw[spec.name] = [] if value is None else list(value)
             else:

@@ -4,14 +4,16 @@ Subscribes ``polywear_msgs/ContactState`` blocks on ``/polywear/contact`` and pu
 block, a ``polywear_msgs/WearIncrement`` on ``/polywear/wear`` with the same samples: the rolling
 angles copied and one wear depth per sample. The physics is the library's:
 
-- local method: :func:`polywear_ros.wear.local.local_wear_depth_batch` (FASTSIM and the local
+- local method: :func:`polywear_ros.physics.wear.local.local_wear_depth_batch` (FASTSIM and the
+  local
   wear model fused in one parallel kernel over the block);
 - global method: the block's creep forces from
-  :func:`polywear_ros.contact.fastsim.fastsim_batch_kernel` (batched FASTSIM), then
-  :func:`polywear_ros.wear.global_.global_wear_depth` vectorized over the loaded samples.
+  :func:`polywear_ros.physics.contact.fastsim.fastsim_batch_kernel` (batched FASTSIM), then
+  :func:`polywear_ros.physics.wear.global_.global_wear_depth` vectorized over the loaded samples.
 
 Kalker's C11, C22, C23 are the block's own (``kalker_c*``); a block whose three ``kalker_c*``
-arrays are all empty gets them from :func:`polywear_ros.contact.kalker.creepage_coefficients`
+arrays are all empty gets them from
+:func:`polywear_ros.physics.contact.kalker.creepage_coefficients`
 with the ``poisson_ratio`` parameter. A sample with N = 0 (wheel lifted) has zero wear.
 
 A bad block (array lengths that differ, NaN/inf, negative normal force, a zero semi-axis, Kalker
@@ -33,15 +35,15 @@ import numpy as np
 import numpy.typing as npt
 from polywear_msgs.msg import ContactState, WearIncrement
 
-from polywear_ros.contact.fastsim import fastsim_batch_kernel
-from polywear_ros.contact.kalker import creepage_coefficients
-from polywear_ros.errors import ConfigError, InputError
+from polywear_ros.core.errors import ConfigError, InputError
 from polywear_ros.io.schemas import CONTACT_WEAR
 from polywear_ros.nodes.base import SAMPLE_QOS, PolywearNode, run_node
-from polywear_ros.wear.global_ import global_wear_depth
-from polywear_ros.wear.local import local_wear_depth_batch
-from polywear_ros.wear.models import check_model
-from polywear_ros.wear.parameters import WearParameters, load_wear_parameters
+from polywear_ros.physics.contact.fastsim import fastsim_batch_kernel
+from polywear_ros.physics.contact.kalker import creepage_coefficients
+from polywear_ros.physics.wear.global_ import global_wear_depth
+from polywear_ros.physics.wear.local import local_wear_depth_batch
+from polywear_ros.physics.wear.models import check_model
+from polywear_ros.physics.wear.parameters import WearParameters, load_wear_parameters
 
 NODE_NAME = "contact_wear"
 CONTACT_TOPIC = "/polywear/contact"
@@ -156,8 +158,7 @@ def check_block(msg: Any) -> ContactBlock:
     for name in SAMPLE_FIELDS:
         size = arrays[name].shape[0]
         if size != n and not (no_kalker and name in KALKER_FIELDS):
-            raise BadBlockError(name, min(size, n),
-                           f"{size} samples, rolling_angle_rad has {n}")
+            raise BadBlockError(name, min(size, n), f"{size} samples, rolling_angle_rad has {n}")
     bad: list[tuple[int, str]] = []
     for name in SAMPLE_FIELDS:
         k = _first(~np.isfinite(arrays[name]))
@@ -205,14 +206,17 @@ class WearCalculator:
         try:
             self.model = check_model(params["model"], params["method"])
         except InputError as exc:
-            raise ConfigError("<ros parameters>", "model", params["model"],
-                              exc.expected) from exc
+            raise ConfigError("<ros parameters>", "model", params["model"], exc.expected) from exc
         self.method: str = params["method"]
         self.label = f"{self.model}/{self.method}"
-        self.constants = (load_wear_parameters(params["wear_constants_file"])
-                          if params["wear_constants_file"] else WearParameters())
+        self.constants = (
+            load_wear_parameters(params["wear_constants_file"])
+            if params["wear_constants_file"]
+            else WearParameters()
+        )
         self._depth: Callable[[ContactBlock, list[FloatArray]], FloatArray] = (
-            self._local if self.method == "local" else self._global)
+            self._local if self.method == "local" else self._global
+        )
 
     def kalker(self, block: ContactBlock) -> list[FloatArray]:
         """C11, C22, C23 of a block: its own, or from the Poisson ratio where loaded."""
@@ -222,9 +226,11 @@ class WearCalculator:
         coeffs = [np.ones(block.size) for _ in KALKER_FIELDS]
         loaded = arrays["normal_force_n"] > 0.0
         if loaded.any():
-            values = creepage_coefficients(arrays["semi_axis_a_m"][loaded],
-                                           arrays["semi_axis_b_m"][loaded],
-                                           self.params["poisson_ratio"])
+            values = creepage_coefficients(
+                arrays["semi_axis_a_m"][loaded],
+                arrays["semi_axis_b_m"][loaded],
+                self.params["poisson_ratio"],
+            )
             for target, value in zip(coeffs, values, strict=True):
                 target[loaded] = value
         return coeffs
@@ -285,11 +291,24 @@ class WearCalculator:
         depth = np.zeros(n)
         loaded = force > 0.0
         if loaded.any():
-            one = functools.partial(global_wear_depth, self.model, density_kgpm3=p[
-                "density_kgpm3"], parameters=self.constants, regimes=p["regimes"])
+            one = functools.partial(
+                global_wear_depth,
+                self.model,
+                density_kgpm3=p["density_kgpm3"],
+                parameters=self.constants,
+                regimes=p["regimes"],
+            )
             depth[loaded] = np.vectorize(one, otypes=[np.float64])(
-                fx[loaded], fy[loaded], mz[loaded], cx[loaded], cy[loaded], phi[loaded],
-                a[loaded], b[loaded], block.speed_mps)
+                fx[loaded],
+                fy[loaded],
+                mz[loaded],
+                cx[loaded],
+                cy[loaded],
+                phi[loaded],
+                a[loaded],
+                b[loaded],
+                block.speed_mps,
+            )
         return depth
 
 
@@ -320,12 +339,14 @@ class ContactWearNode(PolywearNode):
         self.rejected: dict[str, int] = {}
         self.publisher = self.create_publisher(WearIncrement, WEAR_TOPIC, SAMPLE_QOS)
         self.subscription = self.create_subscription(
-            ContactState, CONTACT_TOPIC, self._on_contact, SAMPLE_QOS)
+            ContactState, CONTACT_TOPIC, self._on_contact, SAMPLE_QOS
+        )
         p = self.params
         self.get_logger().info(
             f"wear model {self.calculator.label} (nx={p['nx']}, ny={p['ny']}, "
             f"mu={p['friction']:g}, bound={p['bound']}); subscribed to {CONTACT_TOPIC}, "
-            f"publishing {WEAR_TOPIC}")
+            f"publishing {WEAR_TOPIC}"
+        )
 
     def _status(self, wheel: str) -> str:
         return f"polywear/{NODE_NAME}/{wheel}"
@@ -347,25 +368,35 @@ class ContactWearNode(PolywearNode):
         self.publisher.publish(out)
         self.blocks[wheel] = self.blocks.get(wheel, 0) + 1
         self.samples[wheel] = self.samples.get(wheel, 0) + block.size
-        self.health.update(self._status(wheel), 0, "blocks processed",
-                           blocks_processed=self.blocks[wheel], samples=self.samples[wheel],
-                           blocks_rejected=self.rejected.get(wheel, 0),
-                           wear_model=self.calculator.label)
+        self.health.update(
+            self._status(wheel),
+            0,
+            "blocks processed",
+            blocks_processed=self.blocks[wheel],
+            samples=self.samples[wheel],
+            blocks_rejected=self.rejected.get(wheel, 0),
+            wear_model=self.calculator.label,
+        )
 
     def _reject(self, wheel: str, exc: Exception) -> None:
         self.rejected[wheel] = self.rejected.get(wheel, 0) + 1
         if isinstance(exc, BadBlockError):
-            where = (f"field {exc.field}" + (f", first bad sample {exc.index}"
-                                             if exc.index is not None else ""))
+            where = f"field {exc.field}" + (
+                f", first bad sample {exc.index}" if exc.index is not None else ""
+            )
             text = f"block rejected: {where}: {exc.reason}"
         else:
             text = f"block rejected: {exc}"
         self.get_logger().error(f"wheel {wheel}: {text}")
-        self.health.update(self._status(wheel), 2, text,
-                           blocks_processed=self.blocks.get(wheel, 0),
-                           samples=self.samples.get(wheel, 0),
-                           blocks_rejected=self.rejected[wheel],
-                           wear_model=self.calculator.label)
+        self.health.update(
+            self._status(wheel),
+            2,
+            text,
+            blocks_processed=self.blocks.get(wheel, 0),
+            samples=self.samples.get(wheel, 0),
+            blocks_rejected=self.rejected[wheel],
+            wear_model=self.calculator.label,
+        )
 
 
 def main(argv: list[str] | None = None) -> int:

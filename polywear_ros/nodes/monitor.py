@@ -3,7 +3,7 @@
 Subscribes:
 
 - ``/polywear/axlebox/measured`` (AxleBoxAcceleration): with ``estimate_in_monitor`` every
-  monitored channel's OOR is estimated through :class:`~polywear_ros.monitoring.pipeline.
+  monitored channel's OOR is estimated through :class:`~polywear_ros.programs.monitoring.pipeline.
   MonitorPipeline` (speed from the block, else the latest ``/polywear/vehicle/speed``);
   the blocks are also the measured side of the comparison.
 - ``/polywear/oor/estimated`` (OorProfile, oor_estimator's measured mode): used for a wheel
@@ -37,19 +37,19 @@ from polywear_msgs.msg import (
     ReprofilingAlert,
 )
 
-from polywear_ros.analyze import share_dir
-from polywear_ros.errors import ConfigError, InputError
+from polywear_ros.core.errors import ConfigError, InputError
+from polywear_ros.core.paths import share_dir
 from polywear_ros.io.schemas import MONITOR
-from polywear_ros.monitoring.alerts import Alert, AlertLevel
-from polywear_ros.monitoring.compare import AccelerationComparisonResult
-from polywear_ros.monitoring.pipeline import (
+from polywear_ros.nodes.base import ALERT_QOS, SAMPLE_QOS, PolywearNode, run_node
+from polywear_ros.programs.monitoring.alerts import Alert, AlertLevel
+from polywear_ros.programs.monitoring.compare import AccelerationComparisonResult
+from polywear_ros.programs.monitoring.pipeline import (
     BlockRejectedError,
     ComparisonBuffer,
     MonitorConfig,
     MonitorPipeline,
     diagnostic_name,
 )
-from polywear_ros.nodes.base import ALERT_QOS, SAMPLE_QOS, PolywearNode, run_node
 
 NODE_NAME = "monitor"
 MEASURED_TOPIC = "/polywear/axlebox/measured"
@@ -66,12 +66,16 @@ def block_samples(msg: Any) -> np.ndarray:
     Raises:
         InputError: The data length does not match channels x samples_per_channel.
     """
-    data = np.frombuffer(msg.data, dtype=np.float32) if not isinstance(msg.data, list) else (
-        np.asarray(msg.data, dtype=np.float32))
+    data = (
+        np.frombuffer(msg.data, dtype=np.float32)
+        if not isinstance(msg.data, list)
+        else (np.asarray(msg.data, dtype=np.float32))
+    )
     n_ch, n = len(msg.channels), int(msg.samples_per_channel)
     if data.size != n_ch * n:
-        raise InputError("data", f"{data.size} samples",
-                         f"{n_ch} channels x {n} samples_per_channel")
+        raise InputError(
+            "data", f"{data.size} samples", f"{n_ch} channels x {n} samples_per_channel"
+        )
     return data.reshape(n_ch, n)
 
 
@@ -88,23 +92,24 @@ class MonitorNode(PolywearNode):
         p = self.params
         self.config = MonitorConfig.from_params(p)
         self.pipeline = MonitorPipeline(self.config, base_dir=share_dir())
-        self.comparison = ComparisonBuffer(p["comparison_window_s"],
-                                           p["comparison_speed_tolerance"],
-                                           p["comparison_f_min_hz"])
+        self.comparison = ComparisonBuffer(
+            p["comparison_window_s"], p["comparison_speed_tolerance"], p["comparison_f_min_hz"]
+        )
         self.oor_timeout_s = p["oor_topic_timeout_s"] or p["stale_timeout_s"]
         self.speed_mps = math.nan
         self.external_time: dict[str, float] = {}
         self._reported: set[str] = set()
         self.alert_pub = self.create_publisher(ReprofilingAlert, ALERTS_TOPIC, ALERT_QOS)
-        self.comparison_pub = self.create_publisher(AccelerationComparison, COMPARISON_TOPIC,
-                                                    SAMPLE_QOS)
+        self.comparison_pub = self.create_publisher(
+            AccelerationComparison, COMPARISON_TOPIC, SAMPLE_QOS
+        )
         restored = self.pipeline.states()
         for alert in restored.values():
             self._publish(alert)
-        self.create_subscription(AxleBoxAcceleration, MEASURED_TOPIC, self._on_measured,
-                                 SAMPLE_QOS)
-        self.create_subscription(AxleBoxAcceleration, SIMULATED_TOPIC, self._on_simulated,
-                                 SAMPLE_QOS)
+        self.create_subscription(AxleBoxAcceleration, MEASURED_TOPIC, self._on_measured, SAMPLE_QOS)
+        self.create_subscription(
+            AxleBoxAcceleration, SIMULATED_TOPIC, self._on_simulated, SAMPLE_QOS
+        )
         self.create_subscription(OorProfile, ESTIMATED_TOPIC, self._on_estimated, SAMPLE_QOS)
         self.create_subscription(TwistStamped, SPEED_TOPIC, self._on_speed, SAMPLE_QOS)
         self.create_timer(p["alert_period_s"], self._republish)
@@ -116,7 +121,8 @@ class MonitorNode(PolywearNode):
             + f", depot limit {p['depot_runout_limit_m'] * 1e3:g} mm, "
             f"{len(restored)} wheel state(s) restored from "
             f"{p['alert_log'] or '<no alert log>'}; subscribed to {MEASURED_TOPIC}, "
-            f"{ESTIMATED_TOPIC}, {SIMULATED_TOPIC}; publishing {ALERTS_TOPIC}")
+            f"{ESTIMATED_TOPIC}, {SIMULATED_TOPIC}; publishing {ALERTS_TOPIC}"
+        )
 
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
@@ -137,16 +143,23 @@ class MonitorNode(PolywearNode):
             self._input_error(f"measured block rejected: {exc}")
             return
         speed = self._block_speed(msg)
-        for res in self.comparison.add("measured", list(msg.channels), data,
-                                       float(msg.sample_rate_hz), speed):
+        for res in self.comparison.add(
+            "measured", list(msg.channels), data, float(msg.sample_rate_hz), speed
+        ):
             self._publish_comparison(res)
         if not self.params["estimate_in_monitor"]:
             return
         now = self._now()
         try:
-            result = self.pipeline.process_block(list(msg.channels), data,
-                                                 float(msg.sample_rate_hz), stamp_s(msg),
-                                                 speed, float(msg.distance_m), now_s=now)
+            result = self.pipeline.process_block(
+                list(msg.channels),
+                data,
+                float(msg.sample_rate_hz),
+                stamp_s(msg),
+                speed,
+                float(msg.distance_m),
+                now_s=now,
+            )
         except BlockRejectedError as exc:
             self._input_error(f"measured block of {', '.join(msg.channels)} rejected: {exc}")
             return
@@ -161,8 +174,9 @@ class MonitorNode(PolywearNode):
         if self.pipeline.channel_map.entries:
             # an explicit channel_map: a channel outside it is data nobody monitors
             for channel in result.ignored:
-                self._input_error(f"channel {channel} is not in channel_map (not monitored)",
-                                  once_key=channel)
+                self._input_error(
+                    f"channel {channel} is not in channel_map (not monitored)", once_key=channel
+                )
         for upd in result.updates:
             t_ext = self.external_time.get(upd.wheel_id)
             if t_ext is not None and now - t_ext < self.oor_timeout_s:
@@ -174,9 +188,15 @@ class MonitorNode(PolywearNode):
         now = self._now()
         try:
             upd = self.pipeline.process_oor(
-                wheel, float(msg.runout_m), np.asarray(msg.order_level_db, dtype=np.float64),
-                int(msg.dominant_order), now, self.speed_mps, float(msg.distance_m),
-                str(msg.source) or "measured")
+                wheel,
+                float(msg.runout_m),
+                np.asarray(msg.order_level_db, dtype=np.float64),
+                int(msg.dominant_order),
+                now,
+                self.speed_mps,
+                float(msg.distance_m),
+                str(msg.source) or "measured",
+            )
         except InputError as exc:
             self._input_error(f"OorProfile of {wheel} rejected: {exc}")
             return
@@ -189,8 +209,9 @@ class MonitorNode(PolywearNode):
         except InputError as exc:
             self._input_error(f"simulated block rejected: {exc}")
             return
-        for res in self.comparison.add("simulated", list(msg.channels), data,
-                                       float(msg.sample_rate_hz), self._block_speed(msg)):
+        for res in self.comparison.add(
+            "simulated", list(msg.channels), data, float(msg.sample_rate_hz), self._block_speed(msg)
+        ):
             self._publish_comparison(res)
 
     def _input_error(self, text: str, once_key: str | None = None) -> None:
@@ -219,10 +240,13 @@ class MonitorNode(PolywearNode):
         msg.source = alert.source
         self.alert_pub.publish(msg)
         self.health.update(
-            diagnostic_name(alert.wheel_id), int(alert.level),
+            diagnostic_name(alert.wheel_id),
+            int(alert.level),
             f"{AlertLevel(alert.level).name}: {alert.reason}",
-            runout_m=f"{alert.runout_m:.6g}", dominant_order=alert.dominant_order,
-            distance_to_limit_m=f"{alert.distance_to_limit_m:.6g}")
+            runout_m=f"{alert.runout_m:.6g}",
+            dominant_order=alert.dominant_order,
+            distance_to_limit_m=f"{alert.distance_to_limit_m:.6g}",
+        )
 
     def _publish_comparison(self, res: AccelerationComparisonResult) -> None:
         msg = AccelerationComparison()

@@ -5,7 +5,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from polywear_ros.errors import MessageTypeError
+from polywear_ros.core.errors import MessageTypeError
 
 __all__ = ["message_class"]
 

@@ -2,16 +2,18 @@
 
 Simulation mode: the prediction loop of seed 3.2 (Figures 3-1, 3-12) on topics. The node subscribes
 ``polywear_msgs/WearIncrement`` blocks on ``/polywear/wear`` and, per wheel, hands them to
-:class:`polywear_ros.oor.loop.PredictionLoop`: the wear is accumulated on the grid
-(:mod:`polywear_ros.oor.accumulate`, piecewise-linear weighting, cut at exactly
+:class:`polywear_ros.programs.prediction.loop.PredictionLoop`: the wear is accumulated on the grid
+(:mod:`polywear_ros.programs.prediction.accumulate`, piecewise-linear weighting, cut at exactly
 ``revolutions_per_iteration`` revolutions), averaged per revolution, and the profile updated
-with :func:`polywear_ros.oor.evolution.update_profile` (OOR - k W, mean removed, modified Fourier
+with :func:`polywear_ros.programs.prediction.evolution.update_profile` (OOR - k W, mean removed,
+modified Fourier
 filter). After every iteration the state (profile, iteration, distance per wheel) is saved to
 ``state_file`` and a ``polywear_msgs/OorProfile`` (source ``simulated``) is published on
 ``/polywear/oor``. At start-up a present state file is reloaded (resume) and the current profile
 of every known wheel is published (iteration 0, or the resumed iteration). With
 ``reset_after_iteration`` the rest of a block that completes a wheel's iteration is dropped
-(the wheel's accumulator reset), as :func:`polywear_ros.oor.predict.run_prediction` does: with
+(the wheel's accumulator reset), as :func:`polywear_ros.programs.prediction.predict.run_prediction`
+does: with
 ``vehicle_dynamics`` in ``iteration_mode`` every iteration is its own run (``polywear predict
 --over-ros``, docs/decisions.md).
 
@@ -23,7 +25,8 @@ Measured mode (``mode: measured``): the node subscribes ``polywear_msgs/AxleBoxA
 ``/polywear/axlebox/measured`` (and ``geometry_msgs/TwistStamped`` on ``/polywear/vehicle/speed``,
 whose ``twist.linear.x`` is the speed of a block whose ``speed_mps`` is NaN), maps the channels to
 wheels (``channel_map``, else ``axle<N>_<left|right>_z`` -> ``<N>L``/``<N>R``) and runs the
-per-wheel chain of :class:`polywear_ros.monitoring.pipeline.MonitorPipeline` (the same code as the
+per-wheel chain of :class:`polywear_ros.programs.monitoring.pipeline.MonitorPipeline` (the same
+code as the
 monitor and ``polywear analyze``: sliding window of ``window_revolutions`` revolutions split at
 gaps and rate changes, an estimate every ``hop_revolutions``, synchronous averaging in the angle
 domain, inversion through the FRF of ``frf_kind``/``model_config``). Every estimate is published
@@ -52,22 +55,22 @@ from geometry_msgs.msg import TwistStamped
 from polywear_msgs.msg import AxleBoxAcceleration, OorProfile, WearIncrement
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from polywear_ros.analyze import share_dir
-from polywear_ros.errors import ConfigError, InputError, PolywearError
+from polywear_ros.core.errors import ConfigError, InputError, PolywearError
+from polywear_ros.core.paths import share_dir
 from polywear_ros.io.schemas import OOR_ESTIMATOR
-from polywear_ros.monitoring.pipeline import (
+from polywear_ros.nodes.base import SAMPLE_QOS, PolywearNode, run_node
+from polywear_ros.nodes.contact_wear import as_float64, to_array_d
+from polywear_ros.nodes.monitor import block_samples, stamp_s
+from polywear_ros.physics.oor.profile import load_oor_csv, runout
+from polywear_ros.physics.oor.spectrum import dominant_order, order_levels_db
+from polywear_ros.programs.monitoring.pipeline import (
     BlockRejectedError,
     MonitorConfig,
     MonitorPipeline,
     WheelUpdate,
 )
-from polywear_ros.nodes.base import SAMPLE_QOS, PolywearNode, run_node
-from polywear_ros.nodes.contact_wear import as_float64, to_array_d
-from polywear_ros.nodes.monitor import block_samples, stamp_s
-from polywear_ros.oor.accumulate import accumulate_wear
-from polywear_ros.oor.loop import PredictionLoop
-from polywear_ros.oor.profile import load_oor_csv, runout
-from polywear_ros.oor.spectrum import dominant_order, order_levels_db
+from polywear_ros.programs.prediction.accumulate import accumulate_wear
+from polywear_ros.programs.prediction.loop import PredictionLoop
 
 NODE_NAME = "oor_estimator"
 WEAR_TOPIC = "/polywear/wear"
@@ -102,8 +105,9 @@ def parse_initial_profiles(entries: list[str]) -> dict[str, str]:
         if not sep or not wheel or not path:
             raise ConfigError(_PARAMS, "initial_profiles", entry, "entries 'wheel_id=path.csv'")
         if wheel in out:
-            raise ConfigError(_PARAMS, "initial_profiles", entry,
-                              f"one entry per wheel ({wheel} is given twice)")
+            raise ConfigError(
+                _PARAMS, "initial_profiles", entry, f"one entry per wheel ({wheel} is given twice)"
+            )
         out[wheel] = path
     return out
 
@@ -116,26 +120,42 @@ def build_loop(params: dict[str, Any]) -> PredictionLoop:
     """
     n_grid, max_order = params["grid_size"], params["max_order"]
     if 2 * max_order >= n_grid:
-        raise ConfigError(_PARAMS, "max_order", max_order,
-                          f"less than grid_size / 2 = {n_grid / 2:g}")
+        raise ConfigError(
+            _PARAMS, "max_order", max_order, f"less than grid_size / 2 = {n_grid / 2:g}"
+        )
     circumference = 2.0 * np.pi * params["nominal_radius_m"]
 
     def load(path: str, parameter: str) -> np.ndarray:
         try:
-            return load_oor_csv(path, angle_unit=params["csv_angle_unit"],
-                                value_unit=params["csv_value_unit"],
-                                angle_direction=params["csv_angle_direction"],
-                                circumference_m=circumference, n=n_grid)
+            return load_oor_csv(
+                path,
+                angle_unit=params["csv_angle_unit"],
+                value_unit=params["csv_value_unit"],
+                angle_direction=params["csv_angle_direction"],
+                circumference_m=circumference,
+                n=n_grid,
+            )
         except InputError as exc:
             raise ConfigError(_PARAMS, parameter, path, f"a readable OOR CSV ({exc})") from exc
 
-    per_wheel = {wheel: load(path, "initial_profiles")
-                 for wheel, path in parse_initial_profiles(params["initial_profiles"]).items()}
-    shared = (load(params["initial_profile_csv"], "initial_profile_csv")
-              if params["initial_profile_csv"] else None)
-    return PredictionLoop(params["revolutions_per_iteration"], params["amplification"],
-                          max_order, params["nominal_radius_m"], n_grid=n_grid,
-                          initial_profiles=per_wheel, default_initial_profile=shared)
+    per_wheel = {
+        wheel: load(path, "initial_profiles")
+        for wheel, path in parse_initial_profiles(params["initial_profiles"]).items()
+    }
+    shared = (
+        load(params["initial_profile_csv"], "initial_profile_csv")
+        if params["initial_profile_csv"]
+        else None
+    )
+    return PredictionLoop(
+        params["revolutions_per_iteration"],
+        params["amplification"],
+        max_order,
+        params["nominal_radius_m"],
+        n_grid=n_grid,
+        initial_profiles=per_wheel,
+        default_initial_profile=shared,
+    )
 
 
 def measured_pipeline(params: dict[str, Any]) -> MonitorPipeline:
@@ -145,16 +165,21 @@ def measured_pipeline(params: dict[str, Any]) -> MonitorPipeline:
         params: The node's validated parameters.
 
     Returns:
-        A :class:`~polywear_ros.monitoring.pipeline.MonitorPipeline` whose estimates carry the
+        A :class:`~polywear_ros.programs.monitoring.pipeline.MonitorPipeline` whose estimates carry
+        the
         source ``estimated``.
 
     Raises:
         ConfigError: A bad parameter combination, channel map or model config.
     """
     if 4 * params["max_order"] > params["samples_per_revolution"]:
-        raise ConfigError(_PARAMS, "max_order", params["max_order"],
-                          "at most samples_per_revolution / 4 = "
-                          f"{params['samples_per_revolution'] // 4} in the measured mode")
+        raise ConfigError(
+            _PARAMS,
+            "max_order",
+            params["max_order"],
+            "at most samples_per_revolution / 4 = "
+            f"{params['samples_per_revolution'] // 4} in the measured mode",
+        )
     values = {**params, "source": ESTIMATED_SOURCE, "alert_log": "", "limits_file": ""}
     try:
         return MonitorPipeline(MonitorConfig.from_params(values), base_dir=share_dir())
@@ -182,16 +207,19 @@ class OorEstimatorNode(PolywearNode):
         self.speed_mps = math.nan
         self.estimates: dict[str, int] = {}
         self.publisher = self.create_publisher(OorProfile, ESTIMATED_TOPIC, OOR_QOS)
-        self.create_subscription(AxleBoxAcceleration, MEASURED_TOPIC, self._on_measured,
-                                 SAMPLE_QOS)
+        self.create_subscription(AxleBoxAcceleration, MEASURED_TOPIC, self._on_measured, SAMPLE_QOS)
         self.create_subscription(TwistStamped, SPEED_TOPIC, self._on_speed, SAMPLE_QOS)
         self.get_logger().info(
             f"mode measured: FRF {p['frf_kind']}"
-            + (f" ({p['model_config']}, excitation {p['frf_excitation']})"
-               if p["frf_kind"] == "model" else "")
+            + (
+                f" ({p['model_config']}, excitation {p['frf_excitation']})"
+                if p["frf_kind"] == "model"
+                else ""
+            )
             + f", window {p['window_revolutions']} revolutions, hop {p['hop_revolutions']}, "
             f"max order {p['max_order']}; subscribed to {MEASURED_TOPIC}, {SPEED_TOPIC}, "
-            f"publishing {ESTIMATED_TOPIC}")
+            f"publishing {ESTIMATED_TOPIC}"
+        )
 
     def _on_speed(self, msg: Any) -> None:
         self.speed_mps = float(msg.twist.linear.x)
@@ -211,8 +239,9 @@ class OorEstimatorNode(PolywearNode):
         t0 = stamp_s(msg)
         fs = float(msg.sample_rate_hz)
         try:
-            result = self.pipeline.process_block(list(msg.channels), data, fs, t0, speed,
-                                                 float(msg.distance_m))
+            result = self.pipeline.process_block(
+                list(msg.channels), data, fs, t0, speed, float(msg.distance_m)
+            )
         except BlockRejectedError as exc:
             self._input_error(f"polywear/{NODE_NAME}/input", f"block rejected: {exc}")
             return
@@ -249,13 +278,21 @@ class OorEstimatorNode(PolywearNode):
         msg.dominant_order = max(0, int(est.dominant_order))
         self.publisher.publish(msg)
         self.health.update(
-            self._status(wheel), 0, "estimating", channel=upd.channel, estimates=count,
-            runout_m=f"{est.runout_m:.6g}", dominant_order=est.dominant_order,
-            revolutions=est.revolutions, speed_mps=f"{est.speed_mps:.6g}")
+            self._status(wheel),
+            0,
+            "estimating",
+            channel=upd.channel,
+            estimates=count,
+            runout_m=f"{est.runout_m:.6g}",
+            dominant_order=est.dominant_order,
+            revolutions=est.revolutions,
+            speed_mps=f"{est.speed_mps:.6g}",
+        )
         self.get_logger().info(
             f"wheel {wheel}: estimate {count}: run-out {est.runout_m * 1e3:.4f} mm, dominant "
             f"order {est.dominant_order} ({est.dominant_order_level_db:.1f} dB re 1 um), "
-            f"{est.revolutions} revolutions at {est.speed_mps:.3f} m/s")
+            f"{est.revolutions} revolutions at {est.speed_mps:.3f} m/s"
+        )
 
     # -- simulation mode ---------------------------------------------------------------------
 
@@ -268,11 +305,13 @@ class OorEstimatorNode(PolywearNode):
             try:
                 resumed = self.loop.load(self.state_file)
             except InputError as exc:
-                raise ConfigError(_PARAMS, "state_file", str(self.state_file),
-                                  exc.expected) from exc
+                raise ConfigError(
+                    _PARAMS, "state_file", str(self.state_file), exc.expected
+                ) from exc
             self.get_logger().info(
-                f"resumed {len(resumed)} wheel(s) from {self.state_file}: " + ", ".join(
-                    f"{w} at iteration {self.loop.iteration(w)}" for w in resumed))
+                f"resumed {len(resumed)} wheel(s) from {self.state_file}: "
+                + ", ".join(f"{w} at iteration {self.loop.iteration(w)}" for w in resumed)
+            )
         accumulate_wear(np.array([0.0, 1e-3]), np.zeros(2), 16)  # numba (cache) before ready
         self.blocks: dict[str, int] = {}
         self.rejected: dict[str, int] = {}
@@ -280,12 +319,14 @@ class OorEstimatorNode(PolywearNode):
         for wheel in sorted(set(self.loop.wheels) | set(p["wheels"])):
             self._publish(wheel)
         self.subscription = self.create_subscription(
-            WearIncrement, WEAR_TOPIC, self._on_wear, SAMPLE_QOS)
+            WearIncrement, WEAR_TOPIC, self._on_wear, SAMPLE_QOS
+        )
         self.get_logger().info(
             f"mode {p['mode']}: {p['revolutions_per_iteration']} revolutions per iteration, "
             f"k = {p['amplification']:g}, max order {p['max_order']}, grid {p['grid_size']}, "
             f"state file {self.state_file or '<none>'}; subscribed to {WEAR_TOPIC}, "
-            f"publishing {OOR_TOPIC}")
+            f"publishing {OOR_TOPIC}"
+        )
 
     def _status(self, wheel: str) -> str:
         return f"polywear/{NODE_NAME}/{wheel}"
@@ -319,8 +360,9 @@ class OorEstimatorNode(PolywearNode):
     def _on_wear(self, msg: Any) -> None:
         wheel = str(msg.wheel_id) or "<no wheel_id>"
         try:
-            done = self.loop.add_wear(wheel, as_float64(msg.rolling_angle_rad),
-                                      as_float64(msg.wear_depth_m))
+            done = self.loop.add_wear(
+                wheel, as_float64(msg.rolling_angle_rad), as_float64(msg.wear_depth_m)
+            )
         except InputError as exc:
             self._reject(wheel, exc)
             return
@@ -336,15 +378,20 @@ class OorEstimatorNode(PolywearNode):
                     self.get_logger().error(f"state not saved: {exc}")
                     self.health.update(f"polywear/{NODE_NAME}/state", 2, f"not saved: {exc}")
                 else:
-                    self.health.update(f"polywear/{NODE_NAME}/state", 0, "saved",
-                                       file=self.state_file,
-                                       seconds=f"{time.monotonic() - started:.3f}")
+                    self.health.update(
+                        f"polywear/{NODE_NAME}/state",
+                        0,
+                        "saved",
+                        file=self.state_file,
+                        seconds=f"{time.monotonic() - started:.3f}",
+                    )
             self._publish(wheel)
             self.get_logger().info(
                 f"wheel {wheel}: iteration {result.iteration}: run-out "
                 f"{runout(result.profile_m):.4g} m, dominant order "
                 f"{dominant_order(result.profile_m, self.loop.max_order)}, distance "
-                f"{result.distance_m:.4g} m")
+                f"{result.distance_m:.4g} m"
+            )
         self.health.update(self._status(wheel), 0, "accumulating", **self._values(wheel))
 
     def on_shutdown(self) -> None:

@@ -1,6 +1,6 @@
 """Node ``track_excitation``: rail irregularity blocks ahead of the vehicle.
 
-The track is one random sample of :func:`polywear_ros.excitation.track.track_irregularity`
+The track is one random sample of :func:`polywear_ros.physics.excitation.track.track_irregularity`
 (spectrum, channels, wavelength band, seed, spacing), generated at start-up over ``length_m``
 and published cut into blocks of ``block_length_m`` as ``polywear_msgs/TrackIrregularity`` on
 ``/polywear/track/irregularity`` (float32 samples); the blocks concatenated are that sample,
@@ -35,18 +35,19 @@ from polywear_msgs.msg import TrackIrregularity
 from rclpy.duration import Duration
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from polywear_ros.errors import ConfigError, InputError
-from polywear_ros.excitation.track import track_irregularity
+from polywear_ros.core.errors import ConfigError, InputError
 from polywear_ros.io.schemas import TRACK_EXCITATION
 from polywear_ros.nodes.base import SAMPLE_QOS, PolywearNode, run_node
+from polywear_ros.physics.excitation.track import track_irregularity
 
 NODE_NAME = "track_excitation"
 TRACK_TOPIC = "/polywear/track/irregularity"
 SPEED_TOPIC = "/polywear/vehicle/speed"
 #: Speed input: best effort matches reliable and best-effort speed sources; a lost speed message
 #: only lengthens one integration step.
-SPEED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
-                       reliability=ReliabilityPolicy.BEST_EFFORT)
+SPEED_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.BEST_EFFORT
+)
 _CHANNELS = ("vertical_left_m", "vertical_right_m", "lateral_left_m", "lateral_right_m")
 _STATUS = f"polywear/{NODE_NAME}/track"
 
@@ -118,19 +119,27 @@ class TrackExcitationNode(PolywearNode):
         p = self.params
         band = p["band_m"]
         if len(band) != 2:
-            raise ConfigError("<ros parameters>", "band_m", band,
-                              "[shortest, longest] wavelength in m")
+            raise ConfigError(
+                "<ros parameters>", "band_m", band, "[shortest, longest] wavelength in m"
+            )
         self.finite = p["length_m"] > 0.0
         length = p["length_m"] if self.finite else p["repeat_length_m"]
         try:
-            self.track = track_irregularity(p["spectrum"], length, p["spacing_m"], p["seed"],
-                                            (band[0], band[1]), include=p["include"] or None)
+            self.track = track_irregularity(
+                p["spectrum"],
+                length,
+                p["spacing_m"],
+                p["seed"],
+                (band[0], band[1]),
+                include=p["include"] or None,
+            )
         except InputError as exc:
             name = {"wavelength_band_m": "band_m"}.get(exc.input_name, exc.input_name)
             raise ConfigError("<ros parameters>", name, exc.value, exc.expected) from exc
         self.spacing_m: float = self.track.spacing_m
-        self.samples = {name: np.asarray(getattr(self.track, name), dtype=np.float32)
-                        for name in _CHANNELS}
+        self.samples = {
+            name: np.asarray(getattr(self.track, name), dtype=np.float32) for name in _CHANNELS
+        }
         self.n = int(self.track.distance_m.shape[0])
         self.block_points = max(1, round(p["block_length_m"] / self.spacing_m))
         self.publisher = self.create_publisher(TrackIrregularity, TRACK_TOPIC, SAMPLE_QOS)
@@ -144,14 +153,19 @@ class TrackExcitationNode(PolywearNode):
         self._start_ns: int | None = None
         self._warning: str | None = None
         self._state = "waiting for subscribers"
-        source = (f"the speed on {SPEED_TOPIC}" if self.integrator is not None
-                  else f"{p['speed_mps']:g} m/s")
-        extent = (f"{p['length_m']:g} m" if self.finite
-                  else f"forever (a {length:g} m sample repeated)")
+        source = (
+            f"the speed on {SPEED_TOPIC}"
+            if self.integrator is not None
+            else f"{p['speed_mps']:g} m/s"
+        )
+        extent = (
+            f"{p['length_m']:g} m" if self.finite else f"forever (a {length:g} m sample repeated)"
+        )
         self.get_logger().info(
             f"track {p['spectrum']} channels {', '.join(self.track.include)} seed {p['seed']}, "
             f"{self.n} points at {self.spacing_m:g} m, {extent}; blocks of {self.block_points} "
-            f"points on {TRACK_TOPIC}, {p['lookahead_m']:g} m ahead, position from {source}")
+            f"points on {TRACK_TOPIC}, {p['lookahead_m']:g} m ahead, position from {source}"
+        )
         self._thread = threading.Thread(target=self._run, name=NODE_NAME, daemon=True)
         self._thread.start()
 
@@ -213,8 +227,11 @@ class TrackExcitationNode(PolywearNode):
         unacked = 0
         while rclpy.ok():
             limit = self.position_m() + p["lookahead_m"]
-            while rclpy.ok() and (not self.finite or self.next_index < self.n) and (
-                    self.next_index * self.spacing_m <= limit):
+            while (
+                rclpy.ok()
+                and (not self.finite or self.next_index < self.n)
+                and (self.next_index * self.spacing_m <= limit)
+            ):
                 msg = self.block(self.next_index)
                 self.publisher.publish(msg)
                 self.next_index += len(msg.vertical_left_m)
@@ -227,7 +244,8 @@ class TrackExcitationNode(PolywearNode):
             if self.finite and self.next_index >= self.n:
                 self._wait_acked()
                 self.get_logger().info(
-                    f"published {self.blocks} blocks, {self.n} points ({covered:g} m)")
+                    f"published {self.blocks} blocks, {self.n} points ({covered:g} m)"
+                )
                 self._state = "finished"
                 self._report()
                 self.finished.set()
@@ -238,10 +256,14 @@ class TrackExcitationNode(PolywearNode):
     def _report(self) -> None:
         """Set the track status: WARN while the last speed sample was unusable, else OK."""
         warning = self._warning
-        self.health.update(_STATUS, 0 if warning is None else 1, warning or self._state,
-                           blocks=self.blocks,
-                           covered_m=f"{self.next_index * self.spacing_m:g}",
-                           position_m=f"{self.position_m():g}")
+        self.health.update(
+            _STATUS,
+            0 if warning is None else 1,
+            warning or self._state,
+            blocks=self.blocks,
+            covered_m=f"{self.next_index * self.spacing_m:g}",
+            position_m=f"{self.position_m():g}",
+        )
 
 
 def _spin(node: PolywearNode) -> None:

@@ -1,7 +1,7 @@
 """Node ``vehicle_dynamics``: the dynamics model run block by block on the track from the topics.
 
-A thin adapter over :func:`polywear_ros.dynamics.simulate`. The model comes from
-``model_config`` (:func:`polywear_ros.dynamics.load_model`). The run is cut into blocks of
+A thin adapter over :func:`polywear_ros.physics.dynamics.simulate`. The model comes from
+``model_config`` (:func:`polywear_ros.physics.dynamics.load_model`). The run is cut into blocks of
 ``block_s`` simulated seconds; each block is one ``simulate`` call that starts from the previous
 block's final state (``initial_state``) at the previous block's final contact position
 (``start_distance_m``), so the blocks join into one continuous run (the first block starts from
@@ -25,7 +25,7 @@ Inputs:
   gap, an overlap, another spacing or NaN is rejected with an ERROR status). A block is simulated
   only when the buffered track covers its contact positions plus ``irregularity_margin_m``
   ahead (and behind, where the track exists); the covered part is stitched into one
-  :class:`polywear_ros.excitation.track.TrackIrregularity` for the call.
+  :class:`polywear_ros.physics.excitation.track.TrackIrregularity` for the call.
 * ``/polywear/oor`` (``polywear_msgs/OorProfile``, reliable + transient local, so a profile
   published before the start arrives latched): the newest profile of a wheel takes effect at the
   wheel's next iteration boundary, i.e. the first sample at which its rolling angle reaches the
@@ -34,14 +34,16 @@ Inputs:
   crosses a boundary where a profile is waiting is cut there and the run goes on from the state at
   that sample with the new profile. ``radius_deviation_m`` is passed to the dynamics unchanged:
   N points, value k for the cell [2 pi k/N, 2 pi (k+1)/N) (the grid of
-  :func:`polywear_ros.oor.profile.theta_grid` that the oor_estimator publishes).
+  :func:`polywear_ros.physics.oor.profile.theta_grid` that the oor_estimator publishes).
 
 Iteration mode (``iteration_mode: true``, what ``polywear predict --over-ros`` runs): the
-prediction loop of :func:`polywear_ros.oor.predict.run_prediction` on topics, sample for sample.
+prediction loop of :func:`polywear_ros.programs.prediction.predict.run_prediction` on topics,
+sample for sample.
 Every iteration is a new run from the static equilibrium at distance 0 on a perfect track with
 the latest OorProfile of every wheel; the run's length and lead-in are those of the in-process
-loop (:func:`~polywear_ros.oor.predict.iteration_distance_m`,
-:func:`~polywear_ros.oor.predict.run_periods`, ``settling_s``). The lead-in samples are
+loop (:func:`~polywear_ros.programs.prediction.predict.iteration_distance_m`,
+:func:`~polywear_ros.programs.prediction.predict.run_periods`, ``settling_s``). The lead-in samples
+are
 simulated and not published; from the first sample after it, each wheel's ContactState samples
 are published through the first sample whose rolling angle reaches the start angle plus
 ``2 pi revolutions_per_iteration`` (exactly the samples the in-process accumulator uses; the
@@ -76,18 +78,26 @@ from polywear_msgs.msg import AxleBoxAcceleration, ContactState, OorProfile, Tra
 from rclpy.duration import Duration
 from rclpy.time import Time
 
-from polywear_ros.dynamics import ContactLossWarning, SimulationResult, load_model, simulate
-from polywear_ros.errors import ConfigError, InputError, PolywearError
-from polywear_ros.excitation.track import TrackIrregularity as Track
-from polywear_ros.excitation.track import track_from_profiles
+from polywear_ros.core.errors import ConfigError, InputError, PolywearError
+from polywear_ros.core.paths import resolve_share_file
 from polywear_ros.io.schemas import VEHICLE_DYNAMICS
 from polywear_ros.nodes.base import ALERT_QOS, SAMPLE_QOS, PolywearNode, run_node
 from polywear_ros.nodes.contact_wear import as_float64, to_array_d
 from polywear_ros.nodes.track_excitation import to_array_f
-from polywear_ros.oor.predict import iteration_distance_m, run_periods
+from polywear_ros.physics.dynamics import ContactLossWarning, SimulationResult, load_model, simulate
+from polywear_ros.physics.excitation.track import TrackIrregularity as Track
+from polywear_ros.physics.excitation.track import track_from_profiles
+from polywear_ros.programs.prediction.predict import iteration_distance_m, run_periods
 
-__all__ = ["BlockSimulator", "SimulatedBlock", "TrackBuffer", "VehicleDynamicsNode",
-           "axlebox_channels", "main", "resolve_config"]
+__all__ = [
+    "BlockSimulator",
+    "SimulatedBlock",
+    "TrackBuffer",
+    "VehicleDynamicsNode",
+    "axlebox_channels",
+    "main",
+    "resolve_config",
+]
 
 NODE_NAME = "vehicle_dynamics"
 TRACK_TOPIC = "/polywear/track/irregularity"
@@ -120,21 +130,13 @@ def resolve_config(value: str) -> Path:
     Raises:
         ConfigError: No such file.
     """
-    path = Path(value).expanduser()
-    candidates = [path]
-    if not path.is_absolute():
-        try:
-            from ament_index_python.packages import get_package_share_directory  # noqa: PLC0415
-
-            candidates.append(Path(get_package_share_directory("polywear_ros")) / path)
-        except (ImportError, LookupError, ValueError):
-            pass
-        candidates.append(Path(__file__).resolve().parents[2] / path)
-    for candidate in candidates:
-        if candidate.is_file():
-            return candidate.resolve()
-    raise ConfigError(_PARAMS, "model_config", value, "an existing dynamics parameter file "
-                      "(absolute, relative to the working directory or to share/polywear_ros)")
+    return resolve_share_file(
+        value,
+        section=_PARAMS,
+        key="model_config",
+        expected="an existing dynamics parameter file (absolute, relative to the working "
+        "directory or to share/polywear_ros)",
+    )
 
 
 def axlebox_channels(axle_end_ids: Sequence[str]) -> list[str]:
@@ -150,8 +152,9 @@ def axlebox_channels(axle_end_ids: Sequence[str]) -> list[str]:
     names: list[str] = []
     for end in axle_end_ids:
         match = re.fullmatch(r"(\d+)([LR])", end)
-        base = (f"axle{match.group(1)}_{'left' if match.group(2) == 'L' else 'right'}"
-                if match else end)
+        base = (
+            f"axle{match.group(1)}_{'left' if match.group(2) == 'L' else 'right'}" if match else end
+        )
         names.extend(f"{base}_{axis}" for axis in ("z", "y", "x"))
     return names
 
@@ -192,11 +195,15 @@ class TrackBuffer:
         n = channels[0].shape[0]
         for name, row in zip(_CHANNELS, channels, strict=True):
             if row.shape != (n,):
-                raise InputError(name, f"{row.shape[0]} samples",
-                                 f"{n} samples, as vertical_left_m")
+                raise InputError(
+                    name, f"{row.shape[0]} samples", f"{n} samples, as vertical_left_m"
+                )
             if not np.all(np.isfinite(row)):
-                raise InputError(name, f"non-finite sample {int(np.argmin(np.isfinite(row)))}",
-                                 "finite rail positions (m)")
+                raise InputError(
+                    name,
+                    f"non-finite sample {int(np.argmin(np.isfinite(row)))}",
+                    "finite rail positions (m)",
+                )
         if n == 0:
             raise InputError("vertical_left_m", "0 samples", "at least one sample")
         with self._lock:
@@ -204,26 +211,35 @@ class TrackBuffer:
                 self._spacing = spacing_m
                 self._first = round(start_m / spacing_m)
                 if abs(self._first * spacing_m - start_m) > 1e-6 * spacing_m:
-                    raise InputError("start_distance_m", start_m,
-                                     f"a multiple of spacing_m = {spacing_m:g} m")
+                    raise InputError(
+                        "start_distance_m", start_m, f"a multiple of spacing_m = {spacing_m:g} m"
+                    )
             elif abs(spacing_m - self._spacing) > 1e-9 * self._spacing:
-                raise InputError("spacing_m", spacing_m,
-                                 f"the buffered spacing {self._spacing:g} m")
+                raise InputError(
+                    "spacing_m", spacing_m, f"the buffered spacing {self._spacing:g} m"
+                )
             expected = (self._first + self._rows[0].shape[0]) * self._spacing
             if self._rows[0].shape[0] and abs(start_m - expected) > 1e-6 * self._spacing:
                 what = "a gap" if start_m > expected else "an overlap"
-                raise InputError("start_distance_m", start_m,
-                                 f"{expected:.9g} m, the end of the buffered track ({what})")
-            self._rows = [np.concatenate([old, np.asarray(new, dtype=np.float64)])
-                          for old, new in zip(self._rows, channels, strict=True)]
+                raise InputError(
+                    "start_distance_m",
+                    start_m,
+                    f"{expected:.9g} m, the end of the buffered track ({what})",
+                )
+            self._rows = [
+                np.concatenate([old, np.asarray(new, dtype=np.float64)])
+                for old, new in zip(self._rows, channels, strict=True)
+            ]
 
     def extent(self) -> tuple[float, float] | None:
         """(first, last) buffered grid position, m, or None when empty."""
         with self._lock:
             if self._spacing is None or self._rows[0].shape[0] == 0:
                 return None
-            return (self._first * self._spacing,
-                    (self._first + self._rows[0].shape[0] - 1) * self._spacing)
+            return (
+                self._first * self._spacing,
+                (self._first + self._rows[0].shape[0] - 1) * self._spacing,
+            )
 
     def covers(self, x_from_m: float, x_to_m: float) -> bool:
         """Whether the buffer holds the track from x_from_m (inclusive) to x_to_m."""
@@ -249,10 +265,15 @@ class TrackBuffer:
             i0 = min(max(0, math.floor(x_from_m / dx - self._first + 1e-9)), n - 2)
             i1 = max(min(n - 1, math.ceil(x_to_m / dx - self._first - 1e-9)), i0 + 1)
             index = self._first + np.arange(i0, i1 + 1)
-            rows = [row[i0:i1 + 1] for row in self._rows]
-        return track_from_profiles(index * dx, vertical_left_m=rows[0], vertical_right_m=rows[1],
-                                   lateral_left_m=rows[2], lateral_right_m=rows[3],
-                                   source=TRACK_TOPIC)
+            rows = [row[i0 : i1 + 1] for row in self._rows]
+        return track_from_profiles(
+            index * dx,
+            vertical_left_m=rows[0],
+            vertical_right_m=rows[1],
+            lateral_left_m=rows[2],
+            lateral_right_m=rows[3],
+            source=TRACK_TOPIC,
+        )
 
     def trim(self, x_before_m: float) -> None:
         """Drop the grid points before x_before_m (keeping the one that brackets it)."""
@@ -289,7 +310,7 @@ class BlockSimulator:
     """Runs a dynamics model block after block with ``simulate`` (no ROS; see the module doc).
 
     Args:
-        model: A model from :func:`polywear_ros.dynamics.load_model`.
+        model: A model from :func:`polywear_ros.physics.dynamics.load_model`.
         speed_mps: V, m/s.
         output_rate_hz: Output rate, Hz.
         dt_s: Largest integration step, s.
@@ -298,8 +319,16 @@ class BlockSimulator:
             block).
     """
 
-    def __init__(self, model: Any, speed_mps: float, output_rate_hz: float, dt_s: float, *,
-                 traction_torque_nm: float = 0.0, revolutions_per_iteration: int = 0) -> None:
+    def __init__(
+        self,
+        model: Any,
+        speed_mps: float,
+        output_rate_hz: float,
+        dt_s: float,
+        *,
+        traction_torque_nm: float = 0.0,
+        revolutions_per_iteration: int = 0,
+    ) -> None:
         self.model = model
         self.speed_mps = float(speed_mps)
         self.rate_hz = float(output_rate_hz)
@@ -353,12 +382,16 @@ class BlockSimulator:
             InputError: Unknown wheel id, fewer than 2 points or NaN/inf.
         """
         if wheel_id not in self._angle_index:
-            raise InputError("wheel_id", wheel_id,
-                             f"a wheel of the model: {', '.join(self.model.wheel_ids)}")
+            raise InputError(
+                "wheel_id", wheel_id, f"a wheel of the model: {', '.join(self.model.wheel_ids)}"
+            )
         values = np.array(profile, dtype=np.float64).reshape(-1)
         if values.size < 2 or not np.all(np.isfinite(values)):
-            raise InputError("radius_deviation_m", f"{values.size} points, finite: "
-                             f"{bool(np.all(np.isfinite(values)))}", ">= 2 finite values (m)")
+            raise InputError(
+                "radius_deviation_m",
+                f"{values.size} points, finite: {bool(np.all(np.isfinite(values)))}",
+                ">= 2 finite values (m)",
+            )
         return values
 
     def time_s(self, sample: int | None = None) -> float:
@@ -386,8 +419,11 @@ class BlockSimulator:
             self._incoming.clear()
         applied = []
         for wheel in list(self.pending):
-            if self.sample == 0 or self.revolutions == 0 or (
-                    self.angle(wheel) >= self._due.get(wheel, math.inf)):
+            if (
+                self.sample == 0
+                or self.revolutions == 0
+                or (self.angle(wheel) >= self._due.get(wheel, math.inf))
+            ):
                 self.active[wheel] = self.pending.pop(wheel)
                 self._due.pop(wheel, None)
                 applied.append(wheel)
@@ -395,8 +431,9 @@ class BlockSimulator:
                 self._due.setdefault(wheel, self.due_angle(wheel))
         return tuple(applied)
 
-    def run_block(self, samples: int, irregularity: Track | None = None, *,
-                  final: bool = False) -> SimulatedBlock:
+    def run_block(
+        self, samples: int, irregularity: Track | None = None, *, final: bool = False
+    ) -> SimulatedBlock:
         """Simulate the next ``samples`` output periods (fewer if an OOR boundary cuts them).
 
         Args:
@@ -416,16 +453,24 @@ class BlockSimulator:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ContactLossWarning)
             result = simulate(
-                self.model, self.speed_mps, self.speed_mps * samples / self.rate_hz,
-                irregularity=irregularity, oor=dict(self.active) or None,
-                traction_torque_nm=self.torque_nm, dt_s=self.dt_s,
-                output_rate_hz=self.rate_hz, start_distance_m=self.distance_m(first),
-                initial_state=self.state)
+                self.model,
+                self.speed_mps,
+                self.speed_mps * samples / self.rate_hz,
+                irregularity=irregularity,
+                oor=dict(self.active) or None,
+                traction_torque_nm=self.torque_nm,
+                dt_s=self.dt_s,
+                output_rate_hz=self.rate_hz,
+                start_distance_m=self.distance_m(first),
+                initial_state=self.state,
+            )
         rows = result.time_s.shape[0]
         if rows != samples + 1:  # the library's output plan must end on the block end
-            raise InputError("block_s", samples / self.rate_hz,
-                             f"a whole number of output periods ({rows - 1} simulated, "
-                             f"{samples} asked)")
+            raise InputError(
+                "block_s",
+                samples / self.rate_hz,
+                f"a whole number of output periods ({rows - 1} simulated, {samples} asked)",
+            )
         cut = samples
         for wheel, due in self._due.items():
             phi = result.contact[wheel].rolling_angle_rad
@@ -435,10 +480,12 @@ class BlockSimulator:
         count = cut + 1 if final and cut == samples else cut
         self.state = np.array(result.state[cut])
         self.sample = first + cut
-        lost = {wid: int(np.count_nonzero(c.contact_lost[:count]))
-                for wid, c in result.contact.items()}
-        return SimulatedBlock(first_sample=first, count=count, result=result, applied=applied,
-                              lost=lost)
+        lost = {
+            wid: int(np.count_nonzero(c.contact_lost[:count])) for wid, c in result.contact.items()
+        }
+        return SimulatedBlock(
+            first_sample=first, count=count, result=result, applied=applied, lost=lost
+        )
 
 
 def _float32_field(values: Any) -> FloatArray:
@@ -457,30 +504,44 @@ class VehicleDynamicsNode(PolywearNode):
         self.config_path = resolve_config(p["model_config"])
         self.model = load_model(self.config_path)
         self.simulator = BlockSimulator(
-            self.model, p["speed_mps"], p["output_rate_hz"], p["dt_s"],
+            self.model,
+            p["speed_mps"],
+            p["output_rate_hz"],
+            p["dt_s"],
             traction_torque_nm=p["traction_torque_nm"],
-            revolutions_per_iteration=p["revolutions_per_iteration"])
+            revolutions_per_iteration=p["revolutions_per_iteration"],
+        )
         self.block_samples = max(1, round(p["block_s"] * p["output_rate_hz"]))
-        self.total_samples = (max(1, round(p["length_m"] / p["speed_mps"] * p["output_rate_hz"]))
-                              if p["length_m"] > 0.0 else 0)
-        self.nominal_radius_m = float(self.model.parameters.get(
-            "wheelset.radius_m", 0.5 / self.model.contact.curvature_a_1pm))
+        self.total_samples = (
+            max(1, round(p["length_m"] / p["speed_mps"] * p["output_rate_hz"]))
+            if p["length_m"] > 0.0
+            else 0
+        )
+        self.nominal_radius_m = float(
+            self.model.parameters.get("wheelset.radius_m", 0.5 / self.model.contact.curvature_a_1pm)
+        )
         self.channels = axlebox_channels(self.model.axle_end_ids())
         self.iteration_mode = bool(p["iteration_mode"])
         if self.iteration_mode and p["revolutions_per_iteration"] < 1:
-            raise ConfigError(_PARAMS, "revolutions_per_iteration",
-                              p["revolutions_per_iteration"], ">= 1 with iteration_mode")
+            raise ConfigError(
+                _PARAMS,
+                "revolutions_per_iteration",
+                p["revolutions_per_iteration"],
+                ">= 1 with iteration_mode",
+            )
         self.iteration = 0  # iteration_mode: the iteration being (or last) simulated
         self._latest: dict[str, tuple[int, FloatArray]] = {}  # wheel -> (iteration, profile)
         self._latest_lock = threading.Lock()
         self._lost_iterations: list[int] = []
         self._run_offset = 0  # samples of the earlier runs (iteration_mode), for the stamps
         self._warm_up()
-        self.track = (TrackBuffer() if p["use_irregularity_topic"] and not self.iteration_mode
-                      else None)
+        self.track = (
+            TrackBuffer() if p["use_irregularity_topic"] and not self.iteration_mode else None
+        )
         self.contact_publisher = self.create_publisher(ContactState, CONTACT_TOPIC, SAMPLE_QOS)
-        self.axlebox_publisher = self.create_publisher(AxleBoxAcceleration, AXLEBOX_TOPIC,
-                                                       SAMPLE_QOS)
+        self.axlebox_publisher = self.create_publisher(
+            AxleBoxAcceleration, AXLEBOX_TOPIC, SAMPLE_QOS
+        )
         if self.track is not None:
             self.create_subscription(TrackIrregularity, TRACK_TOPIC, self._on_track, SAMPLE_QOS)
         self.create_subscription(OorProfile, OOR_TOPIC, self._on_oor, ALERT_QOS)
@@ -496,19 +557,28 @@ class VehicleDynamicsNode(PolywearNode):
         self._state = "waiting for subscribers"
         extent = f"{p['length_m']:g} m" if self.total_samples else "until stopped"
         track = f"the track of {TRACK_TOPIC}" if self.track is not None else "a perfect track"
-        pace = (f"paced at {p['realtime_factor']:g} x real time" if p["realtime_factor"] > 0
-                else "as fast as possible")
+        pace = (
+            f"paced at {p['realtime_factor']:g} x real time"
+            if p["realtime_factor"] > 0
+            else "as fast as possible"
+        )
         if self.iteration_mode:
-            extent = (f"iterations up to {p['iterations']}" if p["iterations"]
-                      else "iterations until stopped")
-            extent += (f" (iteration mode: {p['settling_s']:g} s lead-in not published, then "
-                       f"{p['revolutions_per_iteration']} revolutions per run)")
+            extent = (
+                f"iterations up to {p['iterations']}"
+                if p["iterations"]
+                else "iterations until stopped"
+            )
+            extent += (
+                f" (iteration mode: {p['settling_s']:g} s lead-in not published, then "
+                f"{p['revolutions_per_iteration']} revolutions per run)"
+            )
         self.get_logger().info(
             f"model {self.model.name} ({self.config_path}), wheels "
             f"{', '.join(self.model.wheel_ids)}, {p['speed_mps']:g} m/s, {extent} on {track}; "
             f"blocks of {self.block_samples} samples at {p['output_rate_hz']:g} Hz on "
             f"{CONTACT_TOPIC} and {AXLEBOX_TOPIC}, {pace}; OOR from {OOR_TOPIC} every "
-            f"{p['revolutions_per_iteration']} revolution(s)")
+            f"{p['revolutions_per_iteration']} revolution(s)"
+        )
         self._thread = threading.Thread(target=self._run, name=NODE_NAME, daemon=True)
         self._thread.start()
 
@@ -518,9 +588,14 @@ class VehicleDynamicsNode(PolywearNode):
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", ContactLossWarning)
-                simulate(self.model, p["speed_mps"], 2.0 * p["speed_mps"] / p["output_rate_hz"],
-                         traction_torque_nm=p["traction_torque_nm"], dt_s=p["dt_s"],
-                         output_rate_hz=p["output_rate_hz"])
+                simulate(
+                    self.model,
+                    p["speed_mps"],
+                    2.0 * p["speed_mps"] / p["output_rate_hz"],
+                    traction_torque_nm=p["traction_torque_nm"],
+                    dt_s=p["dt_s"],
+                    output_rate_hz=p["output_rate_hz"],
+                )
         except InputError as exc:
             raise ConfigError(_PARAMS, exc.input_name, exc.value, exc.expected) from exc
 
@@ -529,15 +604,23 @@ class VehicleDynamicsNode(PolywearNode):
     def _on_track(self, msg: Any) -> None:
         assert self.track is not None
         try:
-            self.track.add(float(msg.start_distance_m), float(msg.spacing_m),
-                           [_float32_field(getattr(msg, name)) for name in _CHANNELS])
+            self.track.add(
+                float(msg.start_distance_m),
+                float(msg.spacing_m),
+                [_float32_field(getattr(msg, name)) for name in _CHANNELS],
+            )
         except InputError as exc:
-            self._reject("track", f"track irregularity block at {msg.start_distance_m:g} m "
-                         f"rejected: {exc}")
+            self._reject(
+                "track", f"track irregularity block at {msg.start_distance_m:g} m rejected: {exc}"
+            )
             return
         extent = self.track.extent()
-        self.health.update(f"polywear/{NODE_NAME}/track", 0, "track blocks accepted",
-                           track_to_m=f"{extent[1]:.6g}" if extent else "nan")
+        self.health.update(
+            f"polywear/{NODE_NAME}/track",
+            0,
+            "track blocks accepted",
+            track_to_m=f"{extent[1]:.6g}" if extent else "nan",
+        )
 
     def _on_oor(self, msg: Any) -> None:
         wheel = str(msg.wheel_id)
@@ -549,17 +632,21 @@ class VehicleDynamicsNode(PolywearNode):
             else:
                 self.simulator.offer(wheel, as_float64(msg.radius_deviation_m))
         except InputError as exc:
-            self._reject("oor", f"OorProfile of wheel {wheel or '<no wheel_id>'} rejected: "
-                         f"{exc}")
+            self._reject("oor", f"OorProfile of wheel {wheel or '<no wheel_id>'} rejected: {exc}")
             return
         self.oor_received += 1
-        self.health.update(f"polywear/{NODE_NAME}/oor", 0, "profiles accepted",
-                           profiles_received=self.oor_received)
+        self.health.update(
+            f"polywear/{NODE_NAME}/oor", 0, "profiles accepted", profiles_received=self.oor_received
+        )
         self.get_logger().info(
             f"wheel {wheel}: OorProfile (source {msg.source or '?'}, iteration {msg.iteration}, "
             f"{len(msg.radius_deviation_m)} points, run-out {msg.runout_m * 1e6:.3g} um) received; "
-            + ("it is used from the next run" if self.iteration_mode
-               else "it takes effect at the next iteration boundary"))
+            + (
+                "it is used from the next run"
+                if self.iteration_mode
+                else "it takes effect at the next iteration boundary"
+            )
+        )
 
     def _reject(self, kind: str, text: str) -> None:
         """A rejected input: an ERROR log line and status ``polywear/vehicle_dynamics/<kind>``."""
@@ -592,14 +679,19 @@ class VehicleDynamicsNode(PolywearNode):
         while self._running() and self.contact_publisher.get_subscription_count() < needed:
             time.sleep(0.02)
         deadline = time.monotonic() + p["oor_wait_s"]
-        while (self._running() and time.monotonic() < deadline and self.oor_received == 0
-               and self.count_publishers(OOR_TOPIC) > 0):
+        while (
+            self._running()
+            and time.monotonic() < deadline
+            and self.oor_received == 0
+            and self.count_publishers(OOR_TOPIC) > 0
+        ):
             time.sleep(0.02)
         if not self._running():
             return False
         self._wall_start = time.monotonic()
-        self._stamp_origin_ns = (self.get_clock().now().nanoseconds
-                                 if p["stamp_origin"] == "ros_time" else 0)
+        self._stamp_origin_ns = (
+            self.get_clock().now().nanoseconds if p["stamp_origin"] == "ros_time" else 0
+        )
         self._state = "simulating"
         return True
 
@@ -634,8 +726,10 @@ class VehicleDynamicsNode(PolywearNode):
             for wheel in block.applied:
                 where = sim.distance_m(block.first_sample)
                 angle = block.result.contact[wheel].rolling_angle_rad[0]
-                self.get_logger().info(f"wheel {wheel}: new OOR profile in effect from "
-                                       f"{where:.6g} m (rolling angle {angle:.6g} rad)")
+                self.get_logger().info(
+                    f"wheel {wheel}: new OOR profile in effect from "
+                    f"{where:.6g} m (rolling angle {angle:.6g} rad)"
+                )
             self._pace(block.first_sample + block.count)
             self._publish(block)
             self._wall_last = time.monotonic()
@@ -654,10 +748,10 @@ class VehicleDynamicsNode(PolywearNode):
         """One run per iteration, each started by the profiles of the previous (module doc)."""
         p = self.params
         n_rev = p["revolutions_per_iteration"]
-        distance = iteration_distance_m(n_rev, _TWO_PI * self.nominal_radius_m, p["speed_mps"],
-                                        p["output_rate_hz"])
-        lead, periods = run_periods(distance, p["speed_mps"], p["settling_s"],
-                                    p["output_rate_hz"])
+        distance = iteration_distance_m(
+            n_rev, _TWO_PI * self.nominal_radius_m, p["speed_mps"], p["output_rate_hz"]
+        )
+        lead, periods = run_periods(distance, p["speed_mps"], p["settling_s"], p["output_rate_hz"])
         used = -1
         while self._running():
             got = self._wait_profiles(used)
@@ -682,15 +776,18 @@ class VehicleDynamicsNode(PolywearNode):
                 if iteration > used:
                     return iteration, {w: values for w, (_, values) in latest.items()}
             if not waiting:
-                self._state = (f"waiting for the OorProfile of iteration > {used} of every "
-                               f"wheel on {OOR_TOPIC}")
+                self._state = (
+                    f"waiting for the OorProfile of iteration > {used} of every "
+                    f"wheel on {OOR_TOPIC}"
+                )
                 self._report()
                 waiting = True
             time.sleep(0.005)
         return None
 
-    def _run_iteration(self, iteration: int, profiles: Mapping[str, FloatArray], lead: int,
-                       periods: int) -> None:
+    def _run_iteration(
+        self, iteration: int, profiles: Mapping[str, FloatArray], lead: int, periods: int
+    ) -> None:
         """Simulate one run and publish every wheel's samples of its revolutions."""
         p, sim = self.params, self.simulator
         n_rev = p["revolutions_per_iteration"]
@@ -698,8 +795,10 @@ class VehicleDynamicsNode(PolywearNode):
         sim.restart(profiles)
         self.iteration = iteration
         self._state = f"iteration {iteration}: simulating"
-        self.get_logger().info(f"iteration {iteration}: a new run from the static equilibrium "
-                               "with the latest profiles of " + ", ".join(wheels))
+        self.get_logger().info(
+            f"iteration {iteration}: a new run from the static equilibrium "
+            "with the latest profiles of " + ", ".join(wheels)
+        )
         ends: dict[str, float] = {}  # wheel -> rolling angle at which its revolutions end
         done: set[str] = set()
         lost = False
@@ -707,9 +806,12 @@ class VehicleDynamicsNode(PolywearNode):
         while self._running() and len(done) < len(wheels):
             if sim.sample >= periods:
                 short = ", ".join(w for w in wheels if w not in done)
-                raise InputError("revolutions_per_iteration", n_rev,
-                                 f"revolutions the run covers (wheel(s) {short} did not reach "
-                                 "them; the rolling radius is far from nominal)")
+                raise InputError(
+                    "revolutions_per_iteration",
+                    n_rev,
+                    f"revolutions the run covers (wheel(s) {short} did not reach "
+                    "them; the rolling radius is far from nominal)",
+                )
             samples = min(self.block_samples, periods - sim.sample)
             started = time.monotonic()
             block = sim.run_block(samples, None, final=sim.sample + samples == periods)
@@ -720,7 +822,7 @@ class VehicleDynamicsNode(PolywearNode):
             for wheel in wheels:
                 if wheel in done or lo >= block.count:
                     continue
-                phi = block.result.contact[wheel].rolling_angle_rad[:block.count]
+                phi = block.result.contact[wheel].rolling_angle_rad[: block.count]
                 end = ends.setdefault(wheel, float(phi[lo]) + _TWO_PI * n_rev)
                 hit = np.flatnonzero(phi[lo:] >= end)
                 rows[wheel] = (lo, lo + int(hit[0]) + 1 if hit.size else block.count)
@@ -778,8 +880,9 @@ class VehicleDynamicsNode(PolywearNode):
         rate = self.params["output_rate_hz"]
         return Time(nanoseconds=self._stamp_origin_ns + round(sample * 1e9 / rate)).to_msg()
 
-    def _publish(self, block: SimulatedBlock,
-                 rows: Mapping[str, tuple[int, int]] | None = None) -> None:
+    def _publish(
+        self, block: SimulatedBlock, rows: Mapping[str, tuple[int, int]] | None = None
+    ) -> None:
         """Publish a block: every wheel's rows [lo, hi) (default: the block's ``count`` rows)."""
         p, r = self.params, block.result
         if rows is None:
@@ -816,45 +919,65 @@ class VehicleDynamicsNode(PolywearNode):
         acc.channels = self.channels
         acc.sample_rate_hz = p["output_rate_hz"]
         acc.samples_per_channel = n - lo
-        acc.data = to_array_f(np.concatenate([
-            axis[lo:n] for end in self.model.axle_end_ids() for axis in (
-                r.axlebox[end].vertical_mps2, r.axlebox[end].lateral_mps2,
-                r.axlebox[end].longitudinal_mps2)]))
+        acc.data = to_array_f(
+            np.concatenate(
+                [
+                    axis[lo:n]
+                    for end in self.model.axle_end_ids()
+                    for axis in (
+                        r.axlebox[end].vertical_mps2,
+                        r.axlebox[end].lateral_mps2,
+                        r.axlebox[end].longitudinal_mps2,
+                    )
+                ]
+            )
+        )
         acc.speed_mps = r.speed_mps
         acc.distance_m = float(r.distance_m[lo])
         self.axlebox_publisher.publish(acc)
 
     # --- health ------------------------------------------------------------------------------
 
-    def _report(self, block: SimulatedBlock | None = None, level: int | None = None,
-                message: str | None = None) -> None:
+    def _report(
+        self,
+        block: SimulatedBlock | None = None,
+        level: int | None = None,
+        message: str | None = None,
+    ) -> None:
         sim = self.simulator
-        elapsed = (self._wall_last - self._wall_start
-                   if self._wall_start is not None and self._wall_last is not None else 0.0)
+        elapsed = (
+            self._wall_last - self._wall_start
+            if self._wall_start is not None and self._wall_last is not None
+            else 0.0
+        )
         values = {
             "simulated_distance_m": f"{sim.distance_m():.6g}",
             "simulated_time_s": f"{sim.time_s():.6g}",
             "realtime_factor": f"{sim.time_s() / elapsed:.4g}" if elapsed > 0 else "nan",
-            "compute_realtime_factor": (f"{sim.time_s() / self._compute_s:.4g}"
-                                        if self._compute_s > 0 else "nan"),
+            "compute_realtime_factor": (
+                f"{sim.time_s() / self._compute_s:.4g}" if self._compute_s > 0 else "nan"
+            ),
             "blocks": self.blocks,
             "oor_wheels": ",".join(sorted(sim.active)) or "none",
         }
         if self.iteration_mode:
             values["iteration"] = self.iteration
-            values["contact_lost_iterations"] = (",".join(map(str, self._lost_iterations))
-                                                 or "none")
+            values["contact_lost_iterations"] = ",".join(map(str, self._lost_iterations)) or "none"
         if block is not None:
             lost = {w: k for w, k in block.lost.items() if k}
             for wheel, count in block.lost.items():
-                self.health.update(f"polywear/{NODE_NAME}/{wheel}", 1 if count else 0,
-                                   f"contact lost in {count} of {block.count} samples" if count
-                                   else "in contact", contact_lost_samples=count,
-                                   block_samples=block.count)
+                self.health.update(
+                    f"polywear/{NODE_NAME}/{wheel}",
+                    1 if count else 0,
+                    f"contact lost in {count} of {block.count} samples" if count else "in contact",
+                    contact_lost_samples=count,
+                    block_samples=block.count,
+                )
             if lost and level is None:
                 level = 1
                 message = "contact lost: " + ", ".join(
-                    f"wheel {w} ({k} of {block.count} samples)" for w, k in lost.items())
+                    f"wheel {w} ({k} of {block.count} samples)" for w, k in lost.items()
+                )
         if level is None:
             level, message = 0, self._state
         self.health.update(_STATUS, level, message or self._state, **values)
@@ -865,8 +988,10 @@ class VehicleDynamicsNode(PolywearNode):
         self._thread.join(timeout=10.0)
         if not self.finished.is_set():
             sim = self.simulator
-            self.get_logger().info(f"stopped after {sim.time_s():.6g} s simulated "
-                                   f"({sim.distance_m():.6g} m) in {self.blocks} blocks")
+            self.get_logger().info(
+                f"stopped after {sim.time_s():.6g} s simulated "
+                f"({sim.distance_m():.6g} m) in {self.blocks} blocks"
+            )
 
 
 def _spin(node: PolywearNode) -> None:

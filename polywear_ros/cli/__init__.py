@@ -1,0 +1,1 @@
+"""The ``polywear`` command line: a thin adapter over the programs and the nodes."""

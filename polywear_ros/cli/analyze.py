@@ -1,0 +1,236 @@
+"""``polywear analyze <bag>``: the monitoring pipeline over a whole bag, offline (no ROS graph).
+
+Reads the bag's ``/polywear/axlebox/measured`` blocks in receive order (the speed from each
+block's ``speed_mps``, or, when that is NaN, the latest ``/polywear/vehicle/speed``
+TwistStamped ``twist.linear.x`` before it), runs :class:`~polywear_ros.programs.monitoring.pipeline.
+MonitorPipeline` with the ``monitor`` parameters (``--config``, default the schema's defaults,
+i.e. config/monitor.yaml) and prints every wheel's last state: a table, or with ``--json``
+exactly one JSON object ``{"wheels": [{"wheel_id", "runout_m", "dominant_order",
+"dominant_order_level_db", "level", "distance_to_limit_m"}]}`` (NaN as null). The time of every
+update is the block's own time, so the result depends on the bag alone (deterministic). No alert
+log is written unless the config names one.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, TextIO
+
+from polywear_ros.core.errors import InputError
+from polywear_ros.core.paths import share_dir
+from polywear_ros.io.bags import open_bag
+from polywear_ros.io.config import load_parameter_file, validate_parameters
+from polywear_ros.io.schemas import MONITOR
+from polywear_ros.io.typestore import TWIST_STAMPED_TYPE, decode_axlebox, deserialize
+from polywear_ros.programs.monitoring.alerts import AlertLevel
+from polywear_ros.programs.monitoring.pipeline import (
+    BlockRejectedError,
+    MonitorConfig,
+    MonitorPipeline,
+    WheelUpdate,
+)
+
+__all__ = ["AnalyzeResult", "analyze_bag", "format_table", "load_monitor_config", "to_json"]
+
+MEASURED_TOPIC = "/polywear/axlebox/measured"
+SPEED_TOPIC = "/polywear/vehicle/speed"
+_NS_PER_S = 1e9
+
+
+def load_monitor_config(path: str | Path | None, limits_file: str | None = None) -> MonitorConfig:
+    """The ``monitor`` parameters of a ROS 2 parameter file, validated (defaults when None).
+
+    Args:
+        path: Parameter file, or None for the defaults.
+        limits_file: Overrides ``limits_file``.
+
+    Returns:
+        The pipeline config.
+
+    Raises:
+        ConfigError: Unreadable file or a bad parameter (file, parameter, value, range).
+    """
+    values: dict[str, Any] = {} if path is None else load_parameter_file(path, "monitor")
+    if limits_file is not None:
+        values["limits_file"] = limits_file
+    return MonitorConfig.from_params(
+        validate_parameters(MONITOR, values, "<defaults>" if path is None else str(path))
+    )
+
+
+@dataclass(frozen=True)
+class AnalyzeResult:
+    """The outcome of :func:`analyze_bag`.
+
+    Attributes:
+        wheels: Last update of every wheel, sorted by wheel id.
+        blocks: Measured blocks read.
+        rejected: Rejected blocks or channels, as ``(stamp_ns, what)``.
+        splits: Window splits (gaps, rate changes), as ``(stamp_ns, channel, reason)``.
+    """
+
+    wheels: tuple[WheelUpdate, ...]
+    blocks: int
+    rejected: tuple[tuple[int, str], ...]
+    splits: tuple[tuple[int, str, str], ...]
+
+
+def analyze_bag(
+    bag: str | Path, config: MonitorConfig, pipeline: MonitorPipeline | None = None
+) -> AnalyzeResult:
+    """Run the pipeline over a bag (module docstring).
+
+    Args:
+        bag: The bag (folder or storage file).
+        config: The monitor config.
+        pipeline: A pipeline to use (default: built from ``config``, relative files looked up
+            in the working directory, then the package share folder).
+
+    Returns:
+        :class:`AnalyzeResult`.
+
+    Raises:
+        BagError: The bag cannot be opened or read, or a block does not decode.
+        InputError: No measured topic, or no wheel with enough revolutions for an estimate.
+        ConfigError: Bad config (limits file, model).
+    """
+    pipe = pipeline or MonitorPipeline(config, base_dir=share_dir())
+    rejected: list[tuple[int, str]] = []
+    splits: list[tuple[int, str, str]] = []
+    blocks = 0
+    try:
+        with open_bag(bag) as reader:
+            topics = reader.topics
+            if MEASURED_TOPIC not in topics:
+                raise InputError(
+                    f"{bag}: topics",
+                    sorted(topics),
+                    f"a {MEASURED_TOPIC} topic (AxleBoxAcceleration)",
+                )
+            wanted = [MEASURED_TOPIC]
+            if topics.get(SPEED_TOPIC) == TWIST_STAMPED_TYPE:
+                wanted.append(SPEED_TOPIC)
+            speed = math.nan
+            for topic, _, _, data in reader.messages(wanted):
+                if topic == SPEED_TOPIC:
+                    speed = float(deserialize(data, TWIST_STAMPED_TYPE).twist.linear.x)
+                    continue
+                block = decode_axlebox(data)
+                blocks += 1
+                v = block.speed_mps if math.isfinite(block.speed_mps) else speed
+                t0 = block.stamp_ns / _NS_PER_S
+                try:
+                    res = pipe.process_block(
+                        block.channels, block.data, block.sample_rate_hz, t0, v, block.distance_m
+                    )
+                except BlockRejectedError as exc:
+                    rejected.append((block.stamp_ns, str(exc)))
+                    continue
+                rejected.extend((block.stamp_ns, f"{c}: {r}") for c, r in res.rejected)
+                splits.extend((block.stamp_ns, c, r) for c, r in res.splits)
+    finally:
+        if pipeline is None:
+            pipe.close()
+    if not pipe.latest:
+        raise InputError(
+            f"{bag}: {MEASURED_TOPIC}",
+            f"{blocks} blocks without an estimate",
+            f"at least window_revolutions = {config.window_revolutions} wheel revolutions of "
+            "continuous, finite samples at a known speed on a monitored channel "
+            "(axle<N>_<left|right>_z or channel_map)",
+        )
+    wheels = tuple(pipe.latest[w] for w in sorted(pipe.latest))
+    return AnalyzeResult(wheels, blocks, tuple(rejected), tuple(splits))
+
+
+def _num(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
+def _level_name(level: int) -> str:
+    return AlertLevel(level).name
+
+
+def to_json(result: AnalyzeResult) -> str:
+    """The ``--json`` output: one object ``{"wheels": [...]}`` (module docstring)."""
+    wheels = [
+        {
+            "wheel_id": u.wheel_id,
+            "runout_m": _num(u.runout_m),
+            "dominant_order": int(u.dominant_order),
+            "dominant_order_level_db": _num(u.dominant_order_level_db),
+            "level": _level_name(u.alert.level),
+            "distance_to_limit_m": _num(u.distance_to_limit_m),
+        }
+        for u in result.wheels
+    ]
+    return json.dumps({"wheels": wheels}, allow_nan=False)
+
+
+def format_table(result: AnalyzeResult) -> str:
+    """A per-wheel table (run-out in mm, level in dB re 1 um, distance in km)."""
+    head = (
+        f"{'wheel':<6} {'run-out mm':>10} {'order':>5} {'level dB':>8} {'state':<5} "
+        f"{'to limit km':>11}"
+    )
+    lines = [head, "-" * len(head)]
+    for u in result.wheels:
+        lv = (
+            "-"
+            if not math.isfinite(u.dominant_order_level_db)
+            else (f"{u.dominant_order_level_db:.1f}")
+        )
+        dl = (
+            "-"
+            if not math.isfinite(u.distance_to_limit_m)
+            else (f"{u.distance_to_limit_m / 1e3:.1f}")
+        )
+        lines.append(
+            f"{u.wheel_id:<6} {u.runout_m * 1e3:>10.3f} {u.dominant_order:>5d} "
+            f"{lv:>8} {_level_name(u.alert.level):<5} {dl:>11}"
+        )
+    lines.append(
+        f"{result.blocks} blocks; {len(result.rejected)} rejected; "
+        f"{len(result.splits)} window splits (gaps or rate changes)"
+    )
+    return "\n".join(lines)
+
+
+def run(
+    bag: str,
+    *,
+    as_json: bool,
+    config: str | None,
+    limits: str | None,
+    out: TextIO | None = None,
+    err: TextIO | None = None,
+) -> int:
+    """The ``analyze`` subcommand (errors propagate as PolywearError: exit 2 in the CLI).
+
+    Args:
+        bag: The bag.
+        as_json: Print the JSON object instead of the table.
+        config: ``monitor`` parameter file, or None.
+        limits: Order/speed limits file, or None.
+        out: Output stream (stdout).
+        err: Stream for notes on rejected blocks (stderr).
+
+    Returns:
+        0.
+    """
+    out = out or sys.stdout
+    err = err or sys.stderr
+    result = analyze_bag(bag, load_monitor_config(config, limits))
+    if result.rejected:
+        stamp, what = result.rejected[0]
+        print(
+            f"polywear: note: {len(result.rejected)} block(s) or channel(s) rejected, first "
+            f"at {stamp} ns: {what}",
+            file=err,
+        )
+    print(to_json(result) if as_json else format_table(result), file=out)
+    return 0

@@ -1,1 +1,0 @@
-"""Implementations of ``polywear`` subcommands that write result folders (data, PNG, HTML)."""

@@ -1,0 +1,1 @@
+"""Foundation layer: errors, input validation, package paths (no numpy-heavy or ROS imports)."""

@@ -1,0 +1,126 @@
+"""Input checks shared by the library's public functions.
+
+Each check converts a value and raises :class:`~polywear_ros.core.errors.InputError` naming the
+input, the value (arrays summarised) and what was expected, so every module reports bad input
+the same way. Numba kernels do no checking: the public function in front of them does.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from polywear_ros.core.errors import InputError
+
+__all__ = ["choice", "finite_array", "finite_float", "positive_float", "summarize"]
+
+
+def summarize(values: npt.ArrayLike) -> str:
+    """A short description of an array for error messages (shape, range, NaN count)."""
+    arr = np.asarray(values)
+    if arr.ndim == 0:
+        return repr(arr.item())
+    if arr.dtype.kind not in "fiu":
+        return f"array of shape {arr.shape}"
+    finite = arr[np.isfinite(arr)]
+    bad = arr.size - finite.size
+    if finite.size == 0:
+        return f"array of shape {arr.shape} with no finite value"
+    text = f"array of shape {arr.shape} in [{finite.min():.6g}, {finite.max():.6g}]"
+    return text + (f" with {bad} NaN/inf" if bad else "")
+
+
+def finite_float(
+    name: str,
+    value: Any,
+    expected: str = "a finite number",
+    *,
+    minimum: float | None = None,
+    maximum: float | None = None,
+    strict_minimum: bool = False,
+) -> float:
+    """A finite float, optionally bounded.
+
+    Args:
+        name: Input name used in the error.
+        value: The value to convert.
+        expected: What was expected, in words.
+        minimum: Smallest allowed value (inclusive unless ``strict_minimum``), or None.
+        maximum: Largest allowed value (inclusive), or None.
+        strict_minimum: Require ``value > minimum``.
+
+    Returns:
+        The value as a float.
+
+    Raises:
+        InputError: Not a number, not finite, or out of the bounds.
+    """
+    try:
+        number = float(value)
+    except (TypeError, ValueError) as exc:
+        raise InputError(name, value, expected) from exc
+    if not math.isfinite(number):
+        raise InputError(name, value, expected)
+    if minimum is not None and (number <= minimum if strict_minimum else number < minimum):
+        raise InputError(name, value, expected)
+    if maximum is not None and number > maximum:
+        raise InputError(name, value, expected)
+    return number
+
+
+def positive_float(name: str, value: Any, expected: str = "a finite number > 0") -> float:
+    """A finite float > 0 (see :func:`finite_float`)."""
+    return finite_float(name, value, expected, minimum=0.0, strict_minimum=True)
+
+
+def finite_array(
+    name: str,
+    value: npt.ArrayLike,
+    expected: str = "finite numbers (no NaN or inf)",
+    *,
+    ndim: int | None = None,
+    length: int | None = None,
+    contiguous: bool = False,
+) -> npt.NDArray[np.float64]:
+    """A float64 array of finite values, optionally of a given rank and length.
+
+    Args:
+        name: Input name used in the error.
+        value: Array-like input.
+        expected: What was expected for the values, in words.
+        ndim: Required number of dimensions, or None for any.
+        length: Required length of the first axis (with ``ndim`` 1), or None.
+        contiguous: Return a C-contiguous copy if needed (for numba kernels).
+
+    Returns:
+        The float64 array.
+
+    Raises:
+        InputError: Not numeric, a wrong shape, or a NaN/inf value.
+    """
+    try:
+        arr = (np.ascontiguousarray if contiguous else np.asarray)(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InputError(name, value, expected) from exc
+    if ndim is not None and arr.ndim != ndim:
+        raise InputError(name, f"array of shape {arr.shape}", f"an array with {ndim} dimension(s)")
+    if length is not None and arr.shape[0] != length:
+        raise InputError(name, f"array of shape {arr.shape}", f"an array of length {length}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(name, summarize(arr), expected)
+    return arr
+
+
+def choice(name: str, value: Any, allowed: tuple[Any, ...]) -> Any:
+    """One of the allowed values (strings compared in lower case).
+
+    Raises:
+        InputError: Not one of ``allowed`` (the message lists them).
+    """
+    key = value.lower() if isinstance(value, str) else value
+    if isinstance(key, bool) or key not in allowed:
+        raise InputError(name, value, f"one of {list(allowed)}")
+    return key

@@ -1,1 +1,0 @@
-"""Out-of-roundness: profile processing, spectra, run-out, the evolution (prediction) program."""

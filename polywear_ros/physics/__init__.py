@@ -1,0 +1,1 @@
+"""Physics and signal processing: contact, wear, excitation, dynamics, OOR (no ROS)."""

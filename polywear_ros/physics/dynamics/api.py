@@ -1,0 +1,653 @@
+"""Public entry points of the dynamics: ``load_model``, ``simulate``, ``frequency_response``.
+
+Model-independent: everything model-specific comes through the registry
+(:mod:`polywear_ros.physics.dynamics.registry`) and the shared diagnostic layout
+(:mod:`polywear_ros.physics.dynamics.wheel_rail`).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import yaml
+
+from polywear_ros.core.errors import ConfigError, InputError, ModelError
+from polywear_ros.physics.contact.creep import creep_force_kernel
+from polywear_ros.physics.dynamics.integrator import MAX_STEP_S, output_plan, rk4_run
+from polywear_ros.physics.dynamics.linearize import evaluate, frf, linearize, static_equilibrium
+from polywear_ros.physics.dynamics.registry import Curve, build_model
+from polywear_ros.physics.dynamics.tables import oor_table, track_table
+from polywear_ros.physics.dynamics.wheel_rail import (
+    BOX_ACC_X,
+    BOX_ACC_Y,
+    BOX_ACC_Z,
+    BOX_DIAG,
+    D_A,
+    D_B,
+    D_FX,
+    D_FY_TOTAL,
+    D_N,
+    D_RC,
+    D_SPIN,
+    D_XI_X,
+    D_XI_Y,
+    FL_FY,
+    FL_FZ,
+    FL_N,
+    FL_PENETRATION,
+    FLANGE_DIAG,
+    WHEEL_DIAG,
+)
+
+__all__ = [
+    "FRF_OUTPUTS",
+    "AxleBoxAcceleration",
+    "BodyAcceleration",
+    "ContactLossWarning",
+    "SimulationResult",
+    "WheelContact",
+    "frequency_response",
+    "load_model",
+    "simulate",
+]
+
+FloatArray = npt.NDArray[np.float64]
+
+FRF_OUTPUTS = (
+    "normal_force",
+    "creepage_longitudinal",
+    "creepage_lateral",
+    "spin",
+    "axlebox_acceleration",
+    "wear_depth",
+)
+_FRF_COLUMNS = {
+    "normal_force": D_N,
+    "creepage_longitudinal": D_XI_X,
+    "creepage_lateral": D_XI_Y,
+    "spin": D_SPIN,
+}
+
+
+class ContactLossWarning(UserWarning):
+    """A wheel lost contact with the rail (N = 0) during a simulation."""
+
+
+def load_model(config: str | Path | Mapping[str, Any]) -> Any:
+    """Build a dynamics model from a parameter file or its loaded content.
+
+    The file is a ROS 2 parameter file (``/**: {ros__parameters: {dynamics: {...}}}``) whose
+    ``dynamics.model`` names the model (``wheelset_cosleeper``); a mapping may be the whole
+    document, the ``ros__parameters`` mapping or the ``dynamics`` section itself.
+
+    Args:
+        config: Path of the YAML file, or the loaded mapping.
+
+    Returns:
+        The built model (e.g.
+        :class:`polywear_ros.physics.dynamics.models.wheelset_cosleeper.WheelsetCosleeper`).
+
+    Raises:
+        ConfigError: Unreadable file, no ``dynamics`` section, or a bad parameter.
+        InputError: Unknown model name.
+    """
+    if isinstance(config, str | Path):
+        source = str(config)
+        try:
+            document = yaml.safe_load(Path(config).read_text(encoding="utf-8"))
+        except OSError as exc:
+            raise ConfigError(
+                source, "<file>", source, f"a readable file ({exc.strerror})"
+            ) from exc
+        except yaml.YAMLError as exc:
+            raise ConfigError(source, "<file>", "unparsable YAML", f"valid YAML ({exc})") from exc
+    elif isinstance(config, Mapping):
+        source, document = "<dict>", config
+    else:
+        raise InputError("config", config, "a path to a parameter file or a mapping")
+    section = _dynamics_section(document, source)
+    if "model" not in section:
+        raise ConfigError(source, "dynamics.model", None, "a model name (wheelset_cosleeper)")
+    return build_model(section["model"], section, source)
+
+
+def _dynamics_section(document: Any, source: str) -> Mapping[str, Any]:
+    if not isinstance(document, Mapping):
+        raise ConfigError(source, "<top level>", type(document).__name__, "a mapping")
+    if "model" in document:
+        return document
+    if isinstance(document.get("dynamics"), Mapping):
+        return document["dynamics"]
+    for section in document.values():
+        if isinstance(section, Mapping):
+            params = section.get("ros__parameters", section)
+            if isinstance(params, Mapping) and isinstance(params.get("dynamics"), Mapping):
+                return params["dynamics"]
+    raise ConfigError(source, "dynamics", None, "a 'dynamics' section with the model parameters")
+
+
+@dataclass(frozen=True, eq=False)
+class WheelContact:
+    """The nine contact parameters of seed 3.2.2 and the wheel-rail forces of one wheel.
+
+    Every array has shape (n,) at the output rate.
+
+    Attributes:
+        normal_force_n: Normal force N (N), >= 0 (0 while the contact is lost).
+        creepage_longitudinal: xi_x (-), braking > 0.
+        creepage_lateral: xi_y (-).
+        spin_1pm: Spin creepage (1/m).
+        semi_axis_a_m: Hertz semi-axis a along x (m); 0 without contact.
+        semi_axis_b_m: Hertz semi-axis b (m).
+        c11: Kalker C11 (-), constant (a/b does not depend on the load).
+        c22: Kalker C22 (-).
+        c23: Kalker C23 (-).
+        rolling_angle_rad: Unwrapped rolling angle phi (rad), phi(0) = 0; theta = phi mod 2 pi.
+        rolling_radius_m: Rolling radius at the contact r0 + dr(theta) +- gamma y (m).
+        force_longitudinal_n: Longitudinal creep force on the wheel (N).
+        force_lateral_n: Lateral wheel-rail force on the wheel, creep + normal component (N).
+        force_vertical_n: Vertical wheel-rail force on the wheel (N), = N to first order,
+            plus the flange contact's vertical force in models with flange contact.
+        contact_lost: Per sample, True where N = 0.
+        flange_normal_force_n: Flange contact normal force (N), >= 0; None for models
+            without flange contact.
+        flange_penetration_m: Lateral flange penetration s y_rel - clearance (m), < 0 while
+            the flange is clear of the rail; None without flange contact.
+        flange_force_lateral_n: The flange contact's part of ``force_lateral_n`` (N); None
+            without flange contact.
+    """
+
+    normal_force_n: FloatArray
+    creepage_longitudinal: FloatArray
+    creepage_lateral: FloatArray
+    spin_1pm: FloatArray
+    semi_axis_a_m: FloatArray
+    semi_axis_b_m: FloatArray
+    c11: FloatArray
+    c22: FloatArray
+    c23: FloatArray
+    rolling_angle_rad: FloatArray
+    rolling_radius_m: FloatArray
+    force_longitudinal_n: FloatArray
+    force_lateral_n: FloatArray
+    force_vertical_n: FloatArray
+    contact_lost: npt.NDArray[np.bool_]
+    flange_normal_force_n: FloatArray | None = None
+    flange_penetration_m: FloatArray | None = None
+    flange_force_lateral_n: FloatArray | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class AxleBoxAcceleration:
+    """Acceleration of one axle box (axle end), arrays of shape (n,) in m/s^2.
+
+    Attributes:
+        vertical_mps2: z (up). lateral_mps2: y (left). longitudinal_mps2: x (forward).
+    """
+
+    vertical_mps2: FloatArray
+    lateral_mps2: FloatArray
+    longitudinal_mps2: FloatArray
+
+
+@dataclass(frozen=True, eq=False)
+class BodyAcceleration:
+    """Acceleration of a point of a vehicle body (bogie frame, cab, motor), shape (n,), m/s^2.
+
+    Attributes:
+        vertical_mps2: z (up). lateral_mps2: y (left). longitudinal_mps2: x (forward; 0 for
+            bodies without a longitudinal freedom).
+    """
+
+    vertical_mps2: FloatArray
+    lateral_mps2: FloatArray
+    longitudinal_mps2: FloatArray
+
+
+@dataclass(frozen=True, eq=False)
+class SimulationResult:
+    """Result of :func:`simulate`.
+
+    Attributes:
+        model: Model name.
+        time_s: Sample times (n,), from 0 at the output rate.
+        distance_m: Contact position along the track (n,) (start_distance_m + V t).
+        speed_mps: V (m/s).
+        contact: Wheel id -> :class:`WheelContact`.
+        axlebox: Axle-end id (named after its wheel) -> :class:`AxleBoxAcceleration`.
+        state: Model state at the samples (n, n_state).
+        equilibrium: The static equilibrium state the run started from.
+        static_normal_force_n: Wheel id -> normal force at the start equilibrium (N).
+        contact_lost: True if any wheel had N = 0 at any sample.
+        dt_s: Integration step used (s).
+        output_rate_hz: Output rate (Hz).
+        seed: The seed given (recorded; the models have no random input of their own).
+        bodies: Point id -> :class:`BodyAcceleration` for models with vehicle bodies
+            (``locomotive``: ``bogie_frame_1``, ``bogie_frame_2``, ``cab_front``, ``cab_rear``,
+            ``motor_1`` .. ``motor_4``); empty for the single wheelset.
+    """
+
+    model: str
+    time_s: FloatArray
+    distance_m: FloatArray
+    speed_mps: float
+    contact: Mapping[str, WheelContact]
+    axlebox: Mapping[str, AxleBoxAcceleration]
+    state: FloatArray
+    equilibrium: FloatArray
+    static_normal_force_n: Mapping[str, float]
+    contact_lost: bool
+    dt_s: float
+    output_rate_hz: float
+    seed: int
+    bodies: Mapping[str, BodyAcceleration] = field(default_factory=dict)
+
+
+def _positive(name: str, value: Any, unit: str) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise InputError(name, value, f"a finite number > 0 ({unit})") from None
+    if isinstance(value, bool) or not math.isfinite(v) or v <= 0.0:
+        raise InputError(name, value, f"a finite number > 0 ({unit})")
+    return v
+
+
+def _finite(name: str, value: Any, unit: str) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise InputError(name, value, f"a finite number ({unit})") from None
+    if not math.isfinite(v):
+        raise InputError(name, value, f"a finite number ({unit})")
+    return v
+
+
+def _check_model(model: Any) -> None:
+    if not hasattr(model, "rhs") or not hasattr(model, "parameter_vector"):
+        raise InputError("model", model, "a model from polywear_ros.physics.dynamics.load_model")
+
+
+def _check_curve(curve: Any) -> Curve | None:
+    if curve is None or isinstance(curve, Curve):
+        return curve
+    if isinstance(curve, Mapping):
+        try:
+            return Curve(**curve)
+        except TypeError as exc:
+            raise InputError("curve", curve, "a Curve or {radius_m, cant_m}") from exc
+    raise InputError("curve", curve, "None, a Curve or {radius_m, cant_m}")
+
+
+def simulate(  # noqa: PLR0917 - the documented signature
+    model: Any,
+    speed_mps: float,
+    distance_m: float,
+    irregularity: Any = None,
+    oor: Mapping[str, npt.ArrayLike] | None = None,
+    traction_torque_nm: float = 0.0,
+    curve: Curve | Mapping[str, float] | None = None,
+    dt_s: float = 1e-4,
+    output_rate_hz: float = 5000.0,
+    seed: int = 0,
+    *,
+    allow_large_step: bool = False,
+    start_distance_m: float = 0.0,
+    initial_state: npt.ArrayLike | None = None,
+) -> SimulationResult:
+    """Time integration at constant speed from the static equilibrium (seed 3.2.2 step 1).
+
+    The equilibrium is found at the start position (the rail heights and the OOR under the
+    contacts at t = 0), so a track that does not start at zero height gives no start jump.
+
+    Classical RK4 at a fixed step in one numba loop
+    (:func:`polywear_ros.physics.dynamics.integrator.
+    rk4_run`); the step is reduced, if needed, so that it divides the output period and the
+    outputs are exact samples of the integrated solution. The irregularity is read under the
+    contacts at x = start_distance_m + V t, the OOR at the wheel's material angle
+    theta = phi(t) mod 2 pi (MODELS.md). A lost contact gives N = 0 (never negative, never NaN),
+    a :class:`ContactLossWarning` and ``contact_lost=True``.
+
+    Args:
+        model: A model from :func:`load_model`.
+        speed_mps: V (m/s), > 0.
+        distance_m: Distance to run (m), > 0; the duration is distance / V.
+        irregularity: A :class:`polywear_ros.physics.excitation.TrackIrregularity` or None
+        (perfect).
+        oor: Wheel id -> radius deviation over one revolution (m), N points, value k at
+            theta_k = 2 pi (k + 0.5)/N; missing wheels are round.
+        traction_torque_nm: Torque on each axle about +y (N m), > 0 tractive.
+        curve: A steady :class:`Curve` (or {radius_m, cant_m}) or None.
+        dt_s: Largest integration step (s), <= 1e-4 unless allow_large_step.
+        output_rate_hz: Output rate (Hz), <= 1 / dt_s.
+        seed: Recorded in the result (no random input in the model itself).
+        allow_large_step: Accept dt_s > 1e-4 s (the caller has shown it stable and accurate).
+        start_distance_m: Contact position at t = 0 (m).
+        initial_state: Start state instead of the equilibrium (tests, e.g. free vibration).
+
+    Returns:
+        The :class:`SimulationResult`.
+
+    Raises:
+        InputError: Bad speed, distance, step, rate, OOR (NaN, unknown wheel) or irregularity.
+        ModelError: No static equilibrium, or the integration became non-finite.
+    """
+    _check_model(model)
+    speed = _positive("speed_mps", speed_mps, "m/s")
+    distance = _positive("distance_m", distance_m, "m")
+    dt = _positive("dt_s", dt_s, "s")
+    if dt > MAX_STEP_S * (1 + 1e-12) and not allow_large_step:
+        raise InputError("dt_s", dt_s, f"a step <= {MAX_STEP_S:g} s (or allow_large_step=True)")
+    rate = _positive("output_rate_hz", output_rate_hz, "Hz")
+    torque = _finite("traction_torque_nm", traction_torque_nm, "N m")
+    x_start = _finite("start_distance_m", start_distance_m, "m")
+    crv = _check_curve(curve)
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
+        raise InputError("seed", seed, "an integer")
+    irr, x0, dx = track_table(irregularity)
+    otab = oor_table(oor, model.wheel_ids)
+    p = model.parameter_vector(speed, torque, crv, x0, dx, x_start)
+    equilibrium = static_equilibrium(model, p, irr=irr, oor=otab)
+    if initial_state is None:
+        y0 = equilibrium.copy()
+    else:
+        y0 = np.asarray(initial_state, dtype=np.float64).copy()
+        if y0.shape != (model.n_state,) or not np.all(np.isfinite(y0)):
+            raise InputError(
+                "initial_state", initial_state, f"a finite state of shape ({model.n_state},)"
+            )
+    plan = output_plan(distance / speed, dt, rate)
+    t, ys, ds, n_valid = rk4_run(
+        model.rhs, y0, p, irr, otab, 0.0, plan.dt_s, plan.n_sub, plan.n_out, model.n_diag
+    )
+    if n_valid < plan.n_out or not np.all(np.isfinite(ds)):
+        raise ModelError(
+            f"{model.name}: the integration became non-finite at t = "
+            f"{plan.output_period_s * n_valid:.4g} s (dt = {plan.dt_s:g} s); reduce dt_s"
+        )
+    contact: dict[str, WheelContact] = {}
+    c = model.contact
+    lost_any = False
+    static_n: dict[str, float] = {}
+    _, diag_eq = _diag_at(model, p, equilibrium, irr, otab)
+    flange_base = getattr(model, "flange_diag_base", None)
+    for w, wid in enumerate(model.wheel_ids):
+        k = w * WHEEL_DIAG
+        n = np.maximum(ds[:, k + D_N], 0.0)
+        lost = n <= 0.0
+        lost_any |= bool(lost.any())
+        ones = np.ones_like(n)
+        flange: dict[str, FloatArray] = {}
+        vertical = n
+        if flange_base is not None:
+            kf = flange_base + w * FLANGE_DIAG
+            flange = {
+                "flange_normal_force_n": ds[:, kf + FL_N],
+                "flange_penetration_m": ds[:, kf + FL_PENETRATION],
+                "flange_force_lateral_n": ds[:, kf + FL_FY],
+            }
+            vertical = n + ds[:, kf + FL_FZ]
+        contact[wid] = WheelContact(
+            normal_force_n=n,
+            creepage_longitudinal=ds[:, k + D_XI_X],
+            creepage_lateral=ds[:, k + D_XI_Y],
+            spin_1pm=ds[:, k + D_SPIN],
+            semi_axis_a_m=ds[:, k + D_A],
+            semi_axis_b_m=ds[:, k + D_B],
+            c11=c.c11 * ones,
+            c22=c.c22 * ones,
+            c23=c.c23 * ones,
+            rolling_angle_rad=ys[:, model.rolling_angle_index[w]],
+            rolling_radius_m=ds[:, k + D_RC],
+            force_longitudinal_n=ds[:, k + D_FX],
+            force_lateral_n=ds[:, k + D_FY_TOTAL],
+            force_vertical_n=vertical,
+            contact_lost=lost,
+            **flange,
+        )
+        static_n[wid] = float(diag_eq[k + D_N])
+    base = len(model.wheel_ids) * WHEEL_DIAG
+    boxes = {
+        bid: AxleBoxAcceleration(
+            vertical_mps2=ds[:, base + j * BOX_DIAG + BOX_ACC_Z],
+            lateral_mps2=ds[:, base + j * BOX_DIAG + BOX_ACC_Y],
+            longitudinal_mps2=ds[:, base + j * BOX_DIAG + BOX_ACC_X],
+        )
+        for j, bid in enumerate(model.axle_end_ids())
+    }
+    base += len(model.axle_end_ids()) * BOX_DIAG
+    point_ids = model.body_point_ids() if hasattr(model, "body_point_ids") else ()
+    bodies = {
+        pid: BodyAcceleration(
+            vertical_mps2=ds[:, base + j * BOX_DIAG + BOX_ACC_Z],
+            lateral_mps2=ds[:, base + j * BOX_DIAG + BOX_ACC_Y],
+            longitudinal_mps2=ds[:, base + j * BOX_DIAG + BOX_ACC_X],
+        )
+        for j, pid in enumerate(point_ids)
+    }
+    if lost_any:
+        frac = {wid: float(np.mean(contact[wid].contact_lost)) for wid in model.wheel_ids}
+        warnings.warn(
+            f"{model.name}: wheel-rail contact lost (N = 0) in a fraction of the samples "
+            + ", ".join(f"{w}: {f:.3f}" for w, f in frac.items()),
+            ContactLossWarning,
+            stacklevel=2,
+        )
+    return SimulationResult(
+        model=model.name,
+        time_s=t,
+        distance_m=x_start + speed * t,
+        speed_mps=speed,
+        contact=contact,
+        axlebox=boxes,
+        state=ys,
+        equilibrium=equilibrium,
+        static_normal_force_n=static_n,
+        contact_lost=lost_any,
+        dt_s=plan.dt_s,
+        output_rate_hz=rate,
+        seed=int(seed),
+        bodies=bodies,
+    )
+
+
+def _diag_at(
+    model: Any,
+    p: FloatArray,
+    y: FloatArray,
+    irr: FloatArray | None = None,
+    oor: FloatArray | None = None,
+) -> tuple[FloatArray, FloatArray]:
+    return evaluate(model, p, y, irr, oor)
+
+
+def _wear_gradient(
+    model: Any, diag_eq: FloatArray, w: int, speed: float, wear_model: str
+) -> FloatArray:
+    """d(wear depth)/d(N, xi_x, xi_y, spin) of wheel w at the equilibrium (central differences)."""
+    from polywear_ros.physics.wear.global_ import global_wear_depth  # noqa: PLC0415 - optional output
+
+    c = model.contact
+    k = w * WHEEL_DIAG
+    x0 = np.array([diag_eq[k + D_N], diag_eq[k + D_XI_X], diag_eq[k + D_XI_Y], diag_eq[k + D_SPIN]])
+    steps = np.array([1e-6 * max(x0[0], 1.0), 1e-7, 1e-7, 1e-6])
+
+    def depth(x: FloatArray) -> float:
+        n = max(float(x[0]), 0.0)
+        if n <= 0.0:
+            return 0.0
+        a, b = c.patch(n)
+        fx, fy = creep_force_kernel(
+            a,
+            b,
+            n,
+            float(x[1]),
+            float(x[2]),
+            float(x[3]),
+            float(model.parameters["contact.friction"]),
+            c.shear_modulus_pa,
+            c.c11,
+            c.c22,
+            c.c23,
+        )
+        return global_wear_depth(
+            wear_model, fx, fy, 0.0, float(x[1]), float(x[2]), float(x[3]), a, b, speed
+        )
+
+    grad = np.empty(4)
+    for i, h in enumerate(steps):
+        e = np.zeros(4)
+        e[i] = h
+        grad[i] = (depth(x0 + e) - depth(x0 - e)) / (2.0 * h)
+    return grad
+
+
+def _input_weights(
+    model: Any,
+    input_names: Sequence[str],
+    excitation: str,
+    speed: float,
+    f: FloatArray,
+) -> npt.NDArray[np.complex128]:
+    """Weights (inputs, nf) of the linear inputs for one excitation name."""
+    delays = {}
+    if hasattr(model, "rail_inputs"):
+        delays = {suffix: offset / speed for suffix, _, offset in model.rail_inputs()}
+    w = np.zeros((len(input_names), f.size), dtype=np.complex128)
+    for j, name in enumerate(input_names):
+        if excitation == "rail_vertical" and name.startswith("rail_vertical_"):
+            suffix = name.split("_", 3)[3] if name.count("_") >= 3 else ""
+            w[j] = np.exp(-2j * np.pi * f * delays.get(suffix, 0.0))
+        elif (excitation == "oor" and name.startswith("oor_")) or name == excitation:
+            w[j] = 1.0
+    return w
+
+
+#: The last few linearizations, by model and parameter vector: the FRFs of several excitations
+#: (e.g. ``oor_<wheel>`` for every wheel of a vehicle) share one equilibrium and one Jacobian.
+_LINEARIZED: dict[tuple[int, bytes], tuple[Any, Any, Any]] = {}
+_LINEARIZED_MAX = 16
+
+
+def _linearized(model: Any, p: npt.NDArray[np.float64]) -> tuple[Any, Any]:
+    """Static equilibrium and linearization of ``model`` at ``p``, memoized (exact key)."""
+    key = (id(model), np.ascontiguousarray(p, dtype=np.float64).tobytes())
+    hit = _LINEARIZED.get(key)
+    if hit is not None and hit[0] is model:
+        return hit[1], hit[2]
+    eq = static_equilibrium(model, p)
+    system = linearize(model, p, eq)
+    if len(_LINEARIZED) >= _LINEARIZED_MAX:
+        _LINEARIZED.pop(next(iter(_LINEARIZED)))
+    _LINEARIZED[key] = (model, eq, system)  # the model is kept so that id() stays unique
+    return eq, system
+
+
+def frequency_response(
+    model: Any,
+    speed_mps: float,
+    frequencies_hz: npt.ArrayLike,
+    excitation: str,
+    outputs: Sequence[str] = FRF_OUTPUTS,
+    *,
+    traction_torque_nm: float = 0.0,
+    curve: Curve | Mapping[str, float] | None = None,
+    wear_model: str = "usfd",
+) -> dict[str, npt.NDArray[np.complex128]]:
+    """Frequency responses from the linearization about the static equilibrium.
+
+    ``excitation="rail_vertical"``: the same vertical irregularity under both rails
+    (z_irr = Re(Z e^{i 2 pi f t}) under the reference contact, i.e. wavelength V / f; an axle
+    a distance L behind it sees it delayed by L / V, weight e^{-i 2 pi f L / V}); ``"oor"``: the
+    same radius deviation on every wheel, dr = Re(R e^{i 2 pi f t}), which is an OOR of order
+    O = f C / V at the wheel angle theta (MODELS.md; f = V O / C, Eq. 1-2); ``"oor_<wheel id>"``
+    (e.g. ``"oor_2L"``): that radius deviation on one wheel only, the others round. Each FRF is
+    the complex ratio of the output's Fourier coefficient to the input's (for
+    dr = A sin(O theta) the output is |H| A sin(O theta + arg H)).
+
+    Outputs (each a complex array of shape (wheels, frequencies), per wheel in model.wheel_ids
+    order; for the axle boxes, the axle end of that wheel):
+    ``normal_force`` (N/m), ``creepage_longitudinal`` (1/m), ``creepage_lateral`` (1/m),
+    ``spin`` (1/m^2), ``axlebox_acceleration`` (vertical, m/s^2 per m), ``wear_depth`` (m/m):
+    the instantaneous global wear depth of
+    :func:`polywear_ros.physics.wear.global_.global_wear_depth`
+    (``wear_model``, regimes of Table 4-1) linearized numerically in N and the creepages. It is
+    zero when the equilibrium creepages are zero (T gamma is quadratic in them): a traction
+    torque or a curve makes it non-zero.
+
+    Args:
+        model: A model from :func:`load_model`.
+        speed_mps: V (m/s), > 0.
+        frequencies_hz: Frequencies (Hz), finite, >= 0, shape (nf,).
+        excitation: ``"oor"``, ``"oor_<wheel id>"`` or ``"rail_vertical"``.
+        outputs: Names among FRF_OUTPUTS.
+        traction_torque_nm: Traction torque of the equilibrium (N m).
+        curve: Steady curve of the equilibrium, or None.
+        wear_model: Global wear model for ``wear_depth`` (``brr``, ``usfd``, ``zobory``).
+
+    Returns:
+        Dict output name -> complex array (wheels, nf).
+
+    Raises:
+        InputError: Bad speed, frequencies, excitation or output name.
+        ModelError: No static equilibrium.
+    """
+    _check_model(model)
+    speed = _positive("speed_mps", speed_mps, "m/s")
+    torque = _finite("traction_torque_nm", traction_torque_nm, "N m")
+    crv = _check_curve(curve)
+    try:
+        f = np.atleast_1d(np.asarray(frequencies_hz, dtype=np.float64))
+    except (TypeError, ValueError):
+        raise InputError("frequencies_hz", frequencies_hz, "an array of frequencies (Hz)") from None
+    if f.ndim != 1 or f.size == 0 or not np.all(np.isfinite(f)) or np.any(f < 0):
+        raise InputError("frequencies_hz", frequencies_hz, "a 1-D array of finite frequencies >= 0")
+    n_w = len(model.wheel_ids)
+    allowed = ("rail_vertical", "oor", *(f"oor_{w}" for w in model.wheel_ids))
+    if not isinstance(excitation, str) or excitation not in allowed:
+        raise InputError(
+            "excitation",
+            excitation,
+            "'oor', 'rail_vertical' or 'oor_<wheel id>' with a wheel id among "
+            + ", ".join(model.wheel_ids),
+        )
+    outputs = tuple(outputs)
+    for name in outputs:
+        if name not in FRF_OUTPUTS:
+            raise InputError("outputs", name, f"names among {', '.join(FRF_OUTPUTS)}")
+    p = model.parameter_vector(speed, torque, crv)
+    if hasattr(model, "linearization_vector"):  # e.g. the mean track without sleeper passing
+        p = model.linearization_vector(p)
+    eq, system = _linearized(model, p)
+    h = frf(system, f, _input_weights(model, system.input_names, excitation, speed, f))
+    result: dict[str, npt.NDArray[np.complex128]] = {}
+    for name in outputs:
+        if name in _FRF_COLUMNS:
+            col = _FRF_COLUMNS[name]
+            result[name] = np.stack([h[w * WHEEL_DIAG + col] for w in range(n_w)])
+        elif name == "axlebox_acceleration":
+            base = n_w * WHEEL_DIAG
+            result[name] = np.stack(
+                [h[base + j * BOX_DIAG + BOX_ACC_Z] for j in range(len(model.axle_end_ids()))]
+            )
+    if "wear_depth" in outputs:
+        _, diag_eq = _diag_at(model, p, eq)
+        rows = []
+        for w in range(n_w):
+            g = _wear_gradient(model, diag_eq, w, speed, wear_model)
+            k = w * WHEEL_DIAG
+            rows.append(
+                g[0] * h[k + D_N]
+                + g[1] * h[k + D_XI_X]
+                + g[2] * h[k + D_XI_Y]
+                + g[3] * h[k + D_SPIN]
+            )
+        result["wear_depth"] = np.stack(rows)
+    return {name: result[name] for name in outputs}

@@ -1,0 +1,1 @@
+"""Dynamics models, one module each; importing the package registers them all."""

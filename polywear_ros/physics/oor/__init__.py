@@ -1,0 +1,1 @@
+"""OOR signal processing: profiles, spectra, ISO 3095 (seed chapter 5 definitions)."""

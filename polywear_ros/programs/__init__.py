@@ -1,0 +1,1 @@
+"""Programs built on the physics: prediction, monitoring, studies, reports (no ROS)."""

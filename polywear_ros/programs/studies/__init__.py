@@ -1,0 +1,1 @@
+"""Studies: effects of OOR, curving, parameter sweeps on Dask, the demo-bag generator."""
