@@ -11,7 +11,7 @@ PIP_QUIET := --disable-pip-version-check --no-input -q
 BUILD_INPUTS := $(wildcard msg/*.msg) msg/CMakeLists.txt msg/package.xml package.xml setup.py \
 	setup.cfg $(wildcard config/*.yaml) $(wildcard launch/*.yaml) $(wildcard resource/*)
 
-.PHONY: all build test demo bench lint clean distclean
+.PHONY: all build check test demo bench lint clean distclean
 all: build
 
 $(VENV_STAMP): requirements/lock.txt tools/fix_cmake_paths.py
@@ -43,11 +43,21 @@ demo: $(BUILD_STAMP)
 bench: $(BUILD_STAMP)
 	@$(ENV) for script in bench/bench_*.py; do echo "== $$script"; python "$$script"; done
 
-lint: $(VENV_STAMP)
-	@$(ENV) ruff check polywear_ros test bench tools && mypy polywear_ros
+# The gates CI runs before the tests (.ci/run): lint, formatting, the layer contracts, types.
+LINT_PATHS := polywear_ros test bench tools
+check: $(VENV_STAMP)
+	@$(ENV) echo "check: ruff check" && ruff check $(LINT_PATHS)
+	@$(ENV) echo "check: ruff format --check" && ruff format --check $(LINT_PATHS)
+	@$(ENV) echo "check: lint-imports (.importlinter)" && lint-imports --no-cache
+	@$(ENV) echo "check: mypy (setup.cfg)" && mypy polywear_ros
 
+lint: check
+
+# Also the numba kernel cache (NUMBA_CACHE_DIR of tools/env.sh) and any cache numba wrote beside
+# the sources when run without it.
 clean:
-	rm -rf build install log
+	rm -rf build install log .cache
+	find polywear_ros -name __pycache__ -type d -prune -exec rm -rf {} +
 
 distclean: clean
 	rm -rf $(VENV)

@@ -3,11 +3,15 @@
 Console scripts install into lib/polywear_ros (setup.cfg), the layout `ros2 run` expects.
 """
 
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 from setuptools import find_packages, setup
 
 PACKAGE = "polywear_ros"
+# The one version source is package.xml (what ROS 2 tools read); msg/package.xml must agree
+# (test/test_version.py).
+VERSION = ET.parse(Path(__file__).parent / "package.xml").getroot().findtext("version")
 
 # One executable per node of DESIGN.md section 5 that exists, plus the `polywear` command.
 NODES = {
@@ -27,9 +31,9 @@ def _share_files(folder: str) -> list[str]:
 
 setup(
     name=PACKAGE,
-    version="0.1.0",
+    version=VERSION,
     packages=find_packages(include=[PACKAGE, f"{PACKAGE}.*"]),
-    package_data={PACKAGE: ["**/data/*.csv", "**/data/*.yaml"]},
+    package_data={PACKAGE: ["py.typed", "**/data/*.csv", "**/data/*.yaml"]},
     include_package_data=True,
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),

@@ -18,6 +18,9 @@ if [ -f "${_polywear_root}/install/setup.bash" ]; then
   COLCON_TRACE= source "${_polywear_root}/install/setup.bash"
 fi
 export MPLBACKEND="${MPLBACKEND:-Agg}"
+# numba writes its compiled kernels (cache=True) here, so that every process after the first
+# loads them instead of compiling (make clean removes it; .ci/run starts from an empty one).
+export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-${_polywear_root}/.cache/numba}"
 # The linear algebra here is many small systems (FRFs, linearizations); OpenBLAS threads only
 # contend with numba's and with each other on a 2-core machine (an FRF took 20-30 s threaded,
 # 1 s single-threaded). Override by setting it before sourcing.

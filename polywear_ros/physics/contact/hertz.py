@@ -125,7 +125,8 @@ def effective_modulus(youngs_modulus_pa: float, poisson_ratio: float) -> float:
 def _ratio_function(t: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     """B'/A' as a function of t = b'/a' (decreasing from +inf at t -> 0 to 1 at t = 1)."""
     t2 = t * t
-    return special.elliprd(0.0, 1.0, t2) / special.elliprd(0.0, t2, 1.0)
+    ratio: npt.NDArray[np.float64] = special.elliprd(0.0, 1.0, t2) / special.elliprd(0.0, t2, 1.0)
+    return ratio
 
 
 def semi_axis_ratio(curvature_a_1pm: ArrayLike, curvature_b_1pm: ArrayLike) -> FloatOrArray:

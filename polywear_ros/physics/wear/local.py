@@ -179,7 +179,7 @@ def _local_depth(  # noqa: PLR0917
         largest = max(largest, strip)
     if maximum:
         return largest
-    return total / ny
+    return float(total / ny)
 
 
 @numba.njit(cache=True, parallel=True)

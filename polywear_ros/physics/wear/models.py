@@ -151,28 +151,28 @@ def _finite(name: str, value: float, minimum: float | None = 0.0) -> float:
 def _brr_area_rate(t_gamma: float, p: np.ndarray, regimes: bool) -> float:
     """BRR wear rate times the wheel diameter, W_BRR * D [m^2], Table 4-1 (>= 0)."""
     if not regimes or t_gamma < p[P_BRR_T1]:
-        return p[P_BRR_K] * t_gamma
+        return float(p[P_BRR_K] * t_gamma)
     if t_gamma <= p[P_BRR_T2]:
-        return p[P_BRR_PLATEAU]
-    return max(0.0, p[P_BRR_SLOPE] * t_gamma + p[P_BRR_OFFSET])
+        return float(p[P_BRR_PLATEAU])
+    return float(max(0.0, p[P_BRR_SLOPE] * t_gamma + p[P_BRR_OFFSET]))
 
 
 @numba.njit(cache=True)
 def _usfd_rate(index: float, p: np.ndarray, regimes: bool) -> float:
     """USFD wear rate [kg/(m m^2)] at wear index T gamma/A or tau xi [N/m^2], Table 4-1."""
     if not regimes or index < p[P_USFD_I1]:
-        return p[P_USFD_K] * index
+        return float(p[P_USFD_K] * index)
     if index <= p[P_USFD_I2]:
-        return p[P_USFD_SEVERE]
-    return max(0.0, p[P_USFD_SLOPE] * index + p[P_USFD_OFFSET])
+        return float(p[P_USFD_SEVERE])
+    return float(max(0.0, p[P_USFD_SLOPE] * index + p[P_USFD_OFFSET]))
 
 
 @numba.njit(cache=True)
 def _zobory_coefficient(e_dot: float, p: np.ndarray, regimes: bool) -> float:
     """Zobory wear coefficient [kg/(N m)] at energy flow density E_dot [W/m^2], Table 4-1."""
     if not regimes or e_dot < p[P_ZOB_E]:
-        return p[P_ZOB_K1]
-    return p[P_ZOB_K2]
+        return float(p[P_ZOB_K1])
+    return float(p[P_ZOB_K2])
 
 
 @numba.njit(cache=True)
@@ -181,12 +181,12 @@ def _kth_coefficient(
 ) -> float:
     """KTH wear coefficient [-] at contact pressure [Pa] and sliding velocity [m/s], Table 4-1."""
     if not regimes:
-        return p[P_KTH_K1]
+        return float(p[P_KTH_K1])
     if pressure >= p[P_KTH_P_RATIO] * hardness:
-        return p[P_KTH_K3]
+        return float(p[P_KTH_K3])
     if p[P_KTH_S_LO] <= sliding_velocity <= p[P_KTH_S_HI]:
-        return p[P_KTH_K2]
-    return p[P_KTH_K1]
+        return float(p[P_KTH_K2])
+    return float(p[P_KTH_K1])
 
 
 # --------------------------------------------------------------------------- public wrappers
