@@ -36,12 +36,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from polywear_ros.programs.monitoring.config import MonitorConfig  # noqa: E402
 from polywear_ros.programs.monitoring.estimate import estimate_oor_batch  # noqa: E402
-from polywear_ros.programs.monitoring.pipeline import (  # noqa: E402
-    MonitorConfig,
-    MonitorPipeline,
-    build_frf_provider,
-)
+from polywear_ros.programs.monitoring.frf import build_frf_provider  # noqa: E402
+from polywear_ros.programs.monitoring.pipeline import MonitorPipeline  # noqa: E402
 from polywear_ros.programs.studies.demo_data import (  # noqa: E402
     DemoBagConfig,
     acquisition_chain,

@@ -4,7 +4,7 @@ Wheels 2L and 2R carry a 19th-order polygon (orders 15 to 22, order 19 dominant)
 run-out; the six other wheels are healthy (small OOR of scattered orders, 0.03 mm run-out). The
 acceleration of every wheel is ``sum_O |H_O| A_O sin(O phi + p_O + arg H_O)`` with phi the rolling
 angle and H the analytic SDOF FRF of
-:class:`polywear_ros.programs.monitoring.pipeline.AnalyticSdofFrf`
+:class:`polywear_ros.programs.monitoring.frf.AnalyticSdofFrf`
 (f0 = 80 Hz, zeta = 0.2), plus white noise.
 """
 
@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from polywear_ros.physics.oor.profile import GRID_SIZE
-from polywear_ros.programs.monitoring.pipeline import AnalyticSdofFrf
+from polywear_ros.programs.monitoring.frf import AnalyticSdofFrf
 
 SPEED_MPS = 70.0 / 3.6
 RADIUS_M = 0.625

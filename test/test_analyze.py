@@ -18,15 +18,11 @@ import numpy as np
 import pytest
 from conftest import ROOT, polywear
 
-from polywear_ros.programs.monitoring.pipeline import (
-    AnalyticSdofFrf,
-    BlockRejectedError,
-    BlockResult,
-    ChannelMap,
-    MonitorConfig,
-    MonitorPipeline,
-    diagnostic_name,
-)
+from polywear_ros.programs.monitoring.channels import ChannelMap, diagnostic_name
+from polywear_ros.programs.monitoring.config import MonitorConfig
+from polywear_ros.programs.monitoring.frf import AnalyticSdofFrf
+from polywear_ros.programs.monitoring.pipeline import BlockResult, MonitorPipeline
+from polywear_ros.programs.monitoring.window import BlockRejectedError
 
 KEYS = {
     "wheel_id",
@@ -237,7 +233,8 @@ def test_channel_map_and_names() -> None:
 
 def test_model_frf_is_cached_per_speed_bin() -> None:
     from polywear_ros.physics.dynamics import frequency_response, load_model
-    from polywear_ros.programs.monitoring.pipeline import ChannelSpec, ModelFrf
+    from polywear_ros.programs.monitoring.channels import ChannelSpec
+    from polywear_ros.programs.monitoring.frf import ModelFrf
 
     model = load_model(ROOT / "config" / "wheelset_table3_1.yaml")
     provider = ModelFrf(model, speed_bin_mps=0.5, df_hz=0.05)
@@ -259,12 +256,10 @@ def test_model_frf_is_cached_per_speed_bin() -> None:
 def test_pipeline_inverts_the_two_wheels_of_an_axle_together() -> None:
     """Model FRF, both wheels mapped: the 2 x 2 inversion per order; one wheel alone: 1 x 1."""
     from polywear_ros.physics.dynamics import load_model
-    from polywear_ros.programs.monitoring.pipeline import (
-        ChannelSpec,
-        ModelFrf,
-        MonitorConfig,
-        MonitorPipeline,
-    )
+    from polywear_ros.programs.monitoring.channels import ChannelSpec
+    from polywear_ros.programs.monitoring.config import MonitorConfig
+    from polywear_ros.programs.monitoring.frf import ModelFrf
+    from polywear_ros.programs.monitoring.pipeline import MonitorPipeline
 
     model = load_model(ROOT / "config" / "wheelset_table3_1.yaml")
     provider = ModelFrf(model, excitation="per_wheel", speed_bin_mps=0.5, df_hz=0.25)

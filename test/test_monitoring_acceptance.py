@@ -43,14 +43,9 @@ from conftest import ROOT
 
 from polywear_ros.physics.oor.profile import runout
 from polywear_ros.physics.oor.spectrum import order_levels_db
-from polywear_ros.programs.monitoring.pipeline import (
-    BlockResult,
-    FrfProvider,
-    MonitorConfig,
-    MonitorPipeline,
-    WheelUpdate,
-    build_frf_provider,
-)
+from polywear_ros.programs.monitoring.config import MonitorConfig
+from polywear_ros.programs.monitoring.frf import FrfProvider, build_frf_provider
+from polywear_ros.programs.monitoring.pipeline import BlockResult, MonitorPipeline, WheelUpdate
 from polywear_ros.programs.studies.demo_data import (
     DemoBagConfig,
     acquisition_chain,

@@ -27,12 +27,9 @@ from polywear_ros.io.config import load_parameter_file, validate_parameters
 from polywear_ros.io.schemas import MONITOR
 from polywear_ros.io.typestore import TWIST_STAMPED_TYPE, decode_axlebox, deserialize
 from polywear_ros.programs.monitoring.alerts import AlertLevel
-from polywear_ros.programs.monitoring.pipeline import (
-    BlockRejectedError,
-    MonitorConfig,
-    MonitorPipeline,
-    WheelUpdate,
-)
+from polywear_ros.programs.monitoring.config import MonitorConfig
+from polywear_ros.programs.monitoring.pipeline import MonitorPipeline, WheelUpdate
+from polywear_ros.programs.monitoring.window import BlockRejectedError
 
 __all__ = ["AnalyzeResult", "analyze_bag", "format_table", "load_monitor_config", "to_json"]
 

@@ -42,14 +42,11 @@ from polywear_ros.core.paths import share_dir
 from polywear_ros.io.schemas import MONITOR
 from polywear_ros.nodes.base import ALERT_QOS, SAMPLE_QOS, PolywearNode, run_node
 from polywear_ros.programs.monitoring.alerts import Alert, AlertLevel
-from polywear_ros.programs.monitoring.compare import AccelerationComparisonResult
-from polywear_ros.programs.monitoring.pipeline import (
-    BlockRejectedError,
-    ComparisonBuffer,
-    MonitorConfig,
-    MonitorPipeline,
-    diagnostic_name,
-)
+from polywear_ros.programs.monitoring.channels import diagnostic_name
+from polywear_ros.programs.monitoring.compare import AccelerationComparisonResult, ComparisonBuffer
+from polywear_ros.programs.monitoring.config import MonitorConfig
+from polywear_ros.programs.monitoring.pipeline import MonitorPipeline
+from polywear_ros.programs.monitoring.window import BlockRejectedError
 
 NODE_NAME = "monitor"
 MEASURED_TOPIC = "/polywear/axlebox/measured"

@@ -63,12 +63,9 @@ from polywear_ros.nodes.contact_wear import as_float64, to_array_d
 from polywear_ros.nodes.monitor import block_samples, stamp_s
 from polywear_ros.physics.oor.profile import load_oor_csv, runout
 from polywear_ros.physics.oor.spectrum import dominant_order, order_levels_db
-from polywear_ros.programs.monitoring.pipeline import (
-    BlockRejectedError,
-    MonitorConfig,
-    MonitorPipeline,
-    WheelUpdate,
-)
+from polywear_ros.programs.monitoring.config import MonitorConfig
+from polywear_ros.programs.monitoring.pipeline import MonitorPipeline, WheelUpdate
+from polywear_ros.programs.monitoring.window import BlockRejectedError
 from polywear_ros.programs.prediction.accumulate import accumulate_wear
 from polywear_ros.programs.prediction.loop import PredictionLoop
 

@@ -7,6 +7,12 @@
 - :mod:`.limits`: depot run-out limit and order/speed limits from a limits file.
 - :mod:`.alerts`: per-wheel alert state machine (hysteresis, STALE) and the persisted log.
 - :mod:`.forecast`: running distance left until the limit from the run-out trend.
+- :mod:`.config`: the pipeline's settings, defaults from the ``monitor`` parameter schema.
+- :mod:`.channels`: channel -> wheel and rolling radius; wheel ids.
+- :mod:`.frf`: FRF providers (the dynamics model's, an analytic test oscillator).
+- :mod:`.window`: sliding window of whole blocks of one wheel's channel.
+- :mod:`.pipeline`: the per-wheel chain (window, estimate, limits, alert, forecast) of the
+  ``monitor`` node and ``polywear analyze``.
 """
 
 from polywear_ros.programs.monitoring.alerts import (
@@ -17,10 +23,24 @@ from polywear_ros.programs.monitoring.alerts import (
     AlertStateMachine,
     AlertTracker,
 )
+from polywear_ros.programs.monitoring.channels import (
+    ChannelMap,
+    ChannelSpec,
+    axle_partner,
+    default_wheel_of_channel,
+    diagnostic_name,
+    parse_wheel_id,
+)
 from polywear_ros.programs.monitoring.compare import (
     AccelerationComparisonResult,
+    ComparisonBuffer,
     compare_acceleration,
     third_octave_bands_hz,
+)
+from polywear_ros.programs.monitoring.config import (
+    NODE_ONLY_PARAMETERS,
+    MonitorConfig,
+    resolve_path,
 )
 from polywear_ros.programs.monitoring.estimate import (
     OorEstimate,
@@ -35,6 +55,12 @@ from polywear_ros.programs.monitoring.estimate import (
     synchronous_average,
 )
 from polywear_ros.programs.monitoring.forecast import Forecast, distance_to_limit
+from polywear_ros.programs.monitoring.frf import (
+    AnalyticSdofFrf,
+    FrfProvider,
+    ModelFrf,
+    build_frf_provider,
+)
 from polywear_ros.programs.monitoring.limits import (
     DEFAULT_DEPOT_RUNOUT_M,
     DEFAULT_WARN_FRACTION,
@@ -44,10 +70,18 @@ from polywear_ros.programs.monitoring.limits import (
     evaluate,
     load_order_speed_limits,
 )
+from polywear_ros.programs.monitoring.pipeline import (
+    BlockResult,
+    ExternalOor,
+    MonitorPipeline,
+    WheelUpdate,
+)
+from polywear_ros.programs.monitoring.window import BlockRejectedError, WheelWindow
 
 __all__ = [
     "DEFAULT_DEPOT_RUNOUT_M",
     "DEFAULT_WARN_FRACTION",
+    "NODE_ONLY_PARAMETERS",
     "AccelerationComparisonResult",
     "Alert",
     "AlertLevel",
@@ -55,22 +89,41 @@ __all__ = [
     "AlertLogWarning",
     "AlertStateMachine",
     "AlertTracker",
+    "AnalyticSdofFrf",
+    "BlockRejectedError",
+    "BlockResult",
+    "ChannelMap",
+    "ChannelSpec",
+    "ComparisonBuffer",
+    "ExternalOor",
     "Forecast",
+    "FrfProvider",
     "LimitCheck",
+    "ModelFrf",
+    "MonitorConfig",
+    "MonitorPipeline",
     "OorEstimate",
     "OrderSpeedLimits",
     "RunoutLimits",
     "SynchronousAverage",
+    "WheelUpdate",
+    "WheelWindow",
     "angle_domain_resample",
+    "axle_partner",
+    "build_frf_provider",
     "compare_acceleration",
     "confidence_from_snr",
+    "default_wheel_of_channel",
+    "diagnostic_name",
     "distance_to_limit",
     "estimate_oor",
     "estimate_oor_batch",
     "evaluate",
     "load_order_speed_limits",
     "order_spectrum",
+    "parse_wheel_id",
     "profile_from_coefficients",
+    "resolve_path",
     "rolling_angle",
     "synchronous_average",
     "third_octave_bands_hz",

@@ -15,11 +15,16 @@ the line spacing is the signal's mean square); line j covers [f_j - df/2, f_j + 
 takes each line by the share of that interval inside it (the rule of seed Eq. 5-2 in
 frequency), so the band mean squares add up to the mean square of the signal between the outer
 band edges.
+
+:class:`ComparisonBuffer` collects measured and simulated blocks of a channel (the monitor
+node's streams) and compares them when both hold ``comparison_window_s`` of data at speeds
+within ``comparison_speed_tolerance`` of each other.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,9 +32,11 @@ import numpy.typing as npt
 from scipy import signal as sps
 
 from polywear_ros.core.errors import InputError
+from polywear_ros.core.validation import positive_float
 
 __all__ = [
     "AccelerationComparisonResult",
+    "ComparisonBuffer",
     "band_levels_db",
     "compare_acceleration",
     "third_octave_bands_hz",
@@ -248,3 +255,112 @@ def compare_acceleration(
         correlation=corr,
         level_difference_db=diff,
     )
+
+
+class ComparisonBuffer:
+    """Measured and simulated blocks of every channel, compared at the same speed.
+
+    Args:
+        window_s: Seconds of each record compared.
+        speed_tolerance: Largest relative speed difference of the two records.
+        f_min_hz: Lowest band edge of the comparison, Hz.
+    """
+
+    def __init__(
+        self, window_s: float = 2.0, speed_tolerance: float = 0.05, f_min_hz: float = 5.0
+    ) -> None:
+        self.window_s = positive_float("comparison_window_s", window_s)
+        self.speed_tolerance = float(speed_tolerance)
+        self.f_min_hz = float(f_min_hz)
+        # (kind, channel) -> (rate, [samples], [speeds], total samples)
+        self._buf: dict[tuple[str, str], tuple[float, list[FloatArray], list[float]]] = {}
+
+    def add(
+        self,
+        kind: str,
+        channels: Sequence[str],
+        data: npt.ArrayLike,
+        sample_rate_hz: float,
+        speed_mps: float,
+    ) -> list[AccelerationComparisonResult]:
+        """Add a block (``kind`` ``"measured"`` or ``"simulated"``); comparisons now due.
+
+        Args:
+            kind: ``"measured"`` or ``"simulated"``.
+            channels: Channel names.
+            data: Samples, shape ``(n_channels, n)``, m/s^2.
+            sample_rate_hz: Rate, Hz.
+            speed_mps: Block speed, m/s (a block without a finite speed > 0 is dropped).
+
+        Returns:
+            One result per channel whose two records are complete and at the same speed.
+        """
+        arr = np.asarray(data, dtype=np.float64)
+        fs, v = float(sample_rate_hz), float(speed_mps)
+        if not (math.isfinite(v) and v > 0 and math.isfinite(fs) and fs > 0) or arr.ndim != 2:
+            return []
+        out = []
+        for i, ch in enumerate(channels):
+            row = arr[i]
+            if not np.all(np.isfinite(row)):
+                continue
+            key = (kind, str(ch))
+            rate, blocks, speeds = self._buf.get(key, (fs, [], []))
+            if rate != fs:
+                blocks, speeds = [], []
+            blocks.append(row.copy())
+            speeds.append(v)
+            self._buf[key] = (fs, blocks, speeds)
+            res = self._try(str(ch))
+            if res is not None:
+                out.append(res)
+        return out
+
+    def _record(self, kind: str, ch: str) -> tuple[float, FloatArray, float] | None:
+        item = self._buf.get((kind, ch))
+        if item is None:
+            return None
+        fs, blocks, speeds = item
+        n = sum(b.size for b in blocks)
+        if n < self.window_s * fs:
+            return None
+        x = np.concatenate(blocks)[-round(self.window_s * fs) :]
+        w = np.array([b.size for b in blocks], dtype=np.float64)
+        return fs, x, float(np.average(speeds, weights=w))
+
+    def _try(self, ch: str) -> AccelerationComparisonResult | None:
+        m = self._record("measured", ch)
+        s = self._record("simulated", ch)
+        if m is None or s is None:
+            # keep only the newest window of a complete record while waiting for the other
+            for kind in ("measured", "simulated"):
+                self._trim(kind, ch)
+            return None
+        if abs(m[2] - s[2]) > self.speed_tolerance * max(m[2], s[2]):
+            for kind in ("measured", "simulated"):
+                self._trim(kind, ch)
+            return None
+        self._buf.pop(("measured", ch), None)
+        self._buf.pop(("simulated", ch), None)
+        try:
+            return compare_acceleration(
+                m[1],
+                s[1],
+                m[0],
+                s[0],
+                speed_mps=0.5 * (m[2] + s[2]),
+                channel=ch,
+                f_min_hz=self.f_min_hz,
+            )
+        except InputError:
+            return None
+
+    def _trim(self, kind: str, ch: str) -> None:
+        item = self._buf.get((kind, ch))
+        if item is None:
+            return
+        fs, blocks, speeds = item
+        keep = self.window_s * fs
+        while len(blocks) > 1 and sum(b.size for b in blocks[1:]) >= keep:
+            blocks.pop(0)
+            speeds.pop(0)
