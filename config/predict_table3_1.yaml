@@ -1,5 +1,5 @@
 # Prediction scenario of seed Figure 3-8 (section 3.3.3): OOR evolution from a measured initial
-# OOR, no rail irregularity. Read by polywear_ros.programs.prediction.predict.load_predict_config
+# OOR, no rail irregularity. Read by polywear_ros.programs.prediction.config.load_predict_config
 # (`polywear predict --config config/predict_table3_1.yaml`). SI units; relative paths are taken
 # from the working directory, then from the repository.
 # Exponents carry a sign (1.0e+6): YAML 1.1 (PyYAML) reads 1.0e6 as a string.

@@ -19,14 +19,11 @@ from polywear_ros.physics.excitation.samples import equal_energy_white_noise
 from polywear_ros.physics.excitation.track import track_from_profiles
 from polywear_ros.physics.oor.profile import load_oor_csv
 from polywear_ros.physics.oor.spectrum import order_levels_db
+from polywear_ros.programs.prediction.config import load_predict_config
 from polywear_ros.programs.prediction.evolution import frequency_domain_predictor
-from polywear_ros.programs.prediction.predict import (
-    TrackSpec,
-    history_path,
-    load_predict_config,
-    predict,
-    run_prediction,
-)
+from polywear_ros.programs.prediction.history import history_path
+from polywear_ros.programs.prediction.plans import TrackSpec
+from polywear_ros.programs.prediction.predict import predict, run_prediction
 from polywear_ros.programs.prediction.studies import (
     linearity_check,
     order_frf,

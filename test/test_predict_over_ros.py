@@ -89,7 +89,8 @@ def test_over_ros_equals_in_process(ros_env: dict[str, str], tmp_path: Path) -> 
 def test_unsupported_scenarios_are_rejected(tmp_path: Path) -> None:
     from polywear_ros.cli.predict_ros import node_parameters
     from polywear_ros.physics.dynamics import load_model
-    from polywear_ros.programs.prediction.predict import TrackSpec, load_predict_config
+    from polywear_ros.programs.prediction.config import load_predict_config
+    from polywear_ros.programs.prediction.plans import TrackSpec
 
     cfg = replace(load_predict_config(CONFIG), iterations=2)
     model = load_model(cfg.model_config)

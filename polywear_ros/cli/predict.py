@@ -79,7 +79,8 @@ def predict_command(
     Returns:
         0.
     """
-    from polywear_ros.programs.prediction.predict import load_predict_config, predict
+    from polywear_ros.programs.prediction.config import load_predict_config
+    from polywear_ros.programs.prediction.predict import predict
 
     path = Path(config) if config else DEFAULT_PREDICT_CONFIG
     cfg = load_predict_config(path)

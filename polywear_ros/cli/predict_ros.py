@@ -67,7 +67,7 @@ def node_parameters(cfg: Any, model: Any, state_file: Path) -> dict[str, dict[st
     """The three nodes' parameters that reproduce a prediction scenario.
 
     Args:
-        cfg: The :class:`~polywear_ros.programs.prediction.predict.PredictConfig`.
+        cfg: The :class:`~polywear_ros.programs.prediction.config.PredictConfig`.
         model: Its dynamics model (friction and shear modulus of the wear, wheels, radius).
         state_file: The estimator's state file (seeded with the initial profiles).
 
@@ -79,9 +79,9 @@ def node_parameters(cfg: Any, model: Any, state_file: Path) -> dict[str, dict[st
     """
     from polywear_ros.io.config import validate_parameters
     from polywear_ros.io.schemas import SCHEMAS
-    from polywear_ros.programs.prediction.predict import _plans
+    from polywear_ros.programs.prediction.plans import iteration_plans
 
-    plans = _plans(cfg.speed_mps, cfg.amplification, cfg.track, cfg.iterations)
+    plans = iteration_plans(cfg.speed_mps, cfg.amplification, cfg.track, cfg.iterations)
     kinds = sorted({p.track.kind for p in plans})
     if kinds != ["none"]:
         raise InputError("track.kind", kinds, "'none' with --over-ros (no track irregularity)")
@@ -246,7 +246,7 @@ def run_over_ros(cfg: Any, folder: Path, progress: bool | None = None) -> Any:
     """Run a prediction scenario through the nodes and collect its result (module docstring).
 
     Args:
-        cfg: The :class:`~polywear_ros.programs.prediction.predict.PredictConfig` (overrides
+        cfg: The :class:`~polywear_ros.programs.prediction.config.PredictConfig` (overrides
         applied).
         folder: Output folder; ``ros/`` inside it gets the parameter files, the state file and
             the nodes' log.
@@ -262,7 +262,8 @@ def run_over_ros(cfg: Any, folder: Path, progress: bool | None = None) -> Any:
     """
     from polywear_ros.cli.launcher import NodeSpec, Suite
     from polywear_ros.physics.dynamics import load_model
-    from polywear_ros.programs.prediction.predict import _plans, _progress, _result
+    from polywear_ros.programs.prediction.plans import iteration_plans
+    from polywear_ros.programs.prediction.predict import prediction_result, progress_bar
 
     model = load_model(cfg.model_config)
     wheels = tuple(model.wheel_ids)
@@ -286,7 +287,7 @@ def run_over_ros(cfg: Any, folder: Path, progress: bool | None = None) -> Any:
         workers = Suite([NodeSpec(n, n, params_file=files[n]) for n in _NODES[:2]], output=log)
         driver = Suite([NodeSpec(_NODES[2], _NODES[2], params_file=files[_NODES[2]])], output=log)
         suites = {"workers": workers, "driver": driver}
-        bar = _progress(n_iter, progress, "polywear predict --over-ros")
+        bar = progress_bar(n_iter, progress, "polywear predict --over-ros")
         try:
             workers.start()
             deadline = time.monotonic() + _STARTUP_TIMEOUT_S
@@ -334,7 +335,7 @@ def run_over_ros(cfg: Any, folder: Path, progress: bool | None = None) -> Any:
     lost_text = tap.vd_values.get("contact_lost_iterations", "none")
     lost_set = {int(x) for x in lost_text.split(",") if x.strip().isdigit()}
     profiles = [np.stack([tap.profiles[(w, i)] for w in wheels]) for i in range(n_iter + 1)]
-    plans = _plans(cfg.speed_mps, cfg.amplification, cfg.track, n_iter)
+    plans = iteration_plans(cfg.speed_mps, cfg.amplification, cfg.track, n_iter)
     wears = []
     for i, plan in enumerate(plans):
         k = plan.amplification
@@ -343,17 +344,16 @@ def run_over_ros(cfg: Any, folder: Path, progress: bool | None = None) -> Any:
         )
     lost = [i + 1 in lost_set for i in range(n_iter)]
     r0 = float(model.parameters["wheelset.radius_m"])
-    result = _result(
+    result = prediction_result(
         wheels,
         profiles,
         wears,
         lost,
         plans,
-        2.0 * math.pi * r0,
-        int(cfg.max_order),
-        int(cfg.revolutions_per_iteration),
-        float(cfg.settling_s),
-        0,
+        circumference_m=2.0 * math.pi * r0,
+        max_order=int(cfg.max_order),
+        revolutions_per_iteration=int(cfg.revolutions_per_iteration),
+        settling_s=float(cfg.settling_s),
     )
     (ros / "run.json").write_text(
         json.dumps(

@@ -87,7 +87,7 @@ from polywear_ros.nodes.track_excitation import to_array_f
 from polywear_ros.physics.dynamics import ContactLossWarning, SimulationResult, load_model, simulate
 from polywear_ros.physics.excitation.track import TrackIrregularity as Track
 from polywear_ros.physics.excitation.track import track_from_profiles
-from polywear_ros.programs.prediction.predict import iteration_distance_m, run_periods
+from polywear_ros.programs.prediction.wear_run import iteration_distance_m, run_periods
 
 __all__ = [
     "BlockSimulator",

@@ -50,6 +50,7 @@ __all__ = [
     "Profile",
     "SleeperPassing",
     "WhiteNoiseSample",
+    "check_seed",
     "derive_seed",
     "equal_energy_white_noise",
     "harmonic",
@@ -172,7 +173,15 @@ class SleeperPassing:
 # --- seeds ----------------------------------------------------------------------------------------
 
 
-def _check_seed(seed: Seed) -> None:
+def check_seed(seed: Seed) -> None:
+    """Check a base seed: an integer >= 0 or a ``numpy.random.SeedSequence``.
+
+    Args:
+        seed: The seed.
+
+    Raises:
+        InputError: A negative, non-integer or boolean seed.
+    """
     if isinstance(seed, np.random.SeedSequence):
         return
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
@@ -201,7 +210,7 @@ def derive_seed(seed: Seed, name: str) -> int:
     Raises:
         InputError: A negative or non-integer seed.
     """
-    _check_seed(seed)
+    check_seed(seed)
     ss = np.random.SeedSequence(_seed_entropy(seed), spawn_key=(1, zlib.crc32(name.encode())))
     return int(ss.generate_state(1, dtype=np.uint64)[0])
 
@@ -221,7 +230,7 @@ def iteration_seed(seed: Seed, iteration: int) -> int:
     Raises:
         InputError: A negative or non-integer seed or iteration.
     """
-    _check_seed(seed)
+    check_seed(seed)
     if isinstance(iteration, bool) or not isinstance(iteration, int | np.integer) or iteration < 0:
         raise InputError("iteration", iteration, "an integer >= 0")
     ss = np.random.SeedSequence(_seed_entropy(seed), spawn_key=(0, int(iteration)))
@@ -329,7 +338,7 @@ def sample_psd(
         InputError: Non-positive length or spacing, fewer than 4 points, a bad band or a band
             above the Nyquist frequency, or a bad seed.
     """
-    _check_seed(seed)
+    check_seed(seed)
     n, x = _grid(length_m, spacing_m)
     dx = float(spacing_m)
     band = _check_band(wavelength_band_m, dx)

@@ -40,12 +40,12 @@ from polywear_ros.physics.excitation.samples import (
     DEFAULT_WAVELENGTH_BAND_M,
     Seed,
     _check_band,
-    _check_seed,
     _grid,
     _line_powers,
     _phases,
     _readonly,
     _synthesize,
+    check_seed,
     derive_seed,
     irregularity,
 )
@@ -199,7 +199,7 @@ def track_irregularity(
         InputError: Unknown spectrum or channel name in ``include``, or a bad grid, band or seed.
     """
     chosen = _check_include(spectrum, include)
-    _check_seed(seed)
+    check_seed(seed)
     n, x = _grid(length_m, spacing_m)
     dx = float(spacing_m)
     band = _check_band(wavelength_band_m, dx)

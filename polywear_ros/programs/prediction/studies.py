@@ -1,7 +1,7 @@
 """Studies of seed 3.3: instantaneous-wear FRF, tendency, convergence, linearity, track effect.
 
 Pure numpy/numba, no ROS. All wear is the local KTH wear of every contact sample
-(:func:`polywear_ros.programs.prediction.predict.contact_wear`, seed 3.2.3).
+(:func:`polywear_ros.programs.prediction.wear_run.contact_wear`, seed 3.2.3).
 
 - :func:`wear_frf_sweep`: the seed's instantaneous-wear FRF by speed sweep (3.3.3, Figure 3-6):
   a fixed-wavelength excitation (OOR of order C/L, or a vertical rail irregularity of wavelength
@@ -48,12 +48,8 @@ from polywear_ros.programs.prediction.evolution import (
     synthesize_orders,
     tendency_curve,
 )
-from polywear_ros.programs.prediction.predict import (
-    TrackSpec,
-    WearSettings,
-    build_track,
-    simulate_wear,
-)
+from polywear_ros.programs.prediction.plans import TrackSpec, build_track
+from polywear_ros.programs.prediction.wear_run import WearSettings, simulate_wear
 
 __all__ = [
     "ConvergenceCurve",

@@ -1,0 +1,223 @@
+"""Plans of the prediction loop's iterations: speed, amplification k and track of each.
+
+Speed, track and k may change per iteration (a scalar or one value per iteration,
+:func:`iteration_plans`). The track of an iteration is none, a harmonic vertical irregularity on
+both rails, or a random spectrum drawn with ``iteration_seed(seed, i)`` so that every iteration
+sees a new, uncorrelated track (seed 3.3.7; :func:`build_track`).
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from polywear_ros.core.errors import InputError
+from polywear_ros.core.validation import choice, finite_float, positive_float
+
+__all__ = [
+    "TRACK_KINDS",
+    "IterationPlan",
+    "TrackSpec",
+    "build_track",
+    "iteration_plans",
+    "track_from_mapping",
+]
+
+TRACK_KINDS = ("none", "harmonic", "random")
+
+
+@dataclass(frozen=True)
+class TrackSpec:
+    """The track of one iteration.
+
+    Attributes:
+        kind: ``"none"`` (perfect track), ``"harmonic"`` (vertical, the same on both rails,
+            z = amplitude sin(2 pi x / wavelength + phase), seed 3.3.6) or ``"random"`` (a
+            spectrum of :mod:`polywear_ros.physics.excitation.spectra`, a new sample per iteration).
+        wavelength_m: Harmonic wavelength (m); C / n excites order n.
+        amplitude_m: Harmonic amplitude (m) (seed Figure 3-13: 10 um).
+        phase_rad: Harmonic phase at x = 0.
+        spectrum: Spectrum name for ``"random"`` (seed 3.3.7: ``fra5``).
+        include: Channels of the random track (``("vertical",)``: seed Figure 3-15).
+        wavelength_band_m: Wavelength band of the random track (m).
+        seed: Base seed; iteration i draws with ``iteration_seed(seed, i)``.
+        spacing_m: Track grid spacing (m); None: wavelength / 32 (harmonic) or the shortest
+            wavelength / 8 (random).
+    """
+
+    kind: str = "none"
+    wavelength_m: float | None = None
+    amplitude_m: float = 10e-6
+    phase_rad: float = 0.0
+    spectrum: str = "fra5"
+    include: tuple[str, ...] = ("vertical",)
+    wavelength_band_m: tuple[float, float] = (1.0, 50.0)
+    seed: int = 0
+    spacing_m: float | None = None
+
+    def __post_init__(self) -> None:
+        choice("track.kind", self.kind, TRACK_KINDS)
+        if self.kind == "harmonic":
+            if self.wavelength_m is None:
+                raise InputError("track.wavelength_m", None, "a wavelength (m) for kind harmonic")
+            positive_float("track.wavelength_m", self.wavelength_m)
+            finite_float(
+                "track.amplitude_m", self.amplitude_m, "a finite amplitude >= 0 (m)", minimum=0.0
+            )
+        if self.spacing_m is not None:
+            positive_float("track.spacing_m", self.spacing_m)
+
+
+@dataclass(frozen=True)
+class IterationPlan:
+    """Parameters of one iteration (they may change between iterations, DESIGN.md 6).
+
+    Attributes:
+        speed_mps: V (m/s).
+        amplification: k of the OOR update.
+        track: The iteration's track.
+    """
+
+    speed_mps: float
+    amplification: float
+    track: TrackSpec
+
+    def key(self) -> str:
+        """A canonical JSON text of the plan (compared on resume)."""
+        return json.dumps(asdict(self), sort_keys=True)
+
+
+def _per_iteration(name: str, value: Any, iterations: int) -> list[Any]:
+    if isinstance(value, str | bytes | TrackSpec | Mapping) or not isinstance(value, Sequence):
+        return [value] * iterations
+    items = list(value)
+    if len(items) == 1:
+        return items * iterations
+    if len(items) < iterations:
+        raise InputError(
+            name,
+            f"{len(items)} values",
+            f"a scalar or at least one value per iteration ({iterations})",
+        )
+    return items[:iterations]
+
+
+def iteration_plans(
+    speed: Any, amplification: Any, track: Any, iterations: int
+) -> list[IterationPlan]:
+    """The plan of every iteration from scalar or per-iteration values.
+
+    A scalar (or a single-item sequence) applies to every iteration; a longer sequence gives one
+    value per iteration (extra values are ignored).
+
+    Args:
+        speed: V (m/s), > 0.
+        amplification: k, >= 0.
+        track: A :class:`TrackSpec`, a mapping of its fields, or None (a perfect track).
+        iterations: Number of iterations.
+
+    Returns:
+        One :class:`IterationPlan` per iteration.
+
+    Raises:
+        InputError: Too few values, a bad speed, k or track.
+    """
+    speeds = _per_iteration("speed_mps", speed, iterations)
+    ks = _per_iteration("amplification", amplification, iterations)
+    tracks = _per_iteration("track", track, iterations)
+    plans = []
+    for i in range(iterations):
+        t = tracks[i]
+        if t is None:
+            t = TrackSpec()
+        elif isinstance(t, Mapping):
+            t = track_from_mapping(t, f"track[{i}]")
+        elif not isinstance(t, TrackSpec):
+            raise InputError(f"track[{i}]", t, "a TrackSpec, a mapping or None")
+        plans.append(
+            IterationPlan(
+                speed_mps=positive_float(f"speed_mps[{i}]", speeds[i], "a finite speed > 0 (m/s)"),
+                amplification=finite_float(
+                    f"amplification[{i}]", ks[i], "a finite k >= 0", minimum=0.0
+                ),
+                track=t,
+            )
+        )
+    return plans
+
+
+def track_from_mapping(m: Mapping[str, Any], name: str) -> TrackSpec:
+    """A :class:`TrackSpec` from a mapping of its fields (a scenario file's ``track``).
+
+    Args:
+        m: Field name -> value (``include`` and ``wavelength_band_m`` as lists allowed).
+        name: Input name used in errors (``track``, ``track[2]``).
+
+    Returns:
+        The track specification.
+
+    Raises:
+        InputError: An unknown field or a bad value.
+    """
+    allowed = set(TrackSpec.__dataclass_fields__)
+    unknown = sorted(set(m) - allowed)
+    if unknown:
+        raise InputError(
+            f"{name}.{unknown[0]}", m[unknown[0]], f"one of the track fields {sorted(allowed)}"
+        )
+    values = dict(m)
+    if "include" in values:
+        values["include"] = tuple(values["include"])
+    if "wavelength_band_m" in values:
+        values["wavelength_band_m"] = tuple(float(v) for v in values["wavelength_band_m"])
+    try:
+        return TrackSpec(**values)
+    except TypeError as exc:
+        raise InputError(name, m, f"track fields ({exc})") from exc
+
+
+def build_track(spec: TrackSpec, length_m: float, iteration: int) -> Any:
+    """The track irregularity of one iteration (None for a perfect track).
+
+    Args:
+        spec: The track specification.
+        length_m: Track length needed (m), from x = 0.
+        iteration: Iteration number (the random seed is ``iteration_seed(spec.seed, i)``).
+
+    Returns:
+        A :class:`polywear_ros.physics.excitation.TrackIrregularity` or None.
+    """
+    from polywear_ros.physics.excitation import iteration_seed  # noqa: PLC0415
+    from polywear_ros.physics.excitation.samples import harmonic  # noqa: PLC0415
+    from polywear_ros.physics.excitation.track import (  # noqa: PLC0415
+        track_from_profiles,
+        track_irregularity,
+    )
+
+    if spec.kind == "none":
+        return None
+    length = positive_float("length_m", length_m) + 1.0
+    if spec.kind == "harmonic":
+        assert spec.wavelength_m is not None
+        spacing = spec.spacing_m or spec.wavelength_m / 32.0
+        h = harmonic(length, spacing, spec.wavelength_m, spec.amplitude_m, spec.phase_rad)
+        z = np.asarray(h.value_m)
+        return track_from_profiles(
+            h.distance_m,
+            vertical_left_m=z,
+            vertical_right_m=z,
+            source=f"harmonic {spec.wavelength_m:g} m",
+        )
+    spacing = spec.spacing_m or spec.wavelength_band_m[0] / 8.0
+    return track_irregularity(
+        spec.spectrum,
+        length,
+        spacing,
+        iteration_seed(spec.seed, iteration),
+        spec.wavelength_band_m,
+        include=spec.include,
+    )
