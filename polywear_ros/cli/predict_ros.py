@@ -87,17 +87,7 @@ def node_parameters(cfg: Any, model: Any, state_file: Path) -> dict[str, dict[st
         raise InputError("track.kind", kinds, "'none' with --over-ros (no track irregularity)")
     speed = _single("speed_mps", [p.speed_mps for p in plans])
     k = _single("amplification", [p.amplification for p in plans])
-    wear = cfg.wear
-    friction = (
-        float(model.parameters["contact.friction"])
-        if wear.friction is None
-        else float(wear.friction)
-    )
-    shear = (
-        float(model.contact.shear_modulus_pa)
-        if wear.shear_modulus_pa is None
-        else float(wear.shear_modulus_pa)
-    )
+    wear = cfg.wear.for_model(model)
     n_grid = int(cfg.initial_profile().size)
     params: dict[str, dict[str, Any]] = {
         "vehicle_dynamics": {
@@ -128,8 +118,8 @@ def node_parameters(cfg: Any, model: Any, state_file: Path) -> dict[str, dict[st
             "bound": "parabolic",
             "nx": int(wear.nx),
             "ny": int(wear.ny),
-            "friction": friction,
-            "shear_modulus_pa": shear,
+            "friction": float(wear.friction),
+            "shear_modulus_pa": float(wear.shear_modulus_pa),
             "density_kgpm3": float(wear.density_kgpm3),
             "hardness_pa": float(wear.hardness_pa),
             "regimes": bool(wear.regimes),

@@ -377,10 +377,6 @@ def _wear_gradient(
     b = np.empty(8)
     for i in range(8):
         a[i], b[i] = c.patch(float(pts[i, 0]))
-    friction = (
-        float(model.parameters["contact.friction"]) if wear.friction is None else wear.friction
-    )
-    g = c.shear_modulus_pa if wear.shear_modulus_pa is None else wear.shear_modulus_pa
     d = local_wear_depth_batch(
         a,
         b,
@@ -390,18 +386,10 @@ def _wear_gradient(
         pts[:, 3],
         wear.model,
         speed,
-        friction=friction,
-        shear_modulus_pa=g,
         c11=c.c11,
         c22=c.c22,
         c23=c.c23,
-        density_kgpm3=wear.density_kgpm3,
-        hardness_pa=wear.hardness_pa,
-        nx=wear.nx,
-        ny=wear.ny,
-        method=wear.method,
-        handling=wear.handling,
-        regimes=wear.regimes,
+        **wear.batch_options(model),
     )
     return (d[0::2] - d[1::2]) / (2.0 * steps)
 

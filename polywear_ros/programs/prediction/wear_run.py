@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -67,6 +67,49 @@ class WearSettings:
     handling: str = "average"
     regimes: bool = True
 
+    def for_model(self, model: Any) -> WearSettings:
+        """The settings with the friction and shear modulus the model gives where None.
+
+        Args:
+            model: The dynamics model (``contact.friction``, ``model.contact.shear_modulus_pa``).
+
+        Returns:
+            A copy whose ``friction`` and ``shear_modulus_pa`` are numbers.
+        """
+        friction = (
+            float(model.parameters["contact.friction"])
+            if self.friction is None
+            else float(self.friction)
+        )
+        g = (
+            float(model.contact.shear_modulus_pa)
+            if self.shear_modulus_pa is None
+            else float(self.shear_modulus_pa)
+        )
+        return replace(self, friction=friction, shear_modulus_pa=g)
+
+    def batch_options(self, model: Any) -> dict[str, Any]:
+        """Keyword options of :func:`~polywear_ros.physics.wear.local.local_wear_depth_batch`.
+
+        Args:
+            model: The dynamics model (friction and shear modulus where these settings have None).
+
+        Returns:
+            Option name -> value (all but the contact arrays, the wear model and the speed).
+        """
+        resolved = self.for_model(model)
+        return {
+            "friction": resolved.friction,
+            "shear_modulus_pa": resolved.shear_modulus_pa,
+            "density_kgpm3": self.density_kgpm3,
+            "hardness_pa": self.hardness_pa,
+            "nx": self.nx,
+            "ny": self.ny,
+            "method": self.method,
+            "handling": self.handling,
+            "regimes": self.regimes,
+        }
+
 
 def contact_wear(
     model: Any,
@@ -90,10 +133,6 @@ def contact_wear(
     from polywear_ros.physics.wear.local import local_wear_depth_batch  # noqa: PLC0415
 
     s = slice(None) if select is None else select
-    friction = (
-        float(model.parameters["contact.friction"]) if wear.friction is None else wear.friction
-    )
-    g = model.contact.shear_modulus_pa if wear.shear_modulus_pa is None else wear.shear_modulus_pa
     return local_wear_depth_batch(
         contact.semi_axis_a_m[s],
         contact.semi_axis_b_m[s],
@@ -103,18 +142,10 @@ def contact_wear(
         contact.spin_1pm[s],
         wear.model,
         speed_mps,
-        friction=friction,
-        shear_modulus_pa=g,
         c11=contact.c11[s],
         c22=contact.c22[s],
         c23=contact.c23[s],
-        density_kgpm3=wear.density_kgpm3,
-        hardness_pa=wear.hardness_pa,
-        nx=wear.nx,
-        ny=wear.ny,
-        method=wear.method,
-        handling=wear.handling,
-        regimes=wear.regimes,
+        **wear.batch_options(model),
     )
 
 
