@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from polywear_ros.core.errors import InputError
+from polywear_ros.core.validation import positive_float
 from polywear_ros.io.bags import QOS_SAMPLES, Storage, open_writer
 from polywear_ros.io.typestore import (
     AXLEBOX_TYPE,
@@ -89,12 +90,6 @@ def sample_channel_names(n: int) -> tuple[str, ...]:
     return tuple(names[:n])
 
 
-def _check(name: str, value: float, low: float) -> None:
-    """Raise InputError unless ``value`` is finite and > ``low``."""
-    if not (math.isfinite(value) and value > low):
-        raise InputError(name, value, f"a finite number > {low:g}")
-
-
 def write_sample_bag(  # noqa: PLR0917 - the documented positional signature
     path: str | Path,
     duration_s: float = 60.0,
@@ -132,9 +127,9 @@ def write_sample_bag(  # noqa: PLR0917 - the documented positional signature
         InputError: A parameter is out of range.
         BagError: The bag cannot be written (e.g. the path exists).
     """
-    _check("duration_s", duration_s, 0.0)
-    _check("sample_rate_hz", sample_rate_hz, 0.0)
-    _check("block_s", block_s, 0.0)
+    positive_float("duration_s", duration_s)
+    positive_float("sample_rate_hz", sample_rate_hz)
+    positive_float("block_s", block_s)
     if not (math.isfinite(speed_mps) and speed_mps >= 0):
         raise InputError("speed_mps", speed_mps, "a finite number >= 0")
     if channels < 1:

@@ -31,6 +31,7 @@ import numpy.typing as npt
 from scipy import special
 
 from polywear_ros.core.errors import InputError
+from polywear_ros.core.validation import finite_array
 
 __all__ = [
     "HertzPatch",
@@ -69,19 +70,9 @@ class HertzPatch:
     normal_force_n: FloatOrArray
 
 
-def _as_float_array(name: str, value: ArrayLike) -> npt.NDArray[np.float64]:
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise InputError(name, value, "a real number or array of real numbers") from exc
-    if not np.all(np.isfinite(arr)):
-        raise InputError(name, value, "finite values (no NaN or inf)")
-    return arr
-
-
 def _check_material(youngs_modulus_pa: float, poisson_ratio: float) -> tuple[float, float]:
-    E = float(_as_float_array("youngs_modulus_pa", youngs_modulus_pa))
-    nu = float(_as_float_array("poisson_ratio", poisson_ratio))
+    E = float(finite_array("youngs_modulus_pa", youngs_modulus_pa))
+    nu = float(finite_array("poisson_ratio", poisson_ratio))
     if E <= 0.0:
         raise InputError("youngs_modulus_pa", youngs_modulus_pa, "a finite number > 0 (Pa)")
     if not 0.0 <= nu < 0.5:
@@ -92,8 +83,8 @@ def _check_material(youngs_modulus_pa: float, poisson_ratio: float) -> tuple[flo
 def _check_curvatures(
     curvature_a_1pm: ArrayLike, curvature_b_1pm: ArrayLike
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-    A = _as_float_array("curvature_a_1pm", curvature_a_1pm)
-    B = _as_float_array("curvature_b_1pm", curvature_b_1pm)
+    A = finite_array("curvature_a_1pm", curvature_a_1pm)
+    B = finite_array("curvature_b_1pm", curvature_b_1pm)
     if np.any(A <= 0.0):
         raise InputError(
             "curvature_a_1pm", curvature_a_1pm, "gap curvature A > 0 (1/m; A = 1/(2 R_x))"
@@ -220,7 +211,7 @@ def contact_patch(
         InputError: Negative or non-finite force, curvature not > 0, E not > 0, nu outside
             [0, 0.5).
     """
-    N = _as_float_array("normal_force_n", normal_force_n)
+    N = finite_array("normal_force_n", normal_force_n)
     if np.any(N < 0.0):
         raise InputError("normal_force_n", normal_force_n, "a normal force >= 0 (N)")
     A, B = _check_curvatures(curvature_a_1pm, curvature_b_1pm)
@@ -301,7 +292,7 @@ def normal_stiffness(
         InputError: Negative or non-finite force, curvature not > 0, E not > 0, nu outside
             [0, 0.5).
     """
-    N = _as_float_array("normal_force_n", normal_force_n)
+    N = finite_array("normal_force_n", normal_force_n)
     if np.any(N < 0.0):
         raise InputError("normal_force_n", normal_force_n, "a normal force >= 0 (N)")
     c_h = np.asarray(

@@ -30,6 +30,7 @@ import numpy as np
 import numpy.typing as npt
 
 from polywear_ros.core.errors import InputError
+from polywear_ros.core.validation import positive_array
 
 __all__ = ["G_ASYMPTOTE", "KalkerTable", "creepage_coefficients", "kalker_table"]
 
@@ -147,16 +148,6 @@ def _asymptotes(
     )
 
 
-def _check_positive(name: str, value: npt.ArrayLike) -> npt.NDArray[np.float64]:
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise InputError(name, value, "a real number or array of real numbers (m)") from exc
-    if not np.all(np.isfinite(arr)) or np.any(arr <= 0.0):
-        raise InputError(name, value, "finite semi-axis lengths > 0 (m)")
-    return arr
-
-
 def creepage_coefficients(
     a_m: npt.ArrayLike, b_m: npt.ArrayLike, poisson_ratio: npt.ArrayLike
 ) -> tuple[FloatOrArray, FloatOrArray, FloatOrArray]:
@@ -178,8 +169,8 @@ def creepage_coefficients(
     Raises:
         InputError: A semi-axis not finite and > 0, or nu outside [0, 0.5].
     """
-    a = _check_positive("a_m", a_m)
-    b = _check_positive("b_m", b_m)
+    a = positive_array("a_m", a_m, "finite semi-axis lengths > 0 (m)")
+    b = positive_array("b_m", b_m, "finite semi-axis lengths > 0 (m)")
     try:
         nu = np.asarray(poisson_ratio, dtype=np.float64)
     except (TypeError, ValueError) as exc:

@@ -35,6 +35,7 @@ import numpy as np
 import numpy.typing as npt
 
 from polywear_ros.core.errors import InputError
+from polywear_ros.core.validation import positive_float
 from polywear_ros.physics.excitation.spectra import (
     EQUAL_ENERGY_LEVEL_SEED,
     equal_energy_psd_si,
@@ -240,19 +241,9 @@ def iteration_seed(seed: Seed, iteration: int) -> int:
 # --- grid and band checks -------------------------------------------------------------------------
 
 
-def _check_positive(name: str, value: float) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise InputError(name, value, "a finite number > 0") from None
-    if not (math.isfinite(v) and v > 0.0):
-        raise InputError(name, value, "a finite number > 0")
-    return v
-
-
 def _grid(length_m: float, spacing_m: float) -> tuple[int, FloatArray]:
-    length = _check_positive("length_m", length_m)
-    dx = _check_positive("spacing_m", spacing_m)
+    length = positive_float("length_m", length_m)
+    dx = positive_float("spacing_m", spacing_m)
     n = math.floor(length / dx + 1e-9) + 1
     if n < 4:
         raise InputError("length_m", length_m, f"at least 3 grid spacings ({3 * dx} m)")
@@ -469,7 +460,7 @@ def harmonic(
         InputError: Bad length, spacing, wavelength (or below 2 * spacing), amplitude or phase.
     """
     _, x = _grid(length_m, spacing_m)
-    lam = _check_positive("wavelength_m", wavelength_m)
+    lam = positive_float("wavelength_m", wavelength_m)
     if lam < 2.0 * float(spacing_m) * (1.0 - 1e-12):
         raise InputError("wavelength_m", wavelength_m, f">= 2 * spacing_m = {2 * spacing_m} m")
     amp = float(amplitude_m)
@@ -494,7 +485,7 @@ def harmonic(
 
 
 def _check_sleeper(sleeper_spacing_m: float, relative_amplitude: float, phase_rad: float) -> None:
-    _check_positive("sleeper_spacing_m", sleeper_spacing_m)
+    positive_float("sleeper_spacing_m", sleeper_spacing_m)
     eps = float(relative_amplitude)
     if not (math.isfinite(eps) and 0.0 <= eps < 1.0):
         raise InputError(
@@ -599,6 +590,6 @@ def sleeper_passing_frequency_hz(
     Raises:
         InputError: Non-positive speed or spacing.
     """
-    return _check_positive("speed_mps", speed_mps) / _check_positive(
+    return positive_float("speed_mps", speed_mps) / positive_float(
         "sleeper_spacing_m", sleeper_spacing_m
     )

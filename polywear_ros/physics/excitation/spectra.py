@@ -50,6 +50,7 @@ import numpy as np
 import numpy.typing as npt
 
 from polywear_ros.core.errors import InputError
+from polywear_ros.core.validation import positive_array
 
 __all__ = [
     "CHANNELS",
@@ -194,14 +195,6 @@ def native_units(spectrum: str, channel: str) -> SpectrumUnits:
     return SpectrumUnits("cycles/m", "mm^2/(cycle/m)", True, 1e-6)
 
 
-def _as_positive_array(name: str, x: npt.ArrayLike) -> FloatArray:
-    arr = np.asarray(x, dtype=np.float64)
-    if arr.size and not (np.all(np.isfinite(arr)) and np.all(arr > 0.0)):
-        bad = arr[~(np.isfinite(arr) & (arr > 0.0))].ravel()[:3]
-        raise InputError(name, bad.tolist(), "finite values > 0")
-    return arr
-
-
 def _fra(cls: int, channel: str, om: FloatArray) -> FloatArray:
     Av, Aa, Os, Oc = _FRA[cls]
     o2 = om * om
@@ -261,7 +254,7 @@ def psd(spectrum: str, channel: str, wavenumber: npt.ArrayLike) -> FloatArray:
             wavenumber that is not finite and > 0.
     """
     _check_spectrum_channel(spectrum, channel)
-    x = _as_positive_array("wavenumber", wavenumber)
+    x = positive_array("wavenumber", wavenumber)
     if spectrum.startswith("fra"):
         return _fra(int(spectrum[3:]), channel, x)
     if spectrum.startswith("german"):
@@ -291,7 +284,7 @@ def psd_si(spectrum: str, channel: str, spatial_frequency_cpm: npt.ArrayLike) ->
         InputError: Unknown spectrum or channel, or frequencies not finite and > 0.
     """
     units = native_units(spectrum, channel)
-    f = _as_positive_array("spatial_frequency_cpm", spatial_frequency_cpm)
+    f = positive_array("spatial_frequency_cpm", spatial_frequency_cpm)
     x = 2.0 * math.pi * f if units.abscissa == "rad/m" else f
     return units.to_si_factor * psd(spectrum, channel, x)
 
@@ -312,7 +305,7 @@ def psd_si_radpm(spectrum: str, channel: str, wavenumber_radpm: npt.ArrayLike) -
     Raises:
         InputError: Unknown spectrum or channel, or wavenumbers not finite and > 0.
     """
-    om = _as_positive_array("wavenumber_radpm", wavenumber_radpm)
+    om = positive_array("wavenumber_radpm", wavenumber_radpm)
     return psd_si(spectrum, channel, om / (2.0 * math.pi)) / (2.0 * math.pi)
 
 
@@ -339,7 +332,7 @@ def equal_energy_psd_si(
     Raises:
         InputError: Frequencies not finite and > 0, or level not finite and > 0.
     """
-    f = _as_positive_array("spatial_frequency_cpm", spatial_frequency_cpm)
+    f = positive_array("spatial_frequency_cpm", spatial_frequency_cpm)
     if not (math.isfinite(level) and level > 0.0):
         raise InputError("level", level, "a finite PSD level > 0 in m^2/(cycle/m)")
     return level / (f * f)

@@ -33,6 +33,7 @@ import numpy.typing as npt
 from scipy.interpolate import CubicSpline
 
 from polywear_ros.core.errors import InputError
+from polywear_ros.core.validation import finite_vector, integer, positive_array, positive_float
 
 __all__ = [
     "GRID_SIZE",
@@ -43,6 +44,7 @@ __all__ = [
     "fourier_filter",
     "frequency_to_order",
     "load_oor_csv",
+    "order_limit",
     "order_to_frequency_hz",
     "order_to_wavelength_m",
     "remove_spikes",
@@ -64,50 +66,21 @@ _DOMINANCE = 0.75  # spike/pit curvature against its neighbours' (see find_spike
 FloatArray = npt.NDArray[np.float64]
 
 
-# --------------------------------------------------------------------------------------------
-# validation helpers
-# --------------------------------------------------------------------------------------------
+def order_limit(max_order: int, n: int, name: str = "max_order") -> int:
+    """The highest order kept: ``max_order``, at most the Nyquist order n // 2 of an n-point grid.
 
+    Args:
+        max_order: Highest order asked for (an integer >= 0).
+        n: Points of the profile's grid.
+        name: Input name used in the error.
 
-def _summary(a: np.ndarray) -> str:
-    if a.size <= 6:
-        return repr(a.tolist())
-    return f"array(shape={a.shape}, min={np.nanmin(a) if np.isfinite(a).any() else 'nan'})"
+    Returns:
+        ``min(max_order, n // 2)``.
 
-
-def _as_profile(values: npt.ArrayLike, name: str, min_points: int = 4) -> FloatArray:
-    """Return ``values`` as a finite 1-D float64 array with at least ``min_points`` samples."""
-    try:
-        a = np.asarray(values, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise InputError(name, values, "a 1-D array of real numbers") from exc
-    if a.ndim != 1:
-        raise InputError(name, f"array of shape {a.shape}", "a 1-D array")
-    if a.size < min_points:
-        raise InputError(name, f"{a.size} samples", f"at least {min_points} samples")
-    if not np.all(np.isfinite(a)):
-        bad = int(np.flatnonzero(~np.isfinite(a))[0])
-        raise InputError(name, f"non-finite value {a[bad]!r} at index {bad}", "finite numbers")
-    return a
-
-
-def _positive(value: float, name: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise InputError(name, value, "a finite number > 0") from exc
-    if not math.isfinite(v) or v <= 0.0:
-        raise InputError(name, value, "a finite number > 0")
-    return v
-
-
-def _order_limit(max_order: int, n: int, name: str = "max_order") -> int:
-    if isinstance(max_order, bool) or not isinstance(max_order, int | np.integer):
-        raise InputError(name, max_order, "an integer >= 0")
-    m = int(max_order)
-    if m < 0:
-        raise InputError(name, max_order, "an integer >= 0")
-    return min(m, n // 2)
+    Raises:
+        InputError: ``max_order`` is not an integer >= 0.
+    """
+    return min(integer(name, max_order, minimum=0), n // 2)
 
 
 # --------------------------------------------------------------------------------------------
@@ -128,9 +101,8 @@ def theta_grid(n: int = GRID_SIZE) -> FloatArray:
     Raises:
         InputError: If ``n`` is not a positive integer.
     """
-    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
-        raise InputError("n", n, "an integer >= 1")
-    return (np.arange(int(n), dtype=np.float64) + 0.5) * (_TWO_PI / int(n))
+    count = integer("n", n, minimum=1)
+    return (np.arange(count, dtype=np.float64) + 0.5) * (_TWO_PI / count)
 
 
 def resample_periodic(
@@ -166,8 +138,8 @@ def resample_periodic(
         InputError: On non-finite input, fewer than 4 samples, mismatched shapes, two samples
             at the same wrapped angle, an unknown method, or uneven spacing with ``"fourier"``.
     """
-    a = _as_profile(angle_rad, "angle_rad")
-    v = _as_profile(values, "values")
+    a = finite_vector("angle_rad", angle_rad, min_size=4)
+    v = finite_vector("values", values, min_size=4)
     if a.shape != v.shape:
         raise InputError("values", f"shape {v.shape}", f"the shape of angle_rad {a.shape}")
     grid = theta_grid(n)
@@ -351,7 +323,7 @@ def load_oor_csv(
             raise InputError(
                 "circumference_m", None, "the wheel circumference (angle_unit='m' or spikes)"
             )
-        circ = _positive(circumference_m, "circumference_m")
+        circ = positive_float("circumference_m", circumference_m)
     raw_angle, raw_value = _read_two_columns(p, angle_column, value_column, delimiter)
     where = str(p)
     if raw_angle.size < min_points:
@@ -442,9 +414,9 @@ def _spike_candidates(
 def _check_spike_args(
     radius_deviation_m: npt.ArrayLike, circumference_m: float, threshold_um_per_m2: float
 ) -> tuple[FloatArray, float, float]:
-    r = _as_profile(radius_deviation_m, "radius_deviation_m", min_points=3)
-    dx = _positive(circumference_m, "circumference_m") / r.size
-    thr = _positive(threshold_um_per_m2, "threshold_um_per_m2") * 1e-6  # um/m^2 -> 1/m
+    r = finite_vector("radius_deviation_m", radius_deviation_m, min_size=3)
+    dx = positive_float("circumference_m", circumference_m) / r.size
+    thr = positive_float("threshold_um_per_m2", threshold_um_per_m2) * 1e-6  # um/m^2 -> 1/m
     return r, dx, thr
 
 
@@ -589,9 +561,9 @@ def curvature_processing(
     Raises:
         InputError: On a non-finite profile or non-positive C or R.
     """
-    r = _as_profile(radius_deviation_m, "radius_deviation_m", min_points=3)
-    circ = _positive(circumference_m, "circumference_m")
-    R = circ / _TWO_PI if radius_m is None else _positive(radius_m, "radius_m")
+    r = finite_vector("radius_deviation_m", radius_deviation_m, min_size=3)
+    circ = positive_float("circumference_m", circumference_m)
+    R = circ / _TWO_PI if radius_m is None else positive_float("radius_m", radius_m)
     n = r.size
     dx = circ / n
     rmin, rmax = float(r.min()), float(r.max())
@@ -629,11 +601,11 @@ def detrend_endpoints(values: npt.ArrayLike, position: npt.ArrayLike | None = No
         InputError: On non-finite input, fewer than 2 records, mismatched shapes or equal end
             positions.
     """
-    v = _as_profile(values, "values", min_points=2)
+    v = finite_vector("values", values, min_size=2)
     x = (
         np.arange(v.size, dtype=np.float64)
         if position is None
-        else _as_profile(position, "position", min_points=2)
+        else finite_vector("position", position, min_size=2)
     )
     if x.shape != v.shape:
         raise InputError("position", f"shape {x.shape}", f"the shape of values {v.shape}")
@@ -673,9 +645,9 @@ def fourier_filter(radius_deviation_m: npt.ArrayLike, max_order: int) -> FloatAr
     Raises:
         InputError: On a non-finite profile or a negative / non-integer ``max_order``.
     """
-    r = _as_profile(radius_deviation_m, "radius_deviation_m", min_points=2)
+    r = finite_vector("radius_deviation_m", radius_deviation_m, min_size=2)
     n = r.size
-    m = _order_limit(max_order, n)
+    m = order_limit(max_order, n)
     tripled = np.tile(r, 3)
     spec = np.fft.rfft(tripled)
     spec[3 * m + 1 :] = 0.0
@@ -694,20 +666,13 @@ def runout(radius_deviation_m: npt.ArrayLike) -> float:
     Raises:
         InputError: On an empty or non-finite profile.
     """
-    r = _as_profile(radius_deviation_m, "radius_deviation_m", min_points=1)
+    r = finite_vector("radius_deviation_m", radius_deviation_m, min_size=1)
     return float(r.max() - r.min())
 
 
 # --------------------------------------------------------------------------------------------
 # Eq. 5-4: order, wavelength, frequency
 # --------------------------------------------------------------------------------------------
-
-
-def _positive_array(x: npt.ArrayLike, name: str) -> FloatArray:
-    a = np.asarray(x, dtype=np.float64)
-    if not np.all(np.isfinite(a)) or np.any(a <= 0):
-        raise InputError(name, x, "finite numbers > 0")
-    return a
 
 
 def order_to_wavelength_m(order: npt.ArrayLike, circumference_m: float) -> FloatArray:
@@ -723,7 +688,7 @@ def order_to_wavelength_m(order: npt.ArrayLike, circumference_m: float) -> Float
     Raises:
         InputError: If an order or C is not a finite number > 0.
     """
-    return _positive(circumference_m, "circumference_m") / _positive_array(order, "order")
+    return positive_float("circumference_m", circumference_m) / positive_array("order", order)
 
 
 def wavelength_to_order(wavelength_m: npt.ArrayLike, circumference_m: float) -> FloatArray:
@@ -739,8 +704,8 @@ def wavelength_to_order(wavelength_m: npt.ArrayLike, circumference_m: float) -> 
     Raises:
         InputError: If a wavelength or C is not a finite number > 0.
     """
-    return _positive(circumference_m, "circumference_m") / _positive_array(
-        wavelength_m, "wavelength_m"
+    return positive_float("circumference_m", circumference_m) / positive_array(
+        "wavelength_m", wavelength_m
     )
 
 
@@ -760,8 +725,8 @@ def order_to_frequency_hz(
     Raises:
         InputError: If an order, V or C is not a finite number > 0.
     """
-    v = _positive(speed_mps, "speed_mps")
-    return v * _positive_array(order, "order") / _positive(circumference_m, "circumference_m")
+    v = positive_float("speed_mps", speed_mps)
+    return v * positive_array("order", order) / positive_float("circumference_m", circumference_m)
 
 
 def frequency_to_order(
@@ -780,6 +745,6 @@ def frequency_to_order(
     Raises:
         InputError: If a frequency, V or C is not a finite number > 0.
     """
-    v = _positive(speed_mps, "speed_mps")
-    c = _positive(circumference_m, "circumference_m")
-    return _positive_array(frequency_hz, "frequency_hz") * c / v
+    v = positive_float("speed_mps", speed_mps)
+    c = positive_float("circumference_m", circumference_m)
+    return positive_array("frequency_hz", frequency_hz) * c / v

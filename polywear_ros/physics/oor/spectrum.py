@@ -31,7 +31,8 @@ import numpy as np
 import numpy.typing as npt
 
 from polywear_ros.core.errors import InputError
-from polywear_ros.physics.oor.profile import _as_profile, _order_limit, _positive
+from polywear_ros.core.validation import finite_vector, positive_float
+from polywear_ros.physics.oor.profile import order_limit
 
 __all__ = [
     "ISO3095_CSV",
@@ -56,7 +57,7 @@ FloatArray = npt.NDArray[np.float64]
 
 
 def _max_order(max_order: int, n: int) -> int:
-    m = _order_limit(max_order, n)
+    m = order_limit(max_order, n)
     if m < 1:
         raise InputError("max_order", max_order, f"an integer between 1 and N/2 = {n // 2}")
     if max_order > n // 2:
@@ -79,7 +80,7 @@ def order_coefficients(
     Raises:
         InputError: On a non-finite profile or a max_order outside 1..N/2.
     """
-    r = _as_profile(radius_deviation_m, "radius_deviation_m", min_points=2)
+    r = finite_vector("radius_deviation_m", radius_deviation_m, min_size=2)
     n = r.size
     m = _max_order(max_order, n)
     spec = np.fft.rfft(r)[1 : m + 1]
@@ -162,8 +163,8 @@ def relative_phase_rad(
     Raises:
         InputError: On non-finite or mismatched profiles or a bad max_order.
     """
-    a = _as_profile(response, "response", min_points=2)
-    b = _as_profile(reference, "reference", min_points=2)
+    a = finite_vector("response", response, min_size=2)
+    b = finite_vector("reference", reference, min_size=2)
     if a.shape != b.shape:
         raise InputError("response", f"shape {a.shape}", f"the shape of reference {b.shape}")
     ca = order_coefficients(a, max_order)
@@ -247,8 +248,8 @@ def third_octave_levels(
     Raises:
         InputError: On a non-finite profile, C <= 0 or a max_order outside 1..N/2.
     """
-    r = _as_profile(radius_deviation_m, "radius_deviation_m", min_points=2)
-    circ = _positive(circumference_m, "circumference_m")
+    r = finite_vector("radius_deviation_m", radius_deviation_m, min_size=2)
+    circ = positive_float("circumference_m", circumference_m)
     n = r.size
     m = n // 2 if max_order is None else _max_order(max_order, n)
     if m < 1:

@@ -21,12 +21,11 @@ KTH catastrophic p_z >= 0.8 H, else severe for 0.2 <= s <= 0.7 m/s, else mild.
 
 from __future__ import annotations
 
-import math
-
 import numba
 import numpy as np
 
 from polywear_ros.core.errors import InputError
+from polywear_ros.core.validation import nonnegative_float
 from polywear_ros.physics.wear.parameters import (
     P_BRR_K,
     P_BRR_OFFSET,
@@ -134,16 +133,6 @@ def _params(parameters: WearParameters | None) -> np.ndarray:
     return (parameters or _DEFAULT).to_array()
 
 
-def _finite(name: str, value: float, minimum: float | None = 0.0) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise InputError(name, value, "a finite number") from None
-    if not math.isfinite(x) or (minimum is not None and x < minimum):
-        raise InputError(name, value, "a finite number" + ("" if minimum is None else " >= 0"))
-    return x
-
-
 # --------------------------------------------------------------------------------- kernels
 
 
@@ -213,8 +202,8 @@ def brr_wear_rate(
     Raises:
         InputError: For a negative or non-finite index or a diameter <= 0.
     """
-    tg = _finite("t_gamma_n", t_gamma_n)
-    d = _finite("wheel_diameter_m", wheel_diameter_m)
+    tg = nonnegative_float("t_gamma_n", t_gamma_n)
+    d = nonnegative_float("wheel_diameter_m", wheel_diameter_m)
     if d <= 0:
         raise InputError("wheel_diameter_m", wheel_diameter_m, "a finite number > 0")
     return float(_brr_area_rate(tg, _params(parameters), regimes)) / d
@@ -231,7 +220,7 @@ def brr_regime(t_gamma_n: float, parameters: WearParameters | None = None) -> st
         ``"mild"`` (< 100 N), ``"severe"`` (100..200 N, constant) or ``"catastrophic"``.
     """
     p = parameters or _DEFAULT
-    tg = _finite("t_gamma_n", t_gamma_n)
+    tg = nonnegative_float("t_gamma_n", t_gamma_n)
     if tg < p.brr_t1_n:
         return "mild"
     return "severe" if tg <= p.brr_t2_n else "catastrophic"
@@ -253,7 +242,9 @@ def usfd_wear_rate(
     Returns:
         Wear rate [kg/(m m^2)], >= 0.
     """
-    return float(_usfd_rate(_finite("wear_index_pa", wear_index_pa), _params(parameters), regimes))
+    return float(
+        _usfd_rate(nonnegative_float("wear_index_pa", wear_index_pa), _params(parameters), regimes)
+    )
 
 
 def usfd_regime(wear_index_pa: float, parameters: WearParameters | None = None) -> str:
@@ -267,7 +258,7 @@ def usfd_regime(wear_index_pa: float, parameters: WearParameters | None = None) 
         ``"mild"``, ``"severe"`` or ``"catastrophic"``.
     """
     p = parameters or _DEFAULT
-    x = _finite("wear_index_pa", wear_index_pa)
+    x = nonnegative_float("wear_index_pa", wear_index_pa)
     if x < p.usfd_i1_pa:
         return "mild"
     return "severe" if x <= p.usfd_i2_pa else "catastrophic"
@@ -286,7 +277,7 @@ def zobory_wear_coefficient(
     Returns:
         K_Zobory [kg/(N m)].
     """
-    e = _finite("energy_flow_wpm2", energy_flow_wpm2)
+    e = nonnegative_float("energy_flow_wpm2", energy_flow_wpm2)
     return float(_zobory_coefficient(e, _params(parameters), regimes))
 
 
@@ -303,7 +294,7 @@ def zobory_wear_rate(
     Returns:
         Wear rate [kg/(s m^2)].
     """
-    e = _finite("energy_flow_wpm2", energy_flow_wpm2)
+    e = nonnegative_float("energy_flow_wpm2", energy_flow_wpm2)
     return e * float(_zobory_coefficient(e, _params(parameters), regimes))
 
 
@@ -318,7 +309,7 @@ def zobory_regime(energy_flow_wpm2: float, parameters: WearParameters | None = N
         ``"mild"`` or ``"severe"``.
     """
     p = parameters or _DEFAULT
-    e = _finite("energy_flow_wpm2", energy_flow_wpm2)
+    e = nonnegative_float("energy_flow_wpm2", energy_flow_wpm2)
     return "mild" if e < p.zobory_e_boundary_wpm2 else "severe"
 
 
@@ -342,9 +333,9 @@ def kth_wear_coefficient(
     Returns:
         K_KTH [-].
     """
-    pz = _finite("pressure_pa", pressure_pa)
-    s = _finite("sliding_velocity_mps", sliding_velocity_mps)
-    h = _finite("hardness_pa", hardness_pa)
+    pz = nonnegative_float("pressure_pa", pressure_pa)
+    s = nonnegative_float("sliding_velocity_mps", sliding_velocity_mps)
+    h = nonnegative_float("hardness_pa", hardness_pa)
     if h <= 0:
         raise InputError("hardness_pa", hardness_pa, "a finite number > 0")
     return float(_kth_coefficient(pz, s, h, _params(parameters), regimes))

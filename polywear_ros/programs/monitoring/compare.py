@@ -32,7 +32,7 @@ import numpy.typing as npt
 from scipy import signal as sps
 
 from polywear_ros.core.errors import InputError
-from polywear_ros.core.validation import positive_float
+from polywear_ros.core.validation import finite_vector, positive_float
 
 __all__ = [
     "AccelerationComparisonResult",
@@ -44,29 +44,8 @@ __all__ = [
 
 FloatArray = npt.NDArray[np.float64]
 
-
-def _signal(values: npt.ArrayLike, name: str, min_size: int = 16) -> FloatArray:
-    try:
-        a = np.asarray(values, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise InputError(name, values, "a 1-D array of accelerations in m/s^2") from exc
-    if a.ndim != 1 or a.size < min_size:
-        raise InputError(name, f"array of shape {a.shape}", f"a 1-D array of >= {min_size} samples")
-    bad = ~np.isfinite(a)
-    if bad.any():
-        k = int(np.flatnonzero(bad)[0])
-        raise InputError(name, f"non-finite value {a[k]!r} at index {k}", "finite numbers")
-    return a
-
-
-def _positive(value: float, name: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise InputError(name, value, "a finite number > 0") from exc
-    if not math.isfinite(v) or v <= 0.0:
-        raise InputError(name, value, "a finite number > 0")
-    return v
+_ACCELERATION = "finite accelerations in m/s^2"
+_MIN_SAMPLES = 16  # fewest samples of a record compared
 
 
 def third_octave_bands_hz(
@@ -85,8 +64,8 @@ def third_octave_bands_hz(
     Raises:
         InputError: If the limits are not positive and increasing.
     """
-    lo = _positive(f_min_hz, "f_min_hz")
-    hi = _positive(f_max_hz, "f_max_hz")
+    lo = positive_float("f_min_hz", f_min_hz)
+    hi = positive_float("f_max_hz", f_max_hz)
     if hi <= lo:
         raise InputError("f_max_hz", f_max_hz, f"a frequency above f_min_hz = {lo} Hz")
     k_lo = math.ceil(10.0 * math.log10(lo) + 0.5 - 1e-9)
@@ -213,13 +192,13 @@ def compare_acceleration(
         InputError: Non-finite or too short records, bad sample rates or band limits, or no
             band between the limits.
     """
-    xm = _signal(measured_mps2, "measured_mps2")
-    xs = _signal(simulated_mps2, "simulated_mps2")
-    fs_m = _positive(measured_sample_rate_hz, "measured_sample_rate_hz")
+    xm = finite_vector("measured_mps2", measured_mps2, _ACCELERATION, min_size=_MIN_SAMPLES)
+    xs = finite_vector("simulated_mps2", simulated_mps2, _ACCELERATION, min_size=_MIN_SAMPLES)
+    fs_m = positive_float("measured_sample_rate_hz", measured_sample_rate_hz)
     fs_s = (
         fs_m
         if simulated_sample_rate_hz is None
-        else _positive(simulated_sample_rate_hz, "simulated_sample_rate_hz")
+        else positive_float("simulated_sample_rate_hz", simulated_sample_rate_hz)
     )
     top = 0.5 * min(fs_m, fs_s) if f_max_hz is None else float(f_max_hz)
     if top > 0.5 * min(fs_m, fs_s) * (1 + 1e-12):

@@ -43,6 +43,7 @@ import numpy.typing as npt
 from scipy import signal as sps
 
 from polywear_ros.core.errors import InputError
+from polywear_ros.core.validation import finite_vector, integer, positive_float
 from polywear_ros.physics.oor.profile import GRID_SIZE
 
 __all__ = [
@@ -86,22 +87,6 @@ _SAMPLE_INTERVAL_TOLERANCE = 0.01  # relative; larger changes are a sample-rate 
 # --------------------------------------------------------------------------------------------
 
 
-def _finite_1d(values: npt.ArrayLike, name: str, min_size: int = 2) -> FloatArray:
-    try:
-        a = np.asarray(values, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise InputError(name, values, "a 1-D array of real numbers") from exc
-    if a.ndim != 1:
-        raise InputError(name, f"array of shape {a.shape}", "a 1-D array")
-    if a.size < min_size:
-        raise InputError(name, f"{a.size} samples", f"at least {min_size} samples")
-    bad = ~np.isfinite(a)
-    if bad.any():
-        k = int(np.flatnonzero(bad)[0])
-        raise InputError(name, f"non-finite value {a[k]!r} at index {k}", "finite numbers")
-    return a
-
-
 def _finite_nd(values: npt.ArrayLike, name: str) -> FloatArray:
     try:
         a = np.asarray(values, dtype=np.float64)
@@ -116,22 +101,6 @@ def _finite_nd(values: npt.ArrayLike, name: str) -> FloatArray:
             name, f"non-finite value {a[k]!r} at index {tuple(map(int, k))}", "finite numbers"
         )
     return a
-
-
-def _positive_scalar(value: float, name: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise InputError(name, value, "a finite number > 0") from exc
-    if not math.isfinite(v) or v <= 0.0:
-        raise InputError(name, value, "a finite number > 0")
-    return v
-
-
-def _int_at_least(value: int, name: str, low: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or int(value) < low:
-        raise InputError(name, value, f"an integer >= {low}")
-    return int(value)
 
 
 def _strictly_increasing(a: FloatArray, name: str) -> FloatArray:
@@ -172,7 +141,7 @@ def _speed_per_sample(
             "speed_mps", f"{v[k]!r} at index {k}", "finite speeds > 0 m/s (the wheel must roll)"
         )
     if speed_time_s is not None:
-        ts = _finite_1d(speed_time_s, "speed_time_s", min_size=1)
+        ts = finite_vector("speed_time_s", speed_time_s, min_size=1)
         if ts.shape != v.shape:
             raise InputError(
                 "speed_time_s", f"shape {ts.shape}", f"the shape of speed_mps {v.shape}"
@@ -222,9 +191,9 @@ def rolling_angle(
         InputError: Non-finite or non-increasing times, a speed that is not finite and > 0,
             a speed array that fits neither layout, a radius that is not > 0.
     """
-    t = _finite_1d(time_s, "time_s")
+    t = finite_vector("time_s", time_s, min_size=2)
     dt = _strictly_increasing(t, "time_s")
-    r = _positive_scalar(radius_m, "radius_m")
+    r = positive_float("radius_m", radius_m)
     v = _speed_per_sample(t, speed_mps, speed_time_s)
     omega = v / r
     phi = np.empty_like(t)
@@ -293,8 +262,8 @@ def angle_domain_resample(
             increasing, a bad M, or less than one whole revolution.
     """
     x = _finite_nd(signal, "signal")
-    phi = _finite_1d(rolling_angle_rad, "rolling_angle_rad")
-    m = _int_at_least(samples_per_revolution, "samples_per_revolution", 8)
+    phi = finite_vector("rolling_angle_rad", rolling_angle_rad, min_size=2)
+    m = integer("samples_per_revolution", samples_per_revolution, minimum=8)
     if m % 2:
         raise InputError("samples_per_revolution", samples_per_revolution, "an even integer >= 8")
     if x.shape[-1] != phi.size:
@@ -358,7 +327,7 @@ def synchronous_average(
             of revolutions.
     """
     x = _finite_nd(angle_signal, "angle_signal")
-    m = _int_at_least(samples_per_revolution, "samples_per_revolution", 2)
+    m = integer("samples_per_revolution", samples_per_revolution, minimum=2)
     n = x.shape[-1]
     if n < m or n % m:
         raise InputError(
@@ -402,7 +371,7 @@ def order_spectrum(mean_revolution: npt.ArrayLike, max_order: int) -> ComplexArr
     """
     x = _finite_nd(mean_revolution, "mean_revolution")
     n = x.shape[-1]
-    mo = _int_at_least(max_order, "max_order", 1)
+    mo = integer("max_order", max_order, minimum=1)
     if mo > n // 2:
         raise InputError("max_order", max_order, f"at most M/2 = {n // 2} for {n} samples a turn")
     spec = np.fft.rfft(x, axis=-1)[..., 1 : mo + 1]
@@ -431,7 +400,7 @@ def profile_from_coefficients(coefficients_m: npt.ArrayLike, n: int = GRID_SIZE)
     c = np.asarray(coefficients_m, dtype=np.complex128)
     if c.ndim != 1 or not np.all(np.isfinite(c)):
         raise InputError("coefficients_m", f"array of shape {c.shape}", "a finite 1-D array")
-    nn = _int_at_least(n, "n", 4)
+    nn = integer("n", n, minimum=4)
     if c.size >= nn // 2:
         raise InputError("coefficients_m", f"{c.size} orders", f"fewer than n/2 = {nn // 2}")
     orders = np.arange(1, c.size + 1)
@@ -618,7 +587,7 @@ def _spectra(  # noqa: PLR0917
     min_revolutions: int,
     speed_time_s: npt.ArrayLike | None,
 ) -> _Spectra:
-    t = _finite_1d(time_s, "time_s", min_size=8)
+    t = finite_vector("time_s", time_s, min_size=8)
     _check_time_uniform(t)
     a = _finite_nd(acceleration_mps2, "acceleration_mps2")
     if a.ndim != 2:
@@ -629,9 +598,9 @@ def _spectra(  # noqa: PLR0917
         raise InputError(
             "acceleration_mps2", f"{a.shape[-1]} samples", f"one per time stamp ({t.size})"
         )
-    r = _positive_scalar(radius_m, "radius_m")
-    m = _int_at_least(samples_per_revolution, "samples_per_revolution", 8)
-    mo = _int_at_least(max_order, "max_order", 1)
+    r = positive_float("radius_m", radius_m)
+    m = integer("samples_per_revolution", samples_per_revolution, minimum=8)
+    mo = integer("max_order", max_order, minimum=1)
     if mo > m // 4:
         raise InputError(
             "max_order",
@@ -639,7 +608,7 @@ def _spectra(  # noqa: PLR0917
             f"at most samples_per_revolution / 4 = {m // 4} (anti-alias "
             "margin); raise samples_per_revolution",
         )
-    min_rev = _int_at_least(min_revolutions, "min_revolutions", 2)
+    min_rev = integer("min_revolutions", min_revolutions, minimum=2)
     phi = rolling_angle(t, speed_mps, r, speed_time_s)
     revs_available = math.floor(phi[-1] / _TWO_PI)
     if revs_available < min_rev:
@@ -998,7 +967,7 @@ def estimate_oor(  # noqa: PLR0917 - the documented scipy.signal-like signature
             (``speed_mps``), fewer than ``min_revolutions`` revolutions (``time_s``), a bad
             radius, FRF or option.
     """
-    a = _finite_1d(acceleration_mps2, "acceleration_mps2", min_size=8)
+    a = finite_vector("acceleration_mps2", acceleration_mps2, min_size=8)
     return estimate_oor_batch(
         time_s,
         a[None, :],

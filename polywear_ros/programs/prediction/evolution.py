@@ -29,7 +29,8 @@ import numpy as np
 import numpy.typing as npt
 
 from polywear_ros.core.errors import InputError
-from polywear_ros.physics.oor.profile import _as_profile, fourier_filter
+from polywear_ros.core.validation import finite_vector, integer, nonnegative_float, positive_float
+from polywear_ros.physics.oor.profile import fourier_filter
 from polywear_ros.physics.oor.spectrum import order_coefficients
 
 __all__ = [
@@ -155,32 +156,6 @@ def revolutions_for_repetition(
 # --------------------------------------------------------------------------------------------
 
 
-def _nonnegative(value: float, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-        raise InputError(name, value, "a finite number >= 0")
-    v = float(value)
-    if not (math.isfinite(v) and v >= 0.0):
-        raise InputError(name, value, "a finite number >= 0")
-    return v
-
-
-def _positive_scalar(value: float, name: str) -> float:
-    v = _nonnegative(value, name)
-    if v <= 0.0:
-        raise InputError(name, value, "a finite number > 0")
-    return v
-
-
-def _integer(value: int, name: str, minimum: int, maximum: int | None = None) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise InputError(name, value, f"an integer >= {minimum}")
-    v = int(value)
-    if v < minimum or (maximum is not None and v > maximum):
-        hi = "" if maximum is None else f" and <= {maximum}"
-        raise InputError(name, value, f"an integer >= {minimum}{hi}")
-    return v
-
-
 def _frf(values: npt.ArrayLike, name: str) -> ComplexArray:
     try:
         h = np.asarray(values, dtype=np.complex128)
@@ -237,16 +212,16 @@ def update_profile(
         InputError: Non-finite or mismatched arrays, a negative or non-finite k, a bad
             max_order.
     """
-    r = _as_profile(radius_deviation_m, "radius_deviation_m")
-    w = _as_profile(wear_per_revolution_m, "wear_per_revolution_m")
+    r = finite_vector("radius_deviation_m", radius_deviation_m, min_size=4)
+    w = finite_vector("wear_per_revolution_m", wear_per_revolution_m, min_size=4)
     if w.shape != r.shape:
         raise InputError(
             "wear_per_revolution_m",
             f"shape {w.shape}",
             f"the shape of radius_deviation_m {r.shape}",
         )
-    k = _nonnegative(amplification, "amplification")
-    m = _integer(max_order, "max_order", 1, r.size // 2)
+    k = nonnegative_float("amplification", amplification)
+    m = integer("max_order", max_order, minimum=1, maximum=r.size // 2)
     new = r - k * w
     new -= new.mean()
     return fourier_filter(new, m)
@@ -358,7 +333,7 @@ def tendency_curve(frequencies_hz: npt.ArrayLike, wear_frf: npt.ArrayLike) -> Te
         InputError: Non-finite, mismatched or non-increasing input, or an FRF with zero real
             part everywhere (no tendency can be normalized).
     """
-    f = _as_profile(frequencies_hz, "frequencies_hz", min_points=2)
+    f = finite_vector("frequencies_hz", frequencies_hz, min_size=2)
     h = _frf(wear_frf, "wear_frf")
     if h.shape != f.shape:
         raise InputError("wear_frf", f"shape {h.shape}", f"the shape of frequencies_hz {f.shape}")
@@ -425,9 +400,9 @@ def orders_at_speed(
     Raises:
         InputError: If V or C is not a finite number > 0 or max_order < 1.
     """
-    v = _positive_scalar(speed_mps, "speed_mps")
-    c = _positive_scalar(circumference_m, "circumference_m")
-    m = _integer(max_order, "max_order", 1)
+    v = positive_float("speed_mps", speed_mps)
+    c = positive_float("circumference_m", circumference_m)
+    m = integer("max_order", max_order, minimum=1)
     orders = np.arange(1, m + 1, dtype=np.int64)
     freq = v * orders / c
     t = curve.at(freq)
@@ -479,7 +454,7 @@ def synthesize_orders(coefficients: npt.ArrayLike, n: int) -> FloatArray:
             f"array of shape {c.shape}",
             "finite complex order coefficients, shape (M,) or (rows, M)",
         )
-    n = _integer(n, "n", 2)
+    n = integer("n", n, minimum=2)
     m = c.shape[-1]
     _check_order_count(m, n, "coefficients")
     orders = np.arange(1, m + 1)
@@ -514,7 +489,7 @@ def linear_wear(
     Raises:
         InputError: On a bad profile or FRF.
     """
-    r = _as_profile(radius_deviation_m, "radius_deviation_m")
+    r = finite_vector("radius_deviation_m", radius_deviation_m, min_size=4)
     h = _frf(wear_frf_per_order, "wear_frf_per_order")
     _check_order_count(h.size, r.size, "wear_frf_per_order")
     c = order_coefficients(r, h.size)
@@ -597,12 +572,12 @@ def frequency_domain_predictor(
     Raises:
         InputError: On a bad profile, FRF, k, I or n.
     """
-    r = _as_profile(initial_profile_m, "initial_profile_m")
+    r = finite_vector("initial_profile_m", initial_profile_m, min_size=4)
     h = _frf(wear_frf_per_order, "wear_frf_per_order")
     _check_order_count(h.size, r.size, "wear_frf_per_order")
-    k = _nonnegative(amplification, "amplification")
-    n_iter = _integer(iterations, "iterations", 0)
-    n_rev = _integer(revolutions_per_iteration, "revolutions_per_iteration", 1)
+    k = nonnegative_float("amplification", amplification)
+    n_iter = integer("iterations", iterations, minimum=0)
+    n_rev = integer("revolutions_per_iteration", revolutions_per_iteration, minimum=1)
     c0 = order_coefficients(r, h.size)
     factor = 1.0 - k * h
     steps = np.arange(n_iter + 1)

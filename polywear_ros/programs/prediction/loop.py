@@ -27,7 +27,8 @@ import numpy as np
 import numpy.typing as npt
 
 from polywear_ros.core.errors import InputError
-from polywear_ros.physics.oor.profile import GRID_SIZE, _as_profile
+from polywear_ros.core.validation import finite_vector
+from polywear_ros.physics.oor.profile import GRID_SIZE
 from polywear_ros.programs.prediction.accumulate import WearAccumulator
 from polywear_ros.programs.prediction.evolution import update_profile
 
@@ -119,7 +120,7 @@ class PredictionLoop:
         self._distances: dict[str, float] = {}
 
     def _checked(self, profile: npt.ArrayLike, name: str) -> FloatArray:
-        p = _as_profile(profile, name)
+        p = finite_vector(name, profile, min_size=4)
         if p.size != self.n_grid:
             raise InputError(name, f"{p.size} points", f"{self.n_grid} points (the grid size)")
         return p.copy()

@@ -34,8 +34,9 @@ import numpy as np
 import numpy.typing as npt
 
 from polywear_ros.core.errors import InputError
+from polywear_ros.core.validation import finite_vector, integer
 from polywear_ros.physics.excitation.samples import check_seed
-from polywear_ros.physics.oor.profile import GRID_SIZE, _as_profile
+from polywear_ros.physics.oor.profile import GRID_SIZE
 from polywear_ros.physics.oor.spectrum import order_levels_db
 from polywear_ros.programs.prediction.config import PredictConfig, load_predict_config
 from polywear_ros.programs.prediction.history import (
@@ -186,20 +187,8 @@ def run_prediction(
         InputError: Bad inputs, or a state/history that does not belong to this run.
         ModelError: The dynamics failed.
     """
-    if (
-        isinstance(iterations, bool)
-        or not isinstance(iterations, int | np.integer)
-        or iterations < 1
-    ):
-        raise InputError("iterations", iterations, "an integer >= 1")
-    n_iter = int(iterations)
-    if (
-        isinstance(revolutions_per_iteration, bool)
-        or not isinstance(revolutions_per_iteration, int | np.integer)
-        or revolutions_per_iteration < 1
-    ):
-        raise InputError("revolutions_per_iteration", revolutions_per_iteration, "an integer >= 1")
-    n_rev = int(revolutions_per_iteration)
+    n_iter = integer("iterations", iterations, minimum=1)
+    n_rev = integer("revolutions_per_iteration", revolutions_per_iteration, minimum=1)
     wear = wear or WearSettings()
     plans = iteration_plans(speed_mps, amplification, track, n_iter)
     for p in plans:
@@ -212,12 +201,13 @@ def run_prediction(
         if unknown:
             raise InputError("initial_profiles", unknown[0], f"wheel ids among {wheels}")
         init = {
-            str(w): _as_profile(p, f"initial profile of {w}") for w, p in initial_profiles.items()
+            str(w): finite_vector(f"initial profile of {w}", p, min_size=4)
+            for w, p in initial_profiles.items()
         }
         n_grid = next(iter(init.values())).size if init else GRID_SIZE
         initial = np.stack([init.get(w, np.zeros(n_grid)) for w in wheels])
     else:
-        one = _as_profile(initial_profiles, "initial_profiles")
+        one = finite_vector("initial_profiles", initial_profiles, min_size=4)
         initial = np.stack([one for _ in wheels])
     n_grid = initial.shape[1]
     loop = PredictionLoop(

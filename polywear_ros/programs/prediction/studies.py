@@ -38,8 +38,8 @@ import numpy as np
 import numpy.typing as npt
 
 from polywear_ros.core.errors import InputError
-from polywear_ros.core.validation import choice, finite_float, positive_float
-from polywear_ros.physics.oor.profile import GRID_SIZE, _as_profile, theta_grid
+from polywear_ros.core.validation import choice, finite_float, finite_vector, positive_float
+from polywear_ros.physics.oor.profile import GRID_SIZE, theta_grid
 from polywear_ros.physics.oor.spectrum import order_coefficients
 from polywear_ros.programs.prediction.evolution import (
     OrdersAtSpeed,
@@ -838,7 +838,7 @@ def linearity_check(
     Returns:
         The :class:`LinearityResult`.
     """
-    prof = _as_profile(oor_profile_m, "oor_profile_m")
+    prof = finite_vector("oor_profile_m", oor_profile_m, min_size=4)
     v = positive_float("speed_mps", speed_mps)
     circ = _circumference(model)
     wheel = model.wheel_ids[0]
@@ -921,7 +921,7 @@ def predictor_with_track(
     Returns:
         The :class:`TrackPrediction`.
     """
-    r = _as_profile(initial_profile_m, "initial_profile_m")
+    r = finite_vector("initial_profile_m", initial_profile_m, min_size=4)
     h = np.asarray(wear_frf_per_order, dtype=np.complex128)
     e = np.asarray(track_wear_coefficients, dtype=np.complex128)
     if h.ndim != 1 or e.shape != h.shape or not (np.all(np.isfinite(h)) and np.all(np.isfinite(e))):

@@ -297,10 +297,13 @@ def curve_negotiation(
         TrackIrregularity,
         track_irregularity,
     )
-    from polywear_ros.programs.studies.effects import _model, harmonic_oor  # noqa: PLC0415
+    from polywear_ros.programs.studies.effects import (  # noqa: PLC0415
+        harmonic_oor,
+        locomotive_model,
+    )
 
     c = case if case is not None else CurveCase()
-    m = model if model is not None else _model(None, c.sleeper_passing)
+    m = model if model is not None else locomotive_model(None, c.sleeper_passing)
     track_len = c.lead_m + 2 * c.transition_m + c.circular_m + c.tail_m
     curve = CurveTrack(
         c.radius_m, c.cant_m, transition_m=c.transition_m, circular_m=c.circular_m, start_m=c.lead_m

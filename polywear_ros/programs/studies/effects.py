@@ -46,7 +46,7 @@ import yaml
 
 from polywear_ros.core.errors import InputError
 from polywear_ros.core.paths import REPO_ROOT
-from polywear_ros.core.validation import finite_array, finite_float, positive_float
+from polywear_ros.core.validation import finite_array, finite_float, integer, positive_float
 
 __all__ = [
     "DEFAULT_CONFIG",
@@ -63,7 +63,9 @@ __all__ = [
     "effects_task",
     "excitation_frequency_hz",
     "explain_most_influential_order",
+    "harmonic_oor",
     "load_effects_map",
+    "locomotive_model",
     "model_modes",
     "most_influential_order",
     "nearest_order",
@@ -154,8 +156,21 @@ class EffectsSettings:
 
 
 @functools.lru_cache(maxsize=8)
-def _model(config: str | None, sleeper_passing: bool) -> Any:
-    """The built locomotive (immutable; cached per process, so the result stays a pure function)."""
+def locomotive_model(config: str | None = None, sleeper_passing: bool = True) -> Any:
+    """The built locomotive model of the studies (cached per process).
+
+    The model is immutable, so the cache keeps the studies pure functions of their settings.
+
+    Args:
+        config: Locomotive parameter file (None: :data:`DEFAULT_CONFIG`).
+        sleeper_passing: Keep the sleeper-passing stiffness variation (else its amplitude is 0).
+
+    Returns:
+        The model.
+
+    Raises:
+        InputError: The file is not a parameter file of the locomotive model.
+    """
     from polywear_ros.physics.dynamics import load_model  # noqa: PLC0415 - numba import on demand
 
     model = load_model(config if config is not None else DEFAULT_CONFIG)
@@ -179,12 +194,6 @@ def harmonic_oor(order: int, runout_m: float, n: int = _N_THETA) -> FloatArray:
     """
     theta = 2.0 * np.pi * (np.arange(n) + 0.5) / n
     return np.asarray(0.5 * runout_m * np.sin(order * theta), dtype=np.float64)
-
-
-def _check_order(name: str, value: Any) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or int(value) < 1:
-        raise InputError(name, value, "an integer OOR order >= 1")
-    return int(value)
 
 
 def effects_task(parameters: Mapping[str, Any], seed: int) -> FloatArray:
@@ -214,7 +223,7 @@ def effects_task(parameters: Mapping[str, Any], seed: int) -> FloatArray:
     unknown = sorted(set(parameters) - known)
     if unknown:
         raise InputError("parameters", unknown[0], f"parameter names among {sorted(known)}")
-    order = _check_order("order", parameters.get("order"))
+    order = integer("order", parameters.get("order"), "an integer OOR order >= 1", minimum=1)
     runout = finite_float(
         "runout_m",
         parameters.get("runout_m"),
@@ -226,7 +235,7 @@ def effects_task(parameters: Mapping[str, Any], seed: int) -> FloatArray:
     settings = EffectsSettings(
         **{k: v for k, v in parameters.items() if k not in ("order", "runout_m", "speed_mps")}
     )
-    model = _model(settings.config, settings.sleeper_passing)
+    model = locomotive_model(settings.config, settings.sleeper_passing)
     r0 = float(model.parameters["wheelset.radius_m"])
     revolution_s = 2.0 * math.pi * r0 / speed
     if settings.measure_s < 2.0 * revolution_s * (1 - 1e-9):
@@ -327,7 +336,7 @@ class EffectsMap:
         return int(hits[0])
 
 
-def _axis(name: str, values: Any, *, integer: bool = False) -> list[Any]:
+def _axis(name: str, values: Any, *, orders: bool = False) -> list[Any]:
     if isinstance(values, str | bytes):
         raise InputError(name, values, "a sequence of values")
     try:
@@ -336,8 +345,8 @@ def _axis(name: str, values: Any, *, integer: bool = False) -> list[Any]:
         raise InputError(name, values, "a sequence of values") from None
     if not items:
         raise InputError(name, values, "at least one value")
-    if integer:
-        out: list[Any] = [_check_order(name, v) for v in items]
+    if orders:
+        out: list[Any] = [integer(name, v, "an integer OOR order >= 1", minimum=1) for v in items]
     else:
         out = [float(v) for v in finite_array(name, items, ndim=1)]
     if len(set(out)) != len(out):
@@ -378,7 +387,7 @@ def effects_map(  # noqa: PLR0917 - the documented signature
     """
     from polywear_ros.programs.studies.sweep import grid, run_sweep, sweep_to_arrays  # noqa: PLC0415
 
-    o_axis = _axis("orders", orders, integer=True)
+    o_axis = _axis("orders", orders, orders=True)
     r_axis = sorted(_axis("runouts_m", runouts_m))
     v_axis = _axis("speeds_mps", speeds_mps)
     for r in r_axis:
@@ -406,7 +415,7 @@ def effects_map(  # noqa: PLR0917 - the documented signature
     )
     values = sweep_to_arrays(tasks, results, axes)
     seeds = sweep_to_arrays(tasks, [t.seed for t in tasks], axes)
-    model = _model(cfg.config, cfg.sleeper_passing)
+    model = locomotive_model(cfg.config, cfg.sleeper_passing)
     return EffectsMap(
         speeds_mps=np.asarray(v_axis, dtype=np.float64),
         orders=np.asarray(o_axis, dtype=np.int64),
@@ -631,7 +640,7 @@ def model_modes(model: Any = None, speed_mps: float = 70 / 3.6) -> list[Mode]:
     """
     from polywear_ros.physics.dynamics import linearize, static_equilibrium  # noqa: PLC0415
 
-    m = model if model is not None else _model(None, True)
+    m = model if model is not None else locomotive_model(None, True)
     v = positive_float("speed_mps", speed_mps, "a speed > 0 m/s")
     p = m.linearization_vector(m.parameter_vector(v))
     system = linearize(m, p, static_equilibrium(m, p))
@@ -793,7 +802,7 @@ def explain_most_influential_order(
     Returns:
         :class:`OrderExplanation`.
     """
-    model = _model(effects.settings.config, effects.settings.sleeper_passing)
+    model = locomotive_model(effects.settings.config, effects.settings.sleeper_passing)
     r0 = float(model.parameters["wheelset.radius_m"])
     f2 = p2_hz if p2_hz is not None else p2_mode(model, speed_mps).frequency_hz
     order = most_influential_order(effects, speed_mps, metric, max_frequency_hz)
