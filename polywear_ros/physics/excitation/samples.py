@@ -35,6 +35,7 @@ import numpy as np
 import numpy.typing as npt
 
 from polywear_ros.core.errors import InputError
+from polywear_ros.core.validation import positive_float
 from polywear_ros.physics.excitation.spectra import (
     EQUAL_ENERGY_LEVEL_SEED,
     equal_energy_psd_si,
@@ -50,6 +51,7 @@ __all__ = [
     "Profile",
     "SleeperPassing",
     "WhiteNoiseSample",
+    "check_seed",
     "derive_seed",
     "equal_energy_white_noise",
     "harmonic",
@@ -172,7 +174,15 @@ class SleeperPassing:
 # --- seeds ----------------------------------------------------------------------------------------
 
 
-def _check_seed(seed: Seed) -> None:
+def check_seed(seed: Seed) -> None:
+    """Check a base seed: an integer >= 0 or a ``numpy.random.SeedSequence``.
+
+    Args:
+        seed: The seed.
+
+    Raises:
+        InputError: A negative, non-integer or boolean seed.
+    """
     if isinstance(seed, np.random.SeedSequence):
         return
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
@@ -201,7 +211,7 @@ def derive_seed(seed: Seed, name: str) -> int:
     Raises:
         InputError: A negative or non-integer seed.
     """
-    _check_seed(seed)
+    check_seed(seed)
     ss = np.random.SeedSequence(_seed_entropy(seed), spawn_key=(1, zlib.crc32(name.encode())))
     return int(ss.generate_state(1, dtype=np.uint64)[0])
 
@@ -221,7 +231,7 @@ def iteration_seed(seed: Seed, iteration: int) -> int:
     Raises:
         InputError: A negative or non-integer seed or iteration.
     """
-    _check_seed(seed)
+    check_seed(seed)
     if isinstance(iteration, bool) or not isinstance(iteration, int | np.integer) or iteration < 0:
         raise InputError("iteration", iteration, "an integer >= 0")
     ss = np.random.SeedSequence(_seed_entropy(seed), spawn_key=(0, int(iteration)))
@@ -231,19 +241,9 @@ def iteration_seed(seed: Seed, iteration: int) -> int:
 # --- grid and band checks -------------------------------------------------------------------------
 
 
-def _check_positive(name: str, value: float) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise InputError(name, value, "a finite number > 0") from None
-    if not (math.isfinite(v) and v > 0.0):
-        raise InputError(name, value, "a finite number > 0")
-    return v
-
-
 def _grid(length_m: float, spacing_m: float) -> tuple[int, FloatArray]:
-    length = _check_positive("length_m", length_m)
-    dx = _check_positive("spacing_m", spacing_m)
+    length = positive_float("length_m", length_m)
+    dx = positive_float("spacing_m", spacing_m)
     n = math.floor(length / dx + 1e-9) + 1
     if n < 4:
         raise InputError("length_m", length_m, f"at least 3 grid spacings ({3 * dx} m)")
@@ -329,7 +329,7 @@ def sample_psd(
         InputError: Non-positive length or spacing, fewer than 4 points, a bad band or a band
             above the Nyquist frequency, or a bad seed.
     """
-    _check_seed(seed)
+    check_seed(seed)
     n, x = _grid(length_m, spacing_m)
     dx = float(spacing_m)
     band = _check_band(wavelength_band_m, dx)
@@ -460,7 +460,7 @@ def harmonic(
         InputError: Bad length, spacing, wavelength (or below 2 * spacing), amplitude or phase.
     """
     _, x = _grid(length_m, spacing_m)
-    lam = _check_positive("wavelength_m", wavelength_m)
+    lam = positive_float("wavelength_m", wavelength_m)
     if lam < 2.0 * float(spacing_m) * (1.0 - 1e-12):
         raise InputError("wavelength_m", wavelength_m, f">= 2 * spacing_m = {2 * spacing_m} m")
     amp = float(amplitude_m)
@@ -485,7 +485,7 @@ def harmonic(
 
 
 def _check_sleeper(sleeper_spacing_m: float, relative_amplitude: float, phase_rad: float) -> None:
-    _check_positive("sleeper_spacing_m", sleeper_spacing_m)
+    positive_float("sleeper_spacing_m", sleeper_spacing_m)
     eps = float(relative_amplitude)
     if not (math.isfinite(eps) and 0.0 <= eps < 1.0):
         raise InputError(
@@ -590,6 +590,6 @@ def sleeper_passing_frequency_hz(
     Raises:
         InputError: Non-positive speed or spacing.
     """
-    return _check_positive("speed_mps", speed_mps) / _check_positive(
+    return positive_float("speed_mps", speed_mps) / positive_float(
         "sleeper_spacing_m", sleeper_spacing_m
     )

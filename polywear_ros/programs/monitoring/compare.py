@@ -15,11 +15,16 @@ the line spacing is the signal's mean square); line j covers [f_j - df/2, f_j + 
 takes each line by the share of that interval inside it (the rule of seed Eq. 5-2 in
 frequency), so the band mean squares add up to the mean square of the signal between the outer
 band edges.
+
+:class:`ComparisonBuffer` collects measured and simulated blocks of a channel (the monitor
+node's streams) and compares them when both hold ``comparison_window_s`` of data at speeds
+within ``comparison_speed_tolerance`` of each other.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,9 +32,11 @@ import numpy.typing as npt
 from scipy import signal as sps
 
 from polywear_ros.core.errors import InputError
+from polywear_ros.core.validation import finite_vector, positive_float
 
 __all__ = [
     "AccelerationComparisonResult",
+    "ComparisonBuffer",
     "band_levels_db",
     "compare_acceleration",
     "third_octave_bands_hz",
@@ -37,29 +44,8 @@ __all__ = [
 
 FloatArray = npt.NDArray[np.float64]
 
-
-def _signal(values: npt.ArrayLike, name: str, min_size: int = 16) -> FloatArray:
-    try:
-        a = np.asarray(values, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise InputError(name, values, "a 1-D array of accelerations in m/s^2") from exc
-    if a.ndim != 1 or a.size < min_size:
-        raise InputError(name, f"array of shape {a.shape}", f"a 1-D array of >= {min_size} samples")
-    bad = ~np.isfinite(a)
-    if bad.any():
-        k = int(np.flatnonzero(bad)[0])
-        raise InputError(name, f"non-finite value {a[k]!r} at index {k}", "finite numbers")
-    return a
-
-
-def _positive(value: float, name: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise InputError(name, value, "a finite number > 0") from exc
-    if not math.isfinite(v) or v <= 0.0:
-        raise InputError(name, value, "a finite number > 0")
-    return v
+_ACCELERATION = "finite accelerations in m/s^2"
+_MIN_SAMPLES = 16  # fewest samples of a record compared
 
 
 def third_octave_bands_hz(
@@ -78,8 +64,8 @@ def third_octave_bands_hz(
     Raises:
         InputError: If the limits are not positive and increasing.
     """
-    lo = _positive(f_min_hz, "f_min_hz")
-    hi = _positive(f_max_hz, "f_max_hz")
+    lo = positive_float("f_min_hz", f_min_hz)
+    hi = positive_float("f_max_hz", f_max_hz)
     if hi <= lo:
         raise InputError("f_max_hz", f_max_hz, f"a frequency above f_min_hz = {lo} Hz")
     k_lo = math.ceil(10.0 * math.log10(lo) + 0.5 - 1e-9)
@@ -206,13 +192,13 @@ def compare_acceleration(
         InputError: Non-finite or too short records, bad sample rates or band limits, or no
             band between the limits.
     """
-    xm = _signal(measured_mps2, "measured_mps2")
-    xs = _signal(simulated_mps2, "simulated_mps2")
-    fs_m = _positive(measured_sample_rate_hz, "measured_sample_rate_hz")
+    xm = finite_vector("measured_mps2", measured_mps2, _ACCELERATION, min_size=_MIN_SAMPLES)
+    xs = finite_vector("simulated_mps2", simulated_mps2, _ACCELERATION, min_size=_MIN_SAMPLES)
+    fs_m = positive_float("measured_sample_rate_hz", measured_sample_rate_hz)
     fs_s = (
         fs_m
         if simulated_sample_rate_hz is None
-        else _positive(simulated_sample_rate_hz, "simulated_sample_rate_hz")
+        else positive_float("simulated_sample_rate_hz", simulated_sample_rate_hz)
     )
     top = 0.5 * min(fs_m, fs_s) if f_max_hz is None else float(f_max_hz)
     if top > 0.5 * min(fs_m, fs_s) * (1 + 1e-12):
@@ -248,3 +234,112 @@ def compare_acceleration(
         correlation=corr,
         level_difference_db=diff,
     )
+
+
+class ComparisonBuffer:
+    """Measured and simulated blocks of every channel, compared at the same speed.
+
+    Args:
+        window_s: Seconds of each record compared.
+        speed_tolerance: Largest relative speed difference of the two records.
+        f_min_hz: Lowest band edge of the comparison, Hz.
+    """
+
+    def __init__(
+        self, window_s: float = 2.0, speed_tolerance: float = 0.05, f_min_hz: float = 5.0
+    ) -> None:
+        self.window_s = positive_float("comparison_window_s", window_s)
+        self.speed_tolerance = float(speed_tolerance)
+        self.f_min_hz = float(f_min_hz)
+        # (kind, channel) -> (rate, [samples], [speeds], total samples)
+        self._buf: dict[tuple[str, str], tuple[float, list[FloatArray], list[float]]] = {}
+
+    def add(
+        self,
+        kind: str,
+        channels: Sequence[str],
+        data: npt.ArrayLike,
+        sample_rate_hz: float,
+        speed_mps: float,
+    ) -> list[AccelerationComparisonResult]:
+        """Add a block (``kind`` ``"measured"`` or ``"simulated"``); comparisons now due.
+
+        Args:
+            kind: ``"measured"`` or ``"simulated"``.
+            channels: Channel names.
+            data: Samples, shape ``(n_channels, n)``, m/s^2.
+            sample_rate_hz: Rate, Hz.
+            speed_mps: Block speed, m/s (a block without a finite speed > 0 is dropped).
+
+        Returns:
+            One result per channel whose two records are complete and at the same speed.
+        """
+        arr = np.asarray(data, dtype=np.float64)
+        fs, v = float(sample_rate_hz), float(speed_mps)
+        if not (math.isfinite(v) and v > 0 and math.isfinite(fs) and fs > 0) or arr.ndim != 2:
+            return []
+        out = []
+        for i, ch in enumerate(channels):
+            row = arr[i]
+            if not np.all(np.isfinite(row)):
+                continue
+            key = (kind, str(ch))
+            rate, blocks, speeds = self._buf.get(key, (fs, [], []))
+            if rate != fs:
+                blocks, speeds = [], []
+            blocks.append(row.copy())
+            speeds.append(v)
+            self._buf[key] = (fs, blocks, speeds)
+            res = self._try(str(ch))
+            if res is not None:
+                out.append(res)
+        return out
+
+    def _record(self, kind: str, ch: str) -> tuple[float, FloatArray, float] | None:
+        item = self._buf.get((kind, ch))
+        if item is None:
+            return None
+        fs, blocks, speeds = item
+        n = sum(b.size for b in blocks)
+        if n < self.window_s * fs:
+            return None
+        x = np.concatenate(blocks)[-round(self.window_s * fs) :]
+        w = np.array([b.size for b in blocks], dtype=np.float64)
+        return fs, x, float(np.average(speeds, weights=w))
+
+    def _try(self, ch: str) -> AccelerationComparisonResult | None:
+        m = self._record("measured", ch)
+        s = self._record("simulated", ch)
+        if m is None or s is None:
+            # keep only the newest window of a complete record while waiting for the other
+            for kind in ("measured", "simulated"):
+                self._trim(kind, ch)
+            return None
+        if abs(m[2] - s[2]) > self.speed_tolerance * max(m[2], s[2]):
+            for kind in ("measured", "simulated"):
+                self._trim(kind, ch)
+            return None
+        self._buf.pop(("measured", ch), None)
+        self._buf.pop(("simulated", ch), None)
+        try:
+            return compare_acceleration(
+                m[1],
+                s[1],
+                m[0],
+                s[0],
+                speed_mps=0.5 * (m[2] + s[2]),
+                channel=ch,
+                f_min_hz=self.f_min_hz,
+            )
+        except InputError:
+            return None
+
+    def _trim(self, kind: str, ch: str) -> None:
+        item = self._buf.get((kind, ch))
+        if item is None:
+            return
+        fs, blocks, speeds = item
+        keep = self.window_s * fs
+        while len(blocks) > 1 and sum(b.size for b in blocks[1:]) >= keep:
+            blocks.pop(0)
+            speeds.pop(0)

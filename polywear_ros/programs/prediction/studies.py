@@ -1,7 +1,7 @@
 """Studies of seed 3.3: instantaneous-wear FRF, tendency, convergence, linearity, track effect.
 
 Pure numpy/numba, no ROS. All wear is the local KTH wear of every contact sample
-(:func:`polywear_ros.programs.prediction.predict.contact_wear`, seed 3.2.3).
+(:func:`polywear_ros.programs.prediction.wear_run.contact_wear`, seed 3.2.3).
 
 - :func:`wear_frf_sweep`: the seed's instantaneous-wear FRF by speed sweep (3.3.3, Figure 3-6):
   a fixed-wavelength excitation (OOR of order C/L, or a vertical rail irregularity of wavelength
@@ -38,8 +38,8 @@ import numpy as np
 import numpy.typing as npt
 
 from polywear_ros.core.errors import InputError
-from polywear_ros.core.validation import choice, finite_float, positive_float
-from polywear_ros.physics.oor.profile import GRID_SIZE, _as_profile, theta_grid
+from polywear_ros.core.validation import choice, finite_float, finite_vector, positive_float
+from polywear_ros.physics.oor.profile import GRID_SIZE, theta_grid
 from polywear_ros.physics.oor.spectrum import order_coefficients
 from polywear_ros.programs.prediction.evolution import (
     OrdersAtSpeed,
@@ -48,12 +48,8 @@ from polywear_ros.programs.prediction.evolution import (
     synthesize_orders,
     tendency_curve,
 )
-from polywear_ros.programs.prediction.predict import (
-    TrackSpec,
-    WearSettings,
-    build_track,
-    simulate_wear,
-)
+from polywear_ros.programs.prediction.plans import TrackSpec, build_track
+from polywear_ros.programs.prediction.wear_run import WearSettings, simulate_wear
 
 __all__ = [
     "ConvergenceCurve",
@@ -381,10 +377,6 @@ def _wear_gradient(
     b = np.empty(8)
     for i in range(8):
         a[i], b[i] = c.patch(float(pts[i, 0]))
-    friction = (
-        float(model.parameters["contact.friction"]) if wear.friction is None else wear.friction
-    )
-    g = c.shear_modulus_pa if wear.shear_modulus_pa is None else wear.shear_modulus_pa
     d = local_wear_depth_batch(
         a,
         b,
@@ -394,18 +386,10 @@ def _wear_gradient(
         pts[:, 3],
         wear.model,
         speed,
-        friction=friction,
-        shear_modulus_pa=g,
         c11=c.c11,
         c22=c.c22,
         c23=c.c23,
-        density_kgpm3=wear.density_kgpm3,
-        hardness_pa=wear.hardness_pa,
-        nx=wear.nx,
-        ny=wear.ny,
-        method=wear.method,
-        handling=wear.handling,
-        regimes=wear.regimes,
+        **wear.batch_options(model),
     )
     return (d[0::2] - d[1::2]) / (2.0 * steps)
 
@@ -854,7 +838,7 @@ def linearity_check(
     Returns:
         The :class:`LinearityResult`.
     """
-    prof = _as_profile(oor_profile_m, "oor_profile_m")
+    prof = finite_vector("oor_profile_m", oor_profile_m, min_size=4)
     v = positive_float("speed_mps", speed_mps)
     circ = _circumference(model)
     wheel = model.wheel_ids[0]
@@ -937,7 +921,7 @@ def predictor_with_track(
     Returns:
         The :class:`TrackPrediction`.
     """
-    r = _as_profile(initial_profile_m, "initial_profile_m")
+    r = finite_vector("initial_profile_m", initial_profile_m, min_size=4)
     h = np.asarray(wear_frf_per_order, dtype=np.complex128)
     e = np.asarray(track_wear_coefficients, dtype=np.complex128)
     if h.ndim != 1 or e.shape != h.shape or not (np.all(np.isfinite(h)) and np.all(np.isfinite(e))):
