@@ -10,6 +10,7 @@ error (publish minus scheduled wall time: median, p99, max) and the replay proce
 from __future__ import annotations
 
 import argparse
+import csv
 import os
 import signal
 import subprocess
@@ -19,9 +20,18 @@ from pathlib import Path
 
 import numpy as np
 
-from polywear_ros.cli.demo import _timing_errors_ms, compare_bags
 from polywear_ros.cli.launcher import node_command
+from polywear_ros.io.bags import compare_bags
 from polywear_ros.io.samplebag import write_sample_bag
+
+
+def timing_errors_ms(timing_csv: Path) -> np.ndarray:
+    """Publish time minus scheduled time per message (ms), from bag_replay's ``timing_log``."""
+    with timing_csv.open(newline="", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    scheduled = np.array([float(r["scheduled_wall_s"]) for r in rows])
+    published = np.array([float(r["publish_wall_s"]) for r in rows])
+    return (published - scheduled) * 1e3
 
 
 def main() -> None:
@@ -64,7 +74,7 @@ def main() -> None:
         wall = time.monotonic() - started
         recorder.send_signal(signal.SIGINT)
         recorder.wait(timeout=60)
-        errors = _timing_errors_ms(timing)
+        errors = timing_errors_ms(timing)
         same = all(ok for _, _, ok in compare_bags(bag, recorded).values())
         cpu = usage.ru_utime + usage.ru_stime
         print(

@@ -303,3 +303,25 @@ def test_sample_bag_bad_parameters(tmp_path: Path) -> None:
         write_sample_bag(tmp_path / "b", block_s=1e-6, sample_rate_hz=100.0)
     with pytest.raises(InputError, match="speed_mps"):
         write_sample_bag(tmp_path / "c", speed_mps=-1.0)
+
+
+def test_compare_bags_tells_equal_from_changed_and_missing(tmp_path: Path) -> None:
+    original = tmp_path / "original"
+    write_sample_bag(original, duration_s=1.0, channels=2, sample_rate_hz=500.0, seed=1)
+    copy = tmp_path / "copy"
+    write_sample_bag(copy, duration_s=1.0, channels=2, sample_rate_hz=500.0, seed=1)
+    other_noise = tmp_path / "other_noise"
+    write_sample_bag(other_noise, duration_s=1.0, channels=2, sample_rate_hz=500.0, seed=2)
+    shorter = tmp_path / "shorter"
+    write_sample_bag(shorter, duration_s=0.5, channels=2, sample_rate_hz=500.0, seed=1)
+    expected_counts = dict.fromkeys((AXLEBOX_TOPIC, SPEED_TOPIC), 0)
+    for message in bags.iter_messages(original):
+        expected_counts[message.topic] += 1
+
+    same = bags.compare_bags(original, copy)
+    assert same == {t: (n, n, True) for t, n in expected_counts.items()}
+    changed = bags.compare_bags(original, other_noise)
+    assert changed[AXLEBOX_TOPIC] == (expected_counts[AXLEBOX_TOPIC],) * 2 + (False,)
+    missing = bags.compare_bags(original, shorter)
+    assert missing[AXLEBOX_TOPIC][1] < expected_counts[AXLEBOX_TOPIC]
+    assert missing[AXLEBOX_TOPIC][2] is False

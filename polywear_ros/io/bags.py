@@ -54,6 +54,7 @@ __all__ = [
     "TopicInfo",
     "bag_info",
     "check_types",
+    "compare_bags",
     "format_info",
     "iter_decoded",
     "iter_messages",
@@ -402,6 +403,33 @@ def iter_messages(
     """
     with open_bag(path) as bag:
         yield from bag.messages(topics, start_offset_s)
+
+
+def compare_bags(expected: str | Path, got: str | Path) -> dict[str, tuple[int, int, bool]]:
+    """Compare two bags topic by topic, as a replay-and-record round trip must keep them.
+
+    Args:
+        expected: The bag that was replayed.
+        got: The bag that was recorded.
+
+    Returns:
+        Per topic of ``expected``: (messages in ``expected``, messages of that topic in ``got``,
+        whether every message is byte-identical and in the same order). Topics only in ``got``
+        are not listed.
+
+    Raises:
+        BagError: Either bag cannot be opened or read.
+    """
+    sent: dict[str, list[bytes]] = {}
+    received: dict[str, list[bytes]] = {}
+    for message in iter_messages(expected):
+        sent.setdefault(message.topic, []).append(bytes(message.data))
+    for message in iter_messages(got):
+        received.setdefault(message.topic, []).append(bytes(message.data))
+    return {
+        topic: (len(data), len(received.get(topic, [])), received.get(topic) == data)
+        for topic, data in sorted(sent.items())
+    }
 
 
 def _fmt_stamp(ns: int) -> str:
