@@ -313,3 +313,40 @@ def test_batch_bad_input() -> None:
     with pytest.raises(InputError) as err:
         fastsim.solve_batch([0.008, -1.0], [B_M, B_M], [N, N], [0, 0], [0, 0], [0, 0], MU, G, NU)
     assert err.value.input_name == "a_m[1]"
+
+
+def test_batch_with_given_kalker_coefficients() -> None:
+    """Given C11, C22, C23 replace those of the Poisson ratio; Kalker's own give the same."""
+    rng = np.random.default_rng(11)
+    n = 9
+    a = rng.uniform(4e-3, 1.2e-2, n)
+    b = rng.uniform(4e-3, 1.2e-2, n)
+    nf = rng.uniform(3e4, 1.2e5, n)
+    nf[2] = 0.0
+    cx = rng.normal(0, 1e-3, n)
+    cy = rng.normal(0, 1e-3, n)
+    phi = rng.normal(0, 0.3, n)
+    own = fastsim.solve_batch(a, b, nf, cx, cy, phi, MU, G, NU, nx=20, ny=20)
+    c11, c22, c23 = (np.asarray(c) for c in kalker.creepage_coefficients(a, b, NU))
+    given = fastsim.solve_batch(
+        a, b, nf, cx, cy, phi, MU, G, NU, nx=20, ny=20, c11=c11, c22=c22, c23=c23
+    )
+    np.testing.assert_array_equal(given.fx_n, own.fx_n)
+    np.testing.assert_array_equal(given.mz_nm, own.mz_nm)
+    stiffer = fastsim.solve_batch(
+        a, b, nf, cx, cy, phi, MU, G, NU, nx=20, ny=20, c11=2 * c11, c22=c22, c23=c23
+    )
+    loaded = nf > 0
+    assert np.all(np.abs(stiffer.fx_n[loaded]) > np.abs(own.fx_n[loaded]))
+    assert stiffer.fx_n[2] == 0.0
+    with pytest.raises(InputError) as err:
+        fastsim.solve_batch(a, b, nf, cx, cy, phi, MU, G, NU, c11=c11, c22=c22)
+    assert err.value.input_name == "c11/c22/c23"
+    bad = c23.copy()
+    bad[4] = 0.0
+    with pytest.raises(InputError) as err:
+        fastsim.solve_batch(a, b, nf, cx, cy, phi, MU, G, NU, c11=c11, c22=c22, c23=bad)
+    assert err.value.input_name == "c23[4]"
+    with pytest.raises(InputError) as err:
+        fastsim.solve_batch(a, b, nf, cx, cy, phi, MU, G, NU, c11=c11[:-1], c22=c22, c23=c23)
+    assert err.value.input_name == "c11"

@@ -472,11 +472,17 @@ def solve_batch(  # noqa: PLR0917 - the documented positional signature
     nx: int = 50,
     ny: int = 50,
     bound: str = "parabolic",
+    *,
+    c11: npt.ArrayLike | None = None,
+    c22: npt.ArrayLike | None = None,
+    c23: npt.ArrayLike | None = None,
 ) -> FastsimBatchResult:
     """FASTSIM totals for a batch of patches, in parallel over the numba threads.
 
     The same algorithm as :func:`solve` (each patch gives exactly the totals of ``solve``), run by
-    :func:`fastsim_batch_kernel` with ``numba.prange``; the grids are not returned.
+    :func:`fastsim_batch_kernel` with ``numba.prange``; the grids are not returned. Kalker's
+    coefficients come from the Poisson ratio, unless all three are given (e.g. the coefficients
+    a dynamics model computed for the same patches).
 
     Args:
         a_m: Semi-axes along x (m), shape (n,), >= 0 (> 0 where N > 0).
@@ -491,12 +497,17 @@ def solve_batch(  # noqa: PLR0917 - the documented positional signature
         nx: Elements per strip along x.
         ny: Strips along y.
         bound: ``"parabolic"`` or ``"elliptic"`` traction bound.
+        c11: Kalker coefficients C11 (-), shape (n,), > 0 where N > 0; with ``c22`` and
+            ``c23``, instead of those of ``poisson_ratio``.
+        c22: Kalker coefficients C22 (-), shape (n,).
+        c23: Kalker coefficients C23 (-), shape (n,).
 
     Returns:
         FastsimBatchResult with fx_n, fy_n, mz_nm of shape (n,).
 
     Raises:
-        InputError: As :func:`solve`, plus arrays that are not 1-D of one common length.
+        InputError: As :func:`solve`, plus arrays that are not 1-D of one common length, only
+            some of c11, c22, c23, or a Kalker coefficient not > 0 under load.
     """
     mu, G, nu, elliptic = _check_common(friction, shear_modulus_pa, poisson_ratio, nx, ny, bound)
     a = finite_array("a_m", a_m, "finite semi-axes >= 0 (m)", ndim=1, contiguous=True)
@@ -518,21 +529,49 @@ def solve_batch(  # noqa: PLR0917 - the documented positional signature
             raise InputError(
                 f"{name}[{k}]", float(v[k]), "a semi-axis > 0 (m) under load, >= 0 when N <= 0"
             )
-    c11 = np.ones(n)
-    c22 = np.ones(n)
-    c23 = np.ones(n)
-    ok = (a > 0.0) & (b > 0.0)
-    if np.any(ok):
-        k11, k22, k23 = creepage_coefficients(a[ok], b[ok], nu)
-        c11[ok] = k11
-        c22[ok] = k22
-        c23[ok] = k23
+    k11, k22, k23 = _batch_coefficients(a, b, N, nu, {"c11": c11, "c22": c22, "c23": c23})
     fx = np.zeros(n)
     fy = np.zeros(n)
     mz = np.zeros(n)
     if n > 0:
         fastsim_batch_kernel(
-            a, b, N, cx, cy, phi, mu, G, c11, c22, c23, int(nx), int(ny), elliptic,
+            a, b, N, cx, cy, phi, mu, G, k11, k22, k23, int(nx), int(ny), elliptic,
             min(n, 4 * numba.get_num_threads()), fx, fy, mz,
         )  # fmt: skip
     return FastsimBatchResult(fx_n=fx, fy_n=fy, mz_nm=mz)
+
+
+def _batch_coefficients(
+    a: FloatArray,
+    b: FloatArray,
+    normal_force_n: FloatArray,
+    poisson_ratio: float,
+    given: dict[str, npt.ArrayLike | None],
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """C11, C22, C23 per patch: the three given, else Kalker's of the Poisson ratio (1 unloaded)."""
+    n = a.shape[0]
+    present = [value is not None for value in given.values()]
+    if all(present):
+        out = []
+        for name, value in given.items():
+            arr = finite_array(
+                name, value, "finite Kalker coefficients (-)", ndim=1, length=n, contiguous=True
+            )
+            bad = (normal_force_n > 0.0) & (arr <= 0.0)
+            if np.any(bad):
+                k = int(np.argmax(bad))
+                raise InputError(f"{name}[{k}]", float(arr[k]), "a coefficient > 0 under load")
+            out.append(arr)
+        return out[0], out[1], out[2]
+    if any(present):
+        raise InputError("c11/c22/c23", present, "all three Kalker coefficients or none")
+    c11 = np.ones(n)
+    c22 = np.ones(n)
+    c23 = np.ones(n)
+    ok = (a > 0.0) & (b > 0.0)
+    if np.any(ok):
+        k11, k22, k23 = creepage_coefficients(a[ok], b[ok], poisson_ratio)
+        c11[ok] = k11
+        c22[ok] = k22
+        c23[ok] = k23
+    return c11, c22, c23
