@@ -8,8 +8,8 @@ the whole distance on the same seeded track (float32, as the track travels on th
 block stitching (each block continues from the previous final state) is measured and asserted
 at 1e-9 of the signal's largest value (about 1e-12 is measured). A latched OorProfile published
 before the start must make the force fluctuate at f = V O / C. The block logic itself
-(:class:`polywear_ros.nodes.vehicle_dynamics.BlockSimulator`, no ROS) is checked for the
-iteration boundary of a profile that arrives mid-run.
+(:class:`polywear_ros.physics.dynamics.streaming.BlockSimulator`, no ROS) is tested in
+test_dynamics_streaming.py.
 """
 
 from __future__ import annotations
@@ -376,80 +376,9 @@ def test_until_stopped_exits_0_on_sigint(ros_env: dict[str, str], tmp_path: Path
     assert np.all(np.diff(angle) > 0)
 
 
-def test_profile_arriving_mid_run_waits_for_the_iteration_boundary() -> None:
-    """BlockSimulator: a profile offered mid-run applies at the next iteration boundary.
+def test_axlebox_channel_names() -> None:
+    from polywear_ros.nodes.messages import axlebox_channels
 
-    With one revolution per iteration, a profile offered after the first block takes effect at
-    the first sample with phi >= 2 pi; the cut run equals the library's two runs.
-    """
-    from polywear_ros.nodes.vehicle_dynamics import BlockSimulator
-    from polywear_ros.physics.dynamics import load_model, simulate
-
-    model = load_model(MODEL_CONFIG)
-    profile = _order_profile(10, 5e-6)
-    sim = BlockSimulator(model, SPEED, RATE, 1e-4, revolutions_per_iteration=1)
-    first = sim.run_block(500)  # 0.1 s: about half a revolution
-    assert first.count == 500
-    assert first.applied == ()
-    sim.offer("1L", profile)
-    blocks = [first]
-    while sim.sample < 1500:
-        blocks.append(sim.run_block(min(500, 1500 - sim.sample), final=sim.sample + 500 >= 1500))
-    starts = [b.first_sample for b in blocks]
-    applied = [b for b in blocks if b.applied]
-    assert len(applied) == 1
-    assert applied[0].applied == ("1L",)
-    k = applied[0].first_sample
-    phi = np.concatenate([b.result.contact["1L"].rolling_angle_rad[: b.count] for b in blocks])
-    assert phi[k] >= 2 * math.pi > phi[k - 1]
-    assert starts == sorted(starts)
-    assert k in starts
-    got = np.concatenate([b.result.contact["1L"].normal_force_n[: b.count] for b in blocks])
-    assert got.shape == (1501,)
-    # The library: round wheels up to sample k, then the profile from the state there.
-    before = simulate(model, SPEED, SPEED * k / RATE, output_rate_hz=RATE)
-    after = simulate(
-        model,
-        SPEED,
-        SPEED * (1500 - k) / RATE,
-        oor={"1L": profile},
-        output_rate_hz=RATE,
-        start_distance_m=SPEED * k / RATE,
-        initial_state=before.state[-1],
-    )
-    ref = np.concatenate(
-        [before.contact["1L"].normal_force_n[:-1], after.contact["1L"].normal_force_n]
-    )
-    assert _relative_error(got, ref) <= STITCH_TOL
-    assert np.std(got[k:]) > 10 * np.std(got[:k])
-
-
-def test_track_buffer_stitches_and_rejects_gaps() -> None:
-    from polywear_ros.core.errors import InputError
-    from polywear_ros.nodes.vehicle_dynamics import TrackBuffer, axlebox_channels
-
-    buf = TrackBuffer()
-    x = np.arange(40) * 0.05
-    rails = [np.sin(x + k) for k in range(4)]
-    buf.add(0.0, 0.05, [r[:20] for r in rails])
-    buf.add(1.0, 0.05, [r[20:] for r in rails])
-    assert buf.covers(0.0, 1.95)
-    assert not buf.covers(0.0, 2.0)
-    window = buf.window(0.42, 1.13)
-    assert window.distance_m[0] <= 0.42
-    assert window.distance_m[-1] >= 1.13
-    i0 = round(window.distance_m[0] / 0.05)
-    np.testing.assert_array_equal(
-        window.vertical_left_m, rails[0][i0 : i0 + window.distance_m.size]
-    )
-    with pytest.raises(InputError, match="gap"):
-        buf.add(2.5, 0.05, [r[:5] for r in rails])
-    with pytest.raises(InputError, match="overlap"):
-        buf.add(1.5, 0.05, [r[:5] for r in rails])
-    with pytest.raises(InputError, match="spacing"):
-        buf.add(2.0, 0.1, [r[:5] for r in rails])
-    buf.trim(1.2)
-    assert buf.extent() == pytest.approx((1.15, 1.95))  # one point before 1.2 is kept
     assert axlebox_channels(["1L", "2R", "front"]) == [
         "axle1_left_z",
         "axle1_left_y",

@@ -41,6 +41,12 @@ from polywear_ros.core.errors import ConfigError, InputError
 from polywear_ros.core.paths import share_dir
 from polywear_ros.io.schemas import MONITOR
 from polywear_ros.nodes.base import ALERT_QOS, SAMPLE_QOS, PolywearNode, run_node
+from polywear_ros.nodes.messages import (
+    acceleration_comparison_message,
+    axlebox_samples,
+    reprofiling_alert_message,
+    stamp_s,
+)
 from polywear_ros.programs.monitoring.alerts import Alert, AlertLevel
 from polywear_ros.programs.monitoring.compare import AccelerationComparisonResult
 from polywear_ros.programs.monitoring.pipeline import (
@@ -58,30 +64,6 @@ ESTIMATED_TOPIC = "/polywear/oor/estimated"
 SPEED_TOPIC = "/polywear/vehicle/speed"
 ALERTS_TOPIC = "/polywear/alerts"
 COMPARISON_TOPIC = "/polywear/comparison"
-
-
-def block_samples(msg: Any) -> np.ndarray:
-    """The samples of an AxleBoxAcceleration message, shape (channels, samples_per_channel).
-
-    Raises:
-        InputError: The data length does not match channels x samples_per_channel.
-    """
-    data = (
-        np.frombuffer(msg.data, dtype=np.float32)
-        if not isinstance(msg.data, list)
-        else (np.asarray(msg.data, dtype=np.float32))
-    )
-    n_ch, n = len(msg.channels), int(msg.samples_per_channel)
-    if data.size != n_ch * n:
-        raise InputError(
-            "data", f"{data.size} samples", f"{n_ch} channels x {n} samples_per_channel"
-        )
-    return data.reshape(n_ch, n)
-
-
-def stamp_s(msg: Any) -> float:
-    """The header stamp of a message in s."""
-    return float(msg.header.stamp.sec) + 1e-9 * float(msg.header.stamp.nanosec)
 
 
 class MonitorNode(PolywearNode):
@@ -138,7 +120,7 @@ class MonitorNode(PolywearNode):
 
     def _on_measured(self, msg: Any) -> None:
         try:
-            data = block_samples(msg)
+            data = axlebox_samples(msg)
         except InputError as exc:
             self._input_error(f"measured block rejected: {exc}")
             return
@@ -205,7 +187,7 @@ class MonitorNode(PolywearNode):
 
     def _on_simulated(self, msg: Any) -> None:
         try:
-            data = block_samples(msg)
+            data = axlebox_samples(msg)
         except InputError as exc:
             self._input_error(f"simulated block rejected: {exc}")
             return
@@ -225,20 +207,11 @@ class MonitorNode(PolywearNode):
     # -- outputs -----------------------------------------------------------------------------
 
     def _publish(self, alert: Alert) -> None:
-        msg = ReprofilingAlert()
-        msg.header.stamp = self.get_clock().now().to_msg()
-        msg.header.frame_id = self.params["frame_id"]
-        msg.wheel_id = alert.wheel_id
-        msg.level = int(alert.level)
-        msg.reason = alert.reason
-        msg.runout_m = float(alert.runout_m)
-        msg.runout_limit_m = float(alert.runout_limit_m)
-        msg.dominant_order = max(0, int(alert.dominant_order))
-        msg.dominant_order_level_db = float(alert.dominant_order_level_db)
-        msg.speed_mps = float(alert.speed_mps)
-        msg.distance_to_limit_m = float(alert.distance_to_limit_m)
-        msg.source = alert.source
-        self.alert_pub.publish(msg)
+        self.alert_pub.publish(
+            reprofiling_alert_message(
+                alert, stamp=self.get_clock().now().to_msg(), frame_id=self.params["frame_id"]
+            )
+        )
         self.health.update(
             diagnostic_name(alert.wheel_id),
             int(alert.level),
@@ -249,17 +222,9 @@ class MonitorNode(PolywearNode):
         )
 
     def _publish_comparison(self, res: AccelerationComparisonResult) -> None:
-        msg = AccelerationComparison()
-        msg.header.stamp = self.get_clock().now().to_msg()
-        msg.channel = res.channel
-        msg.speed_mps = float(res.speed_mps)
-        msg.measured_rms_mps2 = float(res.measured_rms_mps2)
-        msg.simulated_rms_mps2 = float(res.simulated_rms_mps2)
-        msg.band_center_hz = [float(x) for x in res.band_center_hz]
-        msg.measured_band_db = [float(x) for x in res.measured_band_db]
-        msg.simulated_band_db = [float(x) for x in res.simulated_band_db]
-        msg.correlation = float(res.correlation)
-        self.comparison_pub.publish(msg)
+        self.comparison_pub.publish(
+            acceleration_comparison_message(res, stamp=self.get_clock().now().to_msg())
+        )
 
     def _republish(self) -> None:
         for alert in self.pipeline.states().values():

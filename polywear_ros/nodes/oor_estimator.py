@@ -1,21 +1,28 @@
 """Node ``oor_estimator``: OOR profiles from wear (simulation) or axle-box acceleration (measured).
 
-Simulation mode: the prediction loop of seed 3.2 (Figures 3-1, 3-12) on topics. The node subscribes
-``polywear_msgs/WearIncrement`` blocks on ``/polywear/wear`` and, per wheel, hands them to
-:class:`polywear_ros.programs.prediction.loop.PredictionLoop`: the wear is accumulated on the grid
-(:mod:`polywear_ros.programs.prediction.accumulate`, piecewise-linear weighting, cut at exactly
-``revolutions_per_iteration`` revolutions), averaged per revolution, and the profile updated
-with :func:`polywear_ros.programs.prediction.evolution.update_profile` (OOR - k W, mean removed,
-modified Fourier
-filter). After every iteration the state (profile, iteration, distance per wheel) is saved to
-``state_file`` and a ``polywear_msgs/OorProfile`` (source ``simulated``) is published on
-``/polywear/oor``. At start-up a present state file is reloaded (resume) and the current profile
-of every known wheel is published (iteration 0, or the resumed iteration). With
-``reset_after_iteration`` the rest of a block that completes a wheel's iteration is dropped
-(the wheel's accumulator reset), as :func:`polywear_ros.programs.prediction.predict.run_prediction`
-does: with
-``vehicle_dynamics`` in ``iteration_mode`` every iteration is its own run (``polywear predict
---over-ros``, docs/decisions.md).
+One executable, two node classes sharing :class:`OorEstimatorNode` (the parameters of
+:data:`polywear_ros.io.schemas.OOR_ESTIMATOR` and the wheel statuses): the ``mode`` parameter
+picks :class:`SimulationOorEstimatorNode` or :class:`MeasuredOorEstimatorNode`
+(:func:`create_node`).
+
+Simulation mode: the prediction loop of seed 3.2 (Figures 3-1, 3-12) on topics. The node
+subscribes ``polywear_msgs/WearIncrement`` blocks on ``/polywear/wear`` and, per wheel, hands
+them to :class:`polywear_ros.programs.prediction.loop.PredictionLoop`: the wear is accumulated
+on the grid (:mod:`polywear_ros.programs.prediction.accumulate`, piecewise-linear weighting, cut
+at exactly ``revolutions_per_iteration`` revolutions), averaged per revolution, and the profile
+updated with :func:`polywear_ros.programs.prediction.evolution.update_profile` (OOR - k W, mean
+removed, modified Fourier filter). After every iteration the state (profile, iteration, distance
+per wheel) is saved to ``state_file`` and a ``polywear_msgs/OorProfile`` (source ``simulated``)
+is published on ``/polywear/oor``. At start-up a present state file is reloaded (resume) and the
+current profile of every known wheel is published (iteration 0, or the resumed iteration). With
+``reset_after_iteration`` the rest of a block that completes a wheel's iteration is dropped (the
+wheel's accumulator reset), as :func:`polywear_ros.programs.prediction.predict.run_prediction`
+does: with ``vehicle_dynamics`` in ``iteration_mode`` every iteration is its own run (``polywear
+predict --over-ros``, docs/decisions.md). A bad block (NaN/inf, a negative or implausibly large
+depth, lengths that differ, a decreasing angle inside the block) is rejected: nothing of it is
+accumulated, the wheel's status ``polywear/oor_estimator/<wheel_id>`` on /diagnostics turns
+ERROR naming the array and the first bad sample, the log says the same, and the next good block
+is processed again.
 
 QoS: WearIncrement is subscribed with SAMPLE_QOS (reliable, deep, no block lost); OorProfile is
 published RELIABLE + TRANSIENT_LOCAL (KEEP_LAST 100), so that a vehicle_dynamics that starts (or
@@ -26,21 +33,16 @@ Measured mode (``mode: measured``): the node subscribes ``polywear_msgs/AxleBoxA
 whose ``twist.linear.x`` is the speed of a block whose ``speed_mps`` is NaN), maps the channels to
 wheels (``channel_map``, else ``axle<N>_<left|right>_z`` -> ``<N>L``/``<N>R``) and runs the
 per-wheel chain of :class:`polywear_ros.programs.monitoring.pipeline.MonitorPipeline` (the same
-code as the
-monitor and ``polywear analyze``: sliding window of ``window_revolutions`` revolutions split at
-gaps and rate changes, an estimate every ``hop_revolutions``, synchronous averaging in the angle
-domain, inversion through the FRF of ``frf_kind``/``model_config``). Every estimate is published
-as an ``OorProfile`` (source ``estimated``) on ``/polywear/oor/estimated``: the reconstructed
-profile (4096 points, resolved orders only), ``order_level_db`` (orders 1..max_order, NaN where
-the FRF is below its floor), run-out, dominant order, ``iteration`` = the wheel's estimate count,
-``distance_m`` = the running distance at the window centre, stamp = the end of the last block.
-A rejected block (NaN/inf, no speed, a bad shape) turns ``polywear/oor_estimator/<wheel>`` (or
-``.../input``) ERROR on /diagnostics and empties the windows it touches; the node goes on.
-
-A bad block (NaN/inf, a negative or implausibly large depth, lengths that differ, a decreasing
-angle inside the block) is rejected: nothing of it is accumulated, the wheel's status
-``polywear/oor_estimator/<wheel_id>`` on /diagnostics turns ERROR naming the array and the first
-bad sample, the log says the same, and the next good block is processed again.
+code as the monitor and ``polywear analyze``: sliding window of ``window_revolutions``
+revolutions split at gaps and rate changes, an estimate every ``hop_revolutions``, synchronous
+averaging in the angle domain, inversion through the FRF of ``frf_kind``/``model_config``).
+Every estimate is published as an ``OorProfile`` (source ``estimated``) on
+``/polywear/oor/estimated``: the reconstructed profile (4096 points, resolved orders only),
+``order_level_db`` (orders 1..max_order, NaN where the FRF is below its floor), run-out, dominant
+order, ``iteration`` = the wheel's estimate count, ``distance_m`` = the running distance at the
+window centre, stamp = the end of the last block. A rejected block (NaN/inf, no speed, a bad
+shape) turns ``polywear/oor_estimator/<wheel>`` (or ``.../input``) ERROR on /diagnostics and
+empties the windows it touches; the node goes on.
 """
 
 from __future__ import annotations
@@ -51,6 +53,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import rclpy
 from geometry_msgs.msg import TwistStamped
 from polywear_msgs.msg import AxleBoxAcceleration, OorProfile, WearIncrement
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -59,8 +62,13 @@ from polywear_ros.core.errors import ConfigError, InputError, PolywearError
 from polywear_ros.core.paths import share_dir
 from polywear_ros.io.schemas import OOR_ESTIMATOR
 from polywear_ros.nodes.base import SAMPLE_QOS, PolywearNode, run_node
-from polywear_ros.nodes.contact_wear import as_float64, to_array_d
-from polywear_ros.nodes.monitor import block_samples, stamp_s
+from polywear_ros.nodes.messages import (
+    as_float64,
+    axlebox_samples,
+    oor_profile_message,
+    stamp_from_s,
+    stamp_s,
+)
 from polywear_ros.physics.oor.profile import load_oor_csv, runout
 from polywear_ros.physics.oor.spectrum import dominant_order, order_levels_db
 from polywear_ros.programs.monitoring.pipeline import (
@@ -189,19 +197,40 @@ def measured_pipeline(params: dict[str, Any]) -> MonitorPipeline:
         raise ConfigError(_PARAMS, exc.input_name, exc.value, exc.expected) from exc
 
 
+def requested_mode() -> str:
+    """The ``mode`` parameter of the node about to start, read before the node is built.
+
+    The mode decides the node's class, so it is read from the ROS arguments (parameter files
+    and ``-p`` overrides, after ``rclpy.init``) through a short-lived parameter-only node of the
+    same name, which sees exactly the overrides the real node will see. The value is checked
+    against the schema by the node itself.
+
+    Returns:
+        The requested mode (the schema's default when none is given).
+    """
+    default = next(spec.default for spec in OOR_ESTIMATOR if spec.name == "mode")
+    probe = rclpy.create_node(NODE_NAME, start_parameter_services=False, enable_rosout=False)
+    try:
+        return str(probe.declare_parameter("mode", default).value)
+    finally:
+        probe.destroy_node()
+
+
 class OorEstimatorNode(PolywearNode):
-    """OorProfile out: from WearIncrement (simulation) or AxleBoxAcceleration (measured)."""
+    """The part both modes share: the parameters, the OorProfile QoS and the wheel statuses."""
 
     def __init__(self) -> None:
         super().__init__(NODE_NAME, OOR_ESTIMATOR)
-        if self.params["mode"] == "measured":
-            self._init_measured()
-        else:
-            self._init_simulation()
 
-    # -- measured mode -----------------------------------------------------------------------
+    def _status(self, wheel: str) -> str:
+        return f"polywear/{NODE_NAME}/{wheel}"
 
-    def _init_measured(self) -> None:
+
+class MeasuredOorEstimatorNode(OorEstimatorNode):
+    """Measured mode: AxleBoxAcceleration (+ speed) -> estimated OorProfile (module docstring)."""
+
+    def __init__(self) -> None:
+        super().__init__()
         p = self.params
         self.pipeline = measured_pipeline(p)
         self.speed_mps = math.nan
@@ -230,7 +259,7 @@ class OorEstimatorNode(PolywearNode):
 
     def _on_measured(self, msg: Any) -> None:
         try:
-            data = block_samples(msg)
+            data = axlebox_samples(msg)
         except InputError as exc:
             self._input_error(f"polywear/{NODE_NAME}/input", f"block rejected: {exc}")
             return
@@ -262,21 +291,21 @@ class OorEstimatorNode(PolywearNode):
             return
         wheel = upd.wheel_id
         count = self.estimates[wheel] = self.estimates.get(wheel, 0) + 1
-        msg = OorProfile()
-        sec = math.floor(stamp_end_s)
-        msg.header.stamp.sec = int(sec)
-        msg.header.stamp.nanosec = min(999_999_999, round((stamp_end_s - sec) * 1e9))
-        msg.header.frame_id = self.params["frame_id"]
-        msg.wheel_id = wheel
-        msg.source = ESTIMATED_SOURCE
-        msg.iteration = count
-        msg.distance_m = float(upd.distance_m)
-        msg.nominal_radius_m = float(est.radius_m)
-        msg.radius_deviation_m = to_array_d(est.radius_deviation_m)
-        msg.order_level_db = to_array_d(est.order_level_db)
-        msg.runout_m = float(est.runout_m)
-        msg.dominant_order = max(0, int(est.dominant_order))
-        self.publisher.publish(msg)
+        self.publisher.publish(
+            oor_profile_message(
+                stamp=stamp_from_s(stamp_end_s),
+                frame_id=self.params["frame_id"],
+                wheel_id=wheel,
+                source=ESTIMATED_SOURCE,
+                iteration=count,
+                distance_m=upd.distance_m,
+                nominal_radius_m=est.radius_m,
+                radius_deviation_m=est.radius_deviation_m,
+                order_level_db=est.order_level_db,
+                runout_m=est.runout_m,
+                dominant_order=est.dominant_order,
+            )
+        )
         self.health.update(
             self._status(wheel),
             0,
@@ -294,9 +323,16 @@ class OorEstimatorNode(PolywearNode):
             f"{est.revolutions} revolutions at {est.speed_mps:.3f} m/s"
         )
 
-    # -- simulation mode ---------------------------------------------------------------------
+    def on_shutdown(self) -> None:
+        """Close the estimation pipeline."""
+        self.pipeline.close()
 
-    def _init_simulation(self) -> None:
+
+class SimulationOorEstimatorNode(OorEstimatorNode):
+    """Simulation mode: WearIncrement -> the prediction loop -> OorProfile (module docstring)."""
+
+    def __init__(self) -> None:
+        super().__init__()
         p = self.params
         self.loop = build_loop(p)
         self.state_file = Path(p["state_file"]) if p["state_file"] else None
@@ -328,9 +364,6 @@ class OorEstimatorNode(PolywearNode):
             f"publishing {OOR_TOPIC}"
         )
 
-    def _status(self, wheel: str) -> str:
-        return f"polywear/{NODE_NAME}/{wheel}"
-
     def _values(self, wheel: str) -> dict[str, Any]:
         return {
             "iteration": self.loop.iteration(wheel),
@@ -343,19 +376,21 @@ class OorEstimatorNode(PolywearNode):
     def _publish(self, wheel: str) -> None:
         profile = self.loop.profile(wheel)
         m = self.loop.max_order
-        msg = OorProfile()
-        msg.header.stamp = self.get_clock().now().to_msg()
-        msg.header.frame_id = self.params["frame_id"]
-        msg.wheel_id = wheel
-        msg.source = SOURCE
-        msg.iteration = self.loop.iteration(wheel)
-        msg.distance_m = self.loop.distance_m(wheel)
-        msg.nominal_radius_m = self.loop.nominal_radius_m
-        msg.radius_deviation_m = to_array_d(profile)
-        msg.order_level_db = to_array_d(order_levels_db(profile, m))
-        msg.runout_m = runout(profile)
-        msg.dominant_order = dominant_order(profile, m)
-        self.publisher.publish(msg)
+        self.publisher.publish(
+            oor_profile_message(
+                stamp=self.get_clock().now().to_msg(),
+                frame_id=self.params["frame_id"],
+                wheel_id=wheel,
+                source=SOURCE,
+                iteration=self.loop.iteration(wheel),
+                distance_m=self.loop.distance_m(wheel),
+                nominal_radius_m=self.loop.nominal_radius_m,
+                radius_deviation_m=profile,
+                order_level_db=order_levels_db(profile, m),
+                runout_m=runout(profile),
+                dominant_order=dominant_order(profile, m),
+            )
+        )
 
     def _on_wear(self, msg: Any) -> None:
         wheel = str(msg.wheel_id) or "<no wheel_id>"
@@ -371,20 +406,7 @@ class OorEstimatorNode(PolywearNode):
             self.loop.accumulator.reset(wheel)  # the rest of the run is not the next iteration
         for result in done:
             if self.state_file is not None:
-                started = time.monotonic()
-                try:
-                    self.loop.save(self.state_file)
-                except PolywearError as exc:
-                    self.get_logger().error(f"state not saved: {exc}")
-                    self.health.update(f"polywear/{NODE_NAME}/state", 2, f"not saved: {exc}")
-                else:
-                    self.health.update(
-                        f"polywear/{NODE_NAME}/state",
-                        0,
-                        "saved",
-                        file=self.state_file,
-                        seconds=f"{time.monotonic() - started:.3f}",
-                    )
+                self._save_state()
             self._publish(wheel)
             self.get_logger().info(
                 f"wheel {wheel}: iteration {result.iteration}: run-out "
@@ -394,10 +416,22 @@ class OorEstimatorNode(PolywearNode):
             )
         self.health.update(self._status(wheel), 0, "accumulating", **self._values(wheel))
 
-    def on_shutdown(self) -> None:
-        """Close the measured mode's pipeline."""
-        if self.params["mode"] == "measured":
-            self.pipeline.close()
+    def _save_state(self) -> None:
+        assert self.state_file is not None
+        started = time.monotonic()
+        try:
+            self.loop.save(self.state_file)
+        except PolywearError as exc:
+            self.get_logger().error(f"state not saved: {exc}")
+            self.health.update(f"polywear/{NODE_NAME}/state", 2, f"not saved: {exc}")
+        else:
+            self.health.update(
+                f"polywear/{NODE_NAME}/state",
+                0,
+                "saved",
+                file=self.state_file,
+                seconds=f"{time.monotonic() - started:.3f}",
+            )
 
     def _reject(self, wheel: str, exc: InputError) -> None:
         self.rejected[wheel] = self.rejected.get(wheel, 0) + 1
@@ -406,9 +440,16 @@ class OorEstimatorNode(PolywearNode):
         self.health.update(self._status(wheel), 2, text, **self._values(wheel))
 
 
+def create_node() -> OorEstimatorNode:
+    """The node class of the requested ``mode`` (:func:`requested_mode`), built."""
+    if requested_mode() == "measured":
+        return MeasuredOorEstimatorNode()
+    return SimulationOorEstimatorNode()
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``ros2 run polywear_ros oor_estimator``."""
-    return run_node(OorEstimatorNode, NODE_NAME, OOR_ESTIMATOR, argv)
+    return run_node(create_node, NODE_NAME, OOR_ESTIMATOR, argv)
 
 
 if __name__ == "__main__":

@@ -21,14 +21,12 @@ The node waits for ``wait_for_subscribers`` subscribers before the first block a
 
 from __future__ import annotations
 
-import array
 import math
 import threading
 import time
 from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 import rclpy
 from geometry_msgs.msg import TwistStamped
 from polywear_msgs.msg import TrackIrregularity
@@ -38,6 +36,8 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from polywear_ros.core.errors import ConfigError, InputError
 from polywear_ros.io.schemas import TRACK_EXCITATION
 from polywear_ros.nodes.base import SAMPLE_QOS, PolywearNode, run_node
+from polywear_ros.nodes.messages import track_irregularity_message
+from polywear_ros.physics.dynamics.streaming import RAILS
 from polywear_ros.physics.excitation.track import track_irregularity
 
 NODE_NAME = "track_excitation"
@@ -48,22 +48,7 @@ SPEED_TOPIC = "/polywear/vehicle/speed"
 SPEED_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.BEST_EFFORT
 )
-_CHANNELS = ("vertical_left_m", "vertical_right_m", "lateral_left_m", "lateral_right_m")
 _STATUS = f"polywear/{NODE_NAME}/track"
-
-
-def to_array_f(values: npt.ArrayLike) -> array.array[float]:
-    """A numpy array as the ``array.array('f')`` a message's float32[] field takes.
-
-    Args:
-        values: The values (cast to float32).
-
-    Returns:
-        The array.
-    """
-    out = array.array("f")
-    out.frombytes(np.ascontiguousarray(values, dtype=np.float32).tobytes())
-    return out
 
 
 class SpeedIntegrator:
@@ -138,7 +123,7 @@ class TrackExcitationNode(PolywearNode):
             raise ConfigError("<ros parameters>", name, exc.value, exc.expected) from exc
         self.spacing_m: float = self.track.spacing_m
         self.samples = {
-            name: np.asarray(getattr(self.track, name), dtype=np.float32) for name in _CHANNELS
+            name: np.asarray(getattr(self.track, name), dtype=np.float32) for name in RAILS
         }
         self.n = int(self.track.distance_m.shape[0])
         self.block_points = max(1, round(p["block_length_m"] / self.spacing_m))
@@ -193,14 +178,13 @@ class TrackExcitationNode(PolywearNode):
         if self.finite:
             stop = min(stop, self.n)
         index = np.arange(first, stop) % self.n
-        msg = TrackIrregularity()
-        msg.header.stamp = self.get_clock().now().to_msg()
-        msg.header.frame_id = self.params["frame_id"]
-        msg.start_distance_m = first * self.spacing_m
-        msg.spacing_m = self.spacing_m
-        for name in _CHANNELS:
-            setattr(msg, name, to_array_f(self.samples[name][index]))
-        return msg
+        return track_irregularity_message(
+            [self.samples[name][index] for name in RAILS],
+            start_distance_m=first * self.spacing_m,
+            spacing_m=self.spacing_m,
+            stamp=self.get_clock().now().to_msg(),
+            frame_id=self.params["frame_id"],
+        )
 
     def _wait_for_subscribers(self) -> bool:
         needed = self.params["wait_for_subscribers"]

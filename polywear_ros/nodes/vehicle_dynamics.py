@@ -1,56 +1,51 @@
 """Node ``vehicle_dynamics``: the dynamics model run block by block on the track from the topics.
 
-A thin adapter over :func:`polywear_ros.physics.dynamics.simulate`. The model comes from
-``model_config`` (:func:`polywear_ros.physics.dynamics.load_model`). The run is cut into blocks of
-``block_s`` simulated seconds; each block is one ``simulate`` call that starts from the previous
-block's final state (``initial_state``) at the previous block's final contact position
-(``start_distance_m``), so the blocks join into one continuous run (the first block starts from
-the static equilibrium at distance 0). Per block the node publishes, per wheel, a
-``polywear_msgs/ContactState`` on ``/polywear/contact`` (the nine contact parameters and the
-unwrapped rolling angle, continuous across blocks) and one ``polywear_msgs/AxleBoxAcceleration``
-on ``/polywear/axlebox/simulated`` (channels ``axle1_left_z``, ``axle1_left_y``,
-``axle1_left_x``, ... in the model's axle-end order, channel-major float32).
-
-Samples: a block of n samples covers [t_k, t_k + n / rate); its last output (the state at the
-block end) is the first sample of the next block, so it is not published twice. The final block
-of a finite run (``length_m > 0``) also carries that end sample, so a run of duration T gives
-T * rate + 1 samples, exactly what one ``simulate`` call over the whole distance returns.
-Header stamps are the simulated time of the first sample, from the node's clock at the first
-block (``stamp_origin: ros_time``) or from zero (``zero``).
+A thin adapter over :class:`polywear_ros.physics.dynamics.streaming.BlockSimulator` (blocks of
+:func:`polywear_ros.physics.dynamics.simulate` calls joined into one continuous run; the block
+and sample rules are in that module). The model comes from ``model_config``
+(:func:`polywear_ros.physics.dynamics.load_model`); the run is cut into blocks of ``block_s``
+simulated seconds. Per block the node publishes, per wheel, a ``polywear_msgs/ContactState`` on
+``/polywear/contact`` (the nine contact parameters and the unwrapped rolling angle, continuous
+across blocks) and one ``polywear_msgs/AxleBoxAcceleration`` on ``/polywear/axlebox/simulated``
+(channels ``axle1_left_z``, ``axle1_left_y``, ``axle1_left_x``, ... in the model's axle-end
+order, channel-major float32). A block's end sample is the next block's first, so it is not
+published twice; the final block of a finite run (``length_m > 0``) carries it, so a run of
+duration T gives T * rate + 1 samples, exactly what one ``simulate`` call over the whole
+distance returns. Header stamps are the simulated time of the first sample, from the node's
+clock at the first block (``stamp_origin: ros_time``) or from zero (``zero``).
 
 Inputs:
 
 * ``/polywear/track/irregularity`` (``polywear_msgs/TrackIrregularity``, with
-  ``use_irregularity_topic``): consecutive blocks are buffered by distance (one uniform grid; a
-  gap, an overlap, another spacing or NaN is rejected with an ERROR status). A block is simulated
-  only when the buffered track covers its contact positions plus ``irregularity_margin_m``
-  ahead (and behind, where the track exists); the covered part is stitched into one
+  ``use_irregularity_topic``): consecutive blocks are buffered by distance in a
+  :class:`~polywear_ros.physics.dynamics.streaming.TrackBuffer` (one uniform grid; a gap, an
+  overlap, another spacing or NaN is rejected with an ERROR status). A block is simulated only
+  when the buffered track covers its contact positions plus ``irregularity_margin_m`` ahead
+  (and behind, where the track exists); the covered part is stitched into one
   :class:`polywear_ros.physics.excitation.track.TrackIrregularity` for the call.
 * ``/polywear/oor`` (``polywear_msgs/OorProfile``, reliable + transient local, so a profile
   published before the start arrives latched): the newest profile of a wheel takes effect at the
   wheel's next iteration boundary, i.e. the first sample at which its rolling angle reaches the
   next multiple of ``2 pi revolutions_per_iteration`` (profiles there at the first block apply
-  from the start; ``revolutions_per_iteration: 0`` applies them at the next block). A block that
-  crosses a boundary where a profile is waiting is cut there and the run goes on from the state at
-  that sample with the new profile. ``radius_deviation_m`` is passed to the dynamics unchanged:
-  N points, value k for the cell [2 pi k/N, 2 pi (k+1)/N) (the grid of
+  from the start; ``revolutions_per_iteration: 0`` applies them at the next block); a block that
+  crosses a boundary where a profile is waiting is cut there. ``radius_deviation_m`` is passed
+  to the dynamics unchanged: N points, value k for the cell [2 pi k/N, 2 pi (k+1)/N) (the grid of
   :func:`polywear_ros.physics.oor.profile.theta_grid` that the oor_estimator publishes).
 
 Iteration mode (``iteration_mode: true``, what ``polywear predict --over-ros`` runs): the
 prediction loop of :func:`polywear_ros.programs.prediction.predict.run_prediction` on topics,
-sample for sample.
-Every iteration is a new run from the static equilibrium at distance 0 on a perfect track with
-the latest OorProfile of every wheel; the run's length and lead-in are those of the in-process
-loop (:func:`~polywear_ros.programs.prediction.predict.iteration_distance_m`,
-:func:`~polywear_ros.programs.prediction.predict.run_periods`, ``settling_s``). The lead-in samples
-are
-simulated and not published; from the first sample after it, each wheel's ContactState samples
-are published through the first sample whose rolling angle reaches the start angle plus
-``2 pi revolutions_per_iteration`` (exactly the samples the in-process accumulator uses; the
-rest of the run is not simulated). The next run starts when every wheel has an OorProfile of
-the same, higher ``iteration`` (the oor_estimator's update, ``reset_after_iteration: true``);
-profiles are never applied mid-run. With ``iterations`` > 0 the node finishes once that
-iteration has come back for every wheel. Stamps keep increasing over the runs.
+sample for sample. Every iteration is a new run from the static equilibrium at distance 0 on a
+perfect track with the latest OorProfile of every wheel; the run's length and lead-in are those
+of the in-process loop (:func:`~polywear_ros.programs.prediction.predict.iteration_distance_m`,
+:func:`~polywear_ros.programs.prediction.predict.run_periods`, ``settling_s``). The lead-in
+samples are simulated and not published; from the first sample after it, each wheel's
+ContactState samples are published through the first sample whose rolling angle reaches the
+start angle plus ``2 pi revolutions_per_iteration`` (exactly the samples the in-process
+accumulator uses; the rest of the run is not simulated). The next run starts when every wheel
+has an OorProfile of the same, higher ``iteration`` (the oor_estimator's update,
+``reset_after_iteration: true``); profiles are never applied mid-run. With ``iterations`` > 0
+the node finishes once that iteration has come back for every wheel. Stamps keep increasing
+over the runs.
 
 Health on ``/diagnostics``: ``polywear/vehicle_dynamics/simulation`` OK with the simulated
 distance and the achieved real-time factor, WARN while the last block lost contact (naming the
@@ -62,12 +57,10 @@ per wheel with its contact-loss count. With ``exit_when_done`` the node exits (0
 from __future__ import annotations
 
 import math
-import re
 import threading
 import time
 import warnings
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -82,22 +75,19 @@ from polywear_ros.core.errors import ConfigError, InputError, PolywearError
 from polywear_ros.core.paths import resolve_share_file
 from polywear_ros.io.schemas import VEHICLE_DYNAMICS
 from polywear_ros.nodes.base import ALERT_QOS, SAMPLE_QOS, PolywearNode, run_node
-from polywear_ros.nodes.contact_wear import as_float64, to_array_d
-from polywear_ros.nodes.track_excitation import to_array_f
-from polywear_ros.physics.dynamics import ContactLossWarning, SimulationResult, load_model, simulate
+from polywear_ros.nodes.messages import (
+    as_float64,
+    axlebox_channels,
+    axlebox_message,
+    contact_state_message,
+    track_rails,
+)
+from polywear_ros.physics.dynamics import ContactLossWarning, load_model, simulate
+from polywear_ros.physics.dynamics.streaming import BlockSimulator, SimulatedBlock, TrackBuffer
 from polywear_ros.physics.excitation.track import TrackIrregularity as Track
-from polywear_ros.physics.excitation.track import track_from_profiles
 from polywear_ros.programs.prediction.predict import iteration_distance_m, run_periods
 
-__all__ = [
-    "BlockSimulator",
-    "SimulatedBlock",
-    "TrackBuffer",
-    "VehicleDynamicsNode",
-    "axlebox_channels",
-    "main",
-    "resolve_config",
-]
+__all__ = ["VehicleDynamicsNode", "main", "resolve_config"]
 
 NODE_NAME = "vehicle_dynamics"
 TRACK_TOPIC = "/polywear/track/irregularity"
@@ -111,7 +101,6 @@ _PARAMS = "<ros parameters>"
 #: After the run, keep the node up this long so that the final /diagnostics is delivered, s.
 _LINGER_S = 0.3
 _STATUS = f"polywear/{NODE_NAME}/simulation"
-_CHANNELS = ("vertical_left_m", "vertical_right_m", "lateral_left_m", "lateral_right_m")
 _TWO_PI = 2.0 * math.pi
 
 FloatArray = npt.NDArray[np.float64]
@@ -137,362 +126,6 @@ def resolve_config(value: str) -> Path:
         expected="an existing dynamics parameter file (absolute, relative to the working "
         "directory or to share/polywear_ros)",
     )
-
-
-def axlebox_channels(axle_end_ids: Sequence[str]) -> list[str]:
-    """Channel names of the axle-box message: ``axle<n>_<left|right>_<z|y|x>`` per axle end.
-
-    Args:
-        axle_end_ids: The model's axle-end ids, named after their wheel (``1L``, ``1R``, ...).
-
-    Returns:
-        Three names per axle end (z, y, x), in the given order; an id that is not
-        ``<number><L|R>`` keeps its own name (``<id>_z`` ...).
-    """
-    names: list[str] = []
-    for end in axle_end_ids:
-        match = re.fullmatch(r"(\d+)([LR])", end)
-        base = (
-            f"axle{match.group(1)}_{'left' if match.group(2) == 'L' else 'right'}" if match else end
-        )
-        names.extend(f"{base}_{axis}" for axis in ("z", "y", "x"))
-    return names
-
-
-class TrackBuffer:
-    """Consecutive TrackIrregularity blocks on one uniform grid, cut out again by distance.
-
-    Thread-safe: blocks are added from the subscription callback and read by the simulation.
-    """
-
-    def __init__(self) -> None:
-        self._lock = threading.Lock()
-        self._spacing: float | None = None
-        self._first = 0  # grid index of the first buffered point
-        self._rows: list[FloatArray] = [np.zeros(0) for _ in _CHANNELS]
-
-    @property
-    def spacing_m(self) -> float | None:
-        """The grid spacing, m (None before the first block)."""
-        return self._spacing
-
-    def add(self, start_m: float, spacing_m: float, channels: Sequence[FloatArray]) -> None:
-        """Append one block.
-
-        Args:
-            start_m: Position of its first sample, m.
-            spacing_m: Its grid spacing, m.
-            channels: The four rails (vertical left/right, lateral left/right), m, one length.
-
-        Raises:
-            InputError: Another spacing, a gap or an overlap with the buffered track, arrays of
-                different lengths, an empty block or NaN/inf.
-        """
-        if not (math.isfinite(spacing_m) and spacing_m > 0.0):
-            raise InputError("spacing_m", spacing_m, "a finite spacing > 0 (m)")
-        if not math.isfinite(start_m):
-            raise InputError("start_distance_m", start_m, "a finite position (m)")
-        n = channels[0].shape[0]
-        for name, row in zip(_CHANNELS, channels, strict=True):
-            if row.shape != (n,):
-                raise InputError(
-                    name, f"{row.shape[0]} samples", f"{n} samples, as vertical_left_m"
-                )
-            if not np.all(np.isfinite(row)):
-                raise InputError(
-                    name,
-                    f"non-finite sample {int(np.argmin(np.isfinite(row)))}",
-                    "finite rail positions (m)",
-                )
-        if n == 0:
-            raise InputError("vertical_left_m", "0 samples", "at least one sample")
-        with self._lock:
-            if self._spacing is None:
-                self._spacing = spacing_m
-                self._first = round(start_m / spacing_m)
-                if abs(self._first * spacing_m - start_m) > 1e-6 * spacing_m:
-                    raise InputError(
-                        "start_distance_m", start_m, f"a multiple of spacing_m = {spacing_m:g} m"
-                    )
-            elif abs(spacing_m - self._spacing) > 1e-9 * self._spacing:
-                raise InputError(
-                    "spacing_m", spacing_m, f"the buffered spacing {self._spacing:g} m"
-                )
-            expected = (self._first + self._rows[0].shape[0]) * self._spacing
-            if self._rows[0].shape[0] and abs(start_m - expected) > 1e-6 * self._spacing:
-                what = "a gap" if start_m > expected else "an overlap"
-                raise InputError(
-                    "start_distance_m",
-                    start_m,
-                    f"{expected:.9g} m, the end of the buffered track ({what})",
-                )
-            self._rows = [
-                np.concatenate([old, np.asarray(new, dtype=np.float64)])
-                for old, new in zip(self._rows, channels, strict=True)
-            ]
-
-    def extent(self) -> tuple[float, float] | None:
-        """(first, last) buffered grid position, m, or None when empty."""
-        with self._lock:
-            if self._spacing is None or self._rows[0].shape[0] == 0:
-                return None
-            return (
-                self._first * self._spacing,
-                (self._first + self._rows[0].shape[0] - 1) * self._spacing,
-            )
-
-    def covers(self, x_from_m: float, x_to_m: float) -> bool:
-        """Whether the buffer holds the track from x_from_m (inclusive) to x_to_m."""
-        extent = self.extent()
-        if extent is None:
-            return False
-        tol = 1e-9 * max(1.0, abs(x_to_m))
-        return extent[0] <= x_from_m + tol and extent[1] >= x_to_m - tol
-
-    def window(self, x_from_m: float, x_to_m: float) -> Track:
-        """The buffered grid points that bracket [x_from_m, x_to_m] as one TrackIrregularity.
-
-        Args:
-            x_from_m: First position needed, m (clipped to the buffered start).
-            x_to_m: Last position needed, m (clipped to the buffered end).
-
-        Returns:
-            The stitched track on the grid positions index * spacing.
-        """
-        with self._lock:
-            assert self._spacing is not None
-            dx, n = self._spacing, self._rows[0].shape[0]
-            i0 = min(max(0, math.floor(x_from_m / dx - self._first + 1e-9)), n - 2)
-            i1 = max(min(n - 1, math.ceil(x_to_m / dx - self._first - 1e-9)), i0 + 1)
-            index = self._first + np.arange(i0, i1 + 1)
-            rows = [row[i0 : i1 + 1] for row in self._rows]
-        return track_from_profiles(
-            index * dx,
-            vertical_left_m=rows[0],
-            vertical_right_m=rows[1],
-            lateral_left_m=rows[2],
-            lateral_right_m=rows[3],
-            source=TRACK_TOPIC,
-        )
-
-    def trim(self, x_before_m: float) -> None:
-        """Drop the grid points before x_before_m (keeping the one that brackets it)."""
-        with self._lock:
-            if self._spacing is None:
-                return
-            drop = math.floor(x_before_m / self._spacing + 1e-9) - self._first - 1
-            drop = min(drop, self._rows[0].shape[0] - 2)
-            if drop > 0:
-                self._rows = [row[drop:] for row in self._rows]
-                self._first += drop
-
-
-@dataclass(frozen=True)
-class SimulatedBlock:
-    """One simulated block, ready to publish.
-
-    Attributes:
-        first_sample: Index of its first sample in the whole run (time = index / rate).
-        count: Samples to publish (the first ``count`` rows of ``result``).
-        result: The library's result of the block's ``simulate`` call.
-        applied: Wheels whose new OOR profile took effect at the block's first sample.
-        lost: Wheel id -> samples without contact among the published ones.
-    """
-
-    first_sample: int
-    count: int
-    result: SimulationResult
-    applied: tuple[str, ...]
-    lost: Mapping[str, int]
-
-
-class BlockSimulator:
-    """Runs a dynamics model block after block with ``simulate`` (no ROS; see the module doc).
-
-    Args:
-        model: A model from :func:`polywear_ros.physics.dynamics.load_model`.
-        speed_mps: V, m/s.
-        output_rate_hz: Output rate, Hz.
-        dt_s: Largest integration step, s.
-        traction_torque_nm: Traction torque per axle, N m.
-        revolutions_per_iteration: Revolutions per OOR iteration (0: profiles apply at the next
-            block).
-    """
-
-    def __init__(
-        self,
-        model: Any,
-        speed_mps: float,
-        output_rate_hz: float,
-        dt_s: float,
-        *,
-        traction_torque_nm: float = 0.0,
-        revolutions_per_iteration: int = 0,
-    ) -> None:
-        self.model = model
-        self.speed_mps = float(speed_mps)
-        self.rate_hz = float(output_rate_hz)
-        self.dt_s = float(dt_s)
-        self.torque_nm = float(traction_torque_nm)
-        self.revolutions = int(revolutions_per_iteration)
-        self.sample = 0
-        self.state: FloatArray | None = None
-        self.active: dict[str, FloatArray] = {}
-        self.pending: dict[str, FloatArray] = {}
-        self._incoming: dict[str, FloatArray] = {}
-        self._due: dict[str, float] = {}
-        self._lock = threading.Lock()
-        self._angle_index = dict(zip(model.wheel_ids, model.rolling_angle_index, strict=True))
-
-    def offer(self, wheel_id: str, profile: npt.ArrayLike) -> None:
-        """A new OOR profile of a wheel (thread-safe); it waits for the wheel's next boundary.
-
-        Raises:
-            InputError: Unknown wheel id, fewer than 2 points or NaN/inf.
-        """
-        values = self.check_profile(wheel_id, profile)
-        with self._lock:
-            self._incoming[wheel_id] = values
-
-    def restart(self, profiles: Mapping[str, npt.ArrayLike]) -> None:
-        """Start a new run from the static equilibrium at sample 0 with these profiles.
-
-        Profiles offered before are dropped (the iteration mode: the run's profiles are given
-        here, never applied mid-run).
-
-        Args:
-            profiles: Wheel id -> OOR profile (m), checked as :meth:`offer` does.
-
-        Raises:
-            InputError: Unknown wheel id, fewer than 2 points or NaN/inf.
-        """
-        active = {w: self.check_profile(w, p) for w, p in profiles.items()}
-        with self._lock:
-            self._incoming.clear()
-        self.pending.clear()
-        self._due.clear()
-        self.active = active
-        self.state = None
-        self.sample = 0
-
-    def check_profile(self, wheel_id: str, profile: npt.ArrayLike) -> FloatArray:
-        """A profile of a wheel of the model as a float64 array.
-
-        Raises:
-            InputError: Unknown wheel id, fewer than 2 points or NaN/inf.
-        """
-        if wheel_id not in self._angle_index:
-            raise InputError(
-                "wheel_id", wheel_id, f"a wheel of the model: {', '.join(self.model.wheel_ids)}"
-            )
-        values = np.array(profile, dtype=np.float64).reshape(-1)
-        if values.size < 2 or not np.all(np.isfinite(values)):
-            raise InputError(
-                "radius_deviation_m",
-                f"{values.size} points, finite: {bool(np.all(np.isfinite(values)))}",
-                ">= 2 finite values (m)",
-            )
-        return values
-
-    def time_s(self, sample: int | None = None) -> float:
-        """Simulated time of a sample (default: the next block's first), s."""
-        return (self.sample if sample is None else sample) / self.rate_hz
-
-    def distance_m(self, sample: int | None = None) -> float:
-        """Contact position of a sample (default: the next block's first), m."""
-        return self.speed_mps * self.time_s(sample)
-
-    def angle(self, wheel_id: str) -> float:
-        """Rolling angle of a wheel at the next block's first sample, rad."""
-        return 0.0 if self.state is None else float(self.state[self._angle_index[wheel_id]])
-
-    def due_angle(self, wheel_id: str) -> float:
-        """Rolling angle at which a profile waiting now takes effect, rad."""
-        if self.sample == 0 or self.revolutions == 0:
-            return self.angle(wheel_id)
-        period = _TWO_PI * self.revolutions
-        return period * (math.floor(self.angle(wheel_id) / period) + 1)
-
-    def _apply_due(self) -> tuple[str, ...]:
-        with self._lock:
-            self.pending.update(self._incoming)
-            self._incoming.clear()
-        applied = []
-        for wheel in list(self.pending):
-            if (
-                self.sample == 0
-                or self.revolutions == 0
-                or (self.angle(wheel) >= self._due.get(wheel, math.inf))
-            ):
-                self.active[wheel] = self.pending.pop(wheel)
-                self._due.pop(wheel, None)
-                applied.append(wheel)
-            else:
-                self._due.setdefault(wheel, self.due_angle(wheel))
-        return tuple(applied)
-
-    def run_block(
-        self, samples: int, irregularity: Track | None = None, *, final: bool = False
-    ) -> SimulatedBlock:
-        """Simulate the next ``samples`` output periods (fewer if an OOR boundary cuts them).
-
-        Args:
-            samples: Output periods to simulate, >= 1.
-            irregularity: Track covering the block's contact positions, or None (perfect).
-            final: The run ends with this block: publish its end sample too.
-
-        Returns:
-            The block.
-
-        Raises:
-            InputError: The library refused an input.
-            ModelError: No static equilibrium, or the integration became non-finite.
-        """
-        applied = self._apply_due()
-        first = self.sample
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", ContactLossWarning)
-            result = simulate(
-                self.model,
-                self.speed_mps,
-                self.speed_mps * samples / self.rate_hz,
-                irregularity=irregularity,
-                oor=dict(self.active) or None,
-                traction_torque_nm=self.torque_nm,
-                dt_s=self.dt_s,
-                output_rate_hz=self.rate_hz,
-                start_distance_m=self.distance_m(first),
-                initial_state=self.state,
-            )
-        rows = result.time_s.shape[0]
-        if rows != samples + 1:  # the library's output plan must end on the block end
-            raise InputError(
-                "block_s",
-                samples / self.rate_hz,
-                f"a whole number of output periods ({rows - 1} simulated, {samples} asked)",
-            )
-        cut = samples
-        for wheel, due in self._due.items():
-            phi = result.contact[wheel].rolling_angle_rad
-            crossed = np.flatnonzero(phi[1:] >= due)
-            if crossed.size:
-                cut = min(cut, int(crossed[0]) + 1)
-        count = cut + 1 if final and cut == samples else cut
-        self.state = np.array(result.state[cut])
-        self.sample = first + cut
-        lost = {
-            wid: int(np.count_nonzero(c.contact_lost[:count])) for wid, c in result.contact.items()
-        }
-        return SimulatedBlock(
-            first_sample=first, count=count, result=result, applied=applied, lost=lost
-        )
-
-
-def _float32_field(values: Any) -> FloatArray:
-    """A received float32[] field as float64 (``array.array('f')`` or a list)."""
-    if hasattr(values, "typecode") and values.typecode == "f":
-        return np.frombuffer(values, dtype=np.float32).astype(np.float64)
-    return np.asarray(values, dtype=np.float32).astype(np.float64).reshape(-1)
 
 
 class VehicleDynamicsNode(PolywearNode):
@@ -536,7 +169,9 @@ class VehicleDynamicsNode(PolywearNode):
         self._run_offset = 0  # samples of the earlier runs (iteration_mode), for the stamps
         self._warm_up()
         self.track = (
-            TrackBuffer() if p["use_irregularity_topic"] and not self.iteration_mode else None
+            TrackBuffer(source=TRACK_TOPIC)
+            if p["use_irregularity_topic"] and not self.iteration_mode
+            else None
         )
         self.contact_publisher = self.create_publisher(ContactState, CONTACT_TOPIC, SAMPLE_QOS)
         self.axlebox_publisher = self.create_publisher(
@@ -604,11 +239,7 @@ class VehicleDynamicsNode(PolywearNode):
     def _on_track(self, msg: Any) -> None:
         assert self.track is not None
         try:
-            self.track.add(
-                float(msg.start_distance_m),
-                float(msg.spacing_m),
-                [_float32_field(getattr(msg, name)) for name in _CHANNELS],
-            )
+            self.track.add(float(msg.start_distance_m), float(msg.spacing_m), track_rails(msg))
         except InputError as exc:
             self._reject(
                 "track", f"track irregularity block at {msg.start_distance_m:g} m rejected: {exc}"
@@ -888,53 +519,32 @@ class VehicleDynamicsNode(PolywearNode):
         if rows is None:
             rows = dict.fromkeys(self.model.wheel_ids, (0, block.count))
         first = self._run_offset + block.first_sample
-        for wheel, (lo, hi) in rows.items():
-            c = r.contact[wheel]
-            msg = ContactState()
-            msg.header.stamp = self._stamp(first + lo)
-            msg.header.frame_id = p["frame_id"]
-            msg.wheel_id = wheel
-            msg.sample_rate_hz = p["output_rate_hz"]
-            msg.speed_mps = r.speed_mps
-            msg.nominal_radius_m = self.nominal_radius_m
-            for field, values in (
-                ("rolling_angle_rad", c.rolling_angle_rad),
-                ("normal_force_n", c.normal_force_n),
-                ("creepage_longitudinal", c.creepage_longitudinal),
-                ("creepage_lateral", c.creepage_lateral),
-                ("spin_1pm", c.spin_1pm),
-                ("semi_axis_a_m", c.semi_axis_a_m),
-                ("semi_axis_b_m", c.semi_axis_b_m),
-                ("kalker_c11", c.c11),
-                ("kalker_c22", c.c22),
-                ("kalker_c23", c.c23),
-            ):
-                setattr(msg, field, to_array_d(values[lo:hi]))
-            self.contact_publisher.publish(msg)
+        for wheel, wheel_rows in rows.items():
+            self.contact_publisher.publish(
+                contact_state_message(
+                    r.contact[wheel],
+                    wheel_rows,
+                    wheel_id=wheel,
+                    stamp=self._stamp(first + wheel_rows[0]),
+                    frame_id=p["frame_id"],
+                    rate_hz=p["output_rate_hz"],
+                    speed_mps=r.speed_mps,
+                    nominal_radius_m=self.nominal_radius_m,
+                )
+            )
         lo = min(a for a, _ in rows.values())
-        n = max(b for _, b in rows.values())
-        acc = AxleBoxAcceleration()
-        acc.header.stamp = self._stamp(first + lo)
-        acc.header.frame_id = p["frame_id"]
-        acc.channels = self.channels
-        acc.sample_rate_hz = p["output_rate_hz"]
-        acc.samples_per_channel = n - lo
-        acc.data = to_array_f(
-            np.concatenate(
-                [
-                    axis[lo:n]
-                    for end in self.model.axle_end_ids()
-                    for axis in (
-                        r.axlebox[end].vertical_mps2,
-                        r.axlebox[end].lateral_mps2,
-                        r.axlebox[end].longitudinal_mps2,
-                    )
-                ]
+        hi = max(b for _, b in rows.values())
+        self.axlebox_publisher.publish(
+            axlebox_message(
+                r,
+                self.model.axle_end_ids(),
+                (lo, hi),
+                channels=self.channels,
+                stamp=self._stamp(first + lo),
+                frame_id=p["frame_id"],
+                rate_hz=p["output_rate_hz"],
             )
         )
-        acc.speed_mps = r.speed_mps
-        acc.distance_m = float(r.distance_m[lo])
-        self.axlebox_publisher.publish(acc)
 
     # --- health ------------------------------------------------------------------------------
 

@@ -1,0 +1,468 @@
+"""Message conversion of the nodes: polywear messages <-> numpy arrays and library dataclasses.
+
+The one place where the nodes turn a received message into the arrays the library takes and a
+library result into the message they publish. Array fields are converted without a copy where
+rclpy allows it: a received ``float64[]`` field is an ``array.array('d')`` that numpy views in
+place (:func:`as_float64`), and a field is set from the bytes of a numpy array
+(:func:`to_array_d`, :func:`to_array_f`), which rclpy takes without a per-element check.
+Message classes by type name (bag replay and record) are in :mod:`polywear_ros.nodes.msgtypes`.
+"""
+
+from __future__ import annotations
+
+import array
+import math
+import re
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+from builtin_interfaces.msg import Time
+from polywear_msgs.msg import (
+    AccelerationComparison,
+    AxleBoxAcceleration,
+    ContactState,
+    OorProfile,
+    ReprofilingAlert,
+    TrackIrregularity,
+    WearIncrement,
+)
+
+from polywear_ros.core.errors import InputError
+from polywear_ros.physics.dynamics import SimulationResult, WheelContact
+from polywear_ros.physics.dynamics.streaming import RAILS
+from polywear_ros.physics.wear.block import SAMPLE_FIELDS, ContactBlock, check_contact_block
+from polywear_ros.programs.monitoring.alerts import Alert
+from polywear_ros.programs.monitoring.compare import AccelerationComparisonResult
+
+__all__ = [
+    "acceleration_comparison_message",
+    "as_float64",
+    "axlebox_channels",
+    "axlebox_message",
+    "axlebox_samples",
+    "contact_block",
+    "contact_state_message",
+    "float32_as_float64",
+    "oor_profile_message",
+    "reprofiling_alert_message",
+    "stamp_from_s",
+    "stamp_s",
+    "to_array_d",
+    "to_array_f",
+    "track_irregularity_message",
+    "track_rails",
+    "wear_increment_message",
+]
+
+FloatArray = npt.NDArray[np.float64]
+
+#: ContactState's per-sample fields and the WheelContact arrays they carry.
+_CONTACT_FIELDS = (
+    ("rolling_angle_rad", "rolling_angle_rad"),
+    ("normal_force_n", "normal_force_n"),
+    ("creepage_longitudinal", "creepage_longitudinal"),
+    ("creepage_lateral", "creepage_lateral"),
+    ("spin_1pm", "spin_1pm"),
+    ("semi_axis_a_m", "semi_axis_a_m"),
+    ("semi_axis_b_m", "semi_axis_b_m"),
+    ("kalker_c11", "c11"),
+    ("kalker_c22", "c22"),
+    ("kalker_c23", "c23"),
+)
+
+
+# --- array fields ---------------------------------------------------------------------------
+
+
+def as_float64(values: Any) -> FloatArray:
+    """A float64[] field of a message as a numpy array (no copy for a received field).
+
+    Args:
+        values: The field (``array.array('d')`` when received, a list or array when built).
+
+    Returns:
+        1-D float64 array (read-only when it views a received field).
+    """
+    if isinstance(values, array.array) and values.typecode == "d":
+        return np.frombuffer(values, dtype=np.float64)
+    return np.asarray(values, dtype=np.float64).reshape(-1)
+
+
+def float32_as_float64(values: Any) -> FloatArray:
+    """A float32[] field of a message as a float64 array.
+
+    Args:
+        values: The field (``array.array('f')`` when received, a list or array when built).
+
+    Returns:
+        1-D float64 array (a new one).
+    """
+    if isinstance(values, array.array) and values.typecode == "f":
+        return np.frombuffer(values, dtype=np.float32).astype(np.float64)
+    return np.asarray(values, dtype=np.float32).astype(np.float64).reshape(-1)
+
+
+def to_array_d(values: npt.ArrayLike) -> array.array[float]:
+    """Values as the ``array.array('d')`` a message's float64[] field takes.
+
+    Args:
+        values: The values (cast to float64).
+
+    Returns:
+        The array (one copy of the bytes).
+    """
+    out = array.array("d")
+    out.frombytes(np.ascontiguousarray(values, dtype=np.float64).tobytes())
+    return out
+
+
+def to_array_f(values: npt.ArrayLike) -> array.array[float]:
+    """Values as the ``array.array('f')`` a message's float32[] field takes.
+
+    Args:
+        values: The values (cast to float32).
+
+    Returns:
+        The array (one copy of the bytes).
+    """
+    out = array.array("f")
+    out.frombytes(np.ascontiguousarray(values, dtype=np.float32).tobytes())
+    return out
+
+
+# --- stamps ---------------------------------------------------------------------------------
+
+
+def stamp_s(msg: Any) -> float:
+    """The header stamp of a message, s."""
+    return float(msg.header.stamp.sec) + 1e-9 * float(msg.header.stamp.nanosec)
+
+
+def stamp_from_s(seconds: float) -> Any:
+    """A ``builtin_interfaces/Time`` of a time in s (nanoseconds rounded, never 1e9)."""
+    sec = math.floor(seconds)
+    return Time(sec=int(sec), nanosec=min(999_999_999, round((seconds - sec) * 1e9)))
+
+
+# --- AxleBoxAcceleration --------------------------------------------------------------------
+
+
+def axlebox_channels(axle_end_ids: Sequence[str]) -> list[str]:
+    """Channel names of the axle-box message: ``axle<n>_<left|right>_<z|y|x>`` per axle end.
+
+    Args:
+        axle_end_ids: The model's axle-end ids, named after their wheel (``1L``, ``1R``, ...).
+
+    Returns:
+        Three names per axle end (z, y, x), in the given order; an id that is not
+        ``<number><L|R>`` keeps its own name (``<id>_z`` ...).
+    """
+    names: list[str] = []
+    for end in axle_end_ids:
+        match = re.fullmatch(r"(\d+)([LR])", end)
+        base = (
+            f"axle{match.group(1)}_{'left' if match.group(2) == 'L' else 'right'}" if match else end
+        )
+        names.extend(f"{base}_{axis}" for axis in ("z", "y", "x"))
+    return names
+
+
+def axlebox_samples(msg: Any) -> npt.NDArray[np.float32]:
+    """The samples of an AxleBoxAcceleration, shape (channels, samples_per_channel), m/s^2.
+
+    Args:
+        msg: A ``polywear_msgs/AxleBoxAcceleration`` (channel-major ``data``).
+
+    Returns:
+        float32 array (a view of a received message's data).
+
+    Raises:
+        InputError: The data length does not match channels x samples_per_channel.
+    """
+    data = (
+        np.asarray(msg.data, dtype=np.float32)
+        if isinstance(msg.data, list)
+        else np.frombuffer(msg.data, dtype=np.float32)
+    )
+    n_ch, n = len(msg.channels), int(msg.samples_per_channel)
+    if data.size != n_ch * n:
+        raise InputError(
+            "data", f"{data.size} samples", f"{n_ch} channels x {n} samples_per_channel"
+        )
+    return data.reshape(n_ch, n)
+
+
+def axlebox_message(
+    result: SimulationResult,
+    axle_end_ids: Sequence[str],
+    rows: tuple[int, int],
+    *,
+    channels: Sequence[str],
+    stamp: Any,
+    frame_id: str,
+    rate_hz: float,
+) -> Any:
+    """The AxleBoxAcceleration of rows [lo, hi) of a dynamics result.
+
+    Args:
+        result: The library's result.
+        axle_end_ids: The axle ends to publish, in channel order.
+        rows: (lo, hi), the samples to publish.
+        channels: The channel names, three per axle end (:func:`axlebox_channels`).
+        stamp: Header stamp (the time of sample lo).
+        frame_id: Header frame.
+        rate_hz: Sample rate, Hz.
+
+    Returns:
+        The message: z, y, x of every axle end, channel-major float32, m/s^2; ``distance_m``
+        the contact position of sample lo, m.
+    """
+    lo, hi = rows
+    msg = AxleBoxAcceleration()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.channels = list(channels)
+    msg.sample_rate_hz = float(rate_hz)
+    msg.samples_per_channel = hi - lo
+    msg.data = to_array_f(
+        np.concatenate(
+            [
+                axis[lo:hi]
+                for end in axle_end_ids
+                for axis in (
+                    result.axlebox[end].vertical_mps2,
+                    result.axlebox[end].lateral_mps2,
+                    result.axlebox[end].longitudinal_mps2,
+                )
+            ]
+        )
+    )
+    msg.speed_mps = float(result.speed_mps)
+    msg.distance_m = float(result.distance_m[lo])
+    return msg
+
+
+# --- ContactState and WearIncrement ---------------------------------------------------------
+
+
+def contact_state_message(
+    contact: WheelContact,
+    rows: tuple[int, int],
+    *,
+    wheel_id: str,
+    stamp: Any,
+    frame_id: str,
+    rate_hz: float,
+    speed_mps: float,
+    nominal_radius_m: float,
+) -> Any:
+    """The ContactState of rows [lo, hi) of one wheel's contact in a dynamics result.
+
+    Args:
+        contact: The wheel's contact arrays.
+        rows: (lo, hi), the samples to publish.
+        wheel_id: The wheel.
+        stamp: Header stamp (the time of sample lo).
+        frame_id: Header frame.
+        rate_hz: Sample rate, Hz.
+        speed_mps: Rolling speed, m/s.
+        nominal_radius_m: Nominal wheel radius, m.
+
+    Returns:
+        The message with the nine contact parameters and the unwrapped rolling angle.
+    """
+    lo, hi = rows
+    msg = ContactState()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.wheel_id = wheel_id
+    msg.sample_rate_hz = float(rate_hz)
+    msg.speed_mps = float(speed_mps)
+    msg.nominal_radius_m = float(nominal_radius_m)
+    for field, attribute in _CONTACT_FIELDS:
+        setattr(msg, field, to_array_d(getattr(contact, attribute)[lo:hi]))
+    return msg
+
+
+def contact_block(msg: Any) -> ContactBlock:
+    """A received ContactState as a checked block of the wear library.
+
+    Args:
+        msg: A ``polywear_msgs/ContactState``.
+
+    Returns:
+        The block (:func:`polywear_ros.physics.wear.block.check_contact_block`).
+
+    Raises:
+        BadBlockError: Naming the field and the first bad sample.
+    """
+    return check_contact_block(
+        float(msg.speed_mps), {name: as_float64(getattr(msg, name)) for name in SAMPLE_FIELDS}
+    )
+
+
+def wear_increment_message(
+    header: Any, wheel_id: str, wear_model: str, rolling_angle_rad: Any, wear_depth_m: Any
+) -> Any:
+    """The WearIncrement of a block.
+
+    Args:
+        header: Header (the ContactState's).
+        wheel_id: The wheel.
+        wear_model: ``model/method``, e.g. ``kth/local``.
+        rolling_angle_rad: Rolling angle per sample, rad.
+        wear_depth_m: Wear depth per sample, m.
+
+    Returns:
+        The message.
+    """
+    msg = WearIncrement()
+    msg.header = header
+    msg.wheel_id = wheel_id
+    msg.wear_model = wear_model
+    msg.rolling_angle_rad = to_array_d(rolling_angle_rad)
+    msg.wear_depth_m = to_array_d(wear_depth_m)
+    return msg
+
+
+# --- OorProfile -----------------------------------------------------------------------------
+
+
+def oor_profile_message(
+    *,
+    stamp: Any,
+    frame_id: str,
+    wheel_id: str,
+    source: str,
+    iteration: int,
+    distance_m: float,
+    nominal_radius_m: float,
+    radius_deviation_m: npt.ArrayLike,
+    order_level_db: npt.ArrayLike,
+    runout_m: float,
+    dominant_order: int,
+) -> Any:
+    """An OorProfile.
+
+    Args:
+        stamp: Header stamp.
+        frame_id: Header frame.
+        wheel_id: The wheel.
+        source: ``simulated`` or ``estimated``.
+        iteration: Prediction iteration or estimate count.
+        distance_m: Running distance of the profile, m.
+        nominal_radius_m: Nominal wheel radius, m.
+        radius_deviation_m: Radius deviation on the theta grid, m.
+        order_level_db: Order levels 1..max_order, dB re 1 um.
+        runout_m: Peak-to-peak run-out, m.
+        dominant_order: Dominant order (a negative one, "none", is published as 0).
+
+    Returns:
+        The message.
+    """
+    msg = OorProfile()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.wheel_id = wheel_id
+    msg.source = source
+    msg.iteration = int(iteration)
+    msg.distance_m = float(distance_m)
+    msg.nominal_radius_m = float(nominal_radius_m)
+    msg.radius_deviation_m = to_array_d(radius_deviation_m)
+    msg.order_level_db = to_array_d(order_level_db)
+    msg.runout_m = float(runout_m)
+    msg.dominant_order = max(0, int(dominant_order))
+    return msg
+
+
+# --- TrackIrregularity ----------------------------------------------------------------------
+
+
+def track_irregularity_message(
+    rails: Sequence[npt.ArrayLike],
+    *,
+    start_distance_m: float,
+    spacing_m: float,
+    stamp: Any,
+    frame_id: str,
+) -> Any:
+    """A TrackIrregularity block.
+
+    Args:
+        rails: The four rails (vertical left/right, lateral left/right), m.
+        start_distance_m: Position of the first sample, m.
+        spacing_m: Grid spacing, m.
+        stamp: Header stamp.
+        frame_id: Header frame.
+
+    Returns:
+        The message (float32 samples).
+    """
+    msg = TrackIrregularity()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.start_distance_m = float(start_distance_m)
+    msg.spacing_m = float(spacing_m)
+    for name, values in zip(RAILS, rails, strict=True):
+        setattr(msg, name, to_array_f(values))
+    return msg
+
+
+def track_rails(msg: Any) -> list[FloatArray]:
+    """The four rails of a received TrackIrregularity as float64 arrays, m."""
+    return [float32_as_float64(getattr(msg, name)) for name in RAILS]
+
+
+# --- monitoring -----------------------------------------------------------------------------
+
+
+def reprofiling_alert_message(alert: Alert, *, stamp: Any, frame_id: str) -> Any:
+    """The ReprofilingAlert of a monitoring alert.
+
+    Args:
+        alert: The alert.
+        stamp: Header stamp.
+        frame_id: Header frame.
+
+    Returns:
+        The message.
+    """
+    msg = ReprofilingAlert()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.wheel_id = alert.wheel_id
+    msg.level = int(alert.level)
+    msg.reason = alert.reason
+    msg.runout_m = float(alert.runout_m)
+    msg.runout_limit_m = float(alert.runout_limit_m)
+    msg.dominant_order = max(0, int(alert.dominant_order))
+    msg.dominant_order_level_db = float(alert.dominant_order_level_db)
+    msg.speed_mps = float(alert.speed_mps)
+    msg.distance_to_limit_m = float(alert.distance_to_limit_m)
+    msg.source = alert.source
+    return msg
+
+
+def acceleration_comparison_message(result: AccelerationComparisonResult, *, stamp: Any) -> Any:
+    """The AccelerationComparison of one channel's measured/simulated comparison.
+
+    Args:
+        result: The comparison.
+        stamp: Header stamp.
+
+    Returns:
+        The message.
+    """
+    msg = AccelerationComparison()
+    msg.header.stamp = stamp
+    msg.channel = result.channel
+    msg.speed_mps = float(result.speed_mps)
+    msg.measured_rms_mps2 = float(result.measured_rms_mps2)
+    msg.simulated_rms_mps2 = float(result.simulated_rms_mps2)
+    msg.band_center_hz = [float(x) for x in result.band_center_hz]
+    msg.measured_band_db = [float(x) for x in result.measured_band_db]
+    msg.simulated_band_db = [float(x) for x in result.simulated_band_db]
+    msg.correlation = float(result.correlation)
+    return msg
