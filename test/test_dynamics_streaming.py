@@ -17,7 +17,12 @@ import pytest
 
 from polywear_ros.core.errors import InputError
 from polywear_ros.physics.dynamics import load_model, simulate
-from polywear_ros.physics.dynamics.streaming import BlockSimulator, SimulatedBlock, TrackBuffer
+from polywear_ros.physics.dynamics.streaming import (
+    BlockSimulator,
+    RevolutionWindow,
+    SimulatedBlock,
+    TrackBuffer,
+)
 from polywear_ros.physics.excitation.track import track_irregularity
 from polywear_ros.physics.oor.profile import theta_grid
 
@@ -168,6 +173,52 @@ def test_restart_goes_back_to_the_equilibrium_with_the_given_profiles(model: obj
     for wheel in ("1L", "1R"):
         got = block.result.contact[wheel].normal_force_n[: block.count]
         assert _relative_error(got, reference.contact[wheel].normal_force_n) <= STITCH_TOL
+
+
+@pytest.mark.parametrize("revolutions", [1, 2])
+def test_revolution_window_picks_whole_revolutions_after_the_lead_in(
+    model: object, revolutions: int
+) -> None:
+    """A wheel's rows over the blocks are one run's samples of whole revolutions.
+
+    From the first sample after the lead-in through the first that reaches 2 pi revolutions
+    more, of the reference: one simulate call over the same distance.
+    """
+    lead, block, periods = 350, 400, 4000
+    profile = _order_profile(12, 4e-6)
+    sim = BlockSimulator(model, SPEED, RATE, 1e-4, revolutions_per_iteration=revolutions)
+    sim.restart({"1L": profile})
+    window = RevolutionWindow(model.wheel_ids, lead, revolutions)
+    picked: dict[str, list[np.ndarray]] = {w: [] for w in model.wheel_ids}
+    first_rows = None
+    while not window.complete:
+        assert sim.sample < periods
+        got = sim.run_block(block)
+        rows = window.rows(got)
+        if first_rows is None:
+            first_rows = rows
+        for wheel, (lo, hi) in rows.items():
+            picked[wheel].append(got.result.contact[wheel].normal_force_n[lo:hi])
+    assert first_rows == dict.fromkeys(model.wheel_ids, (lead, block))
+    assert window.missing() == []
+    assert window.rows(sim.run_block(block)) == {}  # nothing after the windows ended
+    reference = simulate(
+        model, SPEED, SPEED * sim.sample / RATE, oor={"1L": profile}, output_rate_hz=RATE
+    )
+    for wheel in model.wheel_ids:
+        phi = reference.contact[wheel].rolling_angle_rad
+        end = lead + int(np.argmax(phi[lead:] >= phi[lead] + 2 * math.pi * revolutions))
+        assert phi[end] >= phi[lead] + 2 * math.pi * revolutions > phi[end - 1]
+        expected = reference.contact[wheel].normal_force_n[lead : end + 1]
+        assert _relative_error(np.concatenate(picked[wheel]), expected) <= STITCH_TOL, wheel
+
+
+def test_revolution_window_refuses_bad_arguments() -> None:
+    with pytest.raises(InputError, match="lead_samples"):
+        RevolutionWindow(["1L"], -1, 1)
+    with pytest.raises(InputError, match="revolutions_per_iteration"):
+        RevolutionWindow(["1L"], 0, 0)
+    assert RevolutionWindow(["1L", "1R"], 0, 1).missing() == ["1L", "1R"]
 
 
 def test_bad_profiles_are_refused(model: object) -> None:

@@ -83,7 +83,12 @@ from polywear_ros.nodes.messages import (
     track_rails,
 )
 from polywear_ros.physics.dynamics import ContactLossWarning, load_model, simulate
-from polywear_ros.physics.dynamics.streaming import BlockSimulator, SimulatedBlock, TrackBuffer
+from polywear_ros.physics.dynamics.streaming import (
+    BlockSimulator,
+    RevolutionWindow,
+    SimulatedBlock,
+    TrackBuffer,
+)
 from polywear_ros.physics.excitation.track import TrackIrregularity as Track
 from polywear_ros.programs.prediction.predict import iteration_distance_m, run_periods
 
@@ -430,35 +435,23 @@ class VehicleDynamicsNode(PolywearNode):
             f"iteration {iteration}: a new run from the static equilibrium "
             "with the latest profiles of " + ", ".join(wheels)
         )
-        ends: dict[str, float] = {}  # wheel -> rolling angle at which its revolutions end
-        done: set[str] = set()
+        window = RevolutionWindow(wheels, lead, n_rev)
         lost = False
         unacked = 0
-        while self._running() and len(done) < len(wheels):
+        while self._running() and not window.complete:
             if sim.sample >= periods:
-                short = ", ".join(w for w in wheels if w not in done)
                 raise InputError(
                     "revolutions_per_iteration",
                     n_rev,
-                    f"revolutions the run covers (wheel(s) {short} did not reach "
-                    "them; the rolling radius is far from nominal)",
+                    f"revolutions the run covers (wheel(s) {', '.join(window.missing())} did "
+                    "not reach them; the rolling radius is far from nominal)",
                 )
             samples = min(self.block_samples, periods - sim.sample)
             started = time.monotonic()
             block = sim.run_block(samples, None, final=sim.sample + samples == periods)
             self._compute_s += time.monotonic() - started
             lost |= any(block.lost.values())
-            lo = max(0, lead - block.first_sample)
-            rows: dict[str, tuple[int, int]] = {}
-            for wheel in wheels:
-                if wheel in done or lo >= block.count:
-                    continue
-                phi = block.result.contact[wheel].rolling_angle_rad[: block.count]
-                end = ends.setdefault(wheel, float(phi[lo]) + _TWO_PI * n_rev)
-                hit = np.flatnonzero(phi[lo:] >= end)
-                rows[wheel] = (lo, lo + int(hit[0]) + 1 if hit.size else block.count)
-                if hit.size:
-                    done.add(wheel)
+            rows = window.rows(block)
             if rows:
                 self._publish(block, rows)
                 unacked += 1

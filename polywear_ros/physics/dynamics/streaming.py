@@ -22,6 +22,9 @@ k for the cell [2 pi k/N, 2 pi (k+1)/N)).
 :class:`TrackBuffer` collects consecutive track irregularity blocks on one uniform grid (a gap,
 an overlap, another spacing or NaN is refused) and cuts out the part a block of the run needs as
 one :class:`polywear_ros.physics.excitation.track.TrackIrregularity`.
+
+:class:`RevolutionWindow` picks, per wheel, the samples of whole revolutions out of the blocks
+of a run (after a lead-in): one iteration of the OOR prediction loop.
 """
 
 from __future__ import annotations
@@ -40,7 +43,7 @@ from polywear_ros.core.errors import InputError
 from polywear_ros.physics.dynamics import ContactLossWarning, SimulationResult, simulate
 from polywear_ros.physics.excitation.track import TrackIrregularity, track_from_profiles
 
-__all__ = ["RAILS", "BlockSimulator", "SimulatedBlock", "TrackBuffer"]
+__all__ = ["RAILS", "BlockSimulator", "RevolutionWindow", "SimulatedBlock", "TrackBuffer"]
 
 #: The four rails of a track block, in the order :meth:`TrackBuffer.add` takes them.
 RAILS = ("vertical_left_m", "vertical_right_m", "lateral_left_m", "lateral_right_m")
@@ -413,3 +416,67 @@ class BlockSimulator:
         return SimulatedBlock(
             first_sample=first, count=count, result=result, applied=applied, lost=lost
         )
+
+
+class RevolutionWindow:
+    """Per wheel, the samples of whole revolutions in the blocks of one run.
+
+    A wheel's window starts at the first sample after the lead-in and ends with the first sample
+    whose rolling angle reaches the angle there plus ``2 pi revolutions`` (that sample
+    included): the samples the prediction loop accumulates as one iteration.
+
+    Args:
+        wheel_ids: The wheels.
+        lead_samples: Samples of the run's lead-in (settling), not in the window, >= 0.
+        revolutions: Revolutions of the window, >= 1.
+
+    Raises:
+        InputError: A negative lead-in or fewer than one revolution.
+    """
+
+    def __init__(self, wheel_ids: Sequence[str], lead_samples: int, revolutions: int) -> None:
+        if lead_samples < 0:
+            raise InputError("lead_samples", lead_samples, "an integer >= 0")
+        if revolutions < 1:
+            raise InputError("revolutions_per_iteration", revolutions, "an integer >= 1")
+        self.wheel_ids = tuple(wheel_ids)
+        self.lead_samples = int(lead_samples)
+        self.revolutions = int(revolutions)
+        #: Wheel id -> rolling angle at which its window ends, rad (once it has started).
+        self.end_angle_rad: dict[str, float] = {}
+        #: Wheels whose window has ended.
+        self.done: set[str] = set()
+
+    @property
+    def complete(self) -> bool:
+        """Whether every wheel's window has ended."""
+        return len(self.done) == len(self.wheel_ids)
+
+    def missing(self) -> list[str]:
+        """The wheels whose window has not ended yet, in wheel order."""
+        return [w for w in self.wheel_ids if w not in self.done]
+
+    def rows(self, block: SimulatedBlock) -> dict[str, tuple[int, int]]:
+        """The rows [lo, hi) of a block that are in each wheel's window.
+
+        Args:
+            block: The next block of the run (blocks in order, each once).
+
+        Returns:
+            Wheel id -> (lo, hi) for the wheels with samples in this block (none before the
+            lead-in ends or after the wheel's window ended).
+        """
+        lo = max(0, self.lead_samples - block.first_sample)
+        out: dict[str, tuple[int, int]] = {}
+        if lo >= block.count:
+            return out
+        for wheel in self.wheel_ids:
+            if wheel in self.done:
+                continue
+            phi = block.result.contact[wheel].rolling_angle_rad[: block.count]
+            end = self.end_angle_rad.setdefault(wheel, float(phi[lo]) + _TWO_PI * self.revolutions)
+            hit = np.flatnonzero(phi[lo:] >= end)
+            out[wheel] = (lo, lo + int(hit[0]) + 1 if hit.size else block.count)
+            if hit.size:
+                self.done.add(wheel)
+        return out
