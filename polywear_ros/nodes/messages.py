@@ -76,6 +76,23 @@ _CONTACT_FIELDS = (
 # --- array fields ---------------------------------------------------------------------------
 
 
+#: numpy dtype of the ``array.array`` typecode of a float64[] ("d") or float32[] ("f") field.
+_DTYPES = {"d": np.float64, "f": np.float32}
+
+
+def _field_values(values: Any, typecode: str) -> npt.NDArray[Any]:
+    """An array field as numpy, a view of a received ``array.array`` of that typecode."""
+    if isinstance(values, array.array) and values.typecode == typecode:
+        return np.frombuffer(values, dtype=_DTYPES[typecode])
+    return np.asarray(values, dtype=_DTYPES[typecode]).reshape(-1)
+
+
+def _array_field(values: npt.ArrayLike, typecode: str) -> array.array[float]:
+    out = array.array(typecode)
+    out.frombytes(np.ascontiguousarray(values, dtype=_DTYPES[typecode]).tobytes())
+    return out
+
+
 def as_float64(values: Any) -> FloatArray:
     """A float64[] field of a message as a numpy array (no copy for a received field).
 
@@ -85,9 +102,7 @@ def as_float64(values: Any) -> FloatArray:
     Returns:
         1-D float64 array (read-only when it views a received field).
     """
-    if isinstance(values, array.array) and values.typecode == "d":
-        return np.frombuffer(values, dtype=np.float64)
-    return np.asarray(values, dtype=np.float64).reshape(-1)
+    return _field_values(values, "d")
 
 
 def float32_as_float64(values: Any) -> FloatArray:
@@ -99,9 +114,7 @@ def float32_as_float64(values: Any) -> FloatArray:
     Returns:
         1-D float64 array (a new one).
     """
-    if isinstance(values, array.array) and values.typecode == "f":
-        return np.frombuffer(values, dtype=np.float32).astype(np.float64)
-    return np.asarray(values, dtype=np.float32).astype(np.float64).reshape(-1)
+    return _field_values(values, "f").astype(np.float64)
 
 
 def to_array_d(values: npt.ArrayLike) -> array.array[float]:
@@ -113,9 +126,7 @@ def to_array_d(values: npt.ArrayLike) -> array.array[float]:
     Returns:
         The array (one copy of the bytes).
     """
-    out = array.array("d")
-    out.frombytes(np.ascontiguousarray(values, dtype=np.float64).tobytes())
-    return out
+    return _array_field(values, "d")
 
 
 def to_array_f(values: npt.ArrayLike) -> array.array[float]:
@@ -127,9 +138,7 @@ def to_array_f(values: npt.ArrayLike) -> array.array[float]:
     Returns:
         The array (one copy of the bytes).
     """
-    out = array.array("f")
-    out.frombytes(np.ascontiguousarray(values, dtype=np.float32).tobytes())
-    return out
+    return _array_field(values, "f")
 
 
 # --- stamps ---------------------------------------------------------------------------------
