@@ -198,3 +198,17 @@ def test_measured_mode_bad_max_order_is_one_line_exit_2(
     assert len(lines) == 1, result.stderr
     assert "max_order" in lines[0]
     assert "samples_per_revolution / 4" in lines[0]
+
+
+def test_mode_given_on_the_command_line_picks_the_measured_node(ros_env: dict[str, str]) -> None:
+    """``-p mode:=measured`` (no parameter file) starts the measured-mode node class."""
+    result = polywear(
+        ["run", "oor_estimator", "--ros-args", "-p", "mode:=measured", "-p", "max_order:=100"],
+        env=ros_env,
+        timeout=60,
+    )
+    assert result.returncode == 2, result.stderr
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1, result.stderr
+    assert "samples_per_revolution / 4" in lines[0]
+    assert "in the measured mode" in lines[0]
