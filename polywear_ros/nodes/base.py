@@ -34,6 +34,7 @@ from polywear_ros.io.config import (
 
 __all__ = [
     "ALERT_QOS",
+    "OOR_QOS",
     "SAMPLE_QOS",
     "STATUS_QOS",
     "HealthReporter",
@@ -56,6 +57,9 @@ ALERT_QOS = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
 )
+#: OorProfile, the alerts' profile: a vehicle_dynamics that starts (or restarts) later still
+#: receives the latest profile of every wheel.
+OOR_QOS = ALERT_QOS
 #: /diagnostics as diagnostic_updater publishes it.
 STATUS_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,

@@ -56,12 +56,11 @@ import numpy as np
 import rclpy
 from geometry_msgs.msg import TwistStamped
 from polywear_msgs.msg import AxleBoxAcceleration, OorProfile, WearIncrement
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from polywear_ros.core.errors import ConfigError, InputError, PolywearError
 from polywear_ros.core.paths import share_dir
 from polywear_ros.io.schemas import OOR_ESTIMATOR
-from polywear_ros.nodes.base import SAMPLE_QOS, PolywearNode, run_node
+from polywear_ros.nodes.base import OOR_QOS, SAMPLE_QOS, PolywearNode, run_node
 from polywear_ros.nodes.messages import (
     as_float64,
     axlebox_samples,
@@ -88,14 +87,6 @@ MEASURED_TOPIC = "/polywear/axlebox/measured"
 SPEED_TOPIC = "/polywear/vehicle/speed"
 ESTIMATED_TOPIC = "/polywear/oor/estimated"
 ESTIMATED_SOURCE = "estimated"
-
-#: OorProfile: reliable, transient local, so a late subscriber gets the latest profiles.
-OOR_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST,
-    depth=100,
-    reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.TRANSIENT_LOCAL,
-)
 
 _PARAMS = "<ros parameters>"
 

@@ -74,7 +74,7 @@ from rclpy.time import Time
 from polywear_ros.core.errors import ConfigError, InputError, PolywearError
 from polywear_ros.core.paths import resolve_share_file
 from polywear_ros.io.schemas import VEHICLE_DYNAMICS
-from polywear_ros.nodes.base import ALERT_QOS, SAMPLE_QOS, PolywearNode, run_node
+from polywear_ros.nodes.base import OOR_QOS, SAMPLE_QOS, PolywearNode, run_node
 from polywear_ros.nodes.messages import (
     as_float64,
     axlebox_channels,
@@ -184,7 +184,7 @@ class VehicleDynamicsNode(PolywearNode):
         )
         if self.track is not None:
             self.create_subscription(TrackIrregularity, TRACK_TOPIC, self._on_track, SAMPLE_QOS)
-        self.create_subscription(OorProfile, OOR_TOPIC, self._on_oor, ALERT_QOS)
+        self.create_subscription(OorProfile, OOR_TOPIC, self._on_oor, OOR_QOS)
         self.blocks = 0
         self.oor_received = 0
         self.finished = threading.Event()
