@@ -104,8 +104,7 @@ class _Listener:
         )
         from rclpy.executors import SingleThreadedExecutor
 
-        from polywear_ros.nodes.base import ALERT_QOS, SAMPLE_QOS
-        from polywear_ros.nodes.oor_estimator import OOR_QOS
+        from polywear_ros.nodes.base import ALERT_QOS, OOR_QOS, SAMPLE_QOS
 
         self.taps = _Taps()
         self.context = rclpy.Context()
