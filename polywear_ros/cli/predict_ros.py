@@ -253,7 +253,8 @@ def run_over_ros(cfg: Any, folder: Path, progress: bool | None = None) -> Any:
     from polywear_ros.cli.launcher import NodeSpec, Suite
     from polywear_ros.physics.dynamics import load_model
     from polywear_ros.programs.prediction.plans import iteration_plans
-    from polywear_ros.programs.prediction.predict import prediction_result, progress_bar
+    from polywear_ros.programs.prediction.predict import prediction_result
+    from polywear_ros.programs.progress import progress_bar
 
     model = load_model(cfg.model_config)
     wheels = tuple(model.wheel_ids)
@@ -277,7 +278,9 @@ def run_over_ros(cfg: Any, folder: Path, progress: bool | None = None) -> Any:
         workers = Suite([NodeSpec(n, n, params_file=files[n]) for n in _NODES[:2]], output=log)
         driver = Suite([NodeSpec(_NODES[2], _NODES[2], params_file=files[_NODES[2]])], output=log)
         suites = {"workers": workers, "driver": driver}
-        bar = progress_bar(n_iter, progress, "polywear predict --over-ros")
+        bar = progress_bar(
+            n_iter, enabled=progress, desc="polywear predict --over-ros", unit="iteration"
+        )
         try:
             workers.start()
             deadline = time.monotonic() + _STARTUP_TIMEOUT_S

@@ -24,7 +24,6 @@ Speed, track and k may change per iteration (a scalar or one value per iteration
 from __future__ import annotations
 
 import math
-import sys
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
@@ -56,8 +55,9 @@ from polywear_ros.programs.prediction.wear_run import (
     iteration_distance_m,
     simulate_wear,
 )
+from polywear_ros.programs.progress import progress_bar
 
-__all__ = ["PredictResult", "predict", "prediction_result", "progress_bar", "run_prediction"]
+__all__ = ["PredictResult", "predict", "prediction_result", "run_prediction"]
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -109,30 +109,6 @@ def _ro(a: npt.ArrayLike, dtype: Any = np.float64) -> npt.NDArray[Any]:
     out: npt.NDArray[Any] = np.array(a, dtype=dtype)
     out.setflags(write=False)
     return out
-
-
-def progress_bar(total: float, enabled: bool | None, desc: str) -> Any:
-    """A tqdm bar on stderr counting revolutions (or iterations) of a prediction run.
-
-    Args:
-        total: Count at the end.
-        enabled: Show it; None shows it only when stderr is a terminal.
-        desc: Text in front of the bar.
-
-    Returns:
-        The tqdm bar (``update``, ``close``).
-    """
-    from tqdm import tqdm  # noqa: PLC0415
-
-    disable = (not sys.stderr.isatty()) if enabled is None else not enabled
-    return tqdm(
-        total=total,
-        desc=desc,
-        unit="rev",
-        disable=disable,
-        leave=False,
-        bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} rev [{elapsed}<{remaining}]",
-    )
 
 
 def run_prediction(
@@ -241,7 +217,9 @@ def run_prediction(
             loop, Path(state_file), wheels, fingerprint, plans, initial
         )
     start = min(start, n_iter)
-    bar = progress_bar((n_iter - start) * n_rev, progress, "polywear predict")
+    bar = progress_bar(
+        (n_iter - start) * n_rev, enabled=progress, desc="polywear predict", unit="rev"
+    )
     try:
         for i in range(start, n_iter):
             plan = plans[i]

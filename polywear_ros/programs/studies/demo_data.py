@@ -24,7 +24,6 @@ from __future__ import annotations
 import json
 import math
 import shutil
-import sys
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -37,6 +36,7 @@ from scipy import signal as sps
 from polywear_ros.core.errors import ConfigError, InputError
 from polywear_ros.io.config import ParamSpec, load_parameter_file, validate_parameters
 from polywear_ros.physics.oor.profile import GRID_SIZE, runout, theta_grid
+from polywear_ros.programs.progress import progress_bar
 
 __all__ = [
     "AXLEBOX_TOPIC",
@@ -414,20 +414,6 @@ def wheel_profiles(
 # --------------------------------------------------------------------------------------------
 
 
-def _progress(total: float, enabled: bool | None) -> Any:
-    from tqdm import tqdm  # noqa: PLC0415
-
-    disable = (not sys.stderr.isatty()) if enabled is None else not enabled
-    return tqdm(
-        total=total,
-        desc="demo bag: simulating",
-        unit="s",
-        disable=disable,
-        leave=False,
-        bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} s simulated [{elapsed}<{remaining}]",
-    )
-
-
 def simulate_channels(
     cfg: DemoBagConfig,
     model: Any,
@@ -467,7 +453,13 @@ def simulate_channels(
     done = 0
     lost = False
     oor = {w: np.asarray(p, dtype=np.float64) for w, p in profiles.items()}
-    with _progress(n_total / rate, progress) as bar:
+    with progress_bar(
+        n_total / rate,
+        enabled=progress,
+        desc="demo bag: simulating",
+        unit="s",
+        unit_text="s simulated",
+    ) as bar:
         while done < n_total:
             n = min(round(CHUNK_S * rate), n_total - done)
             res = simulate(

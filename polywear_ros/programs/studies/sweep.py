@@ -37,7 +37,6 @@ import logging
 import math
 import os
 import pickle
-import sys
 from collections import Counter
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -48,6 +47,7 @@ import numpy as np
 import numpy.typing as npt
 
 from polywear_ros.core.errors import InputError, SweepError
+from polywear_ros.programs.progress import progress_bar
 
 if TYPE_CHECKING:
     from distributed import LocalCluster
@@ -243,15 +243,6 @@ def _task_error(task: SweepTask, exc: BaseException) -> SweepError:
     )
 
 
-def _progress_bar(total: int, progress: bool) -> Any:
-    from tqdm import tqdm  # noqa: PLC0415 - only needed while a sweep runs
-
-    # disable=None: tqdm turns itself off when stderr is not a terminal.
-    return tqdm(
-        total=total, desc="sweep", unit="task", file=sys.stderr, disable=None if progress else True
-    )
-
-
 def _restore_environ(name: str, value: str | None) -> None:
     if value is None:
         os.environ.pop(name, None)
@@ -321,7 +312,9 @@ def _run_serial(
     function: Callable[[dict[str, Any], int], R], tasks: list[SweepTask], progress: bool
 ) -> list[R]:
     results: list[R] = []
-    with _progress_bar(len(tasks), progress) as bar:
+    with progress_bar(
+        len(tasks), enabled=None if progress else False, desc="sweep", unit="task"
+    ) as bar:
         for task in tasks:
             try:
                 results.append(function(dict(task.parameters), task.seed))
@@ -361,7 +354,9 @@ def _run_on_client(
     )
     by_key: dict[str, Any] = {}
     try:
-        with _progress_bar(len(tasks), progress) as bar:
+        with progress_bar(
+            len(tasks), enabled=None if progress else False, desc="sweep", unit="task"
+        ) as bar:
             done = as_completed(futures, loop=client.loop, with_results=True, raise_errors=False)
             for future, result in done:
                 if future.status == "error":
