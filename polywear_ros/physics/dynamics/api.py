@@ -20,7 +20,7 @@ import yaml
 
 from polywear_ros.core.errors import ConfigError, InputError, ModelError
 from polywear_ros.physics.contact.creep import creep_force_kernel
-from polywear_ros.physics.dynamics.integrator import MAX_STEP_S, output_plan, rk4_run
+from polywear_ros.physics.dynamics.integrator import MAX_STEP_S, output_plan
 from polywear_ros.physics.dynamics.linearize import evaluate, frf, linearize, static_equilibrium
 from polywear_ros.physics.dynamics.registry import Curve, build_model
 from polywear_ros.physics.dynamics.tables import oor_table, track_table
@@ -307,13 +307,12 @@ def simulate(  # noqa: PLR0917 - the documented signature
     The equilibrium is found at the start position (the rail heights and the OOR under the
     contacts at t = 0), so a track that does not start at zero height gives no start jump.
 
-    Classical RK4 at a fixed step in one numba loop
-    (:func:`polywear_ros.physics.dynamics.integrator.
-    rk4_run`); the step is reduced, if needed, so that it divides the output period and the
-    outputs are exact samples of the integrated solution. The irregularity is read under the
-    contacts at x = start_distance_m + V t, the OOR at the wheel's material angle
-    theta = phi(t) mod 2 pi (MODELS.md). A lost contact gives N = 0 (never negative, never NaN),
-    a :class:`ContactLossWarning` and ``contact_lost=True``.
+    Classical RK4 at a fixed step in one numba loop (the model's cached ``run``, which inlines
+    :func:`polywear_ros.physics.dynamics.integrator.rk4_loop`); the step is reduced, if needed,
+    so that it divides the output period and the outputs are exact samples of the integrated
+    solution. The irregularity is read under the contacts at x = start_distance_m + V t, the
+    OOR at the wheel's material angle theta = phi(t) mod 2 pi (MODELS.md). A lost contact gives
+    N = 0 (never negative, never NaN), a :class:`ContactLossWarning` and ``contact_lost=True``.
 
     Args:
         model: A model from :func:`load_model`.
@@ -364,8 +363,8 @@ def simulate(  # noqa: PLR0917 - the documented signature
                 "initial_state", initial_state, f"a finite state of shape ({model.n_state},)"
             )
     plan = output_plan(distance / speed, dt, rate)
-    t, ys, ds, n_valid = rk4_run(
-        model.rhs, y0, p, irr, otab, 0.0, plan.dt_s, plan.n_sub, plan.n_out, model.n_diag
+    t, ys, ds, n_valid = model.run(
+        y0, p, irr, otab, 0.0, plan.dt_s, plan.n_sub, plan.n_out, model.n_diag
     )
     if n_valid < plan.n_out or not np.all(np.isfinite(ds)):
         raise ModelError(

@@ -7,11 +7,32 @@ Every model supplies a right-hand side with the one signature
 (numba ``njit``; ``t`` time in s, ``y`` the state, ``p`` the model's float64 parameter vector,
 ``irr`` the (4, M) track table of :mod:`polywear_ros.physics.dynamics.tables`, ``oor`` the
 (wheels, N) radius-deviation table; it writes the state derivative into ``dydt`` and the output
-quantities of the model's diagnostic layout into ``diag``). :func:`rk4_run` integrates it with
+quantities of the model's diagnostic layout into ``diag``). :func:`rk4_loop` integrates it with
 the classical fourth-order Runge-Kutta scheme at a fixed step inside one compiled loop and keeps
 one sample of the state and the diagnostics every ``n_sub`` steps, so the output is exactly
 decimated (no interpolation): the step is chosen by :func:`output_plan` to divide the output
 period.
+
+Structure, for numba's on-disk cache (``NUMBA_CACHE_DIR``): a compiled function can be cached
+only if every argument type can be found again in a new process; a right-hand side passed as an
+argument is a dispatcher-typed argument, which numba never finds in its cache index (it
+compiled again in every process, about 4 s for the locomotive, while the index grew by one entry
+per process). So the loop is written once here as ``@njit(inline="always")`` with the
+right-hand side as its first argument, and every model module has its own module-level entry
+point
+
+    @numba.njit(cache=True)
+    def run(y0, p, irr, oor, t0, dt, n_sub, n_out, n_diag):
+        return rk4_loop(rhs, y0, p, irr, oor, t0, dt, n_sub, n_out, n_diag)
+
+whose arguments are arrays and numbers only: numba inlines the loop into it at the IR level, with
+the model's ``rhs`` a global of that module, so the entry point (and the ``rhs`` it calls, also
+cached) loads from the cache in a new process. A factory returning a closure over ``rhs`` would
+be cached under one name for all models with the closure pickled into the index key, which is
+why each model writes its three-line entry point. numba keys a cache entry on the source file of
+the cached function only: after editing this loop (or :mod:`~polywear_ros.physics.dynamics.tables`
+or :mod:`~polywear_ros.physics.dynamics.wheel_rail`, inlined into the right-hand sides), clear
+``NUMBA_CACHE_DIR``.
 """
 
 from __future__ import annotations
@@ -24,19 +45,14 @@ import numpy.typing as npt
 
 from polywear_ros.core.errors import InputError
 
-__all__ = ["MAX_STEP_S", "OutputPlan", "output_plan", "rk4_run"]
+__all__ = ["MAX_STEP_S", "OutputPlan", "output_plan", "rk4_loop"]
 
 MAX_STEP_S = 1e-4
 """Largest step accepted without ``allow_large_step`` (DESIGN.md 6, dynamics/)."""
 
 
-# Not cached on disk: numba cannot find a cached overload for a dispatcher-typed argument in a
-# new process (it compiled again every time while its index grew by one entry per process and
-# per model), and an index entry of a model whose source has changed makes saving fail with
-# "ReferenceError: underlying object has vanished". The model right-hand sides stay cached;
-# this loop compiles once per process and model (about 1-3 s).
-@numba.njit(cache=False)
-def rk4_run(  # noqa: PLR0917 - stable positional signature for numba code
+@numba.njit(inline="always")
+def rk4_loop(  # noqa: PLR0917 - stable positional signature for numba code
     rhs,
     y0: npt.NDArray[np.float64],
     p: npt.NDArray[np.float64],
@@ -48,10 +64,11 @@ def rk4_run(  # noqa: PLR0917 - stable positional signature for numba code
     n_out: int,
     n_diag: int,
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], int]:
-    """Classical RK4 with fixed step ``dt``; a sample every ``n_sub`` steps (numba njit).
+    """Classical RK4 with fixed step ``dt``; a sample every ``n_sub`` steps (numba, inlined).
 
-    The diagnostics of a sample are those of the first stage of the step that starts there
-    (the right-hand side at the sampled state), so sampling costs no extra evaluation.
+    Called only from a model's cached ``run`` entry point (module docstring). The diagnostics
+    of a sample are those of the first stage of the step that starts there (the right-hand side
+    at the sampled state), so sampling costs no extra evaluation.
 
     Args:
         rhs: The model's njit right-hand side (signature in the module docstring).

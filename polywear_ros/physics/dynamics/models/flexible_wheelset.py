@@ -58,6 +58,7 @@ import numpy.typing as npt
 
 from polywear_ros.core.errors import ConfigError, InputError
 from polywear_ros.core.validation import finite_array
+from polywear_ros.physics.dynamics.integrator import rk4_loop
 from polywear_ros.physics.dynamics.models import wheelset_cosleeper as rws
 from polywear_ros.physics.dynamics.models.wheelset_cosleeper import P_AD as P_ADELTA
 from polywear_ros.physics.dynamics.models.wheelset_cosleeper import (
@@ -304,6 +305,12 @@ def rhs(  # noqa: PLR0917 - one flat numba kernel, the integrator's signature
         diag[kd + 2] = az + s * d * aroll
 
 
+@numba.njit(cache=True)
+def run(y0, p, irr, oor, t0, dt, n_sub, n_out, n_diag):  # noqa: PLR0917 - as rk4_loop
+    """This model's cached RK4 entry point (:mod:`~polywear_ros.physics.dynamics.integrator`)."""
+    return rk4_loop(rhs, y0, p, irr, oor, t0, dt, n_sub, n_out, n_diag)
+
+
 @dataclass(frozen=True)
 class ModeSpec:
     """One modal coordinate of the flexible wheelset.
@@ -467,6 +474,11 @@ class FlexibleWheelset:
     def contact(self) -> ContactSetup:
         """Hertz/Kalker constants of the wheel-rail pair."""
         return self.rigid.contact
+
+    @property
+    def run(self) -> Any:
+        """The model's cached RK4 entry point (:mod:`~polywear_ros.physics.dynamics.integrator`)."""
+        return run
 
     @property
     def rhs(self) -> Any:

@@ -74,6 +74,7 @@ import numpy as np
 import numpy.typing as npt
 
 from polywear_ros.core.errors import ConfigError, InputError
+from polywear_ros.physics.dynamics.integrator import rk4_loop
 from polywear_ros.physics.dynamics.registry import Curve, nest_parameters, register_model
 from polywear_ros.physics.dynamics.tables import periodic_interp, track_interp
 from polywear_ros.physics.dynamics.wheel_rail import (
@@ -605,6 +606,12 @@ def rhs(  # noqa: PLR0917 - the integrator's signature
         diag[k + 2] = acc[b, 2] + acc[b, 3] * ry - alpha_y * rx
 
 
+@numba.njit(cache=True)
+def run(y0, p, irr, oor, t0, dt, n_sub, n_out, n_diag):  # noqa: PLR0917 - as rk4_loop
+    """This model's cached RK4 entry point (:mod:`~polywear_ros.physics.dynamics.integrator`)."""
+    return rk4_loop(rhs, y0, p, irr, oor, t0, dt, n_sub, n_out, n_diag)
+
+
 @dataclass(frozen=True)
 class CurveTrack(Curve):
     """A curve with linear transitions (seed Table 5-2): straight, ramp, circular arc, ramp.
@@ -786,6 +793,11 @@ class Locomotive:
     spin_rate_indices: tuple[int, ...] = tuple(NQ + int(j) for j in PHI_INDEX)
     state_names: tuple[str, ...] = STATE_NAMES
     flange_diag_base: int = FLANGE_BASE
+
+    @property
+    def run(self) -> Any:
+        """The model's cached RK4 entry point (:mod:`~polywear_ros.physics.dynamics.integrator`)."""
+        return run
 
     @property
     def rhs(self) -> Any:

@@ -49,6 +49,7 @@ import numpy as np
 import numpy.typing as npt
 
 from polywear_ros.core.errors import ConfigError
+from polywear_ros.physics.dynamics.integrator import rk4_loop
 from polywear_ros.physics.dynamics.registry import Curve, nest_parameters, register_model
 from polywear_ros.physics.dynamics.tables import periodic_interp, track_interp
 from polywear_ros.physics.dynamics.wheel_rail import (
@@ -294,6 +295,12 @@ def rhs(  # noqa: PLR0917 - the integrator's stable signature
         diag[k + 2] = az + s * d * aroll
 
 
+@numba.njit(cache=True)
+def run(y0, p, irr, oor, t0, dt, n_sub, n_out, n_diag):  # noqa: PLR0917 - as rk4_loop
+    """This model's cached RK4 entry point (:mod:`~polywear_ros.physics.dynamics.integrator`)."""
+    return rk4_loop(rhs, y0, p, irr, oor, t0, dt, n_sub, n_out, n_diag)
+
+
 def _flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     out: dict[str, Any] = {}
     for key, value in tree.items():
@@ -364,6 +371,11 @@ class WheelsetCosleeper:
     rolling_angle_index: tuple[int, ...] = (PHI, PHI)
     spin_rate_index: int = OMEGA
     extra: Mapping[str, Any] = field(default_factory=dict)
+
+    @property
+    def run(self) -> Any:
+        """The model's cached RK4 entry point (:mod:`~polywear_ros.physics.dynamics.integrator`)."""
+        return run
 
     @property
     def rhs(self) -> Any:
