@@ -19,8 +19,12 @@ its numba right-hand side and a parameter file in config/:
   wheelset on beam rails over discrete sleepers, seed Table 7-1, a moving load
   (config/wheelset_flexible_track.yaml).
 
-Shared pieces every model reuses: the RK4 loop
-(:mod:`~polywear_ros.physics.dynamics.integrator`), the excitation tables
+Shared pieces every model reuses: the base class
+:class:`~polywear_ros.physics.dynamics.registry.DynamicsModel` (every model subclasses it; its
+optional features, e.g. the flange-diagnostic layout, are declared there), the parameter
+validation and the parameter vector's head of run and contact slots
+(:mod:`~polywear_ros.physics.dynamics.parameters`), the RK4 loop inlined into each model's cached
+run entry point (:mod:`~polywear_ros.physics.dynamics.integrator`), the excitation tables
 (:mod:`~polywear_ros.physics.dynamics.tables`), the wheel-rail contact
 (:mod:`~polywear_ros.physics.dynamics.wheel_rail`) and the equilibrium/linearization
 (:mod:`~polywear_ros.physics.dynamics.linearize`).

@@ -21,8 +21,14 @@ import yaml
 from polywear_ros.core.errors import ConfigError, InputError, ModelError
 from polywear_ros.physics.contact.creep import creep_force_kernel
 from polywear_ros.physics.dynamics.integrator import MAX_STEP_S, output_plan
-from polywear_ros.physics.dynamics.linearize import evaluate, frf, linearize, static_equilibrium
-from polywear_ros.physics.dynamics.registry import Curve, build_model
+from polywear_ros.physics.dynamics.linearize import (
+    LinearSystem,
+    evaluate,
+    frf,
+    linearize,
+    static_equilibrium,
+)
+from polywear_ros.physics.dynamics.registry import Curve, DynamicsModel, build_model
 from polywear_ros.physics.dynamics.tables import oor_table, track_table
 from polywear_ros.physics.dynamics.wheel_rail import (
     BOX_ACC_X,
@@ -80,7 +86,7 @@ class ContactLossWarning(UserWarning):
     """A wheel lost contact with the rail (N = 0) during a simulation."""
 
 
-def load_model(config: str | Path | Mapping[str, Any]) -> Any:
+def load_model(config: str | Path | Mapping[str, Any]) -> DynamicsModel:
     """Build a dynamics model from a parameter file or its loaded content.
 
     The file is a ROS 2 parameter file (``/**: {ros__parameters: {dynamics: {...}}}``) whose
@@ -91,7 +97,7 @@ def load_model(config: str | Path | Mapping[str, Any]) -> Any:
         config: Path of the YAML file, or the loaded mapping.
 
     Returns:
-        The built model (e.g.
+        The built :class:`~polywear_ros.physics.dynamics.registry.DynamicsModel` (e.g.
         :class:`polywear_ros.physics.dynamics.models.wheelset_cosleeper.WheelsetCosleeper`).
 
     Raises:
@@ -271,7 +277,7 @@ def _finite(name: str, value: Any, unit: str) -> float:
 
 
 def _check_model(model: Any) -> None:
-    if not hasattr(model, "rhs") or not hasattr(model, "parameter_vector"):
+    if not isinstance(model, DynamicsModel):
         raise InputError("model", model, "a model from polywear_ros.physics.dynamics.load_model")
 
 
@@ -287,7 +293,7 @@ def _check_curve(curve: Any) -> Curve | None:
 
 
 def simulate(  # noqa: PLR0917 - the documented signature
-    model: Any,
+    model: DynamicsModel,
     speed_mps: float,
     distance_m: float,
     irregularity: Any = None,
@@ -376,7 +382,7 @@ def simulate(  # noqa: PLR0917 - the documented signature
     lost_any = False
     static_n: dict[str, float] = {}
     _, diag_eq = _diag_at(model, p, equilibrium, irr, otab)
-    flange_base = getattr(model, "flange_diag_base", None)
+    flange_base = model.flange_diag_base
     for w, wid in enumerate(model.wheel_ids):
         k = w * WHEEL_DIAG
         n = np.maximum(ds[:, k + D_N], 0.0)
@@ -422,7 +428,7 @@ def simulate(  # noqa: PLR0917 - the documented signature
         for j, bid in enumerate(model.axle_end_ids())
     }
     base += len(model.axle_end_ids()) * BOX_DIAG
-    point_ids = model.body_point_ids() if hasattr(model, "body_point_ids") else ()
+    point_ids = model.body_point_ids()
     bodies = {
         pid: BodyAcceleration(
             vertical_mps2=ds[:, base + j * BOX_DIAG + BOX_ACC_Z],
@@ -458,7 +464,7 @@ def simulate(  # noqa: PLR0917 - the documented signature
 
 
 def _diag_at(
-    model: Any,
+    model: DynamicsModel,
     p: FloatArray,
     y: FloatArray,
     irr: FloatArray | None = None,
@@ -468,7 +474,7 @@ def _diag_at(
 
 
 def _wear_gradient(
-    model: Any, diag_eq: FloatArray, w: int, speed: float, wear_model: str
+    model: DynamicsModel, diag_eq: FloatArray, w: int, speed: float, wear_model: str
 ) -> FloatArray:
     """d(wear depth)/d(N, xi_x, xi_y, spin) of wheel w at the equilibrium (central differences)."""
     from polywear_ros.physics.wear.global_ import global_wear_depth  # noqa: PLC0415 - optional output
@@ -509,16 +515,14 @@ def _wear_gradient(
 
 
 def _input_weights(
-    model: Any,
+    model: DynamicsModel,
     input_names: Sequence[str],
     excitation: str,
     speed: float,
     f: FloatArray,
 ) -> npt.NDArray[np.complex128]:
     """Weights (inputs, nf) of the linear inputs for one excitation name."""
-    delays = {}
-    if hasattr(model, "rail_inputs"):
-        delays = {suffix: offset / speed for suffix, _, offset in model.rail_inputs()}
+    delays = {suffix: offset / speed for suffix, _, offset in model.rail_inputs()}
     w = np.zeros((len(input_names), f.size), dtype=np.complex128)
     for j, name in enumerate(input_names):
         if excitation == "rail_vertical" and name.startswith("rail_vertical_"):
@@ -531,11 +535,11 @@ def _input_weights(
 
 #: The last few linearizations, by model and parameter vector: the FRFs of several excitations
 #: (e.g. ``oor_<wheel>`` for every wheel of a vehicle) share one equilibrium and one Jacobian.
-_LINEARIZED: dict[tuple[int, bytes], tuple[Any, Any, Any]] = {}
+_LINEARIZED: dict[tuple[int, bytes], tuple[DynamicsModel, FloatArray, LinearSystem]] = {}
 _LINEARIZED_MAX = 16
 
 
-def _linearized(model: Any, p: npt.NDArray[np.float64]) -> tuple[Any, Any]:
+def _linearized(model: DynamicsModel, p: FloatArray) -> tuple[FloatArray, LinearSystem]:
     """Static equilibrium and linearization of ``model`` at ``p``, memoized (exact key)."""
     key = (id(model), np.ascontiguousarray(p, dtype=np.float64).tobytes())
     hit = _LINEARIZED.get(key)
@@ -550,7 +554,7 @@ def _linearized(model: Any, p: npt.NDArray[np.float64]) -> tuple[Any, Any]:
 
 
 def frequency_response(
-    model: Any,
+    model: DynamicsModel,
     speed_mps: float,
     frequencies_hz: npt.ArrayLike,
     excitation: str,
@@ -621,9 +625,8 @@ def frequency_response(
     for name in outputs:
         if name not in FRF_OUTPUTS:
             raise InputError("outputs", name, f"names among {', '.join(FRF_OUTPUTS)}")
-    p = model.parameter_vector(speed, torque, crv)
-    if hasattr(model, "linearization_vector"):  # e.g. the mean track without sleeper passing
-        p = model.linearization_vector(p)
+    # e.g. the mean track without sleeper passing
+    p = model.linearization_vector(model.parameter_vector(speed, torque, crv))
     eq, system = _linearized(model, p)
     h = frf(system, f, _input_weights(model, system.input_names, excitation, speed, f))
     result: dict[str, npt.NDArray[np.complex128]] = {}

@@ -20,12 +20,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from polywear_ros.core.errors import ModelError
+from polywear_ros.physics.dynamics.registry import DynamicsModel
 
 __all__ = ["LinearSystem", "evaluate", "frf", "linearize", "static_equilibrium"]
 
@@ -36,12 +36,12 @@ _VEL_STEP = 1e-6  # m/s or rad/s
 _INPUT_STEP = 1e-8  # m
 
 
-def _tables(model: Any, n_irr_rows: int = 4) -> tuple[FloatArray, FloatArray]:
+def _tables(model: DynamicsModel, n_irr_rows: int = 4) -> tuple[FloatArray, FloatArray]:
     return np.zeros((n_irr_rows, 2)), np.zeros((len(model.wheel_ids), 2))
 
 
 def evaluate(  # noqa: PLR0917 - positional like the numba rhs
-    model: Any,
+    model: DynamicsModel,
     p: FloatArray,
     y: FloatArray,
     irr: FloatArray | None = None,
@@ -77,7 +77,7 @@ def evaluate(  # noqa: PLR0917 - positional like the numba rhs
 
 
 def static_equilibrium(
-    model: Any,
+    model: DynamicsModel,
     p: FloatArray,
     max_iterations: int = 100,
     tolerance: float = 1e-10,
@@ -152,7 +152,7 @@ def _converged(r: FloatArray, tolerance: float) -> bool:
 
 
 def _newton(  # noqa: PLR0917 - internal helper
-    model: Any,
+    model: DynamicsModel,
     p: FloatArray,
     y: FloatArray,
     unknowns: npt.NDArray[np.intp],
@@ -164,7 +164,7 @@ def _newton(  # noqa: PLR0917 - internal helper
     tolerance: float,
 ) -> tuple[FloatArray, FloatArray]:
     """Damped Newton from u; returns (unknowns, residual accelerations)."""
-    spin_rates = getattr(model, "spin_rate_indices", (model.spin_rate_index,))
+    spin_rates = model.spin_rate_indices
     steps = np.where(np.isin(unknowns, spin_rates), _VEL_STEP, _POS_STEP)
 
     def residual(v: FloatArray) -> FloatArray:
@@ -226,7 +226,7 @@ class LinearSystem:
         return np.asarray(ev[np.argsort(np.abs(ev.imag))], dtype=np.complex128)
 
 
-def linearize(model: Any, p: FloatArray, equilibrium: FloatArray) -> LinearSystem:
+def linearize(model: DynamicsModel, p: FloatArray, equilibrium: FloatArray) -> LinearSystem:
     """Central-difference linearization about an equilibrium.
 
     Args:
@@ -255,7 +255,7 @@ def linearize(model: Any, p: FloatArray, equilibrium: FloatArray) -> LinearSyste
     # Rail inputs: one pair (left, right) for the whole model, or one pair per axle for a
     # model with several axles (``rail_inputs()``: (axle suffix, index of the axle's
     # irregularity multiplier in p, distance behind the reference contact in m) per axle).
-    rail_inputs = model.rail_inputs() if hasattr(model, "rail_inputs") else ()
+    rail_inputs = model.rail_inputs()
     if rail_inputs:
         rail = [
             (f"rail_vertical_{side}_{suffix}", row, mask)

@@ -11,9 +11,11 @@ curvatures, so they are evaluated once (:func:`contact_setup`).
 
 Diagnostic layout (the same for every model so that :func:`polywear_ros.physics.dynamics.simulate`
 can read any of them): ``WHEEL_DIAG`` columns per wheel, wheels first, then ``BOX_DIAG``
-columns per axle end, then model-specific columns. A model with flange contact
-(:func:`flange_contact`) writes ``FLANGE_DIAG`` columns per wheel from its attribute
-``flange_diag_base`` on, and adds the flange's lateral force to ``D_FY_TOTAL``.
+columns per axle end, then model-specific columns (:func:`write_wheel_diag` writes a wheel's).
+A model with flange contact (:func:`flange_contact`) writes ``FLANGE_DIAG`` columns per wheel
+from its attribute ``flange_diag_base`` on (None for the models without, see
+:class:`polywear_ros.physics.dynamics.registry.DynamicsModel`), and adds the flange's lateral
+force to ``D_FY_TOTAL``.
 """
 
 from __future__ import annotations
@@ -22,6 +24,8 @@ import math
 from dataclasses import dataclass
 
 import numba
+import numpy as np
+import numpy.typing as npt
 
 from polywear_ros.physics.contact.creep import creep_force_kernel
 from polywear_ros.physics.contact.hertz import contact_patch, hertz_constant
@@ -53,6 +57,7 @@ __all__ = [
     "contact_setup",
     "flange_contact",
     "wheel_contact",
+    "write_wheel_diag",
 ]
 
 # Per-wheel diagnostic columns.
@@ -211,6 +216,49 @@ def wheel_contact(  # noqa: PLR0917 - numba helper with positional arguments
     b = b_d * sd
     fx, fy = creep_force_kernel(a, b, n, xi_x, xi_y, spin, friction, shear_modulus, c11, c22, c23)
     return n, a, b, fx, fy
+
+
+@numba.njit(cache=True, inline="always")
+def write_wheel_diag(  # noqa: PLR0917 - numba helper with positional arguments
+    diag: npt.NDArray[np.float64],
+    k: int,
+    n: float,
+    xi_x: float,
+    xi_y: float,
+    spin: float,
+    a: float,
+    b: float,
+    fx: float,
+    fy: float,
+    f_lateral: float,
+    r_c: float,
+) -> None:
+    """Write one wheel's ``WHEEL_DIAG`` columns from column k (numba njit).
+
+    Args:
+        diag: The model's diagnostics.
+        k: First column of the wheel (wheel index times WHEEL_DIAG).
+        n: Normal force (N).
+        xi_x: Longitudinal creepage (-).
+        xi_y: Lateral creepage (-).
+        spin: Spin creepage (1/m).
+        a: Semi-axis along x (m).
+        b: Lateral semi-axis (m).
+        fx: Longitudinal creep force (N).
+        fy: Lateral creep force (N).
+        f_lateral: Lateral wheel-rail force, creep + normal-force component (N).
+        r_c: Rolling radius at the contact (m).
+    """
+    diag[k + D_N] = n
+    diag[k + D_XI_X] = xi_x
+    diag[k + D_XI_Y] = xi_y
+    diag[k + D_SPIN] = spin
+    diag[k + D_A] = a
+    diag[k + D_B] = b
+    diag[k + D_FX] = fx
+    diag[k + D_FY] = fy
+    diag[k + D_FY_TOTAL] = f_lateral
+    diag[k + D_RC] = r_c
 
 
 @numba.njit(cache=True, inline="always")

@@ -52,22 +52,51 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numba
 import numpy as np
 import numpy.typing as npt
 
-from polywear_ros.core.errors import ConfigError, InputError
+from polywear_ros.core.errors import InputError
 from polywear_ros.physics.dynamics.integrator import rk4_loop
-from polywear_ros.physics.dynamics.registry import Curve, nest_parameters, register_model
+from polywear_ros.physics.dynamics.models import wheelset_cosleeper as rws
+from polywear_ros.physics.dynamics.models.wheelset_cosleeper import (
+    N_WHEELSET_PARAM,
+    P_FY_CURVE,
+    P_KAPPA,
+    add_wheel_forces,
+    pack_rigid_wheelset,
+    rigid_wheelset_motion,
+)
+from polywear_ros.physics.dynamics.parameters import (
+    CONTACT_SPECS,
+    P_B0,
+    P_DELTA0,
+    P_GAMMA,
+    P_IRR_DX,
+    P_IRR_X0,
+    P_R0,
+    P_TORQUE,
+    P_V,
+    P_X0,
+    OptionSpec,
+    ParameterSpec,
+    contact_forces,
+    contact_from_parameters,
+    validate_parameters,
+)
+from polywear_ros.physics.dynamics.registry import (
+    Curve,
+    DynamicsModel,
+    register_model,
+)
 from polywear_ros.physics.dynamics.tables import periodic_interp, track_interp
 from polywear_ros.physics.dynamics.wheel_rail import (
     BOX_DIAG,
     WHEEL_DIAG,
     ContactSetup,
-    contact_setup,
-    wheel_contact,
+    write_wheel_diag,
 )
 
 __all__ = [
@@ -85,39 +114,9 @@ X_W, Y_W, Z_W, ROLL_W, YAW_W, PHI = range(6)
 NQ_WHEELSET = 6
 N_DIAG = 2 * WHEEL_DIAG + 2 * BOX_DIAG
 
+# Parameter vector: the head and the rigid wheelset's slots of wheelset_cosleeper, then the
+# track's.
 (
-    P_V,
-    P_R0,
-    P_B0,
-    P_D,
-    P_MW,
-    P_IXX,
-    P_IYY,
-    P_IZZ,
-    P_KX,
-    P_KY,
-    P_KZ,
-    P_CX,
-    P_CY,
-    P_CZ,
-    P_N0,
-    P_DELTA0,
-    P_CH,
-    P_AD,
-    P_BD,
-    P_C11,
-    P_C22,
-    P_C23,
-    P_G,
-    P_MU,
-    P_GAMMA,
-    P_TORQUE,
-    P_KAPPA,
-    P_FY_CURVE,
-    P_IRR_X0,
-    P_IRR_DX,
-    P_X0,
-    P_LONG,
     P_NV,
     P_NL,
     P_NS,
@@ -137,52 +136,37 @@ N_DIAG = 2 * WHEEL_DIAG + 2 * BOX_DIAG
     P_ISXX,
     P_KBZ,
     P_CBZ,
-) = range(51)
-N_PARAM = 51
+) = range(N_WHEELSET_PARAM, N_WHEELSET_PARAM + 19)
+N_PARAM = N_WHEELSET_PARAM + 19
 
-PARAMETER_SPECS: dict[str, tuple[str, float, bool]] = {
-    "gravity_mps2": ("m/s^2", 0.0, True),
-    "wheelset.mass_kg": ("kg", 0.0, False),
-    "wheelset.radius_m": ("m", 0.0, False),
-    "wheelset.ixx_kgm2": ("kg m^2", 0.0, False),
-    "wheelset.iyy_kgm2": ("kg m^2", 0.0, False),
-    "wheelset.izz_kgm2": ("kg m^2", 0.0, False),
-    "wheelset.contact_half_spacing_m": ("m", 0.0, False),
-    "primary.preload_n": ("N", 0.0, True),
-    "primary.half_spacing_m": ("m", 0.0, False),
-    "primary.kx_npm": ("N/m", 0.0, True),
-    "primary.ky_npm": ("N/m", 0.0, True),
-    "primary.kz_npm": ("N/m", 0.0, True),
-    "primary.cx_nspm": ("N s/m", 0.0, True),
-    "primary.cy_nspm": ("N s/m", 0.0, True),
-    "primary.cz_nspm": ("N s/m", 0.0, True),
-    "contact.youngs_modulus_pa": ("Pa", 0.0, False),
-    "contact.poisson_ratio": ("-", 0.0, True),
-    "contact.rail_crown_radius_m": ("m", 0.0, False),
-    "contact.wheel_transverse_radius_m": ("m", -math.inf, False),
-    "contact.conicity": ("-", 0.0, True),
-    "contact.friction": ("-", 0.0, True),
-    "drive.motor_inertia_kgm2": ("kg m^2", 0.0, True),
-    "rail.density_kgpm3": ("kg/m^3", 0.0, False),
-    "rail.youngs_modulus_pa": ("Pa", 0.0, False),
-    "rail.area_m2": ("m^2", 0.0, False),
-    "rail.i_vertical_m4": ("m^4", 0.0, False),
-    "rail.i_lateral_m4": ("m^4", 0.0, False),
-    "rail.damping_ratio": ("-", 0.0, True),
-    "rail.max_mode_frequency_hz": ("Hz", 0.0, False),
-    "pad.kz_npm": ("N/m", 0.0, False),
-    "pad.cz_nspm": ("N s/m", 0.0, True),
-    "pad.ky_npm": ("N/m", 0.0, False),
-    "pad.cy_nspm": ("N s/m", 0.0, True),
-    "sleeper.mass_kg": ("kg", 0.0, False),
-    "sleeper.ixx_kgm2": ("kg m^2", 0.0, False),
-    "sleeper.spacing_m": ("m", 0.0, False),
-    "ballast.kz_npm": ("N/m", 0.0, False),
-    "ballast.cz_nspm": ("N s/m", 0.0, True),
-    "track.bays": ("-", 2.0, True),
-    "track.beam_start_m": ("m", -math.inf, False),
+# The wheelset of wheelset_cosleeper (its wheelset, contact, drive, sleeper inertia and
+# vertical ballast specs), the rails and pads, the sleeper spacing and the beam section.
+PARAMETER_SPECS: dict[str, ParameterSpec] = {
+    **rws.WHEELSET_SPECS,
+    **CONTACT_SPECS,
+    **rws.DRIVE_SPECS,
+    "rail.density_kgpm3": ParameterSpec("kg/m^3", inclusive=False),
+    "rail.youngs_modulus_pa": ParameterSpec("Pa", inclusive=False),
+    "rail.area_m2": ParameterSpec("m^2", inclusive=False),
+    "rail.i_vertical_m4": ParameterSpec("m^4", inclusive=False),
+    "rail.i_lateral_m4": ParameterSpec("m^4", inclusive=False),
+    "rail.damping_ratio": ParameterSpec("-"),
+    "rail.max_mode_frequency_hz": ParameterSpec("Hz", inclusive=False),
+    "pad.kz_npm": ParameterSpec("N/m", inclusive=False),
+    "pad.cz_nspm": ParameterSpec("N s/m"),
+    "pad.ky_npm": ParameterSpec("N/m", inclusive=False),
+    "pad.cy_nspm": ParameterSpec("N s/m"),
+    **rws.SLEEPER_SPECS,
+    "sleeper.spacing_m": ParameterSpec("m", inclusive=False),
+    **{key: rws.BALLAST_SPECS[key] for key in ("ballast.kz_npm", "ballast.cz_nspm")},
+    "track.bays": ParameterSpec("-", 2.0, integer=True),
+    "track.beam_start_m": ParameterSpec("m", -math.inf, inclusive=False),
 }
 TRACK_KINDS = ("flexible", "rigid")
+OPTION_SPECS = {
+    **rws.LONGITUDINAL_OPTION,
+    "track.kind": OptionSpec("flexible", TRACK_KINDS, " or ".join(TRACK_KINDS)),
+}
 
 
 @numba.njit(cache=True, inline="always")
@@ -235,20 +219,16 @@ def rhs(  # noqa: PLR0917 - one flat numba kernel
     V = p[P_V]
     r0 = p[P_R0]
     b0 = p[P_B0]
-    d = p[P_D]
     br = p[P_BR]
     gamma = p[P_GAMMA]
     sin_g = math.sin(gamma)
-    kappa = p[P_KAPPA]
     length = p[P_LEN]
     xc = p[P_X0] + V * t
     vx = y[nq + X_W]
     vy = y[nq + Y_W]
-    vz = y[nq + Z_W]
     vroll = y[nq + ROLL_W]
-    vyaw = y[nq + YAW_W]
     omega = y[nq + PHI]
-    yaw_total = vyaw + V * kappa
+    yaw_total = y[nq + YAW_W] + V * p[P_KAPPA]
     for m in range(nq):
         dydt[m] = y[nq + m]
         dydt[nq + m] = 0.0  # generalized forces are summed into the accelerations first
@@ -258,13 +238,7 @@ def rhs(  # noqa: PLR0917 - one flat numba kernel
     on_beam = 0.0 < xi_c < length and nmax > 0
     if on_beam:
         _sines(math.pi * xi_c / length, nmax, sn)
-    fx_w = 0.0
-    fy_w = p[P_FY_CURVE]
-    fz_w = 0.0
-    mx_w = 0.0
-    my_w = p[P_TORQUE]
-    mz_w = 0.0
-    n0 = p[P_N0]
+    forces = (0.0, p[P_FY_CURVE], 0.0, 0.0, p[P_TORQUE], 0.0)
     for w in range(2):
         s = 1.0 if w == 0 else -1.0
         wz = 0.0
@@ -286,43 +260,15 @@ def rhs(  # noqa: PLR0917 - one flat numba kernel
         xi_x = (V + vx - s * b0 * yaw_total - omega * r_c) / V
         xi_y = (vy + r0 * vroll - vwy) / V - y[YAW_W]
         spin = -s * sin_g / r_c + yaw_total / V
-        n, a, b, fx, fy = wheel_contact(
-            delta,
-            xi_x,
-            xi_y,
-            spin,
-            p[P_CH],
-            p[P_AD],
-            p[P_BD],
-            p[P_MU],
-            p[P_G],
-            p[P_C11],
-            p[P_C22],
-            p[P_C23],
-        )
+        n, a, b, fx, fy = contact_forces(p, delta, xi_x, xi_y, spin)
         f_lat = fy - s * gamma * n
-        fx_w += fx
-        fy_w += f_lat
-        fz_w += n - n0
-        mx_w += s * b0 * n + r0 * f_lat
-        my_w -= r_c * fx
-        mz_w -= s * b0 * fx
+        forces = add_wheel_forces(forces, s, n, fx, f_lat, r_c, p)
         if on_beam:  # reactions on the rail: -N vertically, -F_lat laterally
             for j in range(nv):
                 dydt[nq + iv + w * nv + j] -= n * sn[j]
             for j in range(nl):
                 dydt[nq + il + w * nl + j] -= f_lat * sn[j]
-        k = w * WHEEL_DIAG
-        diag[k + 0] = n
-        diag[k + 1] = xi_x
-        diag[k + 2] = xi_y
-        diag[k + 3] = spin
-        diag[k + 4] = a
-        diag[k + 5] = b
-        diag[k + 6] = fx
-        diag[k + 7] = fy
-        diag[k + 8] = f_lat
-        diag[k + 9] = r_c
+        write_wheel_diag(diag, w * WHEEL_DIAG, n, xi_x, xi_y, spin, a, b, fx, fy, f_lat, r_c)
     # Sleepers: rail pads (rail seat at +-br) and ballast under each seat.
     kpz = p[P_KPZ]
     cpz = p[P_CPZ]
@@ -376,37 +322,7 @@ def rhs(  # noqa: PLR0917 - one flat numba kernel
             wj = math.sqrt(kj / mr)
             m = il + w * nl + j
             dydt[nq + m] = (dydt[nq + m] - kj * y[m]) / mr - 2.0 * zr * wj * y[nq + m]
-    # Primary suspension (frame held at its static place, preload in the reference).
-    kx = p[P_KX]
-    cx = p[P_CX]
-    kz = p[P_KZ]
-    cz = p[P_CZ]
-    fy_w -= 2.0 * (p[P_KY] * y[Y_W] + p[P_CY] * vy)
-    for w in range(2):
-        s = 1.0 if w == 0 else -1.0
-        fbx = -kx * (y[X_W] - s * d * y[YAW_W]) - cx * (vx - s * d * vyaw)
-        fbz = -kz * (y[Z_W] + s * d * y[ROLL_W]) - cz * (vz + s * d * vroll)
-        fx_w += fbx
-        fz_w += fbz
-        mz_w -= s * d * fbx
-        mx_w += s * d * fbz
-    ax = fx_w / p[P_MW] * p[P_LONG]
-    ay = fy_w / p[P_MW]
-    az = fz_w / p[P_MW]
-    aroll = mx_w / p[P_IXX]
-    ayaw = mz_w / p[P_IZZ]
-    dydt[nq + X_W] = ax
-    dydt[nq + Y_W] = ay
-    dydt[nq + Z_W] = az
-    dydt[nq + ROLL_W] = aroll
-    dydt[nq + YAW_W] = ayaw
-    dydt[nq + PHI] = my_w / p[P_IYY]
-    for w in range(2):
-        s = 1.0 if w == 0 else -1.0
-        k = 2 * WHEEL_DIAG + w * BOX_DIAG
-        diag[k + 0] = ax - s * d * ayaw
-        diag[k + 1] = ay
-        diag[k + 2] = az + s * d * aroll
+    rigid_wheelset_motion(forces, y, nq, PHI, p, dydt, diag)
 
 
 @numba.njit(cache=True)
@@ -415,57 +331,8 @@ def run(y0, p, irr, oor, t0, dt, n_sub, n_out, n_diag):  # noqa: PLR0917 - as rk
     return rk4_loop(rhs, y0, p, irr, oor, t0, dt, n_sub, n_out, n_diag)
 
 
-def _flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for key, value in tree.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, Mapping):
-            out.update(_flatten(value, name + "."))
-        else:
-            out[name] = value
-    return out
-
-
-def _validate(section: Mapping[str, Any], source: str) -> tuple[dict[str, float], bool, str]:
-    flat = _flatten(section)
-    flat.pop("model", None)
-    values: dict[str, float] = {}
-    for key, (unit, low, inclusive) in PARAMETER_SPECS.items():
-        param = f"dynamics.{key}"
-        if key not in flat:
-            raise ConfigError(source, param, None, f"a number ({unit}); the parameter is missing")
-        raw = flat.pop(key)
-        if isinstance(raw, bool) or not isinstance(raw, int | float):
-            raise ConfigError(source, param, raw, f"a number ({unit})")
-        v = float(raw)
-        ok = math.isfinite(v) and (v >= low if inclusive else v > low)
-        if key == "contact.wheel_transverse_radius_m":
-            ok = math.isfinite(v) and v != 0.0
-        if key == "contact.poisson_ratio":
-            ok = ok and v < 0.5
-        if key == "track.bays":
-            ok = ok and isinstance(raw, int)
-        if not ok:
-            rel = ">=" if inclusive else ">"
-            what = "an integer" if key == "track.bays" else "a finite number"
-            raise ConfigError(source, param, raw, f"{what} {rel} {low:g} ({unit})")
-        values[key] = v
-    longitudinal = flat.pop("options.longitudinal_dof", True)
-    if not isinstance(longitudinal, bool):
-        raise ConfigError(source, "dynamics.options.longitudinal_dof", longitudinal, "true/false")
-    kind = flat.pop("track.kind", "flexible")
-    if kind not in TRACK_KINDS:
-        raise ConfigError(source, "dynamics.track.kind", kind, " or ".join(TRACK_KINDS))
-    if flat:
-        key = sorted(flat)[0]
-        raise ConfigError(
-            source, f"dynamics.{key}", flat[key], f"no such parameter of the {NAME} model"
-        )
-    return values, longitudinal, str(kind)
-
-
 @dataclass(frozen=True, eq=False)
-class FlexibleTrack:
+class FlexibleTrack(DynamicsModel):
     """A built ``wheelset_flexible_track`` model.
 
     Attributes:
@@ -549,61 +416,41 @@ class FlexibleTrack:
         return 2 * self.nq
 
     @property
-    def n_diag(self) -> int:
-        """Diagnostic columns."""
-        return N_DIAG
-
-    @property
-    def rolling_angle_index(self) -> tuple[int, ...]:
-        """State index of the rolling angle of each wheel."""
-        return (PHI, PHI)
-
-    @property
     def spin_rate_index(self) -> int:
         """State index of the spin rate."""
         return self.nq + PHI
 
-    @property
-    def run(self) -> Any:
-        """The model's cached RK4 entry point (:mod:`~polywear_ros.physics.dynamics.integrator`)."""
-        return run
-
-    @property
-    def rhs(self) -> Any:
-        """The numba right-hand side."""
-        return rhs
+    n_diag: ClassVar[int] = N_DIAG
+    rolling_angle_index: ClassVar[tuple[int, ...]] = (PHI, PHI)  # the rigid rolling angle
+    # The module's kernels (numba dispatchers are descriptors: staticmethod keeps them unbound).
+    rhs = staticmethod(rhs)
+    run = staticmethod(run)
 
     @property
     def static_normal_force_n(self) -> float:
         """Static normal force of each wheel N0 = m g / 2 + P (N)."""
-        q = self.parameters
-        return q["wheelset.mass_kg"] * q["gravity_mps2"] / 2.0 + q["primary.preload_n"]
+        return rws.static_wheel_load_n(self.parameters)
 
-    def with_parameters(self, **changes: Any) -> FlexibleTrack:
-        """A copy with some parameters changed (dotted keys with '.' written as '__').
+    @property
+    def n_param(self) -> int:
+        """Length of the parameter vector."""
+        return N_PARAM
+
+    def rebuild_items(self) -> dict[str, Any]:
+        """The parameters (``track.bays`` as the integer it must be) and the options."""
+        return {
+            **self.parameters,
+            "track.bays": int(self.parameters["track.bays"]),
+            "track.kind": self.track_kind,
+            "options.longitudinal_dof": self.longitudinal_dof,
+        }
+
+    def pack_parameters(self, p: npt.NDArray[np.float64], curve: Curve | None) -> None:
+        """The rigid wheelset's slots of wheelset_cosleeper, then the rails', pads', sleepers'.
 
         Args:
-            **changes: e.g. ``track__bays=40`` or ``track__kind="rigid"``.
-
-        Returns:
-            The new model (re-validated).
-        """
-        params: dict[str, Any] = dict(self.parameters)
-        params["track.bays"] = int(params["track.bays"])
-        params["track.kind"] = self.track_kind
-        params["options.longitudinal_dof"] = self.longitudinal_dof
-        return build(nest_parameters(params, changes=changes), self.source)
-
-    def parameter_vector(  # noqa: PLR0917 - the registry protocol
-        self,
-        speed_mps: float,
-        traction_torque_nm: float = 0.0,
-        curve: Curve | None = None,
-        irr_x0_m: float = 0.0,
-        irr_dx_m: float = 1.0,
-        start_distance_m: float = 0.0,
-    ) -> npt.NDArray[np.float64]:
-        """The njit parameter vector for a run (arguments as the rigid model's).
+            p: The vector, head filled.
+            curve: Must be None.
 
         Raises:
             InputError: A curve (the beam section is straight).
@@ -611,39 +458,7 @@ class FlexibleTrack:
         if curve is not None:
             raise InputError("curve", curve, f"None: the {NAME} track section is straight")
         q = self.parameters
-        c = self.contact
-        p = np.zeros(N_PARAM)
-        n0 = self.static_normal_force_n
-        p[P_V] = speed_mps
-        p[P_R0] = q["wheelset.radius_m"]
-        p[P_B0] = q["wheelset.contact_half_spacing_m"]
-        p[P_D] = q["primary.half_spacing_m"]
-        p[P_MW] = q["wheelset.mass_kg"]
-        p[P_IXX] = q["wheelset.ixx_kgm2"]
-        p[P_IYY] = q["wheelset.iyy_kgm2"] + q["drive.motor_inertia_kgm2"]
-        p[P_IZZ] = q["wheelset.izz_kgm2"]
-        p[P_KX] = q["primary.kx_npm"]
-        p[P_KY] = q["primary.ky_npm"]
-        p[P_KZ] = q["primary.kz_npm"]
-        p[P_CX] = q["primary.cx_nspm"]
-        p[P_CY] = q["primary.cy_nspm"]
-        p[P_CZ] = q["primary.cz_nspm"]
-        p[P_N0] = n0
-        p[P_DELTA0] = c.static_penetration(n0)
-        p[P_CH] = c.hertz_constant
-        p[P_AD] = c.a_per_sqrt_delta
-        p[P_BD] = c.b_per_sqrt_delta
-        p[P_C11] = c.c11
-        p[P_C22] = c.c22
-        p[P_C23] = c.c23
-        p[P_G] = c.shear_modulus_pa
-        p[P_MU] = q["contact.friction"]
-        p[P_GAMMA] = q["contact.conicity"]
-        p[P_TORQUE] = traction_torque_nm
-        p[P_IRR_X0] = irr_x0_m
-        p[P_IRR_DX] = irr_dx_m
-        p[P_X0] = start_distance_m
-        p[P_LONG] = 1.0 if self.longitudinal_dof else 0.0
+        pack_rigid_wheelset(p, q, None, longitudinal_dof=self.longitudinal_dof)
         length = self.beam_length_m
         rho_a = q["rail.density_kgpm3"] * q["rail.area_m2"]
         e = q["rail.youngs_modulus_pa"]
@@ -666,7 +481,6 @@ class FlexibleTrack:
         p[P_ISXX] = q["sleeper.ixx_kgm2"]
         p[P_KBZ] = q["ballast.kz_npm"]
         p[P_CBZ] = q["ballast.cz_nspm"]
-        return p
 
     def nominal_state(self, speed_mps: float) -> npt.NDArray[np.float64]:
         """Zero displacements with pure rolling (the equilibrium's start guess)."""
@@ -762,19 +576,12 @@ def build(section: Mapping[str, Any], source: str = "<dict>") -> FlexibleTrack:
     Raises:
         ConfigError: A missing, unknown or out-of-range parameter.
     """
-    values, longitudinal, kind = _validate(section, source)
-    contact = contact_setup(
-        values["wheelset.radius_m"],
-        values["contact.rail_crown_radius_m"],
-        values["contact.wheel_transverse_radius_m"],
-        values["contact.youngs_modulus_pa"],
-        values["contact.poisson_ratio"],
-    )
+    values, options = validate_parameters(section, source, NAME, PARAMETER_SPECS, OPTION_SPECS)
     return FlexibleTrack(
         parameters=values,
-        longitudinal_dof=longitudinal,
-        track_kind=kind,
-        contact=contact,
+        longitudinal_dof=options["options.longitudinal_dof"],
+        track_kind=options["track.kind"],
+        contact=contact_from_parameters(values),
         source=source,
     )
 

@@ -50,7 +50,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numba
 import numpy as np
@@ -60,55 +60,40 @@ from polywear_ros.core.errors import ConfigError, InputError
 from polywear_ros.core.validation import finite_array
 from polywear_ros.physics.dynamics.integrator import rk4_loop
 from polywear_ros.physics.dynamics.models import wheelset_cosleeper as rws
-from polywear_ros.physics.dynamics.models.wheelset_cosleeper import P_AD as P_ADELTA
 from polywear_ros.physics.dynamics.models.wheelset_cosleeper import (
-    P_B0,
-    P_C11,
-    P_C22,
-    P_C23,
     P_CBR,
     P_CBY,
     P_CBZ,
-    P_CH,
-    P_CX,
-    P_CY,
-    P_CZ,
-    P_D,
-    P_DELTA0,
     P_FY_CURVE,
-    P_GAMMA,
-    P_IRR_DX,
-    P_IRR_X0,
     P_ISXX,
-    P_IXX,
-    P_IYY,
-    P_IZZ,
     P_KAPPA,
     P_KBR,
     P_KBY,
     P_KBZ,
-    P_KX,
-    P_KY,
-    P_KZ,
-    P_LONG,
     P_MS,
-    P_MU,
-    P_MW,
+    add_wheel_forces,
+    rigid_wheelset_motion,
+)
+from polywear_ros.physics.dynamics.parameters import (
+    P_B0,
+    P_DELTA0,
+    P_GAMMA,
+    P_IRR_DX,
+    P_IRR_X0,
     P_N0,
     P_R0,
     P_TORQUE,
     P_V,
     P_X0,
+    contact_forces,
 )
-from polywear_ros.physics.dynamics.models.wheelset_cosleeper import P_BD as P_BDELTA
-from polywear_ros.physics.dynamics.models.wheelset_cosleeper import P_G as P_SHEAR
-from polywear_ros.physics.dynamics.registry import Curve, register_model
+from polywear_ros.physics.dynamics.registry import Curve, DynamicsModel, register_model
 from polywear_ros.physics.dynamics.tables import periodic_interp, track_interp
 from polywear_ros.physics.dynamics.wheel_rail import (
     BOX_DIAG,
     WHEEL_DIAG,
     ContactSetup,
-    wheel_contact,
+    write_wheel_diag,
 )
 
 __all__ = [
@@ -160,27 +145,16 @@ def rhs(  # noqa: PLR0917 - one flat numba kernel, the integrator's signature
     V = p[P_V]
     r0 = p[P_R0]
     b0 = p[P_B0]
-    d = p[P_D]
     gamma = p[P_GAMMA]
     sin_g = math.sin(gamma)
-    kappa = p[P_KAPPA]
     xc = p[P_X0] + V * t
     vx = y[nq + X_W]
     vy = y[nq + Y_W]
-    vz = y[nq + Z_W]
     vroll = y[nq + ROLL_W]
-    vyaw = y[nq + YAW_W]
     vys = y[nq + Y_S]
-    vzs = y[nq + Z_S]
-    vrolls = y[nq + ROLL_S]
     omega = y[nq + PHI]
-    yaw_total = vyaw + V * kappa
-    fx_w = 0.0
-    fy_w = p[P_FY_CURVE]
-    fz_w = 0.0
-    mx_w = 0.0
-    my_w = p[P_TORQUE]
-    mz_w = 0.0
+    yaw_total = y[nq + YAW_W] + V * p[P_KAPPA]
+    forces = (0.0, p[P_FY_CURVE], 0.0, 0.0, p[P_TORQUE], 0.0)
     fy_s = 0.0
     fz_s = 0.0
     mx_s = 0.0
@@ -218,27 +192,9 @@ def rhs(  # noqa: PLR0917 - one flat numba kernel, the integrator's signature
         xi_x = (V + vx + v[0] - s * b0 * yaw_total - (omega + v[3]) * r_c) / V
         xi_y = (vy + r0 * vroll + v[1] - vys) / V - y[YAW_W] - u[4]
         spin = -s * sin_g / r_c + (yaw_total + v[4]) / V
-        n, a, b, fx, fy = wheel_contact(
-            delta,
-            xi_x,
-            xi_y,
-            spin,
-            p[P_CH],
-            p[P_ADELTA],
-            p[P_BDELTA],
-            p[P_MU],
-            p[P_SHEAR],
-            p[P_C11],
-            p[P_C22],
-            p[P_C23],
-        )
+        n, a, b, fx, fy = contact_forces(p, delta, xi_x, xi_y, spin)
         f_lat = fy - s * gamma * n
-        fx_w += fx
-        fy_w += f_lat
-        fz_w += n - n0
-        mx_w += s * b0 * n + r0 * f_lat
-        my_w -= r_c * fx
-        mz_w -= s * b0 * fx
+        forces = add_wheel_forces(forces, s, n, fx, f_lat, r_c, p)
         fy_s -= f_lat
         fz_s -= n - n0
         mx_s -= s * b0 * n
@@ -247,49 +203,16 @@ def rhs(  # noqa: PLR0917 - one flat numba kernel, the integrator's signature
             dydt[nq + NQ_RIGID + k] += (
                 p[base] * fx + p[base + 1] * f_lat + p[base + 2] * (n - n0) - p[base + 3] * r_c * fx
             )
-        kd = w * WHEEL_DIAG
-        diag[kd + 0] = n
-        diag[kd + 1] = xi_x
-        diag[kd + 2] = xi_y
-        diag[kd + 3] = spin
-        diag[kd + 4] = a
-        diag[kd + 5] = b
-        diag[kd + 6] = fx
-        diag[kd + 7] = fy
-        diag[kd + 8] = f_lat
-        diag[kd + 9] = r_c
-    kx = p[P_KX]
-    cx = p[P_CX]
-    kz = p[P_KZ]
-    cz = p[P_CZ]
-    fy_w -= 2.0 * (p[P_KY] * y[Y_W] + p[P_CY] * vy)
-    for w in range(2):
-        s = 1.0 if w == 0 else -1.0
-        fbx = -kx * (y[X_W] - s * d * y[YAW_W]) - cx * (vx - s * d * vyaw)
-        fbz = -kz * (y[Z_W] + s * d * y[ROLL_W]) - cz * (vz + s * d * vroll)
-        fx_w += fbx
-        fz_w += fbz
-        mz_w -= s * d * fbx
-        mx_w += s * d * fbz
+        write_wheel_diag(diag, w * WHEEL_DIAG, n, xi_x, xi_y, spin, a, b, fx, fy, f_lat, r_c)
     fy_s -= p[P_KBY] * y[Y_S] + p[P_CBY] * vys
-    fz_s -= p[P_KBZ] * y[Z_S] + p[P_CBZ] * vzs
-    mx_s -= p[P_KBR] * y[ROLL_S] + p[P_CBR] * vrolls
+    fz_s -= p[P_KBZ] * y[Z_S] + p[P_CBZ] * y[nq + Z_S]
+    mx_s -= p[P_KBR] * y[ROLL_S] + p[P_CBR] * y[nq + ROLL_S]
     for m in range(nq):
         dydt[m] = y[nq + m]
-    ax = fx_w / p[P_MW] * p[P_LONG]
-    ay = fy_w / p[P_MW]
-    az = fz_w / p[P_MW]
-    aroll = mx_w / p[P_IXX]
-    ayaw = mz_w / p[P_IZZ]
-    dydt[nq + X_W] = ax
-    dydt[nq + Y_W] = ay
-    dydt[nq + Z_W] = az
-    dydt[nq + ROLL_W] = aroll
-    dydt[nq + YAW_W] = ayaw
+    rigid_wheelset_motion(forces, y, nq, PHI, p, dydt, diag)
     dydt[nq + Y_S] = fy_s / p[P_MS]
     dydt[nq + Z_S] = fz_s / p[P_MS]
     dydt[nq + ROLL_S] = mx_s / p[P_ISXX]
-    dydt[nq + PHI] = my_w / p[P_IYY]
     for k in range(nm):
         base = P_NMODES + 1 + k * MODE_BLOCK
         wk = p[base]
@@ -297,12 +220,6 @@ def rhs(  # noqa: PLR0917 - one flat numba kernel, the integrator's signature
         mk = p[base + 2]
         i = NQ_RIGID + k
         dydt[nq + i] = dydt[nq + i] / mk - 2.0 * zk * wk * y[nq + i] - wk * wk * y[i]
-    for w in range(2):
-        s = 1.0 if w == 0 else -1.0
-        kd = 2 * WHEEL_DIAG + w * BOX_DIAG
-        diag[kd + 0] = ax - s * d * ayaw
-        diag[kd + 1] = ay
-        diag[kd + 2] = az + s * d * aroll
 
 
 @numba.njit(cache=True)
@@ -416,7 +333,7 @@ def _modes(section: Any, source: str) -> tuple[ModeSpec, ...]:
 
 
 @dataclass(frozen=True, eq=False)
-class FlexibleWheelset:
+class FlexibleWheelset(DynamicsModel):
     """A built ``wheelset_flexible`` model: the rigid model plus its modes.
 
     Attributes:
@@ -451,16 +368,6 @@ class FlexibleWheelset:
         return 2 * self.nq
 
     @property
-    def n_diag(self) -> int:
-        """Diagnostic columns (the rigid model's layout)."""
-        return N_DIAG
-
-    @property
-    def rolling_angle_index(self) -> tuple[int, ...]:
-        """State index of the (rigid) rolling angle of each wheel."""
-        return (PHI, PHI)
-
-    @property
     def spin_rate_index(self) -> int:
         """State index of the rigid spin rate omega."""
         return self.nq + PHI
@@ -475,15 +382,11 @@ class FlexibleWheelset:
         """Hertz/Kalker constants of the wheel-rail pair."""
         return self.rigid.contact
 
-    @property
-    def run(self) -> Any:
-        """The model's cached RK4 entry point (:mod:`~polywear_ros.physics.dynamics.integrator`)."""
-        return run
-
-    @property
-    def rhs(self) -> Any:
-        """The numba right-hand side."""
-        return rhs
+    n_diag: ClassVar[int] = N_DIAG
+    rolling_angle_index: ClassVar[tuple[int, ...]] = (PHI, PHI)  # the rigid rolling angle
+    # The module's kernels (numba dispatchers are descriptors: staticmethod keeps them unbound).
+    rhs = staticmethod(rhs)
+    run = staticmethod(run)
 
     @property
     def static_normal_force_n(self) -> float:
@@ -501,23 +404,37 @@ class FlexibleWheelset:
                 return NQ_RIGID + k
         raise InputError("mode", name, f"one of {', '.join(m.name for m in self.modes)}")
 
-    def parameter_vector(  # noqa: PLR0917 - the registry protocol
-        self,
-        speed_mps: float,
-        traction_torque_nm: float = 0.0,
-        curve: Curve | None = None,
-        irr_x0_m: float = 0.0,
-        irr_dx_m: float = 1.0,
-        start_distance_m: float = 0.0,
-    ) -> npt.NDArray[np.float64]:
-        """The rigid model's parameter vector followed by the mode blocks (see the rigid one)."""
-        base = self.rigid.parameter_vector(
-            speed_mps, traction_torque_nm, curve, irr_x0_m, irr_dx_m, start_distance_m
-        )
+    @property
+    def n_param(self) -> int:
+        """Length of the parameter vector: the rigid model's, n_modes, the mode blocks."""
+        return P_NMODES + 1 + self.n_modes * MODE_BLOCK
+
+    def rebuild_items(self) -> dict[str, Any]:
+        """The rigid model's items and the modes (``flexible.modes``)."""
+        modes = {
+            m.name: {
+                "frequency_hz": m.frequency_hz,
+                "damping_ratio": m.damping_ratio,
+                "modal_mass": m.modal_mass,
+                "shape_left": list(m.shape_left),
+                "shape_right": list(m.shape_right),
+            }
+            for m in self.modes
+        }
+        return {**self.rigid.rebuild_items(), "flexible.modes": modes}
+
+    def pack_parameters(self, p: npt.NDArray[np.float64], curve: Curve | None) -> None:
+        """The rigid model's slots, then n_modes and per mode omega, zeta, mass and shapes.
+
+        Args:
+            p: The vector, head filled.
+            curve: Steady curve, or None for straight track.
+        """
+        self.rigid.pack_parameters(p, curve)
         block = [float(self.n_modes)]
         for m in self.modes:
             block += [m.omega_radps, m.damping_ratio, m.modal_mass, *m.shape_left, *m.shape_right]
-        return np.concatenate([base, np.asarray(block)])
+        p[P_NMODES:] = block
 
     def nominal_state(self, speed_mps: float) -> npt.NDArray[np.float64]:
         """Static position with pure rolling, modes at rest."""
@@ -639,7 +556,8 @@ def build(section: Mapping[str, Any], source: str = "<dict>") -> FlexibleWheelse
                 "no such parameter (only 'modes')",
             )
     modes = _modes(flexible.get("modes"), source)
-    return FlexibleWheelset(rigid=rws.build(rest, source), modes=modes, source=source)
+    rigid = rws.build(rest, source, model=NAME)
+    return FlexibleWheelset(rigid=rigid, modes=modes, source=source)
 
 
 register_model(NAME, build)

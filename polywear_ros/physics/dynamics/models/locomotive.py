@@ -67,7 +67,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numba
 import numpy as np
@@ -75,7 +75,29 @@ import numpy.typing as npt
 
 from polywear_ros.core.errors import ConfigError, InputError
 from polywear_ros.physics.dynamics.integrator import rk4_loop
-from polywear_ros.physics.dynamics.registry import Curve, nest_parameters, register_model
+from polywear_ros.physics.dynamics.parameters import (
+    CONTACT_SPECS,
+    GRAVITY_SPECS,
+    N_HEAD,
+    P_B0,
+    P_DELTA0,
+    P_GAMMA,
+    P_IRR_DX,
+    P_IRR_X0,
+    P_R0,
+    P_TORQUE,
+    P_V,
+    P_X0,
+    ParameterSpec,
+    contact_forces,
+    contact_from_parameters,
+    validate_parameters,
+)
+from polywear_ros.physics.dynamics.registry import (
+    Curve,
+    DynamicsModel,
+    register_model,
+)
 from polywear_ros.physics.dynamics.tables import periodic_interp, track_interp
 from polywear_ros.physics.dynamics.wheel_rail import (
     BOX_DIAG,
@@ -87,9 +109,8 @@ from polywear_ros.physics.dynamics.wheel_rail import (
     FLANGE_DIAG,
     WHEEL_DIAG,
     ContactSetup,
-    contact_setup,
     flange_contact,
-    wheel_contact,
+    write_wheel_diag,
 )
 
 __all__ = ["BODY_NAMES", "NAME", "PARAMETER_SPECS", "CurveTrack", "Locomotive", "build"]
@@ -208,31 +229,10 @@ N_BOXES = 2 * N_AXLES
 FLANGE_BASE = len(WHEEL_IDS) * WHEEL_DIAG + N_BOXES * BOX_DIAG + N_POINTS * BOX_DIAG
 N_DIAG = FLANGE_BASE + len(WHEEL_IDS) * FLANGE_DIAG
 
-# Parameter vector: scalars, per-axle rail-input multipliers and track offsets, then tables.
-(
-    P_V,
-    P_R0,
-    P_B0,
-    P_DELTA0,
-    P_CH,
-    P_AD,
-    P_BD,
-    P_C11,
-    P_C22,
-    P_C23,
-    P_G,
-    P_MU,
-    P_GAMMA,
-    P_TORQUE,
-    P_IRR_X0,
-    P_IRR_DX,
-    P_X0,
-    P_EPS,
-    P_SLEEPER_A,
-    P_SLEEPER_PHASE,
-    P_N0,
-) = range(21)
-P_RAIL_MASK = 21
+# Parameter vector: the shared head (parameters.py), the sleeper passing, per-axle rail-input
+# multipliers and track offsets, then tables.
+(P_EPS, P_SLEEPER_A, P_SLEEPER_PHASE) = range(N_HEAD, N_HEAD + 3)
+P_RAIL_MASK = N_HEAD + 3
 P_OFFSET = P_RAIL_MASK + N_AXLES
 P_BODY = P_OFFSET + N_AXLES
 BS = 5  # 1/m, 1/Ixx, 1/Iyy (spin inertia for wheelsets), 1/Izz, weight m g
@@ -255,70 +255,65 @@ P_FLANGE = P_BODY_OFFSET + NB
 )
 N_PARAM = P_FLANGE + 8
 
-# (dotted key, unit, lower bound, lower inclusive?) - every value must be finite unless noted.
-_POS = ("kg", 0.0, False)
-PARAMETER_SPECS: dict[str, tuple[str, float, bool]] = {
-    "gravity_mps2": ("m/s^2", 0.0, True),
+_INERTIA = ParameterSpec("kg m^2", inclusive=False)
+PARAMETER_SPECS: dict[str, ParameterSpec] = {
+    **GRAVITY_SPECS,
     **{
-        f"{body}.{key}": (_POS if key == "mass_kg" else ("kg m^2", 0.0, False))
+        f"{body}.{key}": (ParameterSpec("kg", inclusive=False) if key == "mass_kg" else _INERTIA)
         for body in ("carbody", "bogie", "wheelset", "motor")
         for key in ("mass_kg", "ixx_kgm2", "iyy_kgm2", "izz_kgm2")
     },
-    "carbody.cg_height_m": ("m", 0.0, False),
-    "carbody.cab_x_m": ("m", 0.0, True),
-    "carbody.cab_height_m": ("m", 0.0, True),
-    "bogie.cg_height_m": ("m", 0.0, False),
-    "bogie.half_distance_m": ("m", 0.0, False),
-    "wheelset.radius_m": ("m", 0.0, False),
-    "wheelset.contact_half_spacing_m": ("m", 0.0, False),
-    "wheelset.half_wheelbase_m": ("m", 0.0, False),
-    "motor.cg_offset_m": ("m", 0.0, True),
-    "motor.nose_offset_m": ("m", 0.0, False),
-    "motor.bearing_half_spacing_m": ("m", 0.0, False),
-    "motor.bearing_kx_npm": ("N/m", 0.0, False),
-    "motor.bearing_ky_npm": ("N/m", 0.0, False),
-    "motor.bearing_kz_npm": ("N/m", 0.0, False),
-    "motor.bearing_c_nspm": ("N s/m", 0.0, True),
-    "motor.nose_kz_npm": ("N/m", 0.0, False),
-    "motor.nose_cz_nspm": ("N s/m", 0.0, True),
-    "motor.rotor_inertia_on_axle_kgm2": ("kg m^2", 0.0, True),
-    "primary.half_spacing_m": ("m", 0.0, False),
-    **{f"primary.{k}_npm": ("N/m", 0.0, True) for k in ("kx", "ky", "kz")},
-    **{f"primary.{c}_nspm": ("N s/m", 0.0, True) for c in ("cx", "cy", "cz")},
-    "secondary.half_spacing_m": ("m", 0.0, False),
-    "secondary.height_m": ("m", 0.0, False),
-    **{f"secondary.{k}_npm": ("N/m", 0.0, True) for k in ("kx", "ky", "kz")},
-    **{f"secondary.{c}_nspm": ("N s/m", 0.0, True) for c in ("cx", "cy", "cz")},
+    "carbody.cg_height_m": ParameterSpec("m", inclusive=False),
+    "carbody.cab_x_m": ParameterSpec("m"),
+    "carbody.cab_height_m": ParameterSpec("m"),
+    "bogie.cg_height_m": ParameterSpec("m", inclusive=False),
+    "bogie.half_distance_m": ParameterSpec("m", inclusive=False),
+    "wheelset.radius_m": ParameterSpec("m", inclusive=False),
+    "wheelset.contact_half_spacing_m": ParameterSpec("m", inclusive=False),
+    "wheelset.half_wheelbase_m": ParameterSpec("m", inclusive=False),
+    "motor.cg_offset_m": ParameterSpec("m"),
+    "motor.nose_offset_m": ParameterSpec("m", inclusive=False),
+    "motor.bearing_half_spacing_m": ParameterSpec("m", inclusive=False),
+    "motor.bearing_kx_npm": ParameterSpec("N/m", inclusive=False),
+    "motor.bearing_ky_npm": ParameterSpec("N/m", inclusive=False),
+    "motor.bearing_kz_npm": ParameterSpec("N/m", inclusive=False),
+    "motor.bearing_c_nspm": ParameterSpec("N s/m"),
+    "motor.nose_kz_npm": ParameterSpec("N/m", inclusive=False),
+    "motor.nose_cz_nspm": ParameterSpec("N s/m"),
+    "motor.rotor_inertia_on_axle_kgm2": ParameterSpec("kg m^2"),
+    "primary.half_spacing_m": ParameterSpec("m", inclusive=False),
+    **{f"primary.{k}_npm": ParameterSpec("N/m") for k in ("kx", "ky", "kz")},
+    **{f"primary.{c}_nspm": ParameterSpec("N s/m") for c in ("cx", "cy", "cz")},
+    "secondary.half_spacing_m": ParameterSpec("m", inclusive=False),
+    "secondary.height_m": ParameterSpec("m", inclusive=False),
+    **{f"secondary.{k}_npm": ParameterSpec("N/m") for k in ("kx", "ky", "kz")},
+    **{f"secondary.{c}_nspm": ParameterSpec("N s/m") for c in ("cx", "cy", "cz")},
     **{
-        f"secondary.{c}_knee_mps": ("m/s, .inf for a linear damper", 0.0, False)
+        f"secondary.{c}_knee_mps": ParameterSpec(
+            "m/s, .inf for a linear damper", inclusive=False, infinite=True
+        )
         for c in ("cx", "cy", "cz")
     },
-    **{f"secondary.{c}_ratio": ("-", 0.0, True) for c in ("cx", "cy", "cz")},
-    "sleeper.mass_kg": ("kg", 0.0, False),
-    "sleeper.ixx_kgm2": ("kg m^2", 0.0, False),
-    "track.kz_npm": ("N/m", 0.0, False),
-    "track.cz_nspm": ("N s/m", 0.0, True),
-    "track.ky_npm": ("N/m", 0.0, True),
-    "track.cy_nspm": ("N s/m", 0.0, True),
-    "track.support_half_spacing_m": ("m", 0.0, False),
-    "track.sleeper_spacing_m": ("m", 0.0, False),
-    "track.sleeper_passing_eps": ("-", 0.0, True),
-    "track.sleeper_passing_phase_rad": ("rad", -math.inf, False),
-    "contact.youngs_modulus_pa": ("Pa", 0.0, False),
-    "contact.poisson_ratio": ("-", 0.0, True),
-    "contact.rail_crown_radius_m": ("m", 0.0, False),
-    "contact.wheel_transverse_radius_m": ("m", -math.inf, False),
-    "contact.conicity": ("-", 0.0, True),
-    "contact.friction": ("-", 0.0, True),
-    "flange.clearance_m": ("m", 0.0, False),
-    "flange.angle_deg": ("deg, below 90", 0.0, False),
-    "flange.lateral_stiffness_npm": ("N/m", 0.0, False),
-    "flange.lateral_damping_nspm": ("N s/m", 0.0, True),
-    "flange.friction": ("-", 0.0, True),
-    "flange.radius_increase_m": ("m", 0.0, True),
-    "flange.slide_regularization_mps": ("m/s", 0.0, False),
+    **{f"secondary.{c}_ratio": ParameterSpec("-") for c in ("cx", "cy", "cz")},
+    "sleeper.mass_kg": ParameterSpec("kg", inclusive=False),
+    "sleeper.ixx_kgm2": ParameterSpec("kg m^2", inclusive=False),
+    "track.kz_npm": ParameterSpec("N/m", inclusive=False),
+    "track.cz_nspm": ParameterSpec("N s/m"),
+    "track.ky_npm": ParameterSpec("N/m"),
+    "track.cy_nspm": ParameterSpec("N s/m"),
+    "track.support_half_spacing_m": ParameterSpec("m", inclusive=False),
+    "track.sleeper_spacing_m": ParameterSpec("m", inclusive=False),
+    "track.sleeper_passing_eps": ParameterSpec("-", below=1.0),
+    "track.sleeper_passing_phase_rad": ParameterSpec("rad", -math.inf, inclusive=False),
+    **CONTACT_SPECS,
+    "flange.clearance_m": ParameterSpec("m", inclusive=False),
+    "flange.angle_deg": ParameterSpec("deg, below 90", inclusive=False, below=90.0),
+    "flange.lateral_stiffness_npm": ParameterSpec("N/m", inclusive=False),
+    "flange.lateral_damping_nspm": ParameterSpec("N s/m"),
+    "flange.friction": ParameterSpec("-"),
+    "flange.radius_increase_m": ParameterSpec("m"),
+    "flange.slide_regularization_mps": ParameterSpec("m/s", inclusive=False),
 }
-_INFINITE_OK = {f"secondary.{c}_knee_mps" for c in ("cx", "cy", "cz")}
 
 
 @numba.njit(cache=True, inline="always")
@@ -354,6 +349,35 @@ def _curve_fraction(s: float, mode: float, s1: float, lt: float, lc: float) -> f
     if u < lt:
         return 1.0 - u / lt
     return 0.0
+
+
+@numba.njit(cache=True, inline="always")
+def _apply_contact(  # noqa: PLR0917 - numba helper with positional arguments
+    f: npt.NDArray[np.float64],
+    wheelset: int,
+    sleeper: int,
+    across: float,
+    lateral_arm: float,
+    longitudinal_arm: float,
+    fx: float,
+    fy: float,
+    fz: float,
+) -> None:
+    """Add a contact force on a wheelset and its reaction on the sleeper (numba).
+
+    The force (fx, fy, fz) on the wheel acts ``across`` (s b0) from the centre line and below
+    the axle: ``lateral_arm`` for the roll moment of fy, ``longitudinal_arm`` for the spin
+    moment of fx (r0 and r_c for the tread contact, the flange radius for the flange).
+    """
+    f[wheelset, 0] += fx
+    f[wheelset, 1] += fy
+    f[wheelset, 2] += fz
+    f[wheelset, 3] += across * fz + lateral_arm * fy
+    f[wheelset, 4] -= longitudinal_arm * fx
+    f[wheelset, 5] -= across * fx
+    f[sleeper, 1] -= fy
+    f[sleeper, 2] -= fz
+    f[sleeper, 3] -= across * fz
 
 
 @numba.njit(cache=True)
@@ -505,41 +529,11 @@ def rhs(  # noqa: PLR0917 - the integrator's signature
             xi_x = (V + v[w_b, 0] - s * b0 * yaw_rate - omega * r_c) / V
             xi_y = (v[w_b, 1] + r0 * v[w_b, 3] - v[s_b, 1]) / V - q[w_b, 5]
             spin = -s * sin_g / r_c + yaw_rate / V
-            n, sa, sb, cfx, cfy = wheel_contact(
-                delta,
-                xi_x,
-                xi_y,
-                spin,
-                p[P_CH],
-                p[P_AD],
-                p[P_BD],
-                p[P_MU],
-                p[P_G],
-                p[P_C11],
-                p[P_C22],
-                p[P_C23],
-            )
+            n, sa, sb, cfx, cfy = contact_forces(p, delta, xi_x, xi_y, spin)
             f_lat = cfy - s * gamma * n
-            f[w_b, 0] += cfx
-            f[w_b, 1] += f_lat
-            f[w_b, 2] += n
-            f[w_b, 3] += s * b0 * n + r0 * f_lat
-            f[w_b, 4] -= r_c * cfx
-            f[w_b, 5] -= s * b0 * cfx
-            f[s_b, 1] -= f_lat
-            f[s_b, 2] -= n
-            f[s_b, 3] -= s * b0 * n
+            _apply_contact(f, w_b, s_b, s * b0, r0, r_c, cfx, f_lat, n)
             k = (2 * i + w) * WHEEL_DIAG
-            diag[k + 0] = n
-            diag[k + 1] = xi_x
-            diag[k + 2] = xi_y
-            diag[k + 3] = spin
-            diag[k + 4] = sa
-            diag[k + 5] = sb
-            diag[k + 6] = cfx
-            diag[k + 7] = cfy
-            diag[k + 8] = f_lat
-            diag[k + 9] = r_c
+            write_wheel_diag(diag, k, n, xi_x, xi_y, spin, sa, sb, cfx, cfy, f_lat, r_c)
             # Flange contact (inactive, nothing added, while |y_rel| < clearance).
             vy_rel = v[w_b, 1] + r0 * v[w_b, 3] - v[s_b, 1] - V * y_slope
             r_f = r0 + dr + p[P_FL_DR]
@@ -560,15 +554,7 @@ def rhs(  # noqa: PLR0917 - the integrator's signature
                 p[P_FL_VREG],
             )
             if nf > 0.0:
-                f[w_b, 0] += ffx
-                f[w_b, 1] += ffy
-                f[w_b, 2] += ffz
-                f[w_b, 3] += s * b0 * ffz + r_f * ffy
-                f[w_b, 4] -= r_f * ffx
-                f[w_b, 5] -= s * b0 * ffx
-                f[s_b, 1] -= ffy
-                f[s_b, 2] -= ffz
-                f[s_b, 3] -= s * b0 * ffz
+                _apply_contact(f, w_b, s_b, s * b0, r_f, r_f, ffx, ffy, ffz)
                 diag[k + 8] = f_lat + ffy
             kf = FLANGE_BASE + (2 * i + w) * FLANGE_DIAG
             diag[kf + FL_N] = nf
@@ -648,52 +634,14 @@ class CurveTrack(Curve):
         return self.start_m + 2.0 * self.transition_m + self.circular_m
 
 
-def _flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for key, value in tree.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, Mapping):
-            out.update(_flatten(value, name + "."))
-        else:
-            out[name] = value
-    return out
-
-
 def _validate(section: Mapping[str, Any], source: str) -> dict[str, float]:
-    flat = _flatten(section)
-    flat.pop("model", None)
-    values: dict[str, float] = {}
-    for key, (unit, low, inclusive) in PARAMETER_SPECS.items():
-        param = f"dynamics.{key}"
-        if key not in flat:
-            raise ConfigError(source, param, None, f"a number ({unit}); the parameter is missing")
-        raw = flat.pop(key)
-        if isinstance(raw, bool) or not isinstance(raw, int | float):
-            raise ConfigError(source, param, raw, f"a number ({unit})")
-        val = float(raw)
-        finite = math.isfinite(val) or (key in _INFINITE_OK and val == math.inf)
-        ok = finite and (val >= low if inclusive else val > low)
-        if key == "contact.wheel_transverse_radius_m":
-            ok = math.isfinite(val) and val != 0.0
-        if key in {"contact.poisson_ratio", "track.sleeper_passing_eps"}:
-            ok = ok and val < (0.5 if key == "contact.poisson_ratio" else 1.0)
-        if key == "flange.angle_deg":
-            ok = ok and val < 90.0
-        if not ok:
-            rel = ">=" if inclusive else ">"
-            raise ConfigError(source, param, raw, f"a finite number {rel} {low:g} ({unit})")
-        values[key] = val
+    values, _ = validate_parameters(section, source, NAME, PARAMETER_SPECS)
     if values["motor.cg_offset_m"] >= values["motor.nose_offset_m"]:
         raise ConfigError(
             source,
             "dynamics.motor.cg_offset_m",
             values["motor.cg_offset_m"],
             "a centre of gravity between the axle and the nose (< nose_offset_m)",
-        )
-    if flat:
-        key = sorted(flat)[0]
-        raise ConfigError(
-            source, f"dynamics.{key}", flat[key], "no such parameter of the locomotive model"
         )
     return values
 
@@ -765,7 +713,7 @@ def layout(q: Mapping[str, float]) -> Layout:
 
 
 @dataclass(frozen=True, eq=False)
-class Locomotive:
+class Locomotive(DynamicsModel):
     """A built ``locomotive`` model (parameters validated, contact constants computed).
 
     Attributes:
@@ -793,16 +741,11 @@ class Locomotive:
     spin_rate_indices: tuple[int, ...] = tuple(NQ + int(j) for j in PHI_INDEX)
     state_names: tuple[str, ...] = STATE_NAMES
     flange_diag_base: int = FLANGE_BASE
+    n_param: ClassVar[int] = N_PARAM
 
-    @property
-    def run(self) -> Any:
-        """The model's cached RK4 entry point (:mod:`~polywear_ros.physics.dynamics.integrator`)."""
-        return run
-
-    @property
-    def rhs(self) -> Any:
-        """The numba right-hand side (signature of :mod:`~.dynamics.integrator`)."""
-        return rhs
+    # The module's kernels (numba dispatchers are descriptors: staticmethod keeps them unbound).
+    rhs = staticmethod(rhs)
+    run = staticmethod(run)
 
     @property
     def static_normal_force_n(self) -> float:
@@ -819,70 +762,22 @@ class Locomotive:
             raise InputError("name", name, "a state name of the locomotive (state_names)")
         return self.state_names.index(name)
 
-    def with_parameters(self, **changes: float) -> Locomotive:
-        """A copy with some parameters changed (dotted keys with '.' written as '__').
+    def pack_parameters(self, p: npt.NDArray[np.float64], curve: Curve | None) -> None:
+        """The sleeper passing, rail inputs, bodies, connections, outputs, curve and flange.
 
         Args:
-            **changes: e.g. ``track__sleeper_passing_eps=0.0``.
-
-        Returns:
-            The new model (re-validated).
-        """
-        params = dict(self.parameters)
-        return build(nest_parameters(params, changes=changes), self.source)
-
-    def parameter_vector(  # noqa: PLR0917 - the registry protocol
-        self,
-        speed_mps: float,
-        traction_torque_nm: float = 0.0,
-        curve: Curve | None = None,
-        irr_x0_m: float = 0.0,
-        irr_dx_m: float = 1.0,
-        start_distance_m: float = 0.0,
-    ) -> npt.NDArray[np.float64]:
-        """The njit parameter vector for a run.
-
-        Args:
-            speed_mps: V (m/s), > 0.
-            traction_torque_nm: Torque on each axle about +y (N m); > 0 tractive. Its reaction
-                acts on the axle-hung motor (and through the nose link on the bogie frame).
+            p: The vector, head filled.
             curve: None (straight track), a steady :class:`Curve` (the curve everywhere) or a
                 :class:`CurveTrack` (straight, transition, circular curve, transition).
-            irr_x0_m: First grid position of the track table (m).
-            irr_dx_m: Track table spacing (m).
-            start_distance_m: Contact position of wheelset 1 along the track at t = 0 (m).
-
-        Returns:
-            Array of shape (N_PARAM,).
 
         Raises:
             InputError: A cant of the rail spacing or more.
         """
         q = self.parameters
-        c = self.contact
         lay = self.layout
         g = q["gravity_mps2"]
-        p = np.zeros(N_PARAM)
         n0 = lay.wheel_load_n
         r0 = q["wheelset.radius_m"]
-        p[P_V] = speed_mps
-        p[P_R0] = r0
-        p[P_B0] = q["wheelset.contact_half_spacing_m"]
-        p[P_N0] = n0
-        p[P_DELTA0] = c.static_penetration(n0)
-        p[P_CH] = c.hertz_constant
-        p[P_AD] = c.a_per_sqrt_delta
-        p[P_BD] = c.b_per_sqrt_delta
-        p[P_C11] = c.c11
-        p[P_C22] = c.c22
-        p[P_C23] = c.c23
-        p[P_G] = c.shear_modulus_pa
-        p[P_MU] = q["contact.friction"]
-        p[P_GAMMA] = q["contact.conicity"]
-        p[P_TORQUE] = traction_torque_nm
-        p[P_IRR_X0] = irr_x0_m
-        p[P_IRR_DX] = irr_dx_m
-        p[P_X0] = start_distance_m
         p[P_EPS] = q["track.sleeper_passing_eps"]
         p[P_SLEEPER_A] = q["track.sleeper_spacing_m"]
         p[P_SLEEPER_PHASE] = q["track.sleeper_passing_phase_rad"]
@@ -1027,7 +922,6 @@ class Locomotive:
         ] + [(MOTOR0 + i, cg[MOTOR0 + i]) for i in range(N_AXLES)]
         for k, (b, point) in enumerate(points):
             p[P_POINT + 3 * k : P_POINT + 3 * k + 3] = np.subtract(point, cg[b])
-        return p
 
     def position_inertias(self) -> npt.NDArray[np.float64]:
         """Mass (kg) or moment of inertia (kg m^2) of every position state, shape (NQ,).
@@ -1112,14 +1006,12 @@ def build(section: Mapping[str, Any], source: str = "<dict>") -> Locomotive:
         ConfigError: A missing, unknown or out-of-range parameter.
     """
     values = _validate(section, source)
-    contact = contact_setup(
-        values["wheelset.radius_m"],
-        values["contact.rail_crown_radius_m"],
-        values["contact.wheel_transverse_radius_m"],
-        values["contact.youngs_modulus_pa"],
-        values["contact.poisson_ratio"],
+    return Locomotive(
+        parameters=values,
+        contact=contact_from_parameters(values),
+        layout=layout(values),
+        source=source,
     )
-    return Locomotive(parameters=values, contact=contact, layout=layout(values), source=source)
 
 
 register_model(NAME, build)

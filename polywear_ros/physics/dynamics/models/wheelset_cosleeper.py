@@ -41,26 +41,66 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, ClassVar
 
 import numba
 import numpy as np
 import numpy.typing as npt
 
-from polywear_ros.core.errors import ConfigError
 from polywear_ros.physics.dynamics.integrator import rk4_loop
-from polywear_ros.physics.dynamics.registry import Curve, nest_parameters, register_model
+from polywear_ros.physics.dynamics.parameters import (
+    CONTACT_SPECS,
+    GRAVITY_SPECS,
+    N_HEAD,
+    P_B0,
+    P_CH,
+    P_DELTA0,
+    P_GAMMA,
+    P_IRR_DX,
+    P_IRR_X0,
+    P_N0,
+    P_R0,
+    P_TORQUE,
+    P_V,
+    P_X0,
+    OptionSpec,
+    ParameterSpec,
+    contact_forces,
+    contact_from_parameters,
+    validate_parameters,
+)
+from polywear_ros.physics.dynamics.registry import (
+    Curve,
+    DynamicsModel,
+    register_model,
+)
 from polywear_ros.physics.dynamics.tables import periodic_interp, track_interp
 from polywear_ros.physics.dynamics.wheel_rail import (
+    BOX_ACC_X,
+    BOX_ACC_Y,
+    BOX_ACC_Z,
     BOX_DIAG,
     WHEEL_DIAG,
     ContactSetup,
-    contact_setup,
-    wheel_contact,
+    write_wheel_diag,
 )
 
-__all__ = ["NAME", "PARAMETER_SPECS", "WheelsetCosleeper", "build", "mechanical_energy"]
+__all__ = [
+    "BALLAST_SPECS",
+    "DRIVE_SPECS",
+    "NAME",
+    "PARAMETER_SPECS",
+    "SLEEPER_SPECS",
+    "WHEELSET_SPECS",
+    "WheelsetCosleeper",
+    "add_wheel_forces",
+    "build",
+    "mechanical_energy",
+    "pack_rigid_wheelset",
+    "rigid_wheelset_motion",
+    "static_wheel_load_n",
+]
 
 NAME = "wheelset_cosleeper"
 WHEEL_IDS = ("1L", "1R")
@@ -72,85 +112,173 @@ N_STATE = 2 * NQ
 OMEGA = NQ + PHI  # spin rate (rad/s), the velocity of the rolling angle
 N_DIAG = 2 * WHEEL_DIAG + 2 * BOX_DIAG
 
-# Parameter vector layout.
+# Parameter vector layout: the shared head (parameters.py), the rigid wheelset's slots (shared
+# with the flexible models), then the co-running sleeper's.
 (
-    P_V,
-    P_R0,
-    P_B0,
     P_D,
     P_MW,
     P_IXX,
     P_IYY,
     P_IZZ,
-    P_MS,
-    P_ISXX,
     P_KX,
     P_KY,
     P_KZ,
     P_CX,
     P_CY,
     P_CZ,
-    P_KBY,
-    P_KBZ,
-    P_KBR,
-    P_CBY,
-    P_CBZ,
-    P_CBR,
-    P_N0,
-    P_DELTA0,
-    P_CH,
-    P_AD,
-    P_BD,
-    P_C11,
-    P_C22,
-    P_C23,
-    P_G,
-    P_MU,
-    P_GAMMA,
-    P_TORQUE,
     P_KAPPA,
     P_FY_CURVE,
-    P_IRR_X0,
-    P_IRR_DX,
-    P_X0,
     P_LONG,
-) = range(40)
-N_PARAM = 40
+) = range(N_HEAD, N_HEAD + 14)
+N_WHEELSET_PARAM = N_HEAD + 14
+(P_MS, P_ISXX, P_KBY, P_KBZ, P_KBR, P_CBY, P_CBZ, P_CBR) = range(
+    N_WHEELSET_PARAM, N_WHEELSET_PARAM + 8
+)
+N_PARAM = N_WHEELSET_PARAM + 8
 
-# (dotted key, unit/meaning, lower bound, lower inclusive?) - every value must be finite.
-PARAMETER_SPECS: dict[str, tuple[str, float, bool]] = {
-    "gravity_mps2": ("m/s^2", 0.0, True),
-    "wheelset.mass_kg": ("kg", 0.0, False),
-    "wheelset.radius_m": ("m", 0.0, False),
-    "wheelset.ixx_kgm2": ("kg m^2", 0.0, False),
-    "wheelset.iyy_kgm2": ("kg m^2", 0.0, False),
-    "wheelset.izz_kgm2": ("kg m^2", 0.0, False),
-    "wheelset.contact_half_spacing_m": ("m", 0.0, False),
-    "primary.preload_n": ("N", 0.0, True),
-    "primary.half_spacing_m": ("m", 0.0, False),
-    "primary.kx_npm": ("N/m", 0.0, True),
-    "primary.ky_npm": ("N/m", 0.0, True),
-    "primary.kz_npm": ("N/m", 0.0, True),
-    "primary.cx_nspm": ("N s/m", 0.0, True),
-    "primary.cy_nspm": ("N s/m", 0.0, True),
-    "primary.cz_nspm": ("N s/m", 0.0, True),
-    "sleeper.mass_kg": ("kg", 0.0, False),
-    "sleeper.ixx_kgm2": ("kg m^2", 0.0, False),
-    "ballast.ky_npm": ("N/m", 0.0, True),
-    "ballast.kz_npm": ("N/m", 0.0, False),
-    "ballast.kroll_nmprad": ("N m/rad", 0.0, True),
-    "ballast.cy_nspm": ("N s/m", 0.0, True),
-    "ballast.cz_nspm": ("N s/m", 0.0, True),
-    "ballast.croll_nmsprad": ("N m s/rad", 0.0, True),
-    "contact.youngs_modulus_pa": ("Pa", 0.0, False),
-    "contact.poisson_ratio": ("-", 0.0, True),
-    "contact.rail_crown_radius_m": ("m", 0.0, False),
-    "contact.wheel_transverse_radius_m": ("m", -math.inf, False),
-    "contact.conicity": ("-", 0.0, True),
-    "contact.friction": ("-", 0.0, True),
-    "drive.motor_inertia_kgm2": ("kg m^2", 0.0, True),
+# The rigid wheelset on its primary suspension (also the flexible models' wheelset).
+WHEELSET_SPECS: dict[str, ParameterSpec] = {
+    **GRAVITY_SPECS,
+    "wheelset.mass_kg": ParameterSpec("kg", inclusive=False),
+    "wheelset.radius_m": ParameterSpec("m", inclusive=False),
+    "wheelset.ixx_kgm2": ParameterSpec("kg m^2", inclusive=False),
+    "wheelset.iyy_kgm2": ParameterSpec("kg m^2", inclusive=False),
+    "wheelset.izz_kgm2": ParameterSpec("kg m^2", inclusive=False),
+    "wheelset.contact_half_spacing_m": ParameterSpec("m", inclusive=False),
+    "primary.preload_n": ParameterSpec("N"),
+    "primary.half_spacing_m": ParameterSpec("m", inclusive=False),
+    "primary.kx_npm": ParameterSpec("N/m"),
+    "primary.ky_npm": ParameterSpec("N/m"),
+    "primary.kz_npm": ParameterSpec("N/m"),
+    "primary.cx_nspm": ParameterSpec("N s/m"),
+    "primary.cy_nspm": ParameterSpec("N s/m"),
+    "primary.cz_nspm": ParameterSpec("N s/m"),
 }
-OPTION_SPECS = {"options.longitudinal_dof": bool}
+SLEEPER_SPECS: dict[str, ParameterSpec] = {
+    "sleeper.mass_kg": ParameterSpec("kg", inclusive=False),
+    "sleeper.ixx_kgm2": ParameterSpec("kg m^2", inclusive=False),
+}
+BALLAST_SPECS: dict[str, ParameterSpec] = {
+    "ballast.ky_npm": ParameterSpec("N/m"),
+    "ballast.kz_npm": ParameterSpec("N/m", inclusive=False),
+    "ballast.kroll_nmprad": ParameterSpec("N m/rad"),
+    "ballast.cy_nspm": ParameterSpec("N s/m"),
+    "ballast.cz_nspm": ParameterSpec("N s/m"),
+    "ballast.croll_nmsprad": ParameterSpec("N m s/rad"),
+}
+DRIVE_SPECS: dict[str, ParameterSpec] = {"drive.motor_inertia_kgm2": ParameterSpec("kg m^2")}
+PARAMETER_SPECS: dict[str, ParameterSpec] = {
+    **WHEELSET_SPECS,
+    **SLEEPER_SPECS,
+    **BALLAST_SPECS,
+    **CONTACT_SPECS,
+    **DRIVE_SPECS,
+}
+LONGITUDINAL_OPTION = {"options.longitudinal_dof": OptionSpec(True, (True, False), "true/false")}
+
+
+@numba.njit(cache=True, inline="always")
+def add_wheel_forces(  # noqa: PLR0917 - numba helper with positional arguments
+    forces: tuple[float, float, float, float, float, float],
+    s: float,
+    n: float,
+    fx: float,
+    f_lateral: float,
+    r_c: float,
+    p: npt.NDArray[np.float64],
+) -> tuple[float, float, float, float, float, float]:
+    """The rigid wheelset's force sums plus one wheel's contact forces (numba njit).
+
+    The normal force counts from its static value N0 (carried by the reference state); it acts
+    at s b0 across, the creep forces at r_c below the axle (module docstring).
+
+    Args:
+        forces: (Fx, Fy, Fz, Mx, My, Mz) on the wheelset so far (N, N m).
+        s: +1 left wheel, -1 right wheel.
+        n: Normal force (N).
+        fx: Longitudinal creep force (N).
+        f_lateral: Lateral wheel-rail force (N).
+        r_c: Rolling radius at the contact (m).
+        p: Parameter vector (head slots).
+
+    Returns:
+        The new sums.
+    """
+    fx_w, fy_w, fz_w, mx_w, my_w, mz_w = forces
+    b0 = p[P_B0]
+    return (
+        fx_w + fx,
+        fy_w + f_lateral,
+        fz_w + (n - p[P_N0]),
+        mx_w + (s * b0 * n + p[P_R0] * f_lateral),
+        my_w - r_c * fx,
+        mz_w - s * b0 * fx,
+    )
+
+
+@numba.njit(cache=True, inline="always")
+def rigid_wheelset_motion(  # noqa: PLR0917 - numba helper with positional arguments
+    forces: tuple[float, float, float, float, float, float],
+    y: npt.NDArray[np.float64],
+    nq: int,
+    phi: int,
+    p: npt.NDArray[np.float64],
+    dydt: npt.NDArray[np.float64],
+    diag: npt.NDArray[np.float64],
+) -> None:
+    """Primary suspension, accelerations and axle-box diagnostics of the rigid wheelset (njit).
+
+    The primary springs and dampers at the axle ends (half spacing d, frame held at its static
+    place) add to the contact force sums; the wheelset's accelerations (x only with the
+    longitudinal freedom) and its spin acceleration My / Iyy go into dydt, the axle boxes'
+    accelerations into their BOX_DIAG columns after the two wheels'.
+
+    Args:
+        forces: (Fx, Fy, Fz, Mx, My, Mz) on the wheelset from the contacts and the curve (N, N m).
+        y: State; the wheelset's x, y, z, roll, yaw are positions 0..4, their rates at nq + 0..4.
+        nq: Number of positions of the model.
+        phi: Position index of the rolling angle (the spin rate is at nq + phi).
+        p: Parameter vector (head and rigid-wheelset slots).
+        dydt: Output, the state derivative.
+        diag: Output, the diagnostics.
+    """
+    fx_w, fy_w, fz_w, mx_w, my_w, mz_w = forces
+    vx = y[nq + X_W]
+    vy = y[nq + Y_W]
+    vz = y[nq + Z_W]
+    vroll = y[nq + ROLL_W]
+    vyaw = y[nq + YAW_W]
+    d = p[P_D]
+    kx = p[P_KX]
+    cx = p[P_CX]
+    kz = p[P_KZ]
+    cz = p[P_CZ]
+    fy_w -= 2.0 * (p[P_KY] * y[Y_W] + p[P_CY] * vy)
+    for w in range(2):
+        s = 1.0 if w == 0 else -1.0
+        fbx = -kx * (y[X_W] - s * d * y[YAW_W]) - cx * (vx - s * d * vyaw)
+        fbz = -kz * (y[Z_W] + s * d * y[ROLL_W]) - cz * (vz + s * d * vroll)
+        fx_w += fbx
+        fz_w += fbz
+        mz_w -= s * d * fbx
+        mx_w += s * d * fbz
+    ax = fx_w / p[P_MW] * p[P_LONG]
+    ay = fy_w / p[P_MW]
+    az = fz_w / p[P_MW]
+    aroll = mx_w / p[P_IXX]
+    ayaw = mz_w / p[P_IZZ]
+    dydt[nq + X_W] = ax
+    dydt[nq + Y_W] = ay
+    dydt[nq + Z_W] = az
+    dydt[nq + ROLL_W] = aroll
+    dydt[nq + YAW_W] = ayaw
+    dydt[nq + phi] = my_w / p[P_IYY]
+    for w in range(2):
+        s = 1.0 if w == 0 else -1.0
+        k = 2 * WHEEL_DIAG + w * BOX_DIAG
+        diag[k + BOX_ACC_X] = ax - s * d * ayaw
+        diag[k + BOX_ACC_Y] = ay
+        diag[k + BOX_ACC_Z] = az + s * d * aroll
 
 
 @numba.njit(cache=True)
@@ -178,32 +306,20 @@ def rhs(  # noqa: PLR0917 - the integrator's stable signature
     V = p[P_V]
     r0 = p[P_R0]
     b0 = p[P_B0]
-    d = p[P_D]
     gamma = p[P_GAMMA]
     sin_g = math.sin(gamma)
-    kappa = p[P_KAPPA]
     xc = p[P_X0] + V * t
     vx = y[NQ + X_W]
     vy = y[NQ + Y_W]
-    vz = y[NQ + Z_W]
     vroll = y[NQ + ROLL_W]
-    vyaw = y[NQ + YAW_W]
     vys = y[NQ + Y_S]
-    vzs = y[NQ + Z_S]
-    vrolls = y[NQ + ROLL_S]
     omega = y[OMEGA]
-    yaw_total = vyaw + V * kappa
-    # Wheelset and sleeper force/moment sums.
-    fx_w = 0.0
-    fy_w = p[P_FY_CURVE]
-    fz_w = 0.0
-    mx_w = 0.0
-    my_w = p[P_TORQUE]
-    mz_w = 0.0
+    yaw_total = y[NQ + YAW_W] + V * p[P_KAPPA]
+    # Wheelset (Fx, Fy, Fz, Mx, My, Mz) and sleeper force/moment sums.
+    forces = (0.0, p[P_FY_CURVE], 0.0, 0.0, p[P_TORQUE], 0.0)
     fy_s = 0.0
     fz_s = 0.0
     mx_s = 0.0
-    n0 = p[P_N0]
     for w in range(2):
         s = 1.0 if w == 0 else -1.0
         z_irr, _ = track_interp(irr, w, xc, p[P_IRR_X0], p[P_IRR_DX])
@@ -218,81 +334,23 @@ def rhs(  # noqa: PLR0917 - the integrator's stable signature
         xi_x = (V + vx - s * b0 * yaw_total - omega * r_c) / V
         xi_y = (vy + r0 * vroll - vys) / V - y[YAW_W]
         spin = -s * sin_g / r_c + yaw_total / V
-        n, a, b, fx, fy = wheel_contact(
-            delta,
-            xi_x,
-            xi_y,
-            spin,
-            p[P_CH],
-            p[P_AD],
-            p[P_BD],
-            p[P_MU],
-            p[P_G],
-            p[P_C11],
-            p[P_C22],
-            p[P_C23],
-        )
+        n, a, b, fx, fy = contact_forces(p, delta, xi_x, xi_y, spin)
         f_lat = fy - s * gamma * n
-        fx_w += fx
-        fy_w += f_lat
-        fz_w += n - n0
-        mx_w += s * b0 * n + r0 * f_lat
-        my_w -= r_c * fx
-        mz_w -= s * b0 * fx
+        forces = add_wheel_forces(forces, s, n, fx, f_lat, r_c, p)
         fy_s -= f_lat
-        fz_s -= n - n0
+        fz_s -= n - p[P_N0]
         mx_s -= s * b0 * n
-        k = w * WHEEL_DIAG
-        diag[k + 0] = n
-        diag[k + 1] = xi_x
-        diag[k + 2] = xi_y
-        diag[k + 3] = spin
-        diag[k + 4] = a
-        diag[k + 5] = b
-        diag[k + 6] = fx
-        diag[k + 7] = fy
-        diag[k + 8] = f_lat
-        diag[k + 9] = r_c
-    # Primary suspension at the axle ends (relative to the static, preloaded state).
-    kx = p[P_KX]
-    cx = p[P_CX]
-    kz = p[P_KZ]
-    cz = p[P_CZ]
-    fy_w -= 2.0 * (p[P_KY] * y[Y_W] + p[P_CY] * vy)
-    for w in range(2):
-        s = 1.0 if w == 0 else -1.0
-        fbx = -kx * (y[X_W] - s * d * y[YAW_W]) - cx * (vx - s * d * vyaw)
-        fbz = -kz * (y[Z_W] + s * d * y[ROLL_W]) - cz * (vz + s * d * vroll)
-        fx_w += fbx
-        fz_w += fbz
-        mz_w -= s * d * fbx
-        mx_w += s * d * fbz
+        write_wheel_diag(diag, w * WHEEL_DIAG, n, xi_x, xi_y, spin, a, b, fx, fy, f_lat, r_c)
     # Ballast under the sleeper.
     fy_s -= p[P_KBY] * y[Y_S] + p[P_CBY] * vys
-    fz_s -= p[P_KBZ] * y[Z_S] + p[P_CBZ] * vzs
-    mx_s -= p[P_KBR] * y[ROLL_S] + p[P_CBR] * vrolls
+    fz_s -= p[P_KBZ] * y[Z_S] + p[P_CBZ] * y[NQ + Z_S]
+    mx_s -= p[P_KBR] * y[ROLL_S] + p[P_CBR] * y[NQ + ROLL_S]
     for m in range(NQ):
         dydt[m] = y[NQ + m]
-    ax = fx_w / p[P_MW] * p[P_LONG]
-    ay = fy_w / p[P_MW]
-    az = fz_w / p[P_MW]
-    aroll = mx_w / p[P_IXX]
-    ayaw = mz_w / p[P_IZZ]
-    dydt[NQ + X_W] = ax
-    dydt[NQ + Y_W] = ay
-    dydt[NQ + Z_W] = az
-    dydt[NQ + ROLL_W] = aroll
-    dydt[NQ + YAW_W] = ayaw
+    rigid_wheelset_motion(forces, y, NQ, PHI, p, dydt, diag)
     dydt[NQ + Y_S] = fy_s / p[P_MS]
     dydt[NQ + Z_S] = fz_s / p[P_MS]
     dydt[NQ + ROLL_S] = mx_s / p[P_ISXX]
-    dydt[OMEGA] = my_w / p[P_IYY]
-    for w in range(2):
-        s = 1.0 if w == 0 else -1.0
-        k = 2 * WHEEL_DIAG + w * BOX_DIAG
-        diag[k + 0] = ax - s * d * ayaw
-        diag[k + 1] = ay
-        diag[k + 2] = az + s * d * aroll
 
 
 @numba.njit(cache=True)
@@ -301,54 +359,8 @@ def run(y0, p, irr, oor, t0, dt, n_sub, n_out, n_diag):  # noqa: PLR0917 - as rk
     return rk4_loop(rhs, y0, p, irr, oor, t0, dt, n_sub, n_out, n_diag)
 
 
-def _flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for key, value in tree.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, Mapping):
-            out.update(_flatten(value, name + "."))
-        else:
-            out[name] = value
-    return out
-
-
-def _validate(section: Mapping[str, Any], source: str) -> tuple[dict[str, float], bool]:
-    flat = _flatten(section)
-    flat.pop("model", None)
-    values: dict[str, float] = {}
-    for key, (unit, low, inclusive) in PARAMETER_SPECS.items():
-        param = f"dynamics.{key}"
-        if key not in flat:
-            raise ConfigError(source, param, None, f"a number ({unit}); the parameter is missing")
-        raw = flat.pop(key)
-        if isinstance(raw, bool) or not isinstance(raw, int | float):
-            raise ConfigError(source, param, raw, f"a number ({unit})")
-        v = float(raw)
-        ok = math.isfinite(v) and (v >= low if inclusive else v > low)
-        if key == "contact.wheel_transverse_radius_m":
-            ok = math.isfinite(v) and v != 0.0
-        if key == "contact.poisson_ratio":
-            ok = ok and v < 0.5
-        if not ok:
-            rel = ">=" if inclusive else ">"
-            raise ConfigError(source, param, raw, f"a finite number {rel} {low:g} ({unit})")
-        values[key] = v
-    longitudinal = flat.pop("options.longitudinal_dof", True)
-    if not isinstance(longitudinal, bool):
-        raise ConfigError(source, "dynamics.options.longitudinal_dof", longitudinal, "true/false")
-    if flat:
-        key = sorted(flat)[0]
-        raise ConfigError(
-            source,
-            f"dynamics.{key}",
-            flat[key],
-            "no such parameter of the wheelset_cosleeper model",
-        )
-    return values, longitudinal
-
-
 @dataclass(frozen=True, eq=False)
-class WheelsetCosleeper:
+class WheelsetCosleeper(DynamicsModel):
     """A built ``wheelset_cosleeper`` model (parameters validated, contact constants computed).
 
     Attributes:
@@ -370,109 +382,38 @@ class WheelsetCosleeper:
     n_diag: int = N_DIAG
     rolling_angle_index: tuple[int, ...] = (PHI, PHI)
     spin_rate_index: int = OMEGA
-    extra: Mapping[str, Any] = field(default_factory=dict)
+    n_param: ClassVar[int] = N_PARAM
 
-    @property
-    def run(self) -> Any:
-        """The model's cached RK4 entry point (:mod:`~polywear_ros.physics.dynamics.integrator`)."""
-        return run
-
-    @property
-    def rhs(self) -> Any:
-        """The numba right-hand side (signature of :mod:`~.dynamics.integrator`)."""
-        return rhs
+    # The module's kernels (numba dispatchers are descriptors: staticmethod keeps them unbound).
+    rhs = staticmethod(rhs)
+    run = staticmethod(run)
 
     @property
     def static_normal_force_n(self) -> float:
         """Static normal force of each wheel N0 = m g / 2 + P (N)."""
-        q = self.parameters
-        return q["wheelset.mass_kg"] * q["gravity_mps2"] / 2.0 + q["primary.preload_n"]
+        return static_wheel_load_n(self.parameters)
 
-    def with_parameters(self, **changes: float) -> WheelsetCosleeper:
-        """A copy with some parameters changed (dotted keys with '.' written as '__').
+    def rebuild_items(self) -> dict[str, Any]:
+        """The parameters and the longitudinal option as dotted keys."""
+        return {**self.parameters, "options.longitudinal_dof": self.longitudinal_dof}
 
-        Args:
-            **changes: e.g. ``primary__cz_nspm=0.0``.
-
-        Returns:
-            The new model (re-validated).
-        """
-        params = dict(self.parameters)
-        tree: dict[str, Any] = {"options": {"longitudinal_dof": self.longitudinal_dof}}
-        return build(nest_parameters(params, tree, changes), self.source)
-
-    def parameter_vector(  # noqa: PLR0917 - the registry protocol
-        self,
-        speed_mps: float,
-        traction_torque_nm: float = 0.0,
-        curve: Curve | None = None,
-        irr_x0_m: float = 0.0,
-        irr_dx_m: float = 1.0,
-        start_distance_m: float = 0.0,
-    ) -> npt.NDArray[np.float64]:
-        """The njit parameter vector for a run.
+    def pack_parameters(self, p: npt.NDArray[np.float64], curve: Curve | None) -> None:
+        """The rigid wheelset's slots (:func:`pack_rigid_wheelset`), then the sleeper's.
 
         Args:
-            speed_mps: V (m/s), > 0.
-            traction_torque_nm: Torque on the axle about +y (N m); > 0 accelerates the wheel.
+            p: The vector, head filled.
             curve: Steady curve, or None for straight track.
-            irr_x0_m: First grid position of the track table (m).
-            irr_dx_m: Track table spacing (m).
-            start_distance_m: Contact position along the track at t = 0 (m).
-
-        Returns:
-            Array of shape (N_PARAM,).
         """
         q = self.parameters
-        c = self.contact
-        p = np.zeros(N_PARAM)
-        n0 = self.static_normal_force_n
-        p[P_V] = speed_mps
-        p[P_R0] = q["wheelset.radius_m"]
-        p[P_B0] = q["wheelset.contact_half_spacing_m"]
-        p[P_D] = q["primary.half_spacing_m"]
-        p[P_MW] = q["wheelset.mass_kg"]
-        p[P_IXX] = q["wheelset.ixx_kgm2"]
-        p[P_IYY] = q["wheelset.iyy_kgm2"] + q["drive.motor_inertia_kgm2"]
-        p[P_IZZ] = q["wheelset.izz_kgm2"]
+        pack_rigid_wheelset(p, q, curve, longitudinal_dof=self.longitudinal_dof)
         p[P_MS] = q["sleeper.mass_kg"]
         p[P_ISXX] = q["sleeper.ixx_kgm2"]
-        p[P_KX] = q["primary.kx_npm"]
-        p[P_KY] = q["primary.ky_npm"]
-        p[P_KZ] = q["primary.kz_npm"]
-        p[P_CX] = q["primary.cx_nspm"]
-        p[P_CY] = q["primary.cy_nspm"]
-        p[P_CZ] = q["primary.cz_nspm"]
         p[P_KBY] = q["ballast.ky_npm"]
         p[P_KBZ] = q["ballast.kz_npm"]
         p[P_KBR] = q["ballast.kroll_nmprad"]
         p[P_CBY] = q["ballast.cy_nspm"]
         p[P_CBZ] = q["ballast.cz_nspm"]
         p[P_CBR] = q["ballast.croll_nmsprad"]
-        p[P_N0] = n0
-        p[P_DELTA0] = c.static_penetration(n0)
-        p[P_CH] = c.hertz_constant
-        p[P_AD] = c.a_per_sqrt_delta
-        p[P_BD] = c.b_per_sqrt_delta
-        p[P_C11] = c.c11
-        p[P_C22] = c.c22
-        p[P_C23] = c.c23
-        p[P_G] = c.shear_modulus_pa
-        p[P_MU] = q["contact.friction"]
-        p[P_GAMMA] = q["contact.conicity"]
-        p[P_TORQUE] = traction_torque_nm
-        if curve is not None:
-            kappa = 1.0 / curve.radius_m
-            # the cant tilts gravity towards the curve centre: +y left-hand, -y right-hand
-            cant_dir = math.copysign(curve.cant_m / (2.0 * p[P_B0]), kappa)
-            a_unb = speed_mps**2 * kappa - q["gravity_mps2"] * cant_dir
-            p[P_KAPPA] = kappa
-            p[P_FY_CURVE] = -q["wheelset.mass_kg"] * a_unb
-        p[P_IRR_X0] = irr_x0_m
-        p[P_IRR_DX] = irr_dx_m
-        p[P_X0] = start_distance_m
-        p[P_LONG] = 1.0 if self.longitudinal_dof else 0.0
-        return p
 
     def nominal_state(self, speed_mps: float) -> npt.NDArray[np.float64]:
         """Static position with pure rolling (omega = V / r0), the equilibrium's start guess."""
@@ -508,6 +449,58 @@ class WheelsetCosleeper:
     def axle_end_ids(self) -> tuple[str, ...]:
         """Axle-end (axle box) ids in diagnostic order, named after their wheel."""
         return WHEEL_IDS
+
+
+def static_wheel_load_n(q: Mapping[str, float]) -> float:
+    """Static normal force of each wheel of the rigid wheelset N0 = m g / 2 + P (N).
+
+    Args:
+        q: Validated parameters (WHEELSET_SPECS).
+
+    Returns:
+        N0 (N).
+    """
+    return q["wheelset.mass_kg"] * q["gravity_mps2"] / 2.0 + q["primary.preload_n"]
+
+
+def pack_rigid_wheelset(
+    p: npt.NDArray[np.float64],
+    q: Mapping[str, float],
+    curve: Curve | None,
+    *,
+    longitudinal_dof: bool,
+) -> None:
+    """Fill the rigid wheelset's slots (P_D .. P_LONG) of a parameter vector in place.
+
+    A curve of curvature kappa = 1 / R adds the unbalanced lateral force
+    -m (V^2 kappa - sign(kappa) g cant / (2 b0)) (module docstring).
+
+    Args:
+        p: The vector, head filled (the speed and b0 are read from it).
+        q: Validated parameters (WHEELSET_SPECS and ``drive.motor_inertia_kgm2``).
+        curve: Steady curve, or None for straight track.
+        longitudinal_dof: Whether the longitudinal freedom is active.
+    """
+    p[P_D] = q["primary.half_spacing_m"]
+    p[P_MW] = q["wheelset.mass_kg"]
+    p[P_IXX] = q["wheelset.ixx_kgm2"]
+    p[P_IYY] = q["wheelset.iyy_kgm2"] + q["drive.motor_inertia_kgm2"]
+    p[P_IZZ] = q["wheelset.izz_kgm2"]
+    p[P_KX] = q["primary.kx_npm"]
+    p[P_KY] = q["primary.ky_npm"]
+    p[P_KZ] = q["primary.kz_npm"]
+    p[P_CX] = q["primary.cx_nspm"]
+    p[P_CY] = q["primary.cy_nspm"]
+    p[P_CZ] = q["primary.cz_nspm"]
+    if curve is not None:
+        speed = p[P_V]
+        kappa = 1.0 / curve.radius_m
+        # the cant tilts gravity towards the curve centre: +y left-hand, -y right-hand
+        cant_dir = math.copysign(curve.cant_m / (2.0 * p[P_B0]), kappa)
+        a_unb = speed**2 * kappa - q["gravity_mps2"] * cant_dir
+        p[P_KAPPA] = kappa
+        p[P_FY_CURVE] = -q["wheelset.mass_kg"] * a_unb
+    p[P_LONG] = 1.0 if longitudinal_dof else 0.0
 
 
 def mechanical_energy(
@@ -563,12 +556,15 @@ def mechanical_energy(
     return np.asarray(ke + pe)
 
 
-def build(section: Mapping[str, Any], source: str = "<dict>") -> WheelsetCosleeper:
+def build(
+    section: Mapping[str, Any], source: str = "<dict>", *, model: str = NAME
+) -> WheelsetCosleeper:
     """Build the model from its ``dynamics`` parameter section.
 
     Args:
         section: The mapping under ``dynamics`` (nested or dotted keys, see the config files).
         source: File name for error messages.
+        model: Model name for error messages (a model built on this one names itself).
 
     Returns:
         The model.
@@ -576,16 +572,14 @@ def build(section: Mapping[str, Any], source: str = "<dict>") -> WheelsetCosleep
     Raises:
         ConfigError: A missing, unknown or out-of-range parameter.
     """
-    values, longitudinal = _validate(section, source)
-    contact = contact_setup(
-        values["wheelset.radius_m"],
-        values["contact.rail_crown_radius_m"],
-        values["contact.wheel_transverse_radius_m"],
-        values["contact.youngs_modulus_pa"],
-        values["contact.poisson_ratio"],
+    values, options = validate_parameters(
+        section, source, model, PARAMETER_SPECS, LONGITUDINAL_OPTION
     )
     return WheelsetCosleeper(
-        parameters=values, longitudinal_dof=longitudinal, contact=contact, source=source
+        parameters=values,
+        longitudinal_dof=options["options.longitudinal_dof"],
+        contact=contact_from_parameters(values),
+        source=source,
     )
 
 
