@@ -89,6 +89,7 @@ from polywear_ros.physics.dynamics.wheel_rail import (
 __all__ = [
     "BALLAST_SPECS",
     "DRIVE_SPECS",
+    "LONGITUDINAL_OPTION",
     "NAME",
     "PARAMETER_SPECS",
     "SLEEPER_SPECS",
