@@ -29,10 +29,14 @@ whose arguments are arrays and numbers only: numba inlines the loop into it at t
 the model's ``rhs`` a global of that module, so the entry point (and the ``rhs`` it calls, also
 cached) loads from the cache in a new process. A factory returning a closure over ``rhs`` would
 be cached under one name for all models with the closure pickled into the index key, which is
-why each model writes its three-line entry point. numba keys a cache entry on the source file of
-the cached function only: after editing this loop (or :mod:`~polywear_ros.physics.dynamics.tables`
-or :mod:`~polywear_ros.physics.dynamics.wheel_rail`, inlined into the right-hand sides), clear
-``NUMBA_CACHE_DIR``.
+why each model writes its three-line entry point.
+
+numba keys a cache entry on the source file of the cached function only, not on the files of
+the code compiled into it: after editing this loop, or a kernel the right-hand sides call
+(:mod:`~polywear_ros.physics.dynamics.tables`, :mod:`~polywear_ros.physics.dynamics.wheel_rail`,
+:mod:`~polywear_ros.physics.dynamics.parameters`, the rigid wheelset's helpers in
+:mod:`~polywear_ros.physics.dynamics.models.wheelset_cosleeper` used by the flexible models,
+:mod:`polywear_ros.physics.contact.creep`), clear ``NUMBA_CACHE_DIR``.
 """
 
 from __future__ import annotations
