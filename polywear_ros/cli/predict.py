@@ -19,6 +19,7 @@ import numpy as np
 
 from polywear_ros.core.errors import InputError
 from polywear_ros.core.paths import REPO_ROOT
+from polywear_ros.physics.dynamics.registry import DynamicsModel
 from polywear_ros.programs.report import HtmlReport, new_figure
 
 __all__ = ["convergence_command", "predict_command", "tendency_command"]
@@ -337,7 +338,7 @@ def tendency_command(
     return 0
 
 
-def _write_tendency(folder: Path, st: Any, source: Path, model: Any) -> None:
+def _write_tendency(folder: Path, st: Any, source: Path, model: DynamicsModel) -> None:
     h = st.frf
     f = h.frequencies_hz
     rail = st.rail_frf

@@ -43,6 +43,7 @@ import numpy as np
 import yaml
 
 from polywear_ros.core.errors import InputError, PolywearError
+from polywear_ros.physics.dynamics.registry import DynamicsModel
 
 __all__ = ["node_parameters", "run_over_ros"]
 
@@ -63,7 +64,7 @@ def _single(name: str, values: list[float]) -> float:
     return float(values[0])
 
 
-def node_parameters(cfg: Any, model: Any, state_file: Path) -> dict[str, dict[str, Any]]:
+def node_parameters(cfg: Any, model: DynamicsModel, state_file: Path) -> dict[str, dict[str, Any]]:
     """The three nodes' parameters that reproduce a prediction scenario.
 
     Args:

@@ -34,13 +34,13 @@ import threading
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from polywear_ros.core.errors import InputError
 from polywear_ros.physics.dynamics import ContactLossWarning, SimulationResult, simulate
+from polywear_ros.physics.dynamics.registry import DynamicsModel
 from polywear_ros.physics.excitation.track import TrackIrregularity, track_from_profiles
 
 __all__ = ["RAILS", "BlockSimulator", "RevolutionWindow", "SimulatedBlock", "TrackBuffer"]
@@ -235,7 +235,7 @@ class BlockSimulator:
 
     def __init__(
         self,
-        model: Any,
+        model: DynamicsModel,
         speed_mps: float,
         output_rate_hz: float,
         dt_s: float,

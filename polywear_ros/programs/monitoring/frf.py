@@ -31,13 +31,13 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from polywear_ros.core.errors import ConfigError
 from polywear_ros.core.validation import positive_float
+from polywear_ros.physics.dynamics.registry import DynamicsModel
 from polywear_ros.programs.monitoring.channels import ChannelSpec, parse_wheel_id
 from polywear_ros.programs.monitoring.config import MonitorConfig, resolve_path
 from polywear_ros.programs.monitoring.estimate import FrfFunction
@@ -95,7 +95,7 @@ class ModelFrf:
 
     def __init__(
         self,
-        model: Any,
+        model: DynamicsModel,
         excitation: str = "oor",
         speed_bin_mps: float = 0.5,
         df_hz: float = 0.25,

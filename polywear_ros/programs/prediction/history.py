@@ -23,6 +23,7 @@ import numpy as np
 import numpy.typing as npt
 
 from polywear_ros.core.errors import InputError
+from polywear_ros.physics.dynamics.registry import DynamicsModel
 from polywear_ros.programs.prediction.loop import PredictionLoop
 from polywear_ros.programs.prediction.plans import IterationPlan
 
@@ -52,7 +53,7 @@ def _save_npz(path: Path, **arrays: Any) -> None:
 
 
 def run_fingerprint(
-    model: Any, initial: FloatArray, wheels: Sequence[str], settings: Mapping[str, Any]
+    model: DynamicsModel, initial: FloatArray, wheels: Sequence[str], settings: Mapping[str, Any]
 ) -> str:
     """What a saved run must share with this one to be resumed (a canonical JSON text).
 

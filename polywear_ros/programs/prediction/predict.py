@@ -34,6 +34,7 @@ import numpy.typing as npt
 
 from polywear_ros.core.errors import InputError
 from polywear_ros.core.validation import finite_vector, integer
+from polywear_ros.physics.dynamics.registry import DynamicsModel
 from polywear_ros.physics.excitation.samples import check_seed
 from polywear_ros.physics.oor.profile import GRID_SIZE
 from polywear_ros.physics.oor.spectrum import order_levels_db
@@ -112,7 +113,7 @@ def _ro(a: npt.ArrayLike, dtype: Any = np.float64) -> npt.NDArray[Any]:
 
 
 def run_prediction(
-    model: Any,
+    model: DynamicsModel,
     initial_profiles: Mapping[str, npt.ArrayLike] | npt.ArrayLike,
     *,
     iterations: int,

@@ -39,6 +39,7 @@ import numpy.typing as npt
 
 from polywear_ros.core.errors import InputError
 from polywear_ros.core.validation import choice, finite_float, finite_vector, positive_float
+from polywear_ros.physics.dynamics.registry import DynamicsModel
 from polywear_ros.physics.oor.profile import GRID_SIZE, theta_grid
 from polywear_ros.physics.oor.spectrum import order_coefficients
 from polywear_ros.programs.prediction.evolution import (
@@ -80,7 +81,7 @@ def _ro(a: npt.ArrayLike, dtype: Any = np.float64) -> npt.NDArray[Any]:
     return out
 
 
-def _circumference(model: Any) -> float:
+def _circumference(model: DynamicsModel) -> float:
     return _TWO_PI * float(model.parameters["wheelset.radius_m"])
 
 
@@ -215,7 +216,7 @@ def _check_frequencies(frequencies_hz: npt.ArrayLike) -> FloatArray:
     return f
 
 
-def _wheel(model: Any, wheel: str | None) -> str:
+def _wheel(model: DynamicsModel, wheel: str | None) -> str:
     ids = tuple(model.wheel_ids)
     if wheel is None:
         return ids[0]
@@ -225,7 +226,7 @@ def _wheel(model: Any, wheel: str | None) -> str:
 
 
 def wear_frf_sweep(
-    model: Any,
+    model: DynamicsModel,
     excitation: str = "oor",
     frequencies_hz: npt.ArrayLike | None = None,
     *,
@@ -353,7 +354,7 @@ def wear_frf_sweep(
 
 
 def _wear_gradient(
-    model: Any, speed: float, diag: FloatArray, w: int, wear: WearSettings
+    model: DynamicsModel, speed: float, diag: FloatArray, w: int, wear: WearSettings
 ) -> FloatArray:
     """d(local wear)/d(N, xi_x, xi_y, spin) at the equilibrium values (central differences)."""
     from polywear_ros.physics.dynamics.wheel_rail import (  # noqa: PLC0415
@@ -395,7 +396,7 @@ def _wear_gradient(
 
 
 def local_wear_frf(
-    model: Any,
+    model: DynamicsModel,
     speed_mps: float,
     frequencies_hz: npt.ArrayLike,
     excitation: str = "oor",
@@ -435,9 +436,7 @@ def local_wear_frf(
     wear = wear or WearSettings()
     wid = _wheel(model, wheel)
     w = tuple(model.wheel_ids).index(wid)
-    p = model.parameter_vector(v, 0.0, None)
-    if hasattr(model, "linearization_vector"):
-        p = model.linearization_vector(p)
+    p = model.linearization_vector(model.parameter_vector(v, 0.0, None))
     eq = static_equilibrium(model, p)
     _, diag = evaluate(model, p, eq, None, None)
     grad = _wear_gradient(model, v, diag, w, wear)
@@ -460,7 +459,7 @@ def local_wear_frf(
 
 
 def order_frf(
-    model: Any,
+    model: DynamicsModel,
     speed_mps: float,
     max_order: int,
     excitation: str = "oor",
@@ -520,7 +519,7 @@ class TendencyStudy:
 
 
 def tendency(
-    model: Any,
+    model: DynamicsModel,
     speeds_mps: Sequence[float] = (70.0 / 3.6, 120.0 / 3.6),
     fmax_hz: float = 500.0,
     *,
@@ -632,7 +631,7 @@ def _per_revolution_wear(phi: FloatArray, w: FloatArray, n_rev: int, n_grid: int
 
 
 def convergence_curve(
-    model: Any,
+    model: DynamicsModel,
     track: TrackSpec,
     speed_mps: float,
     revolutions: int,
@@ -708,7 +707,7 @@ def convergence_curve(
 
 
 def convergence_study(
-    model: Any,
+    model: DynamicsModel,
     speed_mps: float = 70.0 / 3.6,
     *,
     random_revolutions: int = 1000,
@@ -809,7 +808,7 @@ class LinearityResult:
 
 
 def linearity_check(
-    model: Any,
+    model: DynamicsModel,
     oor_profile_m: npt.ArrayLike,
     irregularity: Any,
     speed_mps: float = 70.0 / 3.6,

@@ -26,6 +26,7 @@ import numpy as np
 import numpy.typing as npt
 
 from polywear_ros.core.validation import finite_float, positive_float
+from polywear_ros.physics.dynamics.registry import DynamicsModel
 
 __all__ = [
     "WearRun",
@@ -67,7 +68,7 @@ class WearSettings:
     handling: str = "average"
     regimes: bool = True
 
-    def for_model(self, model: Any) -> WearSettings:
+    def for_model(self, model: DynamicsModel) -> WearSettings:
         """The settings with the friction and shear modulus the model gives where None.
 
         Args:
@@ -88,7 +89,7 @@ class WearSettings:
         )
         return replace(self, friction=friction, shear_modulus_pa=g)
 
-    def batch_options(self, model: Any) -> dict[str, Any]:
+    def batch_options(self, model: DynamicsModel) -> dict[str, Any]:
         """Keyword options of :func:`~polywear_ros.physics.wear.local.local_wear_depth_batch`.
 
         Args:
@@ -112,7 +113,7 @@ class WearSettings:
 
 
 def contact_wear(
-    model: Any,
+    model: DynamicsModel,
     contact: Any,
     speed_mps: float,
     wear: WearSettings,
@@ -199,7 +200,7 @@ class WearRun:
 
 
 def simulate_wear(  # noqa: PLR0917 - the run's physical inputs
-    model: Any,
+    model: DynamicsModel,
     speed_mps: float,
     distance_m: float,
     irregularity: Any,

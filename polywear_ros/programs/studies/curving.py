@@ -40,6 +40,7 @@ import numpy.typing as npt
 
 from polywear_ros.core.errors import InputError
 from polywear_ros.core.validation import finite_array, finite_float, positive_float
+from polywear_ros.physics.dynamics.models.locomotive import Locomotive
 
 __all__ = [
     "CurveCase",
@@ -277,7 +278,7 @@ def curve_negotiation(
     case: CurveCase | None = None,
     *,
     with_oor: bool,
-    model: Any = None,
+    model: Locomotive | None = None,
     output_rate_hz: float = 2000.0,
 ) -> CurvingIndices:
     """Run the locomotive through the curve of ``case`` and return the indices (seed 5.4.3).

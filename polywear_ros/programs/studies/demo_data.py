@@ -35,6 +35,7 @@ from scipy import signal as sps
 
 from polywear_ros.core.errors import ConfigError, InputError
 from polywear_ros.io.config import ParamSpec, load_parameter_file, validate_parameters
+from polywear_ros.physics.dynamics.registry import DynamicsModel
 from polywear_ros.physics.oor.profile import GRID_SIZE, runout, theta_grid
 from polywear_ros.programs.progress import progress_bar
 
@@ -416,7 +417,7 @@ def wheel_profiles(
 
 def simulate_channels(
     cfg: DemoBagConfig,
-    model: Any,
+    model: DynamicsModel,
     profiles: Mapping[str, npt.ArrayLike],
     progress: bool | None = None,
 ) -> tuple[tuple[str, ...], FloatArray, bool]:

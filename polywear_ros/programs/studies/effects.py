@@ -47,6 +47,7 @@ import yaml
 from polywear_ros.core.errors import InputError
 from polywear_ros.core.paths import REPO_ROOT
 from polywear_ros.core.validation import finite_array, finite_float, integer, positive_float
+from polywear_ros.physics.dynamics.models.locomotive import Locomotive
 
 __all__ = [
     "DEFAULT_CONFIG",
@@ -156,7 +157,7 @@ class EffectsSettings:
 
 
 @functools.lru_cache(maxsize=8)
-def locomotive_model(config: str | None = None, sleeper_passing: bool = True) -> Any:
+def locomotive_model(config: str | None = None, sleeper_passing: bool = True) -> Locomotive:
     """The built locomotive model of the studies (cached per process).
 
     The model is immutable, so the cache keeps the studies pure functions of their settings.
@@ -174,10 +175,11 @@ def locomotive_model(config: str | None = None, sleeper_passing: bool = True) ->
     from polywear_ros.physics.dynamics import load_model  # noqa: PLC0415 - numba import on demand
 
     model = load_model(config if config is not None else DEFAULT_CONFIG)
-    if model.name != "locomotive":
+    if not isinstance(model, Locomotive):
         raise InputError("config", config, "a parameter file of the locomotive model")
     if not sleeper_passing:
         model = model.with_parameters(track__sleeper_passing_eps=0.0)
+        assert isinstance(model, Locomotive)  # with_parameters rebuilds the same model
     return model
 
 
@@ -624,7 +626,7 @@ class Mode:
     share: Mapping[str, float]
 
 
-def model_modes(model: Any = None, speed_mps: float = 70 / 3.6) -> list[Mode]:
+def model_modes(model: Locomotive | None = None, speed_mps: float = 70 / 3.6) -> list[Mode]:
     """Eigen-analysis of the linearized locomotive, modes sorted by frequency.
 
     The energy shares group the bodies by type (``wheelset_1..4`` -> ``wheelset``), so
@@ -674,7 +676,7 @@ def model_modes(model: Any = None, speed_mps: float = 70 / 3.6) -> list[Mode]:
     return sorted(modes, key=lambda mode: mode.frequency_hz)
 
 
-def p2_mode(model: Any = None, speed_mps: float = 70 / 3.6) -> Mode:
+def p2_mode(model: Locomotive | None = None, speed_mps: float = 70 / 3.6) -> Mode:
     """The P2 mode: the mode with the largest wheelset-vertical energy share (seed 5.4.4).
 
     Args:
