@@ -13,7 +13,7 @@ PACKAGE = "polywear_ros"
 # (test/test_version.py).
 VERSION = ET.parse(Path(__file__).parent / "package.xml").getroot().findtext("version")
 
-# One executable per node of DESIGN.md section 5 that exists, plus the `polywear` command.
+# One executable per node of docs/architecture.md 5.1 that exists, plus the `polywear` command.
 NODES = {
     "bag_replay": "polywear_ros.nodes.bag_replay:main",
     "bag_record": "polywear_ros.nodes.bag_record:main",

@@ -1,6 +1,6 @@
-# Node contact_wear: instantaneous wear depth of every ContactState sample (DESIGN.md section 5).
-# Ranges are those of polywear_ros/io/schemas.py CONTACT_WEAR (checked before ROS starts).
-# Exponents carry a sign (8.1e+10): YAML 1.1 (PyYAML) reads 8.1e10 as a string.
+# Node contact_wear: instantaneous wear depth of every ContactState sample
+# (docs/architecture.md 5.1). Ranges are those of polywear_ros/io/schemas.py CONTACT_WEAR (checked
+# before ROS starts). Exponents carry a sign (8.1e+10): YAML 1.1 (PyYAML) reads 8.1e10 as a string.
 contact_wear:
   ros__parameters:
     # brr | kth | usfd | zobory (seed Table 4-1). BRR is global only, KTH local only (Table 4-2).
@@ -15,7 +15,7 @@ contact_wear:
     # strip | nominal: element length 2 a(y)/nx of each strip (Eq. 4-19) or 2a/nx (Eq. 4-20).
     element_length: strip
     # FASTSIM grid, 1..1000 each: seed Figure 4-3 asks >= 50 elements per direction (Table 4-3
-    # uses m = 51 longitudinal elements; 50 x 50 is DESIGN.md's FASTSIM default).
+    # uses m = 51 longitudinal elements; 50 x 50 is the FASTSIM default of docs/conventions.md 8).
     nx: 50
     ny: 50
     # Friction coefficient mu [-], 0.01..1: seed Table 4-3.

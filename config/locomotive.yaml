@@ -87,8 +87,8 @@
       contact:
         youngs_modulus_pa: 2.1e+11      # steel (seed Table 7-1)
         poisson_ratio: 0.3              # steel (seed Table 7-1)
-        rail_crown_radius_m: 0.3        # CN60 crown radius 300 mm (MODELS.md)
-        wheel_transverse_radius_m: -1.0 # assumption: concave worn tread; a = 8.6 mm, b = 6.6 mm near 122 kN (Table 4-3, MODELS.md)
+        rail_crown_radius_m: 0.3        # CN60 crown radius 300 mm (docs/conventions.md section 7)
+        wheel_transverse_radius_m: -1.0 # assumption: concave worn tread; a = 8.6 mm, b = 6.6 mm near 122 kN (Table 4-3, docs/conventions.md 7)
         conicity: 0.05                  # assumption: as config/wheelset_table3_1.yaml (1:20 tread)
         friction: 0.3                   # seed Table 4-3 (mu)
       flange:                           # flange contact (curves); inactive while |y_rel| < clearance, see docs/decisions.md

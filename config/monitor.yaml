@@ -8,7 +8,7 @@ monitor:
     # of the oor_estimator's measured mode (/polywear/oor/estimated) uses that instead.
     estimate_in_monitor: true
     # Channel -> wheel[:radius_m]; empty: axle<N>_<left|right>_z -> <N>L / <N>R (the channel
-    # names of DESIGN.md section 5 and config/convert_example.yaml).
+    # names of docs/conventions.md section 4 and config/convert_example.yaml).
     channel_map: []
     # Rolling radius, m: seed Table 3-1 (0.625 m, the 23 t locomotive's wheel).
     nominal_radius_m: 0.625
@@ -26,8 +26,9 @@ monitor:
     samples_per_revolution: 256
     # SNR an order needs to count, dB (confidence 0.91): docs/decisions.md (monitoring).
     min_snr_db: 10.0
-    # FRF of axle-box acceleration per OOR: the dynamics model (linearized, DESIGN.md 6).
-    # analytic_sdof is a test/diagnostic oscillator (frf_f0_hz, frf_zeta), not a vehicle.
+    # FRF of axle-box acceleration per OOR: the dynamics model (linearized,
+    # docs/architecture.md 4.6). analytic_sdof is a test/diagnostic oscillator (frf_f0_hz,
+    # frf_zeta), not a vehicle.
     frf_kind: model
     # Dynamics model of the FRF: the seed's locomotive (chapter 5), the vehicle this suite
     # monitors; a single-wheelset file (config/wheelset_table3_1.yaml) may be given instead.

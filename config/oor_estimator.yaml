@@ -20,7 +20,8 @@ oor_estimator:
     # Highest order kept by the modified Fourier filter (and the length of order_level_db),
     # 1..32767 and < grid_size / 2. Seed 3.3.3 filters the orders above 40.
     max_order: 40
-    # Points of the circumferential grid, 16..65536: 4096 (seed 3.2.2 step 3, MODELS.md).
+    # Points of the circumferential grid, 16..65536: 4096 (seed 3.2.2 step 3,
+    # docs/conventions.md 5).
     grid_size: 4096
     # Nominal wheel radius r0 [m], 0.1..2: seed Table 3-1 (locomotive, 0.625 m). The represented
     # distance of a profile is sum(k) * 2 pi r0; the radius is not changed by wear (seed 3.2.1).
@@ -32,7 +33,8 @@ oor_estimator:
     # Per-wheel initial profiles overriding the shared one: ["1L=path/1L.csv", "1R=path/1R.csv"].
     initial_profiles: []
     # Columns of those CSV files: angle unit (deg | rad | m of arc length, with 2 pi r0), value unit
-    # (m | mm | um) and angle direction (with_rolling | against_rolling, MODELS.md theta).
+    # (m | mm | um) and angle direction (with_rolling | against_rolling, theta of
+    # docs/conventions.md 5).
     csv_angle_unit: deg
     csv_value_unit: um
     csv_angle_direction: with_rolling

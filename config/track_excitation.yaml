@@ -1,5 +1,6 @@
-# Node track_excitation: seeded rail irregularity in blocks ahead of the vehicle (DESIGN.md 5).
-# Ranges are those of polywear_ros/io/schemas.py TRACK_EXCITATION (checked before ROS starts).
+# Node track_excitation: seeded rail irregularity in blocks ahead of the vehicle
+# (docs/architecture.md 5.1). Ranges are those of polywear_ros/io/schemas.py TRACK_EXCITATION
+# (checked before ROS starts).
 track_excitation:
   ros__parameters:
     # fra1..fra6 | german_low | german_high | china_trunk (reference/track_spectra.md).

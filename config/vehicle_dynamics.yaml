@@ -1,5 +1,5 @@
 # Node vehicle_dynamics: the dynamics model run block by block on the track irregularity of the
-# topics, contact states and axle-box accelerations out (DESIGN.md section 5).
+# topics, contact states and axle-box accelerations out (docs/architecture.md section 5.3).
 # Ranges are those of polywear_ros/io/schemas.py VEHICLE_DYNAMICS (checked before ROS starts).
 # Exponents carry a dot and a sign (1.0e-4): YAML 1.1 (PyYAML) reads 1e-4 as a string.
 vehicle_dynamics:
@@ -17,8 +17,8 @@ vehicle_dynamics:
     # Distance to simulate, m (0 = until stopped). assumption: 0, the node follows the track
     # topic for as long as the suite runs.
     length_m: 0.0
-    # Largest RK4 step, s, 1e-7..1e-4: DESIGN.md 6 (dt <= 1e-4 s unless shown stable and
-    # accurate larger); the library reduces it to divide the output period.
+    # Largest RK4 step, s, 1e-7..1e-4: docs/architecture.md 4.6 (dt <= 1e-4 s unless shown stable
+    # and accurate larger); the library reduces it to divide the output period.
     dt_s: 1.0e-4
     # Output rate, Hz (<= 1 / dt_s): 5000 Hz, the sampling rate of the seed's axle-box
     # measurements (5.4.2), so simulated and measured acceleration compare at the same rate.

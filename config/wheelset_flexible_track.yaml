@@ -30,7 +30,7 @@
       contact:
         youngs_modulus_pa: 2.1e+11      # steel (seed Table 7-1)
         poisson_ratio: 0.3              # steel (seed Table 7-1)
-        rail_crown_radius_m: 0.3        # CN60 crown radius 300 mm (MODELS.md)
+        rail_crown_radius_m: 0.3        # CN60 crown radius 300 mm (docs/conventions.md section 7)
         wheel_transverse_radius_m: -1.0 # assumption: as config/wheelset_table6_1.yaml (a = 8.6 mm, b = 6.6 mm near 122 kN)
         conicity: 0.05                  # assumption: as config/wheelset_table6_1.yaml
         friction: 0.3                   # seed Table 4-3 (mu)

@@ -37,8 +37,8 @@
       contact:
         youngs_modulus_pa: 2.1e+11      # steel (seed Table 7-1)
         poisson_ratio: 0.3              # steel (seed Table 7-1)
-        rail_crown_radius_m: 0.3        # CN60 crown radius 300 mm (MODELS.md)
-        wheel_transverse_radius_m: -1.0 # assumption: concave worn tread; gives a = 8.6 mm, b = 6.6 mm near the seed's 122 kN (Table 4-3, MODELS.md)
+        rail_crown_radius_m: 0.3        # CN60 crown radius 300 mm (docs/conventions.md section 7)
+        wheel_transverse_radius_m: -1.0 # assumption: concave worn tread; gives a = 8.6 mm, b = 6.6 mm near the seed's 122 kN (Table 4-3, docs/conventions.md 7)
         conicity: 0.05                  # assumption: equivalent conicity of a worn JM3-like tread on CN60 (0.05 is the usual design value for 1:20 treads)
         friction: 0.3                   # seed Table 4-3 (mu)
       drive:

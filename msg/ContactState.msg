@@ -5,7 +5,7 @@ string wheel_id
 float64 sample_rate_hz
 float64 speed_mps
 float64 nominal_radius_m
-# Unwrapped rolling angle, rad (MODELS.md: phi(0) = 0).
+# Unwrapped rolling angle, rad (docs/conventions.md section 5: phi(0) = 0).
 float64[] rolling_angle_rad
 float64[] normal_force_n
 # Kalker creepages (dimensionless) and spin (1/m).

@@ -7,7 +7,8 @@ uint32 iteration
 float64 distance_m
 float64 nominal_radius_m
 # Radius deviation at N points uniform over one turn, m; > 0 is a bump. Point k is the centre
-# of cell k: theta_k = 2 pi (k + 0.5) / N (MODELS.md, polywear_ros.oor.profile.theta_grid).
+# of cell k: theta_k = 2 pi (k + 0.5) / N (docs/conventions.md 5,
+# polywear_ros.physics.oor.profile.theta_grid).
 float64[] radius_deviation_m
 # Orders 1..len, dB re 1 um (seed Eq. 5-3).
 float64[] order_level_db

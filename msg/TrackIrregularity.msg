@@ -1,5 +1,5 @@
-# A block of rail irregularity samples along the track (MODELS.md: z > 0 lifts the rail top,
-# y > 0 moves the rail to the left).
+# A block of rail irregularity samples along the track (docs/conventions.md 3: z > 0 lifts the rail
+# top, y > 0 moves the rail to the left).
 std_msgs/Header header
 # Track position of the first sample, m.
 float64 start_distance_m

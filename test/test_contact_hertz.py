@@ -148,7 +148,10 @@ def test_hertz_constant_consistency() -> None:
 
 
 def test_seed_patch_size() -> None:
-    """MODELS.md: r0 = 0.625 m, R_rail = 0.3 m, R_wheel = -1.0 m gives about seed a, b."""
+    """r0 = 0.625 m, R_rail = 0.3 m, R_wheel = -1.0 m gives about seed a, b.
+
+    See docs/conventions.md section 7.
+    """
     patch = hertz.contact_patch(122e3, 1.0 / (2 * 0.625), (1 / 0.3 - 1 / 1.0) / 2, E, NU)
     assert patch.a_m == pytest.approx(8.6e-3, rel=0.05)
     assert patch.b_m == pytest.approx(6.6e-3, rel=0.05)

@@ -125,10 +125,10 @@ def test_continuous_in_nu() -> None:
         assert jump < 1e-3, (a, b, jump)
 
 
-# Relative mismatch asymptote/table at g = 0.1 (measured). The formulas are those of DESIGN.md
-# (Kalker's asymptotic expansions for g -> 0); where they miss 3% at g = 0.1 the measured value
-# is recorded here instead of tuning the formula (C23 for a < b with nu > 0 and C11 for a > b
-# with nu > 0 are the known misses).
+# Relative mismatch asymptote/table at g = 0.1 (measured). The formulas are those of
+# docs/conventions.md 8 (Kalker's asymptotic expansions for g -> 0); where they miss 3% at g = 0.1
+# the measured value is recorded here instead of tuning the formula (C23 for a < b with nu > 0
+# and C11 for a > b with nu > 0 are the known misses).
 ASYMPTOTE_TOLERANCE = {
     ("a/b", "C23", 0.25): 0.050,  # measured -4.90 %
     ("a/b", "C23", 0.5): 0.061,  # measured -5.99 %

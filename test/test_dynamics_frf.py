@@ -78,7 +78,7 @@ def test_oor_force_frequency_and_frf(order: int) -> None:
     spectrum = np.abs(np.fft.rfft((n - n.mean()) * np.hanning(n.size)))
     freqs = np.fft.rfftfreq(n.size, 1 / result.output_rate_hz)
     assert freqs[np.argmax(spectrum)] == pytest.approx(f, abs=2.0)  # 1 Hz bins
-    # The input as the wheel sees it: dr at theta = phi mod 2 pi (MODELS.md).
+    # The input as the wheel sees it: dr at theta = phi mod 2 pi (docs/conventions.md section 5).
     dr = np.interp(np.mod(c.rolling_angle_rad[sel], 2 * np.pi), theta, oor["1L"], period=2 * np.pi)
     u = _coefficient(t, dr, f)
     assert abs(u) == pytest.approx(amplitude, rel=1e-3)

@@ -58,7 +58,7 @@ def test_traction_equilibrium_gives_negative_creepage() -> None:
     result = simulate(model, 20.0, 2.0, traction_torque_nm=2.0e4)
     xi = result.contact["1L"].creepage_longitudinal
     fx = result.contact["1L"].force_longitudinal_n
-    assert np.all(xi < 0)  # traction: xi_x < 0 (MODELS.md)
+    assert np.all(xi < 0)  # traction: xi_x < 0 (docs/conventions.md section 8)
     assert np.allclose(2 * fx * result.contact["1L"].rolling_radius_m, 2.0e4, rtol=1e-3)
 
 

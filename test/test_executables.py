@@ -8,7 +8,7 @@ from pathlib import Path
 
 from conftest import ROOT, polywear
 
-# Executables of DESIGN.md section 5; only those that exist are listed in setup.py.
+# Executables of docs/architecture.md section 5.1; only those that exist are listed in setup.py.
 DESIGN_EXECUTABLES = (
     "track_excitation",
     "vehicle_dynamics",

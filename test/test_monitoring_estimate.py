@@ -42,7 +42,7 @@ def sdof_frf(orders: np.ndarray, speed_mps: float) -> np.ndarray:
 
     The wheel's radius deviation moves the base; the mass (axle box) follows with the
     transmissibility H_disp = (k + i c w) / (k - m w^2 + i c w); acceleration = -w^2 H_disp dr
-    (e^{+i w t} convention, the convention of MODELS.md's FRF).
+    (e^{+i w t} convention, the convention of the FRF of docs/conventions.md section 10).
     """
     w = 2 * math.pi * np.asarray(orders, dtype=float) * speed_mps / C
     wn = 2 * math.pi * FN_HZ

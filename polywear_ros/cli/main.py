@@ -1,4 +1,4 @@
-"""The ``polywear`` command (DESIGN.md section 8).
+"""The ``polywear`` command (docs/architecture.md section 8).
 
 Subcommands: ``run`` (what ``ros2 run`` does), ``launch`` (start a suite of nodes), ``bag info``,
 ``bag play``, ``bag record``, ``bag convert``, ``analyze`` and ``demo``. Bad input gives one line

@@ -1,4 +1,4 @@
-"""``polywear predict``, ``polywear tendency``, ``polywear convergence`` (DESIGN.md section 8).
+"""``polywear predict``, ``polywear tendency``, ``polywear convergence`` (docs/architecture.md 8).
 
 Each writes its data (NPZ and CSV), PNG figures and one ``index.html``
 (:class:`polywear_ros.programs.report.HtmlReport`) into the output folder. km/h only here (the CLI

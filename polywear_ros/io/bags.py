@@ -103,9 +103,9 @@ def qos_profile(depth: int = 100, *, reliable: bool = True, transient_local: boo
 
 
 QOS_SAMPLES = qos_profile(100)
-"""Sample and wear blocks: RELIABLE, KEEP_LAST 100, VOLATILE (DESIGN.md section 5)."""
+"""Sample and wear blocks: RELIABLE, KEEP_LAST 100, VOLATILE (docs/architecture.md section 5.4)."""
 QOS_ALERTS = qos_profile(100, transient_local=True)
-"""Alerts: RELIABLE, KEEP_LAST 100, TRANSIENT_LOCAL (DESIGN.md section 5)."""
+"""Alerts: RELIABLE, KEEP_LAST 100, TRANSIENT_LOCAL (docs/architecture.md section 5.4)."""
 
 
 @dataclass(frozen=True)

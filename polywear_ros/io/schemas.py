@@ -261,7 +261,7 @@ OOR_ESTIMATOR: tuple[ParamSpec, ...] = (
         "grid_size",
         "int",
         4096,
-        "Points of the circumferential grid N (MODELS.md; must exceed 2 max_order).",
+        "Points of the circumferential grid N (docs/conventions.md 5; must exceed 2 max_order).",
         minimum=16,
         maximum=65536,
     ),
@@ -307,7 +307,7 @@ OOR_ESTIMATOR: tuple[ParamSpec, ...] = (
         "csv_angle_direction",
         "str",
         "with_rolling",
-        "Which way the CSV angle runs against the theta convention of MODELS.md.",
+        "Which way the CSV angle runs against the theta convention of docs/conventions.md 5.",
         choices=("with_rolling", "against_rolling"),
     ),
     ParamSpec(

@@ -6,7 +6,8 @@ bags can be read and written offline. The ``.msg`` files are looked up, in this 
 and then in the source tree (``msg/`` beside the ``polywear_ros`` package folder).
 
 The ``make_*`` helpers build message objects from numpy arrays and plain numbers; times are
-integer nanoseconds since the epoch (``stamp_ns``), everything else SI as in DESIGN.md section 5.
+integer nanoseconds since the epoch (``stamp_ns``), everything else SI as in
+docs/architecture.md 5.2.
 """
 
 from __future__ import annotations

@@ -43,7 +43,7 @@ __all__ = [
     "spin_until_shutdown",
 ]
 
-#: Sample and wear blocks (DESIGN.md section 5): reliable, deep history, no block dropped.
+#: Sample and wear blocks (docs/architecture.md 5.4): reliable, deep history, no block dropped.
 SAMPLE_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
     depth=1000,

@@ -2,8 +2,8 @@
 
 Kalker, A fast algorithm for the simplified theory of rolling contact, Vehicle System Dynamics
 11 (1982) 1-13; seed chapter 4 (Hertz & FASTSIM contact model; Figure 4-3: >= 50 elements per
-direction). Conventions of MODELS.md: creepages are the rigid slip velocity of the wheel relative
-to the rail over V; forces are those ON THE WHEEL, with Kalker's sign: in the linear regime
+direction). Conventions of docs/conventions.md 8: creepages are the rigid slip velocity of the wheel
+relative to the rail over V; forces are those ON THE WHEEL, with Kalker's sign: in the linear regime
 Fx = -G a b C11 xi_x, Fy = -G a b (C22 xi_y + sqrt(a b) C23 phi).
 
 Discretisation. The ellipse x^2/a^2 + y^2/b^2 <= 1 is cut into ``ny`` strips of width

@@ -2,13 +2,13 @@
 
 Table: Kalker, Three-dimensional elastic bodies in rolling contact (1990), Table E.3, shipped as
 ``polywear_ros/physics/contact/data/kalker_coefficients.csv`` (a copy of the design reference
-reference/kalker_coefficients.csv). Interpolation (DESIGN.md section 6, contact/):
+reference/kalker_coefficients.csv). Interpolation (docs/conventions.md section 8):
 
 - g = min(a/b, b/a); rows with a <= b ("a/b" side) and a > b ("b/a" side) form two halves joined
   at the a = b row; C is interpolated linearly in g within a half, for each tabulated Poisson
   ratio nu = 0, 0.25, 0.5;
 - 1/C is interpolated quadratically in nu through nu = 0, 0.25, 0.5 (Lagrange);
-- below g = 0.1 the asymptotic formulas of DESIGN.md are used instead of the table
+- below g = 0.1 the asymptotic formulas of docs/conventions.md 8 are used instead of the table
   (a < b: C11 = pi^2/(4(1-nu)), C22 = pi^2/4, C23 = pi sqrt(g)/(3(1-nu)) (1 + nu(ln(16/g) - 5));
   a > b, L = ln(16/g^2): C11 = 2 pi/((L - 2 nu) g) (1 + (3 - ln 4)/(L - 2 nu)),
   C22 = 2 pi/g (1 + (1-nu)(3 - ln 4)/((1-nu)L + 2 nu)) / ((1-nu)L + 2 nu),

@@ -317,8 +317,9 @@ def simulate(  # noqa: PLR0917 - the documented signature
     :func:`polywear_ros.physics.dynamics.integrator.rk4_loop`); the step is reduced, if needed,
     so that it divides the output period and the outputs are exact samples of the integrated
     solution. The irregularity is read under the contacts at x = start_distance_m + V t, the
-    OOR at the wheel's material angle theta = phi(t) mod 2 pi (MODELS.md). A lost contact gives
-    N = 0 (never negative, never NaN), a :class:`ContactLossWarning` and ``contact_lost=True``.
+    OOR at the wheel's material angle theta = phi(t) mod 2 pi (docs/conventions.md 5). A lost
+    contact gives N = 0 (never negative, never NaN), a :class:`ContactLossWarning`
+    and ``contact_lost=True``.
 
     Args:
         model: A model from :func:`load_model`.
@@ -570,9 +571,9 @@ def frequency_response(
     (z_irr = Re(Z e^{i 2 pi f t}) under the reference contact, i.e. wavelength V / f; an axle
     a distance L behind it sees it delayed by L / V, weight e^{-i 2 pi f L / V}); ``"oor"``: the
     same radius deviation on every wheel, dr = Re(R e^{i 2 pi f t}), which is an OOR of order
-    O = f C / V at the wheel angle theta (MODELS.md; f = V O / C, Eq. 1-2); ``"oor_<wheel id>"``
-    (e.g. ``"oor_2L"``): that radius deviation on one wheel only, the others round. Each FRF is
-    the complex ratio of the output's Fourier coefficient to the input's (for
+    O = f C / V at the wheel angle theta (docs/conventions.md 5; f = V O / C, Eq. 1-2);
+    ``"oor_<wheel id>"`` (e.g. ``"oor_2L"``): that radius deviation on one wheel only, the others
+    round. Each FRF is the complex ratio of the output's Fourier coefficient to the input's (for
     dr = A sin(O theta) the output is |H| A sin(O theta + arg H)).
 
     Outputs (each a complex array of shape (wheels, frequencies), per wheel in model.wheel_ids

@@ -52,7 +52,7 @@ from polywear_ros.core.errors import InputError
 __all__ = ["MAX_STEP_S", "OutputPlan", "output_plan", "rk4_loop"]
 
 MAX_STEP_S = 1e-4
-"""Largest step accepted without ``allow_large_step`` (DESIGN.md 6, dynamics/)."""
+"""Largest step accepted without ``allow_large_step`` (docs/architecture.md section 4.6)."""
 
 
 @numba.njit(inline="always")

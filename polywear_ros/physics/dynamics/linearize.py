@@ -12,8 +12,8 @@ by central differences, with x the model's linear state (all states but the roll
 which enter only through dr(theta) and are the time base of the OOR input) and u the
 excitation inputs: the vertical rail irregularity of each table row and the radius deviation
 of each wheel, set as constants in the excitation tables. The frequency response of a
-harmonic input u = Re(U e^{i 2 pi f t}) is H(f) = C (i 2 pi f I - A)^-1 B + D (MODELS.md: the
-complex ratio of the response's Fourier coefficient to the input's).
+harmonic input u = Re(U e^{i 2 pi f t}) is H(f) = C (i 2 pi f I - A)^-1 B + D
+(docs/conventions.md 10: the complex ratio of the response's Fourier coefficient to the input's).
 """
 
 from __future__ import annotations

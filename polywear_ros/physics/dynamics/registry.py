@@ -29,7 +29,7 @@ __all__ = ["Curve", "DynamicsModel", "build_model", "model_names", "register_mod
 
 @dataclass(frozen=True)
 class Curve:
-    """A steady curve (curves enter the models as steady-state terms, DESIGN.md 6).
+    """A steady curve (curves enter the models as steady-state terms, docs/architecture.md 4.6).
 
     Attributes:
         radius_m: Curve radius (m), > 0 for a left-hand curve, < 0 for a right-hand one.

@@ -5,7 +5,7 @@ lateral_right) in m on the uniform grid x_m = x0 + m dx (x0, dx are passed in th
 parameter vector); linear interpolation, the end values outside the grid (as
 ``TrackIrregularity.at``). OOR table ``oor``: shape (wheels, N), value k at
 theta_k = 2 pi (k + 0.5)/N (:func:`polywear_ros.physics.oor.profile.theta_grid`), periodic linear
-interpolation in theta (MODELS.md: the wheel's material angle under the contact).
+interpolation in theta (docs/conventions.md 5: the wheel's material angle under the contact).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Wheel-rail contact shared by the dynamics models: Hertz constants and the njit evaluation.
 
-Per wheel (MODELS.md, "Contact geometry" and "Creepages"): the penetration delta gives the
+Per wheel (docs/conventions.md sections 7 and 8): the penetration delta gives the
 non-linear Hertz force N = C_H delta^1.5 (0 for delta <= 0, contact lost), the Hertz semi-axes
 a = a_d sqrt(delta), b = b_d sqrt(delta) (a, b proportional to N^(1/3), the same Hertz solution as
 C_H, so patch and stiffness agree), and the creep forces of
@@ -131,7 +131,9 @@ def contact_setup(
     youngs_modulus_pa: float,
     poisson_ratio: float,
 ) -> ContactSetup:
-    """Hertz and Kalker constants of the contact (MODELS.md curvatures; seed Eq. 6-1).
+    """Hertz and Kalker constants of the contact (seed Eq. 6-1).
+
+    See docs/conventions.md section 7.
 
     A = 1/(2 r0) (the rail is straight along x), B = (1/R_rail + 1/R_wheel)/2 (R_wheel < 0 for a
     concave worn tread). C_H from :func:`polywear_ros.physics.contact.hertz.hertz_constant`; a, b at
@@ -284,8 +286,8 @@ def flange_contact(  # noqa: PLR0917 - numba helper with positional arguments
     u = s y_rel - clearance is taken up by a linear spring-damper for the rail's lateral
     flexibility (the flange's Hertz stiffness is much higher and in series), whose force
     F = k u + c s dy_rel/dt >= 0 is the lateral component of the flange normal force
-    N_f = F / sin(beta) with beta the flange angle; on the wheel (MODELS.md frames, y left,
-    z up) the normal force is N_f (-s sin beta, cos beta) in (y, z): towards the track centre
+    N_f = F / sin(beta) with beta the flange angle; on the wheel (frames of docs/conventions.md 3, y
+    left, z up) the normal force is N_f (-s sin beta, cos beta) in (y, z): towards the track centre
     and upwards, so that it unloads the tread. The normal force depends on the lateral
     penetration only (the vertical compliance of the flange contact is neglected).
 

@@ -443,8 +443,8 @@ def harmonic(
 ) -> HarmonicProfile:
     """Harmonic irregularity z(x) = amplitude sin(2 pi x / wavelength + phase).
 
-    The sine matches the OOR convention dr = A sin(O theta) of MODELS.md. For an exact order n of
-    a wheel of circumference C use wavelength_m = C / n (seed 3.3.4.1, Eq. 3-6).
+    The sine matches the OOR convention dr = A sin(O theta) of docs/conventions.md 6. For an exact
+    order n of a wheel of circumference C use wavelength_m = C / n (seed 3.3.4.1, Eq. 3-6).
 
     Args:
         length_m: Length in m, > 0.

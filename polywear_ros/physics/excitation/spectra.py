@@ -22,7 +22,8 @@ china_trunk      f, cycles/m     mm^2/(cycle/m)           S_si(f) = 1e-6 * S(f)
 The factor 2 pi comes from S_f(f) df = S_Omega(Omega) dOmega with Omega = 2 pi f (the variance in a
 band is the same in both descriptions). The SI rad/m form is S_si(f) / (2 pi) at f = Omega / (2 pi).
 
-Channels and what they mean (signs of MODELS.md: z > 0 lifts a rail, y > 0 moves it left):
+Channels and what they mean (signs of docs/conventions.md 3: z > 0 lifts a rail, y > 0 moves it
+left):
 
 * ``vertical``: the vertical profile, the mean of the two rails, z_v = (z_left + z_right) / 2.
 * ``cross_level``: c = z_left - z_right, a height difference in m. The German (ORE B176) formula

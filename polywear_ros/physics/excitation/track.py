@@ -1,8 +1,8 @@
 """Four-channel track irregularity (left/right vertical and lateral) on one distance grid.
 
 This is what the track_excitation node publishes (polywear_msgs/TrackIrregularity) and what the
-dynamics reads under each wheel. Signs follow MODELS.md: z > 0 lifts a rail top, y > 0 moves a
-rail to the left (+y of the track frame).
+dynamics reads under each wheel. Signs follow docs/conventions.md 3: z > 0 lifts a rail top, y > 0
+moves a rail to the left (+y of the track frame).
 
 Combination of the channels (FRA and German spectra, which define the track-centre channels):
 

@@ -3,8 +3,8 @@
 Pure numpy/scipy, no ROS. Everything is SI inside: radius deviations in m, angles in rad, arc
 lengths in m. Names carry the unit where it is not SI.
 
-The angle grid (MODELS.md): a profile is a 1-D array ``dr`` of ``N`` radius deviations (default
-``N = 4096``) over the wheel angle ``theta`` in [0, 2 pi). Index ``k`` covers the cell
+The angle grid (docs/conventions.md 5): a profile is a 1-D array ``dr`` of ``N`` radius deviations
+(default ``N = 4096``) over the wheel angle ``theta`` in [0, 2 pi). Index ``k`` covers the cell
 [2 pi k/N, 2 pi (k+1)/N) and its value is taken as the value at the **centre of the cell**,
 ``theta_k = 2 pi (k + 1/2) / N`` (see :func:`theta_grid`). This makes the average of anything
 accumulated into cell ``k`` (wear added at ``theta = phi mod 2 pi``) unbiased in phase, and every
@@ -55,7 +55,7 @@ __all__ = [
 ]
 
 GRID_SIZE = 4096
-"""Number of points of the circumferential grid (MODELS.md)."""
+"""Number of points of the circumferential grid (docs/conventions.md section 5)."""
 
 SPIKE_CURVATURE_THRESHOLD_UM_PER_M2 = 1.0e7
 """EN 15610 spike criterion: |d2r/dx2| above 1e7 um/m^2 (= 10 1/m) (seed 5.2 (1))."""
@@ -89,7 +89,7 @@ def order_limit(max_order: int, n: int, name: str = "max_order") -> int:
 
 
 def theta_grid(n: int = GRID_SIZE) -> FloatArray:
-    """Wheel angles of the ``n`` grid points: the centres of the cells of MODELS.md.
+    """Wheel angles of the ``n`` grid points: the centres of the cells of docs/conventions.md 5.
 
     Args:
         n: Number of grid points (>= 1); 4096 by default.
@@ -120,7 +120,7 @@ def resample_periodic(
 
     Args:
         angle_rad: Sample angles in rad, shape ``(m,)``, already in the theta convention
-            (direction and origin of MODELS.md; :func:`load_oor_csv` converts).
+            (direction and origin of docs/conventions.md section 5; :func:`load_oor_csv` converts).
         values: Sample values, shape ``(m,)`` (any unit; returned in the same unit).
         n: Number of output grid points (see :func:`theta_grid`).
         method: ``"cubic"`` (periodic cubic spline, default), ``"linear"`` (periodic linear
@@ -272,10 +272,10 @@ def load_oor_csv(
        With ``spikes="remove"`` (or ``"remove_with_pits"``) :func:`remove_spikes` then runs on
        the record itself (before resampling, dx = C / number of records; needs
        ``circumference_m`` and a record that is about evenly spaced).
-    4. The angle is converted to theta (MODELS.md): ``theta = angle_origin_rad + s * angle``
-       with s = +1 for ``"with_rolling"`` (the record's angle increases in the order in which
-       the material points touch the rail when the wheel rolls forward) and s = -1 for
-       ``"against_rolling"``.
+    4. The angle is converted to theta (docs/conventions.md 5):
+       ``theta = angle_origin_rad + s * angle`` with s = +1 for ``"with_rolling"`` (the record's
+       angle increases in the order in which the material points touch the rail when the wheel rolls
+       forward) and s = -1 for ``"against_rolling"``.
     5. :func:`resample_periodic` onto ``n`` grid points; optionally the mean is subtracted (the
        nominal radius is kept elsewhere, seed 3.2.1).
 
@@ -428,8 +428,8 @@ def find_spikes(
 ) -> npt.NDArray[np.bool_]:
     """Mark the samples that meet the EN 15610 spike (and optionally pit) criterion.
 
-    Seed section 5.2 (1), with the sign as DESIGN.md gives it: with x the distance around the
-    circumference (sample spacing dx = C/N, the profile periodic) and
+    Seed section 5.2 (1), with the sign as docs/conventions.md 6 gives it: with x the distance
+    around the circumference (sample spacing dx = C/N, the profile periodic) and
 
     - d2r/dx2 at sample i: ``(r[i+1] - 2 r[i] + r[i-1]) / dx**2``,
     - the slope changing sign at i: backward difference ``r[i] - r[i-1] >= 0`` and forward

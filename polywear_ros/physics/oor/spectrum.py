@@ -13,11 +13,12 @@ phase pi/2. The complex order coefficient is ``c_O = r_O exp(i p_O)``
 exp(-2 pi i O k / N)`` this is ``c_O = (2 i / N) X_O exp(-i O theta_0)`` with theta_0 = pi/N
 the first grid angle (one-sided scaling; on the Nyquist line, O = N/2, the factor is 1/N).
 
-Phase between wear and OOR (MODELS.md, seed Eq. 3-2/3-3): for dr = A sin(O theta) and a wear
-W = B sin(O theta + p) the phase is ``p = angle(c_O(W) / c_O(dr))`` taken into [0, 2 pi)
+Phase between wear and OOR (docs/conventions.md 10, seed Eq. 3-2/3-3): for dr = A sin(O theta) and a
+wear W = B sin(O theta + p) the phase is ``p = angle(c_O(W) / c_O(dr))`` taken into [0, 2 pi)
 (:func:`relative_phase_rad`), i.e. ``p_O(W) - p_O(dr)``; the order grows (wear removes material
 in the troughs) when cos p < 0, 90 < p < 270 degrees. Because both coefficients use the same
-convention, the ratio is also the FRF of MODELS.md (response coefficient over OOR coefficient).
+convention, the ratio is also the FRF of docs/conventions.md 10 (response coefficient over OOR
+coefficient).
 """
 
 from __future__ import annotations
@@ -49,7 +50,7 @@ __all__ = [
 ]
 
 ISO3095_CSV = "iso3095_rail_roughness_limit.csv"
-"""Package data file (polywear_ros/oor/data/) with the ISO 3095:2013 limit spectrum."""
+"""Package data file (polywear_ros/physics/oor/data/) with the ISO 3095:2013 limit spectrum."""
 
 _REF_M = 1e-6  # dB re 1 um
 
@@ -149,7 +150,7 @@ def relative_phase_rad(
 
     ``p_O = angle(c_O(response) / c_O(reference))`` in [0, 2 pi). For dr = A sin(O theta) and
     W = B sin(O theta + p) it returns p; the order grows under wear when cos p < 0
-    (seed 3.3.1, MODELS.md).
+    (seed 3.3.1, docs/conventions.md section 10).
 
     Args:
         response: Profile of the response, shape ``(N,)``.

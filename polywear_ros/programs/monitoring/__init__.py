@@ -1,4 +1,4 @@
-"""Condition monitoring of wheel OOR (pure numpy/scipy, no ROS; DESIGN.md section 6).
+"""Condition monitoring of wheel OOR (pure numpy/scipy, no ROS; docs/architecture.md section 4.9).
 
 - :mod:`.estimate`: OOR from measured axle-box acceleration (rolling angle, angle-domain
   resampling, synchronous averaging, order spectrum, FRF inversion, per-order confidence).

@@ -1,7 +1,7 @@
 """Measured against simulated axle-box acceleration: RMS, one-third octave band levels, correlation.
 
 Pure numpy/scipy, no ROS. The result maps field by field onto the ``AccelerationComparison``
-message (DESIGN.md section 5). Seed 5.3.2 (Figure 5-16) compares the axle-box acceleration of
+message (docs/architecture.md 5.2). Seed 5.3.2 (Figure 5-16) compares the axle-box acceleration of
 wheel 2L in time and frequency: similar peak amplitudes, the OOR resonance at 60-100 Hz present
 in both but lower in the simulation; band levels and their correlation quantify exactly that.
 

@@ -3,11 +3,11 @@
 Pure numpy/scipy, no ROS. SI units inside: time in s, speed in m/s, radius in m, angles in rad,
 acceleration in m/s^2, radius deviations in m. Names carry the unit where it is not SI.
 
-The chain (DESIGN.md section 6, monitoring/; seed 5.3: the axle-box vibration at 70 km/h is
+The chain (docs/architecture.md section 4.9; seed 5.3: the axle-box vibration at 70 km/h is
 dominated by the OOR orders 12-20, i.e. at f = V O / C, Eq. 5-4):
 
 1. :func:`rolling_angle`: phi(t) = integral of V(t) / r dt (cumulative trapezoid, phi(0) = 0,
-   MODELS.md). The speed may be given per sample or per block (interpolated).
+   docs/conventions.md section 5). The speed may be given per sample or per block (interpolated).
 2. :func:`angle_domain_resample`: the time signal is resampled uniformly in phi over whole
    revolutions (``samples_per_revolution`` points per turn at the theta cell centres
    ``2 pi (k + 1/2) / M`` of :func:`polywear_ros.physics.oor.profile.theta_grid`), after a
@@ -21,8 +21,8 @@ dominated by the OOR orders 12-20, i.e. at f = V O / C, Eq. 5-4):
    scaling and phase convention of :func:`polywear_ros.physics.oor.spectrum.order_coefficients`
    (``A sin(O theta + p)`` -> ``A exp(i p)``).
 5. :func:`estimate_oor`: division by the model's FRF of axle-box acceleration to OOR,
-   ``dr_O = a_O / H(O, V)`` (MODELS.md: an FRF is the complex ratio of the response coefficient
-   to the OOR coefficient at the same order), the per-order signal to noise ratio and
+   ``dr_O = a_O / H(O, V)`` (docs/conventions.md 10: an FRF is the complex ratio of the response
+   coefficient to the OOR coefficient at the same order), the per-order signal to noise ratio and
    confidence, the reconstructed 4096-point profile, its run-out and dominant order.
 
 Angle origin. Without a once-per-revolution reference the wheel angle is only known relative to
@@ -169,7 +169,7 @@ def rolling_angle(
     radius_m: float,
     speed_time_s: npt.ArrayLike | None = None,
 ) -> FloatArray:
-    """Unwrapped rolling angle phi(t) = integral of V / r dt, phi(t_0) = 0 (MODELS.md).
+    """Unwrapped rolling angle phi(t) = integral of V / r dt, phi(t_0) = 0 (docs/conventions.md 5).
 
     Pure rolling is assumed (omega = V / r, the nominal rolling radius); the cumulative
     trapezoid rule is exact for a speed that is linear between samples.

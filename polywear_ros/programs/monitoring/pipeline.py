@@ -3,7 +3,7 @@
 Pure numpy, no ROS: blocks of axle-box acceleration come in as arrays, frozen dataclasses come
 out. SI units; times in s (the caller's clock), distances in m.
 
-The chain for every wheel (DESIGN.md section 6, monitoring/):
+The chain for every wheel (docs/architecture.md section 4.9):
 
 1. :class:`~polywear_ros.programs.monitoring.channels.ChannelMap`: which acceleration channel
    belongs to which wheel, and the wheel's rolling radius.

@@ -1,9 +1,12 @@
-"""Wear accumulation on the circumferential grid (seed 3.2.2 step 3, Figure 3-1; MODELS.md).
+"""Wear accumulation on the circumferential grid (seed 3.2.2 step 3, Figure 3-1).
+
+See docs/conventions.md section 10.
 
 Pure numpy/numba, no ROS. The instantaneous wear depth ``w_j`` (m, >= 0) of the contact passage
 at the unwrapped rolling angle ``phi_j`` is added to the material point
-``theta = phi_j mod 2 pi`` of the wheel (MODELS.md); cell ``k`` of the ``N``-point grid covers
-[2 pi k/N, 2 pi (k+1)/N) (:func:`polywear_ros.physics.oor.profile.theta_grid` gives its centre).
+``theta = phi_j mod 2 pi`` of the wheel (docs/conventions.md 5); cell ``k`` of the ``N``-point grid
+covers [2 pi k/N, 2 pi (k+1)/N) (:func:`polywear_ros.physics.oor.profile.theta_grid` gives its
+centre).
 
 Weighting (what a sample stands for). ``w_j`` is the depth that **one passage** of the material
 under the contact at time t_j loses; it is not a depth per second or per sample. Between two
@@ -22,14 +25,14 @@ uniform wear w gives sum_k = n w, and the per-revolution average
 
     W(theta_k) = sum_k / n,     n = (phi_last - phi_first) / (2 pi)
 
-is the wear depth per revolution at theta_k (= w for a uniform wear), the W of MODELS.md's OOR
-update. This holds whether the samples are sparser than the grid (a 4 kHz output at 70 km/h
-gives about 800 samples per revolution against 4096 cells: a plain "add each sample into its
-cell" would leave most cells empty) or denser (it would count an uneven number of samples per
-cell). Consecutive blocks of one wheel are bridged by the segment from the previous block's last
-sample to the next block's first one; a block that starts at a smaller angle than the previous
-one ended (a new dynamics run starting again at phi = 0, MODELS.md) starts a new chain without
-a bridge. ``n`` is then the total angle covered by all chains over 2 pi.
+is the wear depth per revolution at theta_k (= w for a uniform wear), the W of the OOR
+update of docs/conventions.md 10. This holds whether the samples are sparser than the grid (a 4 kHz
+output at 70 km/h gives about 800 samples per revolution against 4096 cells: a plain "add each
+sample into its cell" would leave most cells empty) or denser (it would count an uneven number of
+samples per cell). Consecutive blocks of one wheel are bridged by the segment from the previous
+block's last sample to the next block's first one; a block that starts at a smaller angle than the
+previous one ended (a new dynamics run starting again at phi = 0, docs/conventions.md 5) starts a
+new chain without a bridge. ``n`` is then the total angle covered by all chains over 2 pi.
 
 Contents: :func:`accumulate_wear` (one block, the ``numba`` kernel
 :func:`accumulate_kernel`), :func:`check_wear_block` (validation of a received block) and
@@ -200,14 +203,14 @@ def accumulate_wear(
     between samples and every cell k receives the cell average of w over each arc of
     [phi_first, phi_last] that falls into it (theta = phi mod 2 pi, cell
     floor(theta N / 2 pi)). ``sum_m / revolutions`` is then the wear depth per revolution
-    W(theta) of MODELS.md; for a uniform depth w over a whole number of revolutions it is w in
-    every cell.
+    W(theta) of docs/conventions.md 10; for a uniform depth w over a whole number of revolutions it
+    is w in every cell.
 
     Args:
         rolling_angle_rad: Unwrapped rolling angle phi of each sample, rad, non-decreasing,
             shape ``(m,)``.
         wear_depth_m: Instantaneous wear depth of each contact passage, m, >= 0, shape ``(m,)``.
-        n_grid: Number of grid points N (4096 by default, MODELS.md).
+        n_grid: Number of grid points N (4096 by default, docs/conventions.md section 5).
 
     Returns:
         ``(sum_m, revolutions)``: the accumulated depth per cell, m, shape ``(n_grid,)``, and

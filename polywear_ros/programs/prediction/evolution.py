@@ -4,14 +4,14 @@ Pure numpy, no ROS. Contents:
 
 - :func:`growth_ratio` (seed Eq. 3-2/3-3) and :func:`revolutions_for_repetition` (Eq. 3-6);
 - :func:`update_profile`: step 4 of the prediction loop (seed 3.2.2, Figures 3-1 and 3-12):
-  OOR_new = OOR - k W, mean removed, modified Fourier filter (MODELS.md);
+  OOR_new = OOR - k W, mean removed, modified Fourier filter (docs/conventions.md section 10);
 - :func:`tendency_curve` / :class:`TendencyCurve` / :func:`orders_at_speed`: the evolution
   tendency curve of Eq. (3-5) with boundary frequencies, growing, diminishing and boundary
   orders and the most dominant growing order at a speed (seed 3.3.3, Figure 3-7);
 - :func:`linear_wear` and :func:`frequency_domain_predictor`: the fast predictor built on the
   linearity of seed 3.3.5 (each order evolves on its own through the instantaneous-wear FRF).
 
-Phase convention (MODELS.md, :mod:`polywear_ros.physics.oor.spectrum`): a profile is
+Phase convention (docs/conventions.md 6, :mod:`polywear_ros.physics.oor.spectrum`): a profile is
 ``sum_O Im(c_O exp(i O theta))`` with ``c_O = r_O exp(i p_O)``; an FRF H_O is the ratio of the
 response's order coefficient to the OOR's, its phase p is the wear-against-OOR phase of
 Eq. (3-2), and an order grows when cos p < 0.
@@ -186,7 +186,9 @@ def update_profile(
     amplification: float,
     max_order: int,
 ) -> FloatArray:
-    """One OOR update of the prediction loop (seed 3.2.2 step 4, Figure 3-12; MODELS.md).
+    """One OOR update of the prediction loop (seed 3.2.2 step 4, Figure 3-12).
+
+    See docs/conventions.md section 10.
 
         OOR^i = F[ OOR^(i-1) - k W^i - mean(OOR^(i-1) - k W^i) ]
 
@@ -323,8 +325,8 @@ def tendency_curve(frequencies_hz: npt.ArrayLike, wear_frf: npt.ArrayLike) -> Te
 
     Args:
         frequencies_hz: Frequencies, Hz, strictly increasing, >= 0, at least 2, shape ``(m,)``.
-        wear_frf: Complex FRF H(f) of the instantaneous wear to the OOR (MODELS.md: wear order
-            coefficient over OOR order coefficient), shape ``(m,)``, any unit.
+        wear_frf: Complex FRF H(f) of the instantaneous wear to the OOR (docs/conventions.md 10:
+            wear order coefficient over OOR order coefficient), shape ``(m,)``, any unit.
 
     Returns:
         The :class:`TendencyCurve`.
@@ -474,7 +476,7 @@ def linear_wear(
         w(theta) = mean_wear + sum_O Im(H_O c_O exp(i O theta)),  O = 1..M
 
     With the wheel turning over a periodic OOR the wear of every revolution is the same, so
-    w(theta) is also the per-revolution average W(theta) of MODELS.md.
+    w(theta) is also the per-revolution average W(theta) of docs/conventions.md section 10.
 
     Args:
         radius_deviation_m: OOR profile, m, shape ``(N,)`` on the theta grid.
@@ -534,7 +536,7 @@ def frequency_domain_predictor(
 ) -> PredictionResult:
     """Fast linear OOR predictor: each order evolves on its own (seed 3.3.5, Figure 3-12).
 
-    Derivation from MODELS.md's definitions. Write the OOR of iteration i as
+    Derivation from the definitions of docs/conventions.md 10. Write the OOR of iteration i as
     dr^i(theta) = sum_O Im(c_O^i exp(i O theta)) (the spectrum convention). H_O is the FRF of
     the instantaneous wear depth **per passage** to the OOR at order O: the ratio of the wear's
     order coefficient to the OOR's. By the linearity of seed 3.3.5 the wear of one passage at
@@ -555,8 +557,9 @@ def frequency_domain_predictor(
     profile). |1 - k H_O| = sqrt((k|H|)^2 - 2 k|H| cos p + 1) is Eq. (3-3) with B/A = k |H_O|:
     the order grows per iteration when cos p < k|H|/2, i.e. for 90 < p < 270 degrees when
     k |H| is small. (If W were the *sum* over the n revolutions instead of the average, the
-    factor would be 1 - n k H_O; MODELS.md defines the average, so one iteration stands for k
-    revolutions of running and ``revolutions_per_iteration`` only records the simulation cost.)
+    factor would be 1 - n k H_O; docs/conventions.md 10 defines the average, so one iteration stands
+    for k revolutions of running and ``revolutions_per_iteration`` only records the simulation
+    cost.)
 
     Args:
         initial_profile_m: OOR^0, m, shape ``(N,)`` on the theta grid (N = 4096 usually).

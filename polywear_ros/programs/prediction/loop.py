@@ -9,7 +9,7 @@ revolutions the average wear per revolution W updates the wheel's profile with
 modified Fourier
 filter). The state (profile, iteration and represented running distance per wheel) is saved to
 an NPZ file after every iteration and can be reloaded, so that a stopped run resumes where it
-stopped (DESIGN.md section 6). The wear accumulated towards an unfinished iteration is not part
+stopped (docs/architecture.md 4.8). The wear accumulated towards an unfinished iteration is not part
 of the state: after a restart that iteration starts again from its first block.
 """
 
@@ -64,7 +64,7 @@ class PredictionLoop:
     """Profiles and iteration counters per wheel, updated from wear blocks.
 
     ``amplification`` and ``max_order`` are plain attributes and may change between
-    iterations (DESIGN.md section 6); ``revolutions_per_iteration`` is fixed by the
+    iterations (docs/architecture.md section 4.8); ``revolutions_per_iteration`` is fixed by the
     accumulator.
 
     Args:

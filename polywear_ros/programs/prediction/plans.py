@@ -74,7 +74,7 @@ class TrackSpec:
 
 @dataclass(frozen=True)
 class IterationPlan:
-    """Parameters of one iteration (they may change between iterations, DESIGN.md 6).
+    """Parameters of one iteration (they may change between iterations, docs/architecture.md 4.8).
 
     Attributes:
         speed_mps: V (m/s).

@@ -1,4 +1,6 @@
-"""The in-process OOR prediction loop of seed Figures 3-1 and 3-12 (seed 3.2.2, DESIGN.md 6).
+"""The in-process OOR prediction loop of seed Figures 3-1 and 3-12 (seed 3.2.2).
+
+See docs/architecture.md section 4.8.
 
 Pure numpy/numba, no ROS. One iteration i:
 

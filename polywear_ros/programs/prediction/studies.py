@@ -7,7 +7,7 @@ Pure numpy/numba, no ROS. All wear is the local KTH wear of every contact sample
   a fixed-wavelength excitation (OOR of order C/L, or a vertical rail irregularity of wavelength
   L on both rails; L = C/5, 10 um), the speed V = f L for every frequency f, whole revolutions
   simulated after a lead-in, and the complex ratio of the wear's Fourier coefficient at f to the
-  excitation's (MODELS.md: for dr = A sin(psi) and w = B sin(psi + p) the ratio is
+  excitation's (docs/conventions.md 10: for dr = A sin(psi) and w = B sin(psi + p) the ratio is
   (B/A) e^{ip}, psi the excitation's own phase: O phi for the OOR, 2 pi x / L for the rail).
 - :func:`local_wear_frf`: the same FRF from the linearization (the dynamics' FRFs of N and the
   creepages times the gradient of the local wear at the equilibrium). It is the small-amplitude
@@ -95,7 +95,7 @@ def _bar(total: int, progress: bool | None, desc: str, unit: str) -> Any:
 def harmonic_coefficient(phase_rad: npt.ArrayLike, signal: npt.ArrayLike) -> complex:
     """Complex coefficient c of ``signal ~ mean + Im(c exp(i psi))`` by least squares.
 
-    ``A sin(psi + p)`` gives ``c = A e^{ip}`` (the convention of MODELS.md and
+    ``A sin(psi + p)`` gives ``c = A e^{ip}`` (the convention of docs/conventions.md section 6 and
     :mod:`polywear_ros.physics.oor.spectrum`).
 
     Args:
@@ -123,7 +123,8 @@ class WearFrf:
 
     Attributes:
         frequencies_hz: Frequencies (Hz), increasing.
-        frf: Complex H(f) of the wear to the excitation (MODELS.md phase convention).
+        frf: Complex H(f) of the wear to the excitation (phase convention of
+            docs/conventions.md 10).
         excitation: ``"oor"`` or ``"rail_vertical"``.
         method: ``"sweep"`` (time domain, speed sweep) or ``"linearized"``.
         speed_mps: The speed of every frequency (the sweep: f L; linearized: the fixed speed).

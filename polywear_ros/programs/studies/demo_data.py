@@ -380,7 +380,7 @@ def wheel_profiles(
     Args:
         cfg: The settings.
         wheel_ids: The model's wheels.
-        n: Grid points (value k at theta_k = 2 pi (k + 1/2) / n, MODELS.md).
+        n: Grid points (value k at theta_k = 2 pi (k + 1/2) / n, docs/conventions.md section 5).
 
     Returns:
         Wheel id -> radius deviation, m.

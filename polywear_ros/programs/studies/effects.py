@@ -189,7 +189,7 @@ def harmonic_oor(order: int, runout_m: float, n: int = _N_THETA) -> FloatArray:
     Args:
         order: OOR order O >= 1.
         runout_m: Radius run-out max - min (m), twice the amplitude (seed 5.4.4).
-        n: Grid points (MODELS.md: theta_k = 2 pi (k + 1/2) / n).
+        n: Grid points (docs/conventions.md section 5: theta_k = 2 pi (k + 1/2) / n).
 
     Returns:
         The radius deviation (m), shape (n,).

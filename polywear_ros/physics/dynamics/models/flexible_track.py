@@ -27,8 +27,8 @@ the sleeper passing excitation at V / a (32.4 Hz at 70 km/h, seed 7.5) comes out
 model itself. ``track.kind: rigid`` drops the rails and sleepers (a rigid track, for the
 comparison of seed Table 7-3).
 
-Per wheel s (s = +1 left rail, -1 right rail; MODELS.md signs), with w_z, w_y the vertical and
-lateral rail deflection under the contact and dw/dt their material rates:
+Per wheel s (s = +1 left rail, -1 right rail; signs of docs/conventions.md 7), with w_z, w_y the
+vertical and lateral rail deflection under the contact and dw/dt their material rates:
 
     y_rel = y_w + r0 roll_w - y_irr - w_y,      r_c = r0 + dr + s gamma y_rel
     delta = (z_irr + w_z) - (z_w + s b0 roll_w) + (r_c - r0) + delta_0

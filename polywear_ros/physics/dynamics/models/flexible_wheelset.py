@@ -20,7 +20,7 @@ seed 6.2), and the umbrella mode (rims moving axially). Shapes and modal masses 
 (written in the config with their reason).
 
 Per wheel s (s = +1 left, -1 right), with the modal sums u_j = sum_k S_kj(s) q_k and their
-rates, the contact of the rigid model becomes (MODELS.md signs)
+rates, the contact of the rigid model becomes (signs of docs/conventions.md section 7)
 
     y_rel = y_w + r0 roll_w - y_s - y_irr + u_y
     delta = (rigid) - u_z

@@ -7,8 +7,8 @@ stiffness varies with the sleeper passing (seed 5.4.1: "the sleeper passing freq
 in the ballast force element"), k(x) = k0 (1 + eps cos(2 pi x / a + phase)) with x the position
 of the wheelset along the track (:func:`polywear_ros.physics.excitation.sleeper_stiffness_factor`).
 
-Freedoms (small displacements from the static position on a perfect track; MODELS.md frames,
-x forward, y left, z up; roll about +x, pitch about +y, yaw about +z):
+Freedoms (small displacements from the static position on a perfect track; frames of
+docs/conventions.md 3, x forward, y left, z up; roll about +x, pitch about +y, yaw about +z):
 
 * carbody and bogie frames: lateral, vertical, roll, pitch, yaw (the longitudinal motion is the
   prescribed run at constant speed V: the traction is balanced at the couplers);
@@ -33,9 +33,9 @@ with
 the track irregularity read under each wheelset at its own position (wheelset i is L_i behind
 wheelset 1, whose contact position is the result's ``distance_m``).
 
-Curves (DESIGN.md 6: steady-state terms): a steady :class:`Curve` or a :class:`CurveTrack` with
-linear transitions. Every body is described in its own track frame (on the centreline at its
-position along the track, along the local tangent, rolled by the local cant angle
+Curves (docs/architecture.md 4.6: steady-state terms): a steady :class:`Curve` or a
+:class:`CurveTrack` with linear transitions. Every body is described in its own track frame (on the
+centreline at its position along the track, along the local tangent, rolled by the local cant angle
 asin(cant / 2 b0)); each vehicle body gets the fictitious centrifugal force -m V^2 / R and the
 gravity of the canted frame (the sleepers only the gravity: they do not travel); a suspension
 element between bodies at different track positions sees the offset of their frames

@@ -6,15 +6,16 @@ springs and dampers at the axle ends (half spacing d) to a frame held at its sta
 the preload applied; it runs at the speed V on a sleeper (lateral, vertical, roll) that follows
 it on ballast springs and dampers. Wheel ids "1L" (y = +b0) and "1R" (y = -b0).
 
-Coordinates are displacements from the static position on a perfect track (MODELS.md frames: x
-forward, y left, z up; roll about +x lifts the left side; yaw about +z; the wheel spins about +y
-with omega = V / r0 in pure rolling). At that position the primary springs carry the preload P,
-each contact N0 = m g / 2 + P and the ballast N_L + N_R + m_s g, so only the changes appear in
-the equations. The sleeper lies below the contact: its weight goes to the ballast and does not
-add to N.
+Coordinates are displacements from the static position on a perfect track (frames of
+docs/conventions.md 3: x forward, y left, z up; roll about +x lifts the left side; yaw about +z; the
+wheel spins about +y with omega = V / r0 in pure rolling). At that position the primary springs
+carry the preload P, each contact N0 = m g / 2 + P and the ballast N_L + N_R + m_s g, so only the
+changes appear in the equations. The sleeper lies below the contact: its weight goes to the ballast
+and does not add to N.
 
-Contact of wheel s (s = +1 left, -1 right; MODELS.md), with y_rel = y_w + r0 roll_w - y_s - y_irr
-the lateral wheel-rail displacement, gamma the conicity and dr the OOR at theta = phi mod 2 pi:
+Contact of wheel s (s = +1 left, -1 right; docs/conventions.md 7), with y_rel = y_w + r0 roll_w -
+y_s - y_irr the lateral wheel-rail displacement, gamma the conicity and dr the OOR at theta = phi
+mod 2 pi:
 
     r_c   = r0 + dr + s gamma y_rel
     delta = (z_s + s b0 roll_s + z_irr) - (z_w + s b0 roll_w) + (r_c - r0) + delta_0
@@ -30,9 +31,9 @@ r0 Fy about x). kappa = 1/R is the track curvature (> 0 for a left-hand curve); 
 unbalanced lateral force -m (V^2 kappa - sign(kappa) g cant / (2 b0)) on the wheelset, a
 steady-state term: the cant raises the outer rail (the right one in a left-hand curve, the left
 one in a right-hand curve), so gravity in the canted track frame pulls towards the curve centre,
-+y in a left-hand and -y in a right-hand curve (MODELS.md frames), against the centrifugal
-force -m V^2 kappa. A left- and a right-hand curve of the same radius and cant mirror each other.
-No flange contact in this model (the locomotive's is in
++y in a left-hand and -y in a right-hand curve (frames of docs/conventions.md 3), against the
+centrifugal force -m V^2 kappa. A left- and a right-hand curve of the same radius and cant mirror
+each other. No flange contact in this model (the locomotive's is in
 :func:`polywear_ros.physics.dynamics.wheel_rail.flange_contact`).
 A traction torque acts on the axle, whose inertia includes the motor's (reflected to the axle).
 """
