@@ -38,6 +38,20 @@ def _ros_available() -> str | None:
     return None
 
 
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Skip the tests marked ``slow`` unless POLYWEAR_SLOW=1 (the fast default of make test).
+
+    The slow ones are the seed-scale studies and the full-length versions of tests whose short
+    version runs by default; their results are also produced by a CLI run or a benchmark.
+    """
+    if os.environ.get("POLYWEAR_SLOW") == "1":
+        return
+    skip = pytest.mark.skip(reason="slow (full-length) version: run with POLYWEAR_SLOW=1")
+    for item in items:
+        if "slow" in item.keywords:
+            item.add_marker(skip)
+
+
 @pytest.fixture(scope="session")
 def ros_env() -> dict[str, str]:
     """Environment for node processes: an isolated domain on localhost only."""

@@ -20,11 +20,21 @@ TOPICS = ("/polywear/axlebox/measured", "/polywear/vehicle/speed")
 
 
 @pytest.fixture(scope="module")
-def sample_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The issue's bag: 60 s, 26 channels at 5000 Hz in 0.1 s blocks, plus a speed topic."""
-    path = tmp_path_factory.mktemp("bags") / "sample"
-    write_sample_bag(path, duration_s=60.0, channels=26, sample_rate_hz=5000.0, block_s=0.1)
-    return path
+def sample_bags(tmp_path_factory: pytest.TempPathFactory) -> dict[float, Path]:
+    """Bags of 26 channels at 5000 Hz in 0.1 s blocks plus a speed topic, by length (s).
+
+    60 s is the issue's bag; 15 s paces the same replay scheduler at rate 1.0 in a quarter of
+    the time (the 60 s run at rate 1.0 is the slow version, and bench/bench_replay.py).
+    """
+    folder = tmp_path_factory.mktemp("bags")
+    out = {}
+    for duration_s in (15.0, 60.0):
+        path = folder / f"sample_{duration_s:g}s"
+        write_sample_bag(
+            path, duration_s=duration_s, channels=26, sample_rate_hz=5000.0, block_s=0.1
+        )
+        out[duration_s] = path
+    return out
 
 
 def _by_topic(path: Path) -> dict[str, list[bytes]]:
@@ -54,14 +64,26 @@ def _round_trip(
     return out
 
 
-@pytest.mark.parametrize("rate", [1.0, 5.0])
+@pytest.mark.parametrize(
+    ("duration_s", "rate"),
+    [
+        (15.0, 1.0),
+        (60.0, 5.0),
+        pytest.param(60.0, 1.0, marks=pytest.mark.slow),
+    ],
+)
 def test_replay_record_round_trip_is_lossless(
-    ros_env: dict[str, str], sample_bag: Path, tmp_path: Path, rate: float
+    ros_env: dict[str, str],
+    sample_bags: dict[float, Path],
+    tmp_path: Path,
+    duration_s: float,
+    rate: float,
 ) -> None:
-    recorded = _round_trip(sample_bag, tmp_path, ros_env, rate)
-    expected = _by_topic(sample_bag)
+    bag = sample_bags[duration_s]
+    recorded = _round_trip(bag, tmp_path, ros_env, rate)
+    expected = _by_topic(bag)
     got = _by_topic(recorded)
-    assert len(expected["/polywear/axlebox/measured"]) == 600
+    assert len(expected["/polywear/axlebox/measured"]) == round(duration_s / 0.1)
     for topic in TOPICS:
         assert len(got[topic]) == len(expected[topic]), topic
         # Byte-identical and in the same order on every topic.

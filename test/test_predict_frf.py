@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import os
 from pathlib import Path
 
 import numpy as np
@@ -96,7 +95,6 @@ def test_sweep_rejects_a_wavelength_that_does_not_divide_the_circumference(model
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(os.environ.get("POLYWEAR_SLOW") != "1", reason="seed-scale: POLYWEAR_SLOW=1")
 def test_full_tendency_to_500_hz(model) -> None:
     st = tendency(model, fmax_hz=500.0, progress=False)
     b = st.curve.boundary_frequencies_hz

@@ -7,7 +7,6 @@ The time-domain loop against the frequency-domain predictor, resume after a stop
 from __future__ import annotations
 
 import math
-import os
 from pathlib import Path
 
 import numpy as np
@@ -238,7 +237,6 @@ def test_config_file_is_the_seed_figure_3_8_scenario() -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(os.environ.get("POLYWEAR_SLOW") != "1", reason="seed-scale: POLYWEAR_SLOW=1")
 def test_seed_figure_3_8_scenario(tmp_path) -> None:
     res = predict(
         ROOT / "config" / "predict_table3_1.yaml", state_file=tmp_path / "s.npz", progress=False

@@ -29,3 +29,8 @@ def test_setup_py_has_no_version_literal():
     setup_text = (ROOT / "setup.py").read_text("utf-8")
     assert "version=VERSION" in setup_text
     assert _manifest_version(ROOT / "package.xml") not in setup_text
+
+
+def test_changelog_has_the_released_version():
+    changelog = (ROOT / "CHANGELOG.md").read_text("utf-8")
+    assert f"## [{_manifest_version(ROOT / 'package.xml')}]" in changelog

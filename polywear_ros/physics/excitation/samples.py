@@ -34,6 +34,7 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
+from polywear_ros.core.arrays import readonly_array
 from polywear_ros.core.errors import InputError
 from polywear_ros.core.validation import positive_float
 from polywear_ros.physics.excitation.spectra import (
@@ -51,16 +52,21 @@ __all__ = [
     "Profile",
     "SleeperPassing",
     "WhiteNoiseSample",
+    "check_band",
     "check_seed",
     "derive_seed",
     "equal_energy_white_noise",
     "harmonic",
     "irregularity",
     "iteration_seed",
+    "line_powers",
+    "random_phases",
+    "sample_grid",
     "sample_psd",
     "sleeper_passing",
     "sleeper_passing_frequency_hz",
     "sleeper_stiffness_factor",
+    "synthesize",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -76,12 +82,6 @@ DEFAULT_SLEEPER_SPACING_M: Final = 0.6
 """Sleeper spacing of the seed (3.3.7, Table 7-1), m."""
 
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(8)
-
-
-def _readonly(a: npt.ArrayLike) -> FloatArray:
-    arr = np.array(a, dtype=np.float64)
-    arr.setflags(write=False)
-    return arr
 
 
 @dataclass(frozen=True, eq=False)
@@ -241,7 +241,19 @@ def iteration_seed(seed: Seed, iteration: int) -> int:
 # --- grid and band checks -------------------------------------------------------------------------
 
 
-def _grid(length_m: float, spacing_m: float) -> tuple[int, FloatArray]:
+def sample_grid(length_m: float, spacing_m: float) -> tuple[int, FloatArray]:
+    """The distance grid of a sample: ``n`` points from 0 at ``spacing_m``, covering ``length_m``.
+
+    Args:
+        length_m: Section length, m (> 0, at least 3 spacings).
+        spacing_m: Grid spacing, m (> 0).
+
+    Returns:
+        ``(n, x)``: the point count and the distances ``x_m = m dx``, m.
+
+    Raises:
+        InputError: A non-positive or too short length, or a non-positive spacing.
+    """
     length = positive_float("length_m", length_m)
     dx = positive_float("spacing_m", spacing_m)
     n = math.floor(length / dx + 1e-9) + 1
@@ -250,7 +262,20 @@ def _grid(length_m: float, spacing_m: float) -> tuple[int, FloatArray]:
     return n, np.arange(n, dtype=np.float64) * dx
 
 
-def _check_band(band: tuple[float, float], dx: float) -> tuple[float, float]:
+def check_band(band: tuple[float, float], dx: float) -> tuple[float, float]:
+    """A wavelength band checked against the grid (Nyquist: shortest >= 2 spacings).
+
+    Args:
+        band: ``(shortest, longest)`` wavelength, m.
+        dx: Grid spacing, m.
+
+    Returns:
+        ``(shortest, longest)`` as floats, m.
+
+    Raises:
+        InputError: Not two finite numbers with 0 < shortest < longest, or shortest below
+            the grid's Nyquist wavelength.
+    """
     try:
         lam_min, lam_max = (float(v) for v in band)
     except (TypeError, ValueError):
@@ -269,10 +294,21 @@ def _check_band(band: tuple[float, float], dx: float) -> tuple[float, float]:
 # --- generic spectral synthesis -------------------------------------------------------------------
 
 
-def _line_powers(
+def line_powers(
     psd_func: PsdFunction, n: int, dx: float, band: tuple[float, float]
 ) -> tuple[npt.NDArray[np.intp], FloatArray]:
-    """Lines k and their power P_k (m^2): the PSD integrated over each bin within the band."""
+    """Lines k and their power P_k (m^2): the PSD integrated over each bin within the band.
+
+    Args:
+        psd_func: One-sided PSD in m^2/(cycle/m) of the spatial frequency in cycle/m.
+        n: Grid points (line k is at k / (n dx) cycle/m).
+        dx: Grid spacing, m.
+        band: ``(shortest, longest)`` wavelength, m, as :func:`check_band` returns it.
+
+    Returns:
+        ``(ks, power)``: the lines inside the band and their powers P_k (m^2), the PSD
+        integrated over each line's bin clipped to the band (8-point Gauss-Legendre).
+    """
     lam_min, lam_max = band
     f_lo, f_hi = 1.0 / lam_max, 1.0 / lam_min
     df = 1.0 / (n * dx)
@@ -293,13 +329,30 @@ def _line_powers(
     return ks, power
 
 
-def _phases(rng: np.random.Generator, n: int) -> FloatArray:
-    """Uniform phases for every line 1 .. (n - 1) // 2; index k - 1."""
+def random_phases(rng: np.random.Generator, n: int) -> FloatArray:
+    """Uniform phases in [0, 2 pi) for every line 1 .. (n - 1) // 2 (index k - 1), rad.
+
+    Args:
+        rng: The seeded generator (one draw per line, in line order).
+        n: Grid points.
+
+    Returns:
+        The phases, rad.
+    """
     return rng.uniform(0.0, 2.0 * math.pi, size=(n - 1) // 2)
 
 
-def _synthesize(n: int, ks: npt.NDArray[np.intp], coeff: npt.NDArray[np.complex128]) -> FloatArray:
-    """x_m = sum_k Re(coeff_k exp(2 pi i k m / n)) by one inverse real FFT."""
+def synthesize(n: int, ks: npt.NDArray[np.intp], coeff: npt.NDArray[np.complex128]) -> FloatArray:
+    """x_m = sum_k Re(coeff_k exp(2 pi i k m / n)) by one inverse real FFT.
+
+    Args:
+        n: Grid points.
+        ks: Line indices (1 .. n // 2).
+        coeff: Complex amplitude of each line (amplitude times exp(i phase)).
+
+    Returns:
+        The ``n`` samples.
+    """
     spectrum = np.zeros(n // 2 + 1, dtype=np.complex128)
     spectrum[ks] = 0.5 * n * coeff
     return np.fft.irfft(spectrum, n)
@@ -330,14 +383,14 @@ def sample_psd(
             above the Nyquist frequency, or a bad seed.
     """
     check_seed(seed)
-    n, x = _grid(length_m, spacing_m)
+    n, x = sample_grid(length_m, spacing_m)
     dx = float(spacing_m)
-    band = _check_band(wavelength_band_m, dx)
+    band = check_band(wavelength_band_m, dx)
     rng = np.random.default_rng(seed)
-    phases = _phases(rng, n)
-    ks, power = _line_powers(psd_function, n, dx, band)
+    phases = random_phases(rng, n)
+    ks, power = line_powers(psd_function, n, dx, band)
     coeff = np.sqrt(2.0 * power) * np.exp(1j * phases[ks - 1])
-    return x, _synthesize(n, ks, coeff)
+    return x, synthesize(n, ks, coeff)
 
 
 def irregularity(  # noqa: PLR0917 (the signature of the design brief)
@@ -378,8 +431,8 @@ def irregularity(  # noqa: PLR0917 (the signature of the design brief)
 
     x, z = sample_psd(func, length_m, spacing_m, seed, wavelength_band_m)
     return IrregularitySample(
-        distance_m=_readonly(x),
-        value_m=_readonly(z),
+        distance_m=readonly_array(x),
+        value_m=readonly_array(z),
         spectrum=spectrum,
         channel=channel,
         length_m=float(length_m),
@@ -424,8 +477,8 @@ def equal_energy_white_noise(
 
     x, z = sample_psd(func, length_m, spacing_m, seed, wavelength_band_m)
     return WhiteNoiseSample(
-        distance_m=_readonly(x),
-        value_m=_readonly(z),
+        distance_m=readonly_array(x),
+        value_m=readonly_array(z),
         length_m=float(length_m),
         spacing_m=float(spacing_m),
         seed=seed,
@@ -459,7 +512,7 @@ def harmonic(
     Raises:
         InputError: Bad length, spacing, wavelength (or below 2 * spacing), amplitude or phase.
     """
-    _, x = _grid(length_m, spacing_m)
+    _, x = sample_grid(length_m, spacing_m)
     lam = positive_float("wavelength_m", wavelength_m)
     if lam < 2.0 * float(spacing_m) * (1.0 - 1e-12):
         raise InputError("wavelength_m", wavelength_m, f">= 2 * spacing_m = {2 * spacing_m} m")
@@ -471,8 +524,8 @@ def harmonic(
         raise InputError("phase_rad", phase_rad, "a finite phase in rad")
     z = amp * np.sin(2.0 * math.pi * x / lam + phase)
     return HarmonicProfile(
-        distance_m=_readonly(x),
-        value_m=_readonly(z),
+        distance_m=readonly_array(x),
+        value_m=readonly_array(z),
         spacing_m=float(spacing_m),
         length_m=float(length_m),
         wavelength_m=lam,
@@ -555,7 +608,7 @@ def sleeper_passing(
         InputError: Bad grid (or spacing above a / 2), eps or phase.
     """
     _check_sleeper(sleeper_spacing_m, relative_amplitude, phase_rad)
-    _, x = _grid(length_m, spacing_m)
+    _, x = sample_grid(length_m, spacing_m)
     if float(spacing_m) > 0.5 * float(sleeper_spacing_m) * (1.0 + 1e-12):
         raise InputError(
             "spacing_m", spacing_m, f"<= sleeper_spacing_m / 2 = {sleeper_spacing_m / 2}"
@@ -567,8 +620,8 @@ def sleeper_passing(
         phase_rad=phase_rad,
     )
     return SleeperPassing(
-        distance_m=_readonly(x),
-        stiffness_factor=_readonly(factor),
+        distance_m=readonly_array(x),
+        stiffness_factor=readonly_array(factor),
         sleeper_spacing_m=float(sleeper_spacing_m),
         relative_amplitude=float(relative_amplitude),
         phase_rad=float(phase_rad),

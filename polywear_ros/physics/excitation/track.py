@@ -35,19 +35,19 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
+from polywear_ros.core.arrays import readonly_array
 from polywear_ros.core.errors import InputError
 from polywear_ros.physics.excitation.samples import (
     DEFAULT_WAVELENGTH_BAND_M,
     Seed,
-    _check_band,
-    _grid,
-    _line_powers,
-    _phases,
-    _readonly,
-    _synthesize,
+    check_band,
     check_seed,
     derive_seed,
     irregularity,
+    line_powers,
+    random_phases,
+    sample_grid,
+    synthesize,
 )
 from polywear_ros.physics.excitation.spectra import SPECTRA, psd_si
 
@@ -149,10 +149,10 @@ def _china_vertical_pair(
 ) -> tuple[FloatArray, FloatArray]:
     rng_l = np.random.default_rng(derive_seed(seed, "vertical_left"))
     rng_r = np.random.default_rng(derive_seed(seed, "vertical_right"))
-    ph_l, ph_r = _phases(rng_l, n), _phases(rng_r, n)
+    ph_l, ph_r = random_phases(rng_l, n), random_phases(rng_r, n)
 
     def spec(channel: str) -> tuple[npt.NDArray[np.intp], FloatArray]:
-        return _line_powers(lambda f: psd_si("china_trunk", channel, f), n, dx, band)
+        return line_powers(lambda f: psd_si("china_trunk", channel, f), n, dx, band)
 
     ks, p_l = spec("vertical_left")
     _, p_r = spec("vertical_right")
@@ -161,8 +161,8 @@ def _china_vertical_pair(
         _, p_c = spec("cross_level")
         rho = np.clip(0.5 * (p_l + p_r - p_c) / np.sqrt(p_l * p_r), -1.0, 1.0)
     e_l, e_r = np.exp(1j * ph_l[ks - 1]), np.exp(1j * ph_r[ks - 1])
-    z_l = _synthesize(n, ks, np.sqrt(2.0 * p_l) * e_l)
-    z_r = _synthesize(n, ks, np.sqrt(2.0 * p_r) * (rho * e_l + np.sqrt(1.0 - rho**2) * e_r))
+    z_l = synthesize(n, ks, np.sqrt(2.0 * p_l) * e_l)
+    z_r = synthesize(n, ks, np.sqrt(2.0 * p_r) * (rho * e_l + np.sqrt(1.0 - rho**2) * e_r))
     return z_l, z_r
 
 
@@ -200,9 +200,9 @@ def track_irregularity(
     """
     chosen = _check_include(spectrum, include)
     check_seed(seed)
-    n, x = _grid(length_m, spacing_m)
+    n, x = sample_grid(length_m, spacing_m)
     dx = float(spacing_m)
-    band = _check_band(wavelength_band_m, dx)
+    band = check_band(wavelength_band_m, dx)
     zero = np.zeros(n)
 
     def chan(channel: str) -> FloatArray:
@@ -229,11 +229,11 @@ def track_irregularity(
         z_l, z_r = v + 0.5 * c, v - 0.5 * c
         y_l, y_r = a + 0.5 * g, a - 0.5 * g
     return TrackIrregularity(
-        distance_m=_readonly(x),
-        vertical_left_m=_readonly(z_l),
-        vertical_right_m=_readonly(z_r),
-        lateral_left_m=_readonly(y_l),
-        lateral_right_m=_readonly(y_r),
+        distance_m=readonly_array(x),
+        vertical_left_m=readonly_array(z_l),
+        vertical_right_m=readonly_array(z_r),
+        lateral_left_m=readonly_array(y_l),
+        lateral_right_m=readonly_array(y_r),
         spacing_m=dx,
         start_distance_m=0.0,
         spectrum=spectrum,
@@ -300,11 +300,11 @@ def track_from_profiles(
         out.append(v)
     spacing = float(d[0])
     return TrackIrregularity(
-        distance_m=_readonly(x),
-        vertical_left_m=_readonly(out[0]),
-        vertical_right_m=_readonly(out[1]),
-        lateral_left_m=_readonly(out[2]),
-        lateral_right_m=_readonly(out[3]),
+        distance_m=readonly_array(x),
+        vertical_left_m=readonly_array(out[0]),
+        vertical_right_m=readonly_array(out[1]),
+        lateral_left_m=readonly_array(out[2]),
+        lateral_right_m=readonly_array(out[3]),
         spacing_m=spacing,
         start_distance_m=float(x[0]),
         spectrum=source,

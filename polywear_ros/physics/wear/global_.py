@@ -16,10 +16,10 @@ import math
 from polywear_ros.core.errors import InputError
 from polywear_ros.core.validation import finite_float
 from polywear_ros.physics.wear.models import (
-    _brr_area_rate,
-    _usfd_rate,
-    _zobory_coefficient,
+    brr_area_rate_kernel,
     check_model,
+    usfd_rate_kernel,
+    zobory_coefficient_kernel,
 )
 from polywear_ros.physics.wear.parameters import DEFAULT_DENSITY_KGPM3, WearParameters
 
@@ -118,9 +118,9 @@ def global_wear_depth(  # noqa: PLR0917
         raise InputError("b_m", b_m, "a semi-axis > 0 m where the contact transmits force")
     p = (parameters or WearParameters()).to_array()
     if name == "brr":
-        return math.pi * float(_brr_area_rate(t_gamma, p, regimes)) / (2.0 * b)
+        return math.pi * float(brr_area_rate_kernel(t_gamma, p, regimes)) / (2.0 * b)
     index = t_gamma / (math.pi * a * b)
     if name == "usfd":
-        return float(_usfd_rate(index, p, regimes)) * 2.0 * a / rho
-    k = float(_zobory_coefficient(speed * index, p, regimes))
+        return float(usfd_rate_kernel(index, p, regimes)) * 2.0 * a / rho
+    k = float(zobory_coefficient_kernel(speed * index, p, regimes))
     return k * index * 2.0 * a / rho

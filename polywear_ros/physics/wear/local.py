@@ -49,10 +49,10 @@ from polywear_ros.physics.wear.models import (
     MODEL_USFD,
     MODEL_ZOBORY,
     MODELS,
-    _kth_coefficient,
-    _usfd_rate,
-    _zobory_coefficient,
     check_model,
+    kth_coefficient_kernel,
+    usfd_rate_kernel,
+    zobory_coefficient_kernel,
 )
 from polywear_ros.physics.wear.parameters import (
     DEFAULT_DENSITY_KGPM3,
@@ -113,11 +113,11 @@ def _element_depth(  # noqa: PLR0917
 ) -> float:
     """Wear depth [m] of one element with local wear index ``index`` [N/m^2]."""
     if model == MODEL_USFD:
-        return _usfd_rate(index, p, regimes) * length / density
+        return usfd_rate_kernel(index, p, regimes) * length / density
     if model == MODEL_ZOBORY:
-        return _zobory_coefficient(speed * index, p, regimes) * index * length / density
+        return zobory_coefficient_kernel(speed * index, p, regimes) * index * length / density
     if model == MODEL_KTH:
-        k = _kth_coefficient(pressure, speed * slip, hardness, p, regimes)
+        k = kth_coefficient_kernel(pressure, speed * slip, hardness, p, regimes)
         return k * length * index / (friction * hardness)
     return 0.0
 

@@ -8,7 +8,7 @@ Each model selects its regime by its own wear indicator, as Table 4-1 defines it
 - Zobory: energy flow density E_dot [W/m^2] = V T gamma / A (Eq. 4-25/4-26) or V tau xi
   (Eq. 4-27).
 
-The scalar kernels (``_brr_area_rate`` ...) are numba functions shared by the global and local
+The scalar kernels (``brr_area_rate_kernel`` ...) are numba functions shared by the global and local
 wear code; the public wrappers validate their input. With ``regimes=False`` every model uses its
 mild coefficient everywhere, which is the uniform expression of seed Table 4-2.
 
@@ -56,14 +56,18 @@ __all__ = [
     "LOCAL_MODELS",
     "METHODS",
     "MODELS",
+    "brr_area_rate_kernel",
     "brr_regime",
     "brr_wear_rate",
     "check_model",
+    "kth_coefficient_kernel",
     "kth_regime",
     "kth_wear_coefficient",
     "model_code",
+    "usfd_rate_kernel",
     "usfd_regime",
     "usfd_wear_rate",
+    "zobory_coefficient_kernel",
     "zobory_regime",
     "zobory_wear_coefficient",
     "zobory_wear_rate",
@@ -134,10 +138,13 @@ def _params(parameters: WearParameters | None) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------------- kernels
+# The *_kernel functions are the numba scalar kernels of Table 4-1: no validation (they run per
+# contact element inside the wear kernels of local.py and global_.py); the validated public
+# functions below call them.
 
 
 @numba.njit(cache=True)
-def _brr_area_rate(t_gamma: float, p: np.ndarray, regimes: bool) -> float:
+def brr_area_rate_kernel(t_gamma: float, p: np.ndarray, regimes: bool) -> float:
     """BRR wear rate times the wheel diameter, W_BRR * D [m^2], Table 4-1 (>= 0)."""
     if not regimes or t_gamma < p[P_BRR_T1]:
         return float(p[P_BRR_K] * t_gamma)
@@ -147,7 +154,7 @@ def _brr_area_rate(t_gamma: float, p: np.ndarray, regimes: bool) -> float:
 
 
 @numba.njit(cache=True)
-def _usfd_rate(index: float, p: np.ndarray, regimes: bool) -> float:
+def usfd_rate_kernel(index: float, p: np.ndarray, regimes: bool) -> float:
     """USFD wear rate [kg/(m m^2)] at wear index T gamma/A or tau xi [N/m^2], Table 4-1."""
     if not regimes or index < p[P_USFD_I1]:
         return float(p[P_USFD_K] * index)
@@ -157,7 +164,7 @@ def _usfd_rate(index: float, p: np.ndarray, regimes: bool) -> float:
 
 
 @numba.njit(cache=True)
-def _zobory_coefficient(e_dot: float, p: np.ndarray, regimes: bool) -> float:
+def zobory_coefficient_kernel(e_dot: float, p: np.ndarray, regimes: bool) -> float:
     """Zobory wear coefficient [kg/(N m)] at energy flow density E_dot [W/m^2], Table 4-1."""
     if not regimes or e_dot < p[P_ZOB_E]:
         return float(p[P_ZOB_K1])
@@ -165,7 +172,7 @@ def _zobory_coefficient(e_dot: float, p: np.ndarray, regimes: bool) -> float:
 
 
 @numba.njit(cache=True)
-def _kth_coefficient(
+def kth_coefficient_kernel(
     pressure: float, sliding_velocity: float, hardness: float, p: np.ndarray, regimes: bool
 ) -> float:
     """KTH wear coefficient [-] at contact pressure [Pa] and sliding velocity [m/s], Table 4-1."""
@@ -206,7 +213,7 @@ def brr_wear_rate(
     d = nonnegative_float("wheel_diameter_m", wheel_diameter_m)
     if d <= 0:
         raise InputError("wheel_diameter_m", wheel_diameter_m, "a finite number > 0")
-    return float(_brr_area_rate(tg, _params(parameters), regimes)) / d
+    return float(brr_area_rate_kernel(tg, _params(parameters), regimes)) / d
 
 
 def brr_regime(t_gamma_n: float, parameters: WearParameters | None = None) -> str:
@@ -243,7 +250,9 @@ def usfd_wear_rate(
         Wear rate [kg/(m m^2)], >= 0.
     """
     return float(
-        _usfd_rate(nonnegative_float("wear_index_pa", wear_index_pa), _params(parameters), regimes)
+        usfd_rate_kernel(
+            nonnegative_float("wear_index_pa", wear_index_pa), _params(parameters), regimes
+        )
     )
 
 
@@ -278,7 +287,7 @@ def zobory_wear_coefficient(
         K_Zobory [kg/(N m)].
     """
     e = nonnegative_float("energy_flow_wpm2", energy_flow_wpm2)
-    return float(_zobory_coefficient(e, _params(parameters), regimes))
+    return float(zobory_coefficient_kernel(e, _params(parameters), regimes))
 
 
 def zobory_wear_rate(
@@ -295,7 +304,7 @@ def zobory_wear_rate(
         Wear rate [kg/(s m^2)].
     """
     e = nonnegative_float("energy_flow_wpm2", energy_flow_wpm2)
-    return e * float(_zobory_coefficient(e, _params(parameters), regimes))
+    return e * float(zobory_coefficient_kernel(e, _params(parameters), regimes))
 
 
 def zobory_regime(energy_flow_wpm2: float, parameters: WearParameters | None = None) -> str:
@@ -338,7 +347,7 @@ def kth_wear_coefficient(
     h = nonnegative_float("hardness_pa", hardness_pa)
     if h <= 0:
         raise InputError("hardness_pa", hardness_pa, "a finite number > 0")
-    return float(_kth_coefficient(pz, s, h, _params(parameters), regimes))
+    return float(kth_coefficient_kernel(pz, s, h, _params(parameters), regimes))
 
 
 def kth_regime(

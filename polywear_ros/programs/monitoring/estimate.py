@@ -42,6 +42,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy import signal as sps
 
+from polywear_ros.core.arrays import readonly_array
 from polywear_ros.core.errors import InputError
 from polywear_ros.core.validation import finite_vector, integer, positive_float
 from polywear_ros.physics.oor.profile import GRID_SIZE
@@ -113,11 +114,6 @@ def _strictly_increasing(a: FloatArray, name: str) -> FloatArray:
             "strictly increasing values (no repeated or backward steps)",
         )
     return d
-
-
-def _readonly(a: np.ndarray) -> np.ndarray:
-    a.setflags(write=False)
-    return a
 
 
 # --------------------------------------------------------------------------------------------
@@ -338,9 +334,9 @@ def synchronous_average(
     residual = revs - mean[..., None, :]
     rms = np.sqrt(np.mean(residual**2, axis=(-2, -1)))
     return SynchronousAverage(
-        mean_revolution=_readonly(mean),
-        residual=_readonly(residual),
-        residual_rms=_readonly(np.asarray(rms, dtype=np.float64)),
+        mean_revolution=readonly_array(mean, None, copy=False),
+        residual=readonly_array(residual, None, copy=False),
+        residual_rms=readonly_array(np.asarray(rms, dtype=np.float64), None, copy=False),
         revolutions=n // m,
     )
 
@@ -737,20 +733,22 @@ def _make_estimate(  # noqa: PLR0917
         dom, dom_level = 0, math.nan
     n_rev = sp.n_rev
     return OorEstimate(
-        orders=_readonly(orders),
-        radius_deviation_m=_readonly(profile),
-        order_coefficients_m=_readonly(coef),
-        order_level_db=_readonly(np.asarray(level, dtype=np.float64)),
+        orders=readonly_array(orders, None, copy=False),
+        radius_deviation_m=readonly_array(profile, None, copy=False),
+        order_coefficients_m=readonly_array(coef, None, copy=False),
+        order_level_db=readonly_array(np.asarray(level, dtype=np.float64), None, copy=False),
         runout_m=float(profile.max() - profile.min()),
         dominant_order=dom,
         dominant_order_level_db=dom_level,
-        snr_db=_readonly(np.asarray(snr_db, dtype=np.float64).copy()),
-        confidence=_readonly(np.asarray(conf, dtype=np.float64)),
-        noise_level_db=_readonly(np.asarray(noise_db, dtype=np.float64)),
-        resolved=_readonly(np.asarray(resolved, dtype=np.bool_)),
-        frf_ok=_readonly(np.asarray(frf_ok, dtype=np.bool_).copy()),
-        acceleration_coefficients_mps2=_readonly(np.asarray(sp.acc[ch]).copy()),
-        frf=_readonly(np.asarray(h_direct, dtype=np.complex128).copy()),
+        snr_db=readonly_array(np.asarray(snr_db, dtype=np.float64).copy(), None, copy=False),
+        confidence=readonly_array(np.asarray(conf, dtype=np.float64), None, copy=False),
+        noise_level_db=readonly_array(np.asarray(noise_db, dtype=np.float64), None, copy=False),
+        resolved=readonly_array(np.asarray(resolved, dtype=np.bool_), None, copy=False),
+        frf_ok=readonly_array(np.asarray(frf_ok, dtype=np.bool_).copy(), None, copy=False),
+        acceleration_coefficients_mps2=readonly_array(
+            np.asarray(sp.acc[ch]).copy(), None, copy=False
+        ),
+        frf=readonly_array(np.asarray(h_direct, dtype=np.complex128).copy(), None, copy=False),
         revolutions=n_rev,
         samples_per_revolution=sp.m,
         speed_mps=float(sp.rev_speeds[:n_rev].mean()),
@@ -759,7 +757,7 @@ def _make_estimate(  # noqa: PLR0917
         radius_m=sp.r,
         frf_cross=None
         if h_cross is None
-        else _readonly(np.asarray(h_cross, dtype=np.complex128).copy()),
+        else readonly_array(np.asarray(h_cross, dtype=np.complex128).copy(), None, copy=False),
     )
 
 

@@ -23,11 +23,11 @@ import itertools
 import math
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
+from polywear_ros.core.arrays import readonly_array
 from polywear_ros.core.errors import InputError
 from polywear_ros.core.validation import finite_vector, integer, nonnegative_float, positive_float
 from polywear_ros.physics.oor.profile import fourier_filter
@@ -234,12 +234,6 @@ def update_profile(
 # --------------------------------------------------------------------------------------------
 
 
-def _frozen(a: npt.ArrayLike, dtype: npt.DTypeLike = np.float64) -> npt.NDArray[Any]:
-    out: npt.NDArray[Any] = np.array(a, dtype=dtype)
-    out.setflags(write=False)
-    return out
-
-
 @dataclass(frozen=True, eq=False)
 class OrdersAtSpeed:
     """Growing, diminishing and boundary orders of a tendency curve at one speed (Figure 3-7).
@@ -371,11 +365,11 @@ def tendency_curve(frequencies_hz: npt.ArrayLike, wear_frf: npt.ArrayLike) -> Te
         bounds.append(float(fb))
         above.append(bool(t[j] > 0.0))
     return TendencyCurve(
-        frequencies_hz=_frozen(f),
-        tendency=_frozen(t),
+        frequencies_hz=readonly_array(f),
+        tendency=readonly_array(t),
         scale=scale,
-        boundary_frequencies_hz=_frozen(bounds),
-        growth_above_boundary=_frozen(above, np.bool_),
+        boundary_frequencies_hz=readonly_array(bounds),
+        growth_above_boundary=readonly_array(above, np.bool_),
     )
 
 
@@ -417,12 +411,12 @@ def orders_at_speed(
     return OrdersAtSpeed(
         speed_mps=v,
         circumference_m=c,
-        orders=_frozen(orders, np.int64),
-        frequencies_hz=_frozen(freq),
-        tendency=_frozen(t),
-        growing_orders=_frozen(growing, np.int64),
-        diminishing_orders=_frozen(diminishing, np.int64),
-        boundary_orders=_frozen(curve.boundary_frequencies_hz * c / v),
+        orders=readonly_array(orders, np.int64),
+        frequencies_hz=readonly_array(freq),
+        tendency=readonly_array(t),
+        growing_orders=readonly_array(growing, np.int64),
+        diminishing_orders=readonly_array(diminishing, np.int64),
+        boundary_orders=readonly_array(curve.boundary_frequencies_hz * c / v),
         dominant_growing_order=dominant,
     )
 
@@ -592,13 +586,13 @@ def frequency_domain_predictor(
     with np.errstate(divide="ignore"):
         levels = 20.0 * np.log10(np.abs(coeffs) / _REF_M)
     return PredictionResult(
-        iteration=_frozen(steps, np.int64),
-        profiles_m=_frozen(profiles),
-        coefficients=_frozen(coeffs, np.complex128),
-        order_level_db=_frozen(levels),
-        runout_m=_frozen(np.ptp(profiles, axis=1)),
-        growth_per_iteration=_frozen(np.abs(factor)),
+        iteration=readonly_array(steps, np.int64),
+        profiles_m=readonly_array(profiles),
+        coefficients=readonly_array(coeffs, np.complex128),
+        order_level_db=readonly_array(levels),
+        runout_m=readonly_array(np.ptp(profiles, axis=1)),
+        growth_per_iteration=readonly_array(np.abs(factor)),
         amplification=k,
         revolutions_per_iteration=n_rev,
-        represented_revolutions=_frozen(steps * k),
+        represented_revolutions=readonly_array(steps * k),
     )

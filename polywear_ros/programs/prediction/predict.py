@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from polywear_ros.core.arrays import readonly_array
 from polywear_ros.core.errors import InputError
 from polywear_ros.core.validation import finite_vector, integer
 from polywear_ros.physics.dynamics.registry import DynamicsModel
@@ -106,12 +107,6 @@ class PredictResult:
     revolutions_per_iteration: int
     settling_s: float
     resumed_from: int = 0
-
-
-def _ro(a: npt.ArrayLike, dtype: Any = np.float64) -> npt.NDArray[Any]:
-    out: npt.NDArray[Any] = np.array(a, dtype=dtype)
-    out.setflags(write=False)
-    return out
 
 
 def run_prediction(
@@ -331,16 +326,16 @@ def prediction_result(
     ks = np.array([p.amplification for p in plans[:n_it]])
     return PredictResult(
         wheel_ids=wheels,
-        iteration=_ro(np.arange(n_it + 1), np.int64),
-        profiles_m=_ro(prof),
-        wear_per_revolution_m=_ro(wear),
-        order_level_db=_ro(levels),
-        runout_m=_ro(np.ptp(prof, axis=2)),
-        speed_mps=_ro([p.speed_mps for p in plans[:n_it]]),
-        amplification=_ro(ks),
+        iteration=readonly_array(np.arange(n_it + 1), np.int64),
+        profiles_m=readonly_array(prof),
+        wear_per_revolution_m=readonly_array(wear),
+        order_level_db=readonly_array(levels),
+        runout_m=readonly_array(np.ptp(prof, axis=2)),
+        speed_mps=readonly_array([p.speed_mps for p in plans[:n_it]]),
+        amplification=readonly_array(ks),
         track_kind=tuple(p.track.kind for p in plans[:n_it]),
-        contact_lost=_ro(lost, np.bool_),
-        distance_m=_ro(np.concatenate(([0.0], np.cumsum(ks * circumference_m)))),
+        contact_lost=readonly_array(lost, np.bool_),
+        distance_m=readonly_array(np.concatenate(([0.0], np.cumsum(ks * circumference_m)))),
         circumference_m=circumference_m,
         max_order=max_order,
         revolutions_per_iteration=revolutions_per_iteration,

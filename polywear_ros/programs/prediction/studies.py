@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from polywear_ros.core.arrays import readonly_array
 from polywear_ros.core.errors import InputError
 from polywear_ros.core.validation import choice, finite_float, finite_vector, positive_float
 from polywear_ros.physics.dynamics.registry import DynamicsModel
@@ -73,12 +74,6 @@ FloatArray = npt.NDArray[np.float64]
 ComplexArray = npt.NDArray[np.complex128]
 _TWO_PI = 2.0 * math.pi
 EXCITATIONS = ("oor", "rail_vertical")
-
-
-def _ro(a: npt.ArrayLike, dtype: Any = np.float64) -> npt.NDArray[Any]:
-    out: npt.NDArray[Any] = np.array(a, dtype=dtype)
-    out.setflags(write=False)
-    return out
 
 
 def _circumference(model: DynamicsModel) -> float:
@@ -340,16 +335,16 @@ def wear_frf_sweep(
     finally:
         bar.close()
     return WearFrf(
-        frequencies_hz=_ro(f),
-        frf=_ro(h, np.complex128),
+        frequencies_hz=readonly_array(f),
+        frf=readonly_array(h, np.complex128),
         excitation=exc,
         method="sweep",
-        speed_mps=_ro(f * lam),
+        speed_mps=readonly_array(f * lam),
         wavelength_m=lam,
         amplitude_m=amp,
-        mean_wear_m=_ro(mean),
-        normal_force_frf=_ro(hn, np.complex128),
-        revolutions=_ro(revs, np.int64),
+        mean_wear_m=readonly_array(mean),
+        normal_force_frf=readonly_array(hn, np.complex128),
+        revolutions=readonly_array(revs, np.int64),
         wheel_id=wid,
     )
 
@@ -445,16 +440,16 @@ def local_wear_frf(
     r = frequency_response(model, v, f, exc, names)
     h = sum(grad[i] * r[n][w] for i, n in enumerate(names))
     return WearFrf(
-        frequencies_hz=_ro(f),
-        frf=_ro(h, np.complex128),
+        frequencies_hz=readonly_array(f),
+        frf=readonly_array(h, np.complex128),
         excitation=exc,
         method="linearized",
-        speed_mps=_ro(np.full(f.size, v)),
+        speed_mps=readonly_array(np.full(f.size, v)),
         wavelength_m=math.nan,
         amplitude_m=math.nan,
-        mean_wear_m=_ro(np.full(f.size, math.nan)),
-        normal_force_frf=_ro(r["normal_force"][w], np.complex128),
-        revolutions=_ro(np.zeros(f.size), np.int64),
+        mean_wear_m=readonly_array(np.full(f.size, math.nan)),
+        normal_force_frf=readonly_array(r["normal_force"][w], np.complex128),
+        revolutions=readonly_array(np.zeros(f.size), np.int64),
         wheel_id=wid,
     )
 
@@ -700,8 +695,8 @@ def convergence_curve(
         rep = revolutions_for_repetition(track.wavelength_m, circ, rtol=1e-6)
     return ConvergenceCurve(
         label=label or track.kind,
-        revolutions=_ro(counts, np.int64),
-        std_m=_ro(np.std(averaged, axis=1)),
+        revolutions=readonly_array(counts, np.int64),
+        std_m=readonly_array(np.std(averaged, axis=1)),
         mean_m=float(np.mean(run.wear_m[wheel])),
         repetition=rep,
     )
@@ -863,11 +858,11 @@ def linearity_check(
     total = fl[0] + fl[1]
     rel = float(np.sqrt(np.mean((fl[2] - total) ** 2)) / np.sqrt(np.mean(fl[2] ** 2)))
     return LinearityResult(
-        time_s=_ro(runs[0].time_s[:n]),
-        oor_only_m=_ro(fl[0]),
-        track_only_m=_ro(fl[1]),
-        both_m=_ro(fl[2]),
-        sum_m=_ro(total),
+        time_s=readonly_array(runs[0].time_s[:n]),
+        oor_only_m=readonly_array(fl[0]),
+        track_only_m=readonly_array(fl[1]),
+        both_m=readonly_array(fl[2]),
+        sum_m=readonly_array(total),
         rms_relative_difference=rel,
     )
 
@@ -939,8 +934,8 @@ def predictor_with_track(
         lv = 20.0 * np.log10(np.abs(c) / 1e-6)
         lt = 20.0 * np.log10(np.abs(track_only) / 1e-6)
     return TrackPrediction(
-        coefficients=_ro(c, np.complex128),
-        order_level_db=_ro(lv),
-        track_only_level_db=_ro(lt),
-        profiles_m=_ro(synthesize_orders(c, r.size)),
+        coefficients=readonly_array(c, np.complex128),
+        order_level_db=readonly_array(lv),
+        track_only_level_db=readonly_array(lt),
+        profiles_m=readonly_array(synthesize_orders(c, r.size)),
     )
