@@ -14,7 +14,7 @@ import array
 import math
 import re
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
@@ -30,11 +30,15 @@ from polywear_msgs.msg import (
 )
 
 from polywear_ros.core.errors import InputError
-from polywear_ros.physics.dynamics import SimulationResult, WheelContact
-from polywear_ros.physics.dynamics.streaming import RAILS
-from polywear_ros.physics.wear.block import SAMPLE_FIELDS, ContactBlock, check_contact_block
-from polywear_ros.programs.monitoring.alerts import Alert
-from polywear_ros.programs.monitoring.compare import AccelerationComparisonResult
+from polywear_ros.physics.excitation.track import RAILS
+
+if TYPE_CHECKING:
+    # Annotations only: every node imports this module, and a node that converts track or
+    # alert messages must not pay for numba, the dynamics models or scipy.signal at start.
+    from polywear_ros.physics.dynamics import SimulationResult, WheelContact
+    from polywear_ros.physics.wear.block import ContactBlock
+    from polywear_ros.programs.monitoring.alerts import Alert
+    from polywear_ros.programs.monitoring.compare import AccelerationComparisonResult
 
 __all__ = [
     "acceleration_comparison_message",
@@ -307,6 +311,12 @@ def contact_block(msg: Any) -> ContactBlock:
     Raises:
         BadBlockError: Naming the field and the first bad sample.
     """
+    # Imported here: it brings in FASTSIM (numba), which only the wear-computing nodes need.
+    from polywear_ros.physics.wear.block import (  # noqa: PLC0415
+        SAMPLE_FIELDS,
+        check_contact_block,
+    )
+
     return check_contact_block(
         float(msg.speed_mps), {name: as_float64(getattr(msg, name)) for name in SAMPLE_FIELDS}
     )

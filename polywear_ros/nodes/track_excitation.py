@@ -37,8 +37,7 @@ from polywear_ros.core.errors import ConfigError, InputError
 from polywear_ros.io.schemas import TRACK_EXCITATION
 from polywear_ros.nodes.base import SAMPLE_QOS, PolywearNode, run_node
 from polywear_ros.nodes.messages import track_irregularity_message
-from polywear_ros.physics.dynamics.streaming import RAILS
-from polywear_ros.physics.excitation.track import track_irregularity
+from polywear_ros.physics.excitation.track import RAILS, track_irregularity
 
 NODE_NAME = "track_excitation"
 TRACK_TOPIC = "/polywear/track/irregularity"

@@ -41,12 +41,10 @@ import numpy.typing as npt
 from polywear_ros.core.errors import InputError
 from polywear_ros.physics.dynamics import ContactLossWarning, SimulationResult, simulate
 from polywear_ros.physics.dynamics.registry import DynamicsModel
-from polywear_ros.physics.excitation.track import TrackIrregularity, track_from_profiles
+from polywear_ros.physics.excitation.track import RAILS, TrackIrregularity, track_from_profiles
 
-__all__ = ["RAILS", "BlockSimulator", "RevolutionWindow", "SimulatedBlock", "TrackBuffer"]
+__all__ = ["BlockSimulator", "RevolutionWindow", "SimulatedBlock", "TrackBuffer"]
 
-#: The four rails of a track block, in the order :meth:`TrackBuffer.add` takes them.
-RAILS = ("vertical_left_m", "vertical_right_m", "lateral_left_m", "lateral_right_m")
 _TWO_PI = 2.0 * math.pi
 
 FloatArray = npt.NDArray[np.float64]

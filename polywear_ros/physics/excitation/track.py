@@ -51,11 +51,20 @@ from polywear_ros.physics.excitation.samples import (
 )
 from polywear_ros.physics.excitation.spectra import SPECTRA, psd_si
 
-__all__ = ["TRACK_CHANNELS", "TrackIrregularity", "track_from_profiles", "track_irregularity"]
+__all__ = [
+    "RAILS",
+    "TRACK_CHANNELS",
+    "TrackIrregularity",
+    "track_from_profiles",
+    "track_irregularity",
+]
 
 FloatArray = npt.NDArray[np.float64]
 
 TRACK_CHANNELS: Final = ("vertical", "cross_level", "alignment", "gauge")
+#: The four rail profiles of a :class:`TrackIrregularity` (attribute names, m), in the order the
+#: TrackIrregularity message and the streaming track buffer carry them.
+RAILS: Final = ("vertical_left_m", "vertical_right_m", "lateral_left_m", "lateral_right_m")
 """Channel names accepted by ``include`` of :func:`track_irregularity`."""
 
 
