@@ -35,7 +35,7 @@ $(BUILD_STAMP): $(VENV_STAMP) $(BUILD_INPUTS)
 build: $(BUILD_STAMP)
 
 test: $(BUILD_STAMP)
-	@$(ENV) POLYWEAR_REQUIRE_ROS=1 python -m pytest
+	@$(ENV) POLYWEAR_REQUIRE_ROS=1 python -m pytest -n 2 --dist loadgroup
 
 demo: $(BUILD_STAMP)
 	@$(ENV) polywear demo

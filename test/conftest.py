@@ -39,17 +39,27 @@ def _ros_available() -> str | None:
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    """Skip the tests marked ``slow`` unless POLYWEAR_SLOW=1 (the fast default of make test).
+    """Skip the slow tests by default, and group the tests for parallel runs (pytest-xdist).
 
-    The slow ones are the seed-scale studies and the full-length versions of tests whose short
+    Slow: the tests marked ``slow`` run only with POLYWEAR_SLOW=1 (the fast default of make
+    test). They are the seed-scale studies and the full-length versions of tests whose short
     version runs by default; their results are also produced by a CLI run or a benchmark.
+
+    Groups (``-n 2 --dist loadgroup`` in make test): every test that starts a ROS 2 graph (it
+    uses the ``ros_env`` fixture) is in one group, so those run one after another on one
+    worker, as without xdist: their node processes never share a domain or compete with a
+    second graph, and their timing checks see the load they were written for. Every other
+    test is grouped by module, so a module's fixtures are built once.
     """
-    if os.environ.get("POLYWEAR_SLOW") == "1":
-        return
+    slow = os.environ.get("POLYWEAR_SLOW") != "1"
     skip = pytest.mark.skip(reason="slow (full-length) version: run with POLYWEAR_SLOW=1")
     for item in items:
-        if "slow" in item.keywords:
+        if slow and "slow" in item.keywords:
             item.add_marker(skip)
+        group = (
+            "ros-graph" if "ros_env" in getattr(item, "fixturenames", ()) else item.module.__name__
+        )
+        item.add_marker(pytest.mark.xdist_group(group))
 
 
 @pytest.fixture(scope="session")
