@@ -7,6 +7,7 @@ these parameters with these descriptions and ranges; the CLI validates parameter
 from __future__ import annotations
 
 from polywear_ros.io.config import ParamSpec
+from polywear_ros.physics.excitation.spectra import SPECTRA
 
 __all__ = [
     "BAG_RECORD",
@@ -626,17 +627,7 @@ TRACK_EXCITATION: tuple[ParamSpec, ...] = (
         "str",
         "fra5",
         "Track irregularity spectrum.",
-        choices=(
-            "fra1",
-            "fra2",
-            "fra3",
-            "fra4",
-            "fra5",
-            "fra6",
-            "german_low",
-            "german_high",
-            "china_trunk",
-        ),
+        choices=SPECTRA,
     ),
     ParamSpec(
         "include",

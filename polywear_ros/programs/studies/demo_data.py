@@ -36,6 +36,7 @@ from scipy import signal as sps
 from polywear_ros.core.errors import ConfigError, InputError
 from polywear_ros.io.config import ParamSpec, load_parameter_file, validate_parameters
 from polywear_ros.physics.dynamics.registry import DynamicsModel
+from polywear_ros.physics.excitation.spectra import SPECTRA
 from polywear_ros.physics.oor.profile import GRID_SIZE, runout, theta_grid
 from polywear_ros.programs.progress import progress_bar
 
@@ -137,17 +138,7 @@ DEMO_BAG_SCHEMA: tuple[ParamSpec, ...] = (
         "str",
         "fra5",
         "Vertical track irregularity spectrum.",
-        choices=(
-            "fra1",
-            "fra2",
-            "fra3",
-            "fra4",
-            "fra5",
-            "fra6",
-            "german_low",
-            "german_high",
-            "china_trunk",
-        ),
+        choices=SPECTRA,
     ),
     ParamSpec("track_seed", "int", 1, "Seed of the track sample.", minimum=0, maximum=2**63 - 1),
     ParamSpec(
