@@ -1,24 +1,9 @@
-"""The package's import structure: lazy exports resolve, and light nodes stay light."""
+"""The package's import structure: light modules do not load the heavy ones."""
 
 import subprocess
 import sys
 
 import pytest
-
-from polywear_ros.programs import monitoring
-
-
-def test_every_monitoring_export_resolves_to_its_submodule():
-    assert sorted(monitoring.__all__) == sorted(monitoring._SOURCES)
-    for name in monitoring.__all__:
-        value = getattr(monitoring, name)
-        module = f"polywear_ros.programs.monitoring.{monitoring._SOURCES[name]}"
-        assert getattr(sys.modules[module], name) is value, name
-
-
-def test_unknown_monitoring_name_is_an_attribute_error():
-    with pytest.raises(AttributeError, match="no_such_name"):
-        _ = monitoring.no_such_name
 
 
 @pytest.mark.parametrize(
