@@ -179,7 +179,6 @@ def locomotive_model(config: str | None = None, sleeper_passing: bool = True) ->
         raise InputError("config", config, "a parameter file of the locomotive model")
     if not sleeper_passing:
         model = model.with_parameters(track__sleeper_passing_eps=0.0)
-        assert isinstance(model, Locomotive)  # with_parameters rebuilds the same model
     return model
 
 
