@@ -26,6 +26,24 @@ monitor:
     samples_per_revolution: 256
     # SNR an order needs to count, dB (confidence 0.91): docs/decisions.md (monitoring).
     min_snr_db: 10.0
+    # Rolling angle of each axle: auto = the axle encoder (sensor_msgs/JointState) when it
+    # covers the window, else found in the vibration itself (no exact radius or speed needed);
+    # speed = speed / nominal radius (needs both to about 1e-4): docs/decisions.md D22.
+    rotation_source: auto
+    # Search band around speed / nominal radius. # assumption: +-7 % covers the radius over a
+    # wheel's life (0.575-0.625 m is -8 %..0 % of the new wheel; the nominal is set to the
+    # fleet's mid-life radius in practice) and a speed signal off by up to 2 %.
+    rotation_prior_tolerance: 0.07
+    # Wheel-locked power over its noise needed to report a rotation, dB. # assumption: 10 dB,
+    # the min_snr_db of an order; below it the rotation is unknown, never a guess.
+    rotation_min_lock_db: 10.0
+    # Sleeper spacing, m: seed Table 7-1 (0.6 m); its passing line is not a wheel order.
+    sleeper_spacing_m: 0.6
+    # Encoder joints 'joint=axle'; empty: joints named axle<N> or axle<N>_joint.
+    encoder_joint_map: []
+    # Encoder samples further apart than this inside a window: not used, s. # assumption:
+    # encoders publish at 50-200 Hz; 0.5 s is a dropout, not jitter.
+    encoder_max_gap_s: 0.5
     # FRF of axle-box acceleration per OOR: the dynamics model (linearized,
     # docs/architecture.md 4.6). analytic_sdof is a test/diagnostic oscillator (frf_f0_hz,
     # frf_zeta), not a vehicle.

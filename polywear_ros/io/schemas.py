@@ -415,6 +415,59 @@ MONITOR: tuple[ParamSpec, ...] = (
         maximum=200.0,
     ),
     ParamSpec(
+        "rotation_source",
+        "str",
+        "auto",
+        "Where each axle's rolling angle comes from: auto (the encoder when its JointState "
+        "covers the window, else found in the vibration), encoder (only the encoder), search "
+        "(always found in the vibration) or speed (speed / nominal radius integrated; needs "
+        "both to about 1e-4).",
+        choices=("auto", "encoder", "search", "speed"),
+    ),
+    ParamSpec(
+        "rotation_prior_tolerance",
+        "float",
+        0.07,
+        "Search band of the rotation rate around speed / nominal radius, relative (+-): the "
+        "radius over its life (-4 %..+1 %) plus the speed signal's bias (+-2 %).",
+        minimum=0.001,
+        maximum=0.3,
+    ),
+    ParamSpec(
+        "rotation_min_lock_db",
+        "float",
+        10.0,
+        "Wheel-locked power the rotation search needs over its noise to report a rotation, dB "
+        "(below: the axle's rotation and effective radius are unknown and no estimate is made).",
+        minimum=0.0,
+        maximum=100.0,
+    ),
+    ParamSpec(
+        "sleeper_spacing_m",
+        "float",
+        0.6,
+        "Sleeper spacing, m: the sleeper-passing line V / spacing and its harmonics are kept "
+        "out of the rotation search (0: no track line is known).",
+        minimum=0.0,
+        maximum=10.0,
+    ),
+    ParamSpec(
+        "encoder_joint_map",
+        "str_list",
+        [],
+        "sensor_msgs/JointState joints of the axle encoders as 'joint=axle' (empty: a joint "
+        "named axle<N> or axle<N>_joint is axle N).",
+    ),
+    ParamSpec(
+        "encoder_max_gap_s",
+        "float",
+        0.5,
+        "Longest gap between two encoder samples inside a window, s; a larger gap (or no "
+        "encoder data) makes the window fall back to the search (rotation_source auto).",
+        minimum=0.001,
+        maximum=60.0,
+    ),
+    ParamSpec(
         "frf_kind",
         "str",
         "model",
@@ -610,6 +663,12 @@ _MEASURED_MODE = (
     "gap_tolerance",
     "samples_per_revolution",
     "min_snr_db",
+    "rotation_source",
+    "rotation_prior_tolerance",
+    "rotation_min_lock_db",
+    "sleeper_spacing_m",
+    "encoder_joint_map",
+    "encoder_max_gap_s",
     "frf_kind",
     "model_config",
     "frf_excitation",

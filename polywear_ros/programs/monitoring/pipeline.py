@@ -62,11 +62,12 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from polywear_ros.core.errors import PolywearError
+from polywear_ros.core.errors import InputError, PolywearError
 from polywear_ros.core.validation import positive_float
 from polywear_ros.programs.monitoring.alerts import Alert, AlertLog, AlertTracker
 from polywear_ros.programs.monitoring.channels import ChannelMap, ChannelSpec, axle_partner
 from polywear_ros.programs.monitoring.config import MonitorConfig
+from polywear_ros.programs.monitoring.encoder import EncoderBuffer, EncoderMap
 from polywear_ros.programs.monitoring.estimate import FrfFunction, OorEstimate, estimate_oor_groups
 from polywear_ros.programs.monitoring.forecast import Forecast, distance_to_limit
 from polywear_ros.programs.monitoring.frf import FrfProvider, ModelFrf, build_frf_provider
@@ -185,6 +186,8 @@ class MonitorPipeline:
         self._axle_frfs: dict[tuple[str, ...], FrfFunction | None] = {}
         self._history: dict[str, list[tuple[float, float]]] = {}
         self.latest: dict[str, WheelUpdate] = {}
+        self.encoder_map = EncoderMap.parse(config.encoder_joint_map)
+        self.encoders = EncoderBuffer(config.encoder_max_gap_s)
 
     # -- windows ------------------------------------------------------------------------------
 
@@ -282,6 +285,42 @@ class MonitorPipeline:
                 due.append(window)
         updates.extend(self._estimate_due(due, now))
         return BlockResult(tuple(updates), tuple(rejected), tuple(splits), ignored)
+
+    def process_encoder(
+        self,
+        names: Sequence[str],
+        stamp_s: float,
+        position_rad: npt.ArrayLike,
+    ) -> tuple[int, ...]:
+        """Feed one ``sensor_msgs/JointState`` of the axle encoders.
+
+        Joints that map to no axle (``encoder_joint_map``, module
+        :mod:`~polywear_ros.programs.monitoring.encoder`) are ignored. The angles are used by
+        the windows of the axle's wheels (``rotation_source`` auto or encoder).
+
+        Args:
+            names: Joint names.
+            stamp_s: Time of the message, s (the blocks' clock).
+            position_rad: One angle per joint, rad (unwrapped).
+
+        Returns:
+            The axles updated.
+
+        Raises:
+            InputError: Names and positions of different lengths, a non-finite stamp or angle.
+        """
+        pos = np.asarray(position_rad, dtype=np.float64).reshape(-1)
+        if pos.size != len(names):
+            raise InputError(
+                "position", f"{pos.size} values for {len(names)} joints", "one per joint name"
+            )
+        done = []
+        for name, phi in zip(names, pos, strict=True):
+            axle = self.encoder_map.axle(str(name))
+            if axle is not None:
+                self.encoders.add(axle, float(stamp_s), float(phi))
+                done.append(axle)
+        return tuple(done)
 
     def _frf(self, spec: ChannelSpec) -> FrfFunction:
         f = self._frfs.get(spec.channel)
