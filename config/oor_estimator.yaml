@@ -73,6 +73,10 @@ oor_estimator:
     # wheel's life (0.575-0.625 m is -8 %..0 % of the new wheel; the nominal is set to the
     # fleet's mid-life radius in practice) and a speed signal off by up to 2 %.
     rotation_prior_tolerance: 0.07
+    # Accuracy of the speed signal (+-), relative. # assumption: GNSS, radar and tacho speeds
+    # are off by 0.5-2 %; the sleeper-passing line is looked for within 1.5 times this, and
+    # without it the effective radius carries this uncertainty.
+    speed_signal_tolerance: 0.02
     # Wheel-locked power over its noise needed to report a rotation, dB. # assumption: 10 dB,
     # the min_snr_db of an order; below it the rotation is unknown, never a guess.
     rotation_min_lock_db: 10.0

@@ -434,6 +434,16 @@ MONITOR: tuple[ParamSpec, ...] = (
         maximum=0.3,
     ),
     ParamSpec(
+        "speed_signal_tolerance",
+        "float",
+        0.02,
+        "Relative accuracy (+-) of the speed signal: the sleeper-passing line is looked for "
+        "within 1.5 times it, and without that line the effective radius carries it as its "
+        "uncertainty.",
+        minimum=0.0001,
+        maximum=0.2,
+    ),
+    ParamSpec(
         "rotation_min_lock_db",
         "float",
         10.0,
@@ -665,6 +675,7 @@ _MEASURED_MODE = (
     "min_snr_db",
     "rotation_source",
     "rotation_prior_tolerance",
+    "speed_signal_tolerance",
     "rotation_min_lock_db",
     "sleeper_spacing_m",
     "encoder_joint_map",

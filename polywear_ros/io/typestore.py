@@ -589,6 +589,10 @@ def make_reprofiling_alert(
     distance_to_limit_m: float = math.nan,
     source: str = "",
     frame_id: str = "",
+    speed_min_mps: float = math.nan,
+    speed_max_mps: float = math.nan,
+    effective_radius_m: float = math.nan,
+    effective_radius_std_m: float = math.nan,
 ) -> Any:
     """Build a polywear_msgs/ReprofilingAlert.
 
@@ -605,6 +609,10 @@ def make_reprofiling_alert(
         distance_to_limit_m: Distance left until the limit, m (NaN if unknown).
         source: Source of the OOR estimate.
         frame_id: Header frame id.
+        speed_min_mps: Lowest speed of the estimate's window, m/s.
+        speed_max_mps: Highest speed of the estimate's window, m/s.
+        effective_radius_m: Effective rolling radius of the wheel's axle, m (NaN unknown).
+        effective_radius_std_m: Its 1-sigma, m.
 
     Returns:
         The message object.
@@ -625,8 +633,12 @@ def make_reprofiling_alert(
         int(dominant_order),
         float(dominant_order_level_db),
         float(speed_mps),
+        float(speed_min_mps),
+        float(speed_max_mps),
         float(distance_to_limit_m),
         source,
+        float(effective_radius_m),
+        float(effective_radius_std_m),
     )
 
 

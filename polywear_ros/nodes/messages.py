@@ -459,8 +459,12 @@ def reprofiling_alert_message(alert: Alert, *, stamp: Any, frame_id: str) -> Any
     msg.dominant_order = max(0, int(alert.dominant_order))
     msg.dominant_order_level_db = float(alert.dominant_order_level_db)
     msg.speed_mps = float(alert.speed_mps)
+    msg.speed_min_mps = float(alert.speed_min_mps)
+    msg.speed_max_mps = float(alert.speed_max_mps)
     msg.distance_to_limit_m = float(alert.distance_to_limit_m)
     msg.source = alert.source
+    msg.effective_radius_m = float(alert.effective_radius_m)
+    msg.effective_radius_std_m = float(alert.effective_radius_std_m)
     return msg
 
 

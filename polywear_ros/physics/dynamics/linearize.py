@@ -25,6 +25,7 @@ import numpy as np
 import numpy.typing as npt
 
 from polywear_ros.core.errors import ModelError
+from polywear_ros.physics.dynamics.parameters import P_R0, P_V
 from polywear_ros.physics.dynamics.registry import DynamicsModel
 
 __all__ = ["LinearSystem", "evaluate", "frf", "linearize", "static_equilibrium"]
@@ -103,6 +104,8 @@ def static_equilibrium(
     """
     unknowns, residuals = model.equilibrium_unknowns()
     y = model.nominal_state(float(p[0]))
+    if oor is not None:
+        _spin_guess(model, p, y, oor)
     u, r = _newton(
         model, p, y, unknowns, residuals, y[unknowns].copy(), irr, oor, max_iterations, tolerance
     )
@@ -145,6 +148,23 @@ def static_equilibrium(
 
 
 _G = 9.81  # residual scale (m/s^2)
+
+
+def _spin_guess(model: DynamicsModel, p: FloatArray, y: FloatArray, oor: FloatArray) -> None:
+    """Start each wheelset's spin rate at V / (r0 + mean OOR of its wheels at theta = 0).
+
+    Why: a wheel whose profile has a mean offset (a worn wheel of smaller rolling radius, as
+    the monitoring tests generate it) rolls at V / (r0 + offset); starting Newton at V / r0
+    puts the contact at a creepage of the offset's relative size (a few per cent), deep in the
+    saturated creep region where the Jacobian is nearly singular, and the search fails.
+    """
+    angles = np.asarray(model.rolling_angle_index, dtype=np.intp)
+    shift = int(model.spin_rate_indices[0]) - int(angles[0])  # velocities follow positions
+    at_zero = 0.5 * (oor[:, 0] + oor[:, -1])  # table cells centred at 2 pi (k + 1/2) / N
+    r0 = float(p[P_R0])
+    for index in np.unique(angles):
+        wheels = np.flatnonzero(angles == index)
+        y[int(index) + shift] = float(p[P_V]) / (r0 + float(at_zero[wheels].mean()))
 
 
 def _converged(r: FloatArray, tolerance: float) -> bool:

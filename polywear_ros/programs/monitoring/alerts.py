@@ -74,13 +74,18 @@ class Alert:
         runout_limit_m: The deciding limit, m.
         dominant_order: Dominant order (0 if unknown).
         dominant_order_level_db: Its level, dB re 1 um.
-        speed_mps: Running speed, m/s.
+        speed_mps: Running speed, m/s (the window's mean).
         distance_to_limit_m: Forecast distance left until the limit, m (NaN if unknown).
         source: ``"estimated"``, ``"measured"`` or ``"simulated"``.
         ratio: Value / limit of the deciding criterion (NaN for STALE).
         data_level: The hysteresis level from the data (0..2); equals ``level`` unless STALE.
         last_data_time_s: Time of the last data update, s (NaN before any).
         changed: The level differs from the wheel's previous alert.
+        speed_min_mps: Lowest speed in the estimate's window, m/s (NaN if unknown).
+        speed_max_mps: Highest speed in the estimate's window, m/s (NaN if unknown).
+        effective_radius_m: Effective rolling radius of the wheel's axle (distance / angle), m
+            (NaN if unknown: no encoder and no wheel-locked rotation found).
+        effective_radius_std_m: Its 1-sigma uncertainty, m (NaN if unknown).
     """
 
     wheel_id: str
@@ -98,6 +103,10 @@ class Alert:
     data_level: int = 0
     last_data_time_s: float = math.nan
     changed: bool = False
+    speed_min_mps: float = math.nan
+    speed_max_mps: float = math.nan
+    effective_radius_m: float = math.nan
+    effective_radius_std_m: float = math.nan
 
     def to_json(self) -> str:
         """One JSON line (no newline); NaN and inf floats become null.
@@ -225,6 +234,10 @@ class AlertStateMachine:
         speed_mps: float = math.nan,
         distance_to_limit_m: float = math.nan,
         source: str = "estimated",
+        speed_min_mps: float = math.nan,
+        speed_max_mps: float = math.nan,
+        effective_radius_m: float = math.nan,
+        effective_radius_std_m: float = math.nan,
     ) -> Alert:
         """Feed a new limit check (new data) and get the wheel's alert.
 
@@ -238,6 +251,10 @@ class AlertStateMachine:
             speed_mps: Speed of the data, m/s.
             distance_to_limit_m: Forecast distance to the limit, m.
             source: Origin of the OOR (``"estimated"``, ``"measured"``, ``"simulated"``).
+            speed_min_mps: Lowest speed of the data's window, m/s.
+            speed_max_mps: Highest speed of the data's window, m/s.
+            effective_radius_m: Effective rolling radius of the wheel's axle, m.
+            effective_radius_std_m: Its 1-sigma uncertainty, m.
 
         Returns:
             The alert (``changed`` says whether the level moved).
@@ -287,6 +304,10 @@ class AlertStateMachine:
             data_level=new,
             last_data_time_s=t,
             changed=self._last is None or new != previous,
+            speed_min_mps=float(speed_min_mps),
+            speed_max_mps=float(speed_max_mps),
+            effective_radius_m=float(effective_radius_m),
+            effective_radius_std_m=float(effective_radius_std_m),
         )
         self._last = alert
         return alert

@@ -51,6 +51,7 @@ class MonitorConfig:
     min_snr_db: float = _DEFAULTS["min_snr_db"]
     rotation_source: str = _DEFAULTS["rotation_source"]
     rotation_prior_tolerance: float = _DEFAULTS["rotation_prior_tolerance"]
+    speed_signal_tolerance: float = _DEFAULTS["speed_signal_tolerance"]
     rotation_min_lock_db: float = _DEFAULTS["rotation_min_lock_db"]
     sleeper_spacing_m: float = _DEFAULTS["sleeper_spacing_m"]
     encoder_joint_map: tuple[str, ...] = _DEFAULTS["encoder_joint_map"]

@@ -176,33 +176,46 @@ class EncoderBuffer:
         ts.append(t)
         ps.append(phi)
 
-    def angle_at(self, axle: int, time_s: FloatArray) -> tuple[FloatArray | None, str]:
+    def angle_at(self, axle: int, time_s: FloatArray) -> tuple[FloatArray | None, float, str]:
         """The axle's angle at ``time_s`` (absolute, s) from its samples, or why not.
 
         Needs samples before the first and after the last time, no gap over ``max_gap_s``
         between them, and more than :data:`ENCODER_FIT_DEGREE` + 1 of them.
 
         Returns:
-            ``(angle, "")`` with the angle relative to its value at ``time_s[0]`` (rad), or
-            ``(None, reason)``.
+            ``(angle, angle_std, "")`` with the angle relative to its value at ``time_s[0]``
+            (rad) and the 1-sigma of its total over the window (rad: the fit's residual RMS
+            times 4 sqrt(2 / m), the end-point variance of a cubic fit through m samples), or
+            ``(None, NaN, reason)``.
         """
         if axle not in self._t or not self._t[axle]:
-            return None, f"no encoder samples of axle {axle}"
+            return None, math.nan, f"no encoder samples of axle {axle}"
         ts = np.fromiter(self._t[axle], dtype=np.float64)
         ps = np.fromiter(self._phi[axle], dtype=np.float64)
         t0, t1 = float(time_s[0]), float(time_s[-1])
         lo = int(np.searchsorted(ts, t0, side="right")) - 1
         hi = int(np.searchsorted(ts, t1, side="left"))
         if lo < 0 or hi >= ts.size:
-            return None, (
-                f"encoder samples of axle {axle} span {ts[0]:.3f}-{ts[-1]:.3f} s, not the "
-                f"window {t0:.3f}-{t1:.3f} s"
+            return (
+                None,
+                math.nan,
+                (
+                    f"encoder samples of axle {axle} span {ts[0]:.3f}-{ts[-1]:.3f} s, not the "
+                    f"window {t0:.3f}-{t1:.3f} s"
+                ),
             )
         seg_t, seg_p = ts[lo : hi + 1], ps[lo : hi + 1]
         gap = float(np.max(np.diff(seg_t))) if seg_t.size > 1 else math.inf
         if gap > self.max_gap_s:
-            return None, f"encoder gap of {gap:.3f} s on axle {axle} (> {self.max_gap_s:g} s)"
+            return (
+                None,
+                math.nan,
+                f"encoder gap of {gap:.3f} s on axle {axle} (> {self.max_gap_s:g} s)",
+            )
         if seg_t.size <= ENCODER_FIT_DEGREE + 1:
-            return None, f"only {seg_t.size} encoder samples of axle {axle} in the window"
-        phi = encoder_angle_fit(seg_t, seg_p, time_s)
-        return phi - phi[0], ""
+            return None, math.nan, f"only {seg_t.size} encoder samples of axle {axle} in the window"
+        fit = encoder_angle_fit(seg_t, seg_p, np.concatenate([seg_t, time_s]))
+        resid = seg_p - fit[: seg_t.size]
+        phi = fit[seg_t.size :]
+        std = float(np.sqrt(np.mean(resid**2))) * 4.0 * math.sqrt(2.0 / seg_t.size)
+        return phi - phi[0], std, ""

@@ -582,6 +582,7 @@ def _spectra(  # noqa: PLR0917
     samples_per_revolution: int,
     min_revolutions: int,
     speed_time_s: npt.ArrayLike | None,
+    angle_rad: npt.ArrayLike | None = None,
 ) -> _Spectra:
     t = finite_vector("time_s", time_s, min_size=8)
     _check_time_uniform(t)
@@ -605,7 +606,14 @@ def _spectra(  # noqa: PLR0917
             "margin); raise samples_per_revolution",
         )
     min_rev = integer("min_revolutions", min_revolutions, minimum=2)
-    phi = rolling_angle(t, speed_mps, r, speed_time_s)
+    if angle_rad is None:
+        phi = rolling_angle(t, speed_mps, r, speed_time_s)
+    else:
+        phi = finite_vector("angle_rad", angle_rad, min_size=t.size)
+        if phi.size != t.size:
+            raise InputError("angle_rad", f"{phi.size} values", f"one per time stamp ({t.size})")
+        _strictly_increasing(phi, "angle_rad")
+        phi = phi - phi[0]
     revs_available = math.floor(phi[-1] / _TWO_PI)
     if revs_available < min_rev:
         raise InputError(
@@ -777,6 +785,7 @@ def estimate_oor_groups(  # noqa: PLR0917 - the documented scipy.signal-like sig
     speed_time_s: npt.ArrayLike | None = None,
     frf_speed_points: int = 5,
     grid_size: int = GRID_SIZE,
+    angle_rad: npt.ArrayLike | None = None,
 ) -> tuple[OorEstimate, ...]:
     """OOR of several wheels sharing one rolling angle, single or coupled per group.
 
@@ -801,6 +810,12 @@ def estimate_oor_groups(  # noqa: PLR0917 - the documented scipy.signal-like sig
 
     A callable used by several groups is evaluated once.
 
+    ``angle_rad`` (rad, one per sample, strictly increasing) gives the rolling angle directly
+    (an axle encoder, or the rotation found in the vibration:
+    :mod:`~polywear_ros.programs.monitoring.rotation`) instead of integrating ``speed_mps``
+    over ``radius_m``; the radius then only sets the revolution speeds 2 pi r / T_rev handed to
+    the FRF, whose order frequency V O / (2 pi r) = O / T_rev is exact whatever r is.
+
     Returns:
         One :class:`OorEstimate` per channel, in channel order.
 
@@ -817,6 +832,7 @@ def estimate_oor_groups(  # noqa: PLR0917 - the documented scipy.signal-like sig
         samples_per_revolution,
         min_revolutions,
         speed_time_s,
+        angle_rad,
     )
     floor_ratio, floor_abs = _floors(frf_floor_ratio, frf_floor_abs)
     n_ch = sp.acc.shape[0]

@@ -65,16 +65,22 @@ import numpy.typing as npt
 from polywear_ros.core.errors import InputError, PolywearError
 from polywear_ros.core.validation import positive_float
 from polywear_ros.programs.monitoring.alerts import Alert, AlertLog, AlertTracker
-from polywear_ros.programs.monitoring.channels import ChannelMap, ChannelSpec, axle_partner
+from polywear_ros.programs.monitoring.channels import (
+    ChannelMap,
+    ChannelSpec,
+    axle_partner,
+    parse_wheel_id,
+)
 from polywear_ros.programs.monitoring.config import MonitorConfig
 from polywear_ros.programs.monitoring.encoder import EncoderBuffer, EncoderMap
 from polywear_ros.programs.monitoring.estimate import FrfFunction, OorEstimate, estimate_oor_groups
 from polywear_ros.programs.monitoring.forecast import Forecast, distance_to_limit
 from polywear_ros.programs.monitoring.frf import FrfProvider, ModelFrf, build_frf_provider
 from polywear_ros.programs.monitoring.limits import LimitCheck, RunoutLimits, evaluate
+from polywear_ros.programs.monitoring.rotation import RotationSearch, TrackSpeed, prior_angle
 from polywear_ros.programs.monitoring.window import BlockRejectedError, WheelWindow
 
-__all__ = ["BlockResult", "ExternalOor", "MonitorPipeline", "WheelUpdate"]
+__all__ = ["AxleRotation", "BlockResult", "ExternalOor", "MonitorPipeline", "WheelUpdate"]
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -97,6 +103,46 @@ class ExternalOor:
 
 
 @dataclass(frozen=True)
+class AxleRotation:
+    """Where one window's rolling angle came from, and what it says about the axle.
+
+    Attributes:
+        source: ``"encoder"`` (the axle's JointState), ``"search"`` (found in the vibration,
+            :mod:`~polywear_ros.programs.monitoring.rotation`), ``"speed"`` (speed / nominal
+            radius, ``rotation_source: speed``), ``"prior"`` (no encoder and no wheel-locked
+            rotation found: the speed / nominal radius angle is used and the rotation is
+            unknown) or ``"none"`` (``rotation_source: encoder`` without encoder data: no
+            estimate).
+        angle_id: Windows with the same id share one angle (``"common"``, or the axle).
+        effective_radius_m: Distance / angle over the window, m (NaN unless encoder or
+            search).
+        effective_radius_std_m: Its 1-sigma, m (the angle's and the distance's).
+        distance_source: ``"sleeper passing"`` (the speed from the sleeper-passing line and
+            ``sleeper_spacing_m``) or ``"speed signal"`` (then within
+            ``speed_signal_tolerance``).
+        speed_mps: Mean speed of the window, m/s (the speed signal corrected by the
+            sleeper-passing line when found).
+        speed_min_mps: Lowest speed in the window, m/s.
+        speed_max_mps: Highest speed in the window, m/s.
+        rate_scale: Angle rate over speed signal / nominal radius (NaN unless search).
+        lock_db: SNR of the strongest tracked order (search), dB (NaN otherwise).
+        reason: Why the rotation is unknown ("" when known).
+    """
+
+    source: str
+    angle_id: str
+    effective_radius_m: float = math.nan
+    effective_radius_std_m: float = math.nan
+    distance_source: str = "speed signal"
+    speed_mps: float = math.nan
+    speed_min_mps: float = math.nan
+    speed_max_mps: float = math.nan
+    rate_scale: float = math.nan
+    lock_db: float = math.nan
+    reason: str = ""
+
+
+@dataclass(frozen=True)
 class WheelUpdate:
     """One new estimate (or external OOR) of a wheel and what it led to.
 
@@ -114,6 +160,10 @@ class WheelUpdate:
         distance_to_limit_m: Distance left until the limit, m (0 at or above, NaN unknown).
         alert: The wheel's alert.
         estimate: The estimate (None for an external OOR).
+        rotation: Where the window's angle came from and the axle's effective radius (None
+            for an external OOR).
+        speed_min_mps: Lowest speed of the window, m/s.
+        speed_max_mps: Highest speed of the window, m/s.
     """
 
     wheel_id: str
@@ -129,6 +179,9 @@ class WheelUpdate:
     distance_to_limit_m: float
     alert: Alert
     estimate: OorEstimate | None = field(default=None, repr=False)
+    rotation: AxleRotation | None = None
+    speed_min_mps: float = math.nan
+    speed_max_mps: float = math.nan
 
 
 @dataclass(frozen=True)
@@ -341,22 +394,22 @@ class MonitorPipeline:
         return self._axle_frfs[key]
 
     def _coupled(
-        self, window: WheelWindow, layouts: Mapping[str, tuple[Any, ...]]
+        self, window: WheelWindow, keys: Mapping[str, tuple[Any, ...]]
     ) -> tuple[list[WheelWindow], FrfFunction] | None:
         """The windows inverted together with ``window`` (itself first), with their FRF.
 
-        Only with the model FRF, and only windows holding the same blocks at the same radius
-        (one rolling angle). The whole vehicle when every wheel of the model is monitored
-        under its own id (the model's FRF couples every wheel's OOR to every axle box: the
-        other axles of the bogie too); else the other wheel of the axle (the rigid axle);
-        else None (the wheel alone).
+        Only with the model FRF, and only windows with the same angle key (the same blocks at
+        the same radius and one rolling angle). The whole vehicle when every wheel of the
+        model is monitored under its own id (the model's FRF couples every wheel's OOR to
+        every axle box: the other axles of the bogie too); else the other wheel of the axle
+        (the rigid axle); else None (the wheel alone).
         """
         model = self._model_frf()
         other = axle_partner(window.spec.wheel_id)
         if model is None or other is None:
             return None
-        layout = layouts[window.spec.channel]
-        same = [w for w in self._windows.values() if layouts[w.spec.channel] == layout]
+        key = keys[window.spec.channel]
+        same = [w for w in self._windows.values() if keys.get(w.spec.channel) == key]
         by_wheel: dict[str, WheelWindow] = {}
         for w in same:
             by_wheel.setdefault(w.spec.wheel_id, w)
@@ -374,29 +427,164 @@ class MonitorPipeline:
         frf = self._group_frf([w.spec for w in group])
         return None if frf is None else (group, frf)
 
-    def _estimate_due(self, due: Sequence[WheelWindow], now_s: float) -> list[WheelUpdate]:
-        """Estimates of the due windows, batched by angle grid, coupled per axle.
+    def _rotations(
+        self, members: Sequence[WheelWindow]
+    ) -> tuple[dict[str, AxleRotation], dict[str, FloatArray]]:
+        """Every window's rolling angle for windows holding the same blocks (one layout).
 
-        Windows holding the same blocks at the same radius share the rolling angle: their
-        channels go through one :func:`estimate_oor_groups` call (one resampling). Within it,
-        the two wheels of an axle are inverted together (2 x 2 per order) when the FRF is the
-        model's; a wheel without its partner, or with the analytic FRF, alone. A partner that
-        is not due itself is estimated with it, but gives no update.
+        Per axle: the encoder's angle when it covers the window (``rotation_source`` auto or
+        encoder), else the rotation found in the vibration (auto or search), else the prior
+        (speed / nominal radius; the rotation is then unknown). The speed signal's error comes
+        from the sleeper-passing line when it stands out (``sleeper_spacing_m`` > 0). When
+        every axle's angle is known and they agree to a quarter of the order resolution (one
+        wheel size on the whole vehicle), they are merged into one common angle, so that the
+        whole vehicle can be inverted together as with one rolling angle.
+
+        Returns:
+            ``(rotation by channel, angle by angle id)``; a channel whose angle id is not in
+            the second dict (source ``"none"``) gets no estimate.
+        """
+        c = self.config
+        w0 = members[0]
+        time, _, speeds, centres, _, _ = w0.arrays()
+        r_nom = w0.spec.radius_m
+        phi_p, v_smooth = prior_angle(time, speeds, centres, r_nom)
+        axles: dict[str, list[int]] = {}
+        for i, w in enumerate(members):
+            parsed = parse_wheel_id(w.spec.wheel_id)
+            axles.setdefault(w.spec.channel if parsed is None else str(parsed[0]), []).append(i)
+        search: RotationSearch | None = None
+        search_error = ""
+        track = TrackSpeed(False, 1.0, math.nan, math.nan, -math.inf, "not searched")
+        if c.rotation_source in ("auto", "search"):
+            try:
+                search = RotationSearch(
+                    np.stack([w.samples() for w in members]),
+                    phi_p,
+                    max_order=c.max_order,
+                    tolerance=c.rotation_prior_tolerance,
+                )
+            except InputError as exc:
+                search_error = f"no rotation search: {exc}"
+        if search is not None and c.sleeper_spacing_m > 0.0:
+            track = search.track_speed(
+                r_nom,
+                c.sleeper_spacing_m,
+                speed_tolerance=1.5 * c.speed_signal_tolerance,
+                min_lock_db=c.rotation_min_lock_db,
+            )
+        if track.found:
+            c_v, c_v_rel = track.scale, track.scale_std / track.scale
+            distance_source = "sleeper passing"
+        else:
+            # a uniform error within +- tolerance: sigma = tolerance / sqrt(3)
+            c_v, c_v_rel = 1.0, c.speed_signal_tolerance / math.sqrt(3.0)
+            distance_source = "speed signal"
+        v = c_v * v_smooth
+        speed = (float(v.mean()), float(v.min()), float(v.max()))
+        distance = c_v * r_nom * float(phi_p[-1])
+        t_abs = w0.start_time_s + time
+        found: dict[str, tuple[FloatArray, str, float, float, float, str]] = {}
+        for axle, idx in axles.items():
+            angle: FloatArray | None = None
+            source, rel_std, scale, lock, reason = "prior", math.nan, math.nan, math.nan, ""
+            if c.rotation_source in ("auto", "encoder") and axle.isdigit():
+                enc, enc_std, why = self.encoders.angle_at(int(axle), t_abs)
+                if enc is not None and enc[-1] > 0.0:
+                    angle, source, rel_std = enc, "encoder", enc_std / float(enc[-1])
+                else:
+                    reason = why or "encoder angle not increasing"
+            if angle is None and search is not None:
+                fit = search.axle(
+                    idx,
+                    track_lines=(track.line_order,) if track.found else (),
+                    min_lock_db=c.rotation_min_lock_db,
+                )
+                if fit.locked:
+                    angle, source = np.asarray(fit.angle_rad), "search"
+                    rel_std = fit.rate_scale_std / fit.rate_scale
+                    scale, lock, reason = fit.rate_scale, fit.lock_db, ""
+                else:
+                    reason = "; ".join(x for x in (reason, fit.reason) if x)
+            elif angle is None and search_error:
+                reason = "; ".join(x for x in (reason, search_error) if x)
+            if angle is None:
+                source = "none" if c.rotation_source == "encoder" else "prior"
+                angle = phi_p
+            found[axle] = (angle, source, rel_std, scale, lock, reason)
+        # one wheel size over the vehicle: a common angle (the whole-vehicle inversion)
+        n_rev = float(phi_p[-1]) / (2.0 * math.pi)
+        totals = [float(a[-1]) for a, src, *_ in found.values() if src in ("encoder", "search")]
+        known = len(totals) == len(found)
+        agree = known and (max(totals) / min(totals) - 1.0) < 0.25 / (c.max_order * n_rev)
+        common = agree or all(src == "prior" for _, src, *_ in found.values())
+        angles: dict[str, FloatArray] = {}
+        if common:
+            angles["common"] = np.mean([a for a, *_ in found.values()], axis=0)
+        rotations: dict[str, AxleRotation] = {}
+        for axle, (angle, source, rel_std, scale, lock, reason) in found.items():
+            angle_id = "common" if common else axle
+            if not common and source != "none":
+                angles[angle_id] = angle
+            r_eff = r_std = math.nan
+            if source in ("encoder", "search"):
+                r_eff = distance / float(angle[-1])
+                r_std = r_eff * math.hypot(c_v_rel, rel_std)
+            rot = AxleRotation(
+                source,
+                angle_id,
+                r_eff,
+                r_std,
+                distance_source,
+                *speed,
+                scale,
+                lock,
+                reason,
+            )
+            for i in axles[axle]:
+                rotations[members[i].spec.channel] = rot
+        return rotations, angles
+
+    def _estimate_due(self, due: Sequence[WheelWindow], now_s: float) -> list[WheelUpdate]:
+        """Estimates of the due windows, batched by rolling angle, coupled per axle or vehicle.
+
+        Windows holding the same blocks at the same radius share the speed; with
+        ``rotation_source`` other than ``speed`` each axle's angle is found first
+        (:meth:`_rotations`), and windows with the same angle go through one
+        :func:`estimate_oor_groups` call (one resampling). Within it, the two wheels of an
+        axle (or the whole vehicle, on one common angle) are inverted together when the FRF is
+        the model's; a wheel without its partner, or with the analytic FRF, alone. A partner
+        that is not due itself is estimated with it, but gives no update.
         """
         if not due:
             return []
         c = self.config
-        # layout -> (windows in the batch, groups of batch indices with their FRF)
+        layouts = {ch: w.layout() for ch, w in self._windows.items()}
+        rotations: dict[str, AxleRotation] = {}
+        angles: dict[tuple[Any, ...], FloatArray] = {}
+        keys: dict[str, tuple[Any, ...]] = {}
+        if c.rotation_source == "speed":
+            keys = {ch: (lay, "common") for ch, lay in layouts.items()}
+        else:
+            for layout in dict.fromkeys(layouts[w.spec.channel] for w in due):
+                members = [w for w in self._windows.values() if layouts[w.spec.channel] == layout]
+                found, by_id = self._rotations(members)
+                rotations.update(found)
+                for ch, r in found.items():
+                    if r.angle_id in by_id:
+                        keys[ch] = (layout, r.angle_id)
+                for angle_id, angle in by_id.items():
+                    angles[(layout, angle_id)] = angle
+        # key -> (windows in the batch, groups of batch indices with their FRF)
         batches: dict[
             tuple[Any, ...], tuple[list[WheelWindow], list[tuple[tuple[int, ...], FrfFunction]]]
         ] = {}
         placed: set[str] = set()
-        layouts = {ch: w.layout() for ch, w in self._windows.items()}
         for w in due:
-            if w.spec.channel in placed:
+            if w.spec.channel in placed or w.spec.channel not in keys:
                 continue
-            wins, groups = batches.setdefault(layouts[w.spec.channel], ([], []))
-            coupled = self._coupled(w, layouts)
+            wins, groups = batches.setdefault(keys[w.spec.channel], ([], []))
+            coupled = self._coupled(w, keys)
             if coupled is not None and not any(g.spec.channel in placed for g in coupled[0]):
                 members, frf = coupled
                 groups.append((tuple(range(len(wins), len(wins) + len(members))), frf))
@@ -407,7 +595,7 @@ class MonitorPipeline:
                 wins.append(w)
                 placed.add(w.spec.channel)
         results: dict[str, tuple[OorEstimate, float, float]] = {}
-        for wins, groups in batches.values():
+        for key, (wins, groups) in batches.items():
             time, _, speeds, centres, v_mean, _ = wins[0].arrays()
             acc = np.stack([w.samples() for w in wins])
             ests = estimate_oor_groups(
@@ -421,24 +609,36 @@ class MonitorPipeline:
                 min_revolutions=min(4, max(2, c.window_revolutions)),
                 min_snr_db=c.min_snr_db,
                 speed_time_s=centres,
+                angle_rad=angles.get(key),
             )
             for w, est in zip(wins, ests, strict=True):
                 results[w.spec.channel] = (est, v_mean, w.centre_distance())
         out = []
         for w in due:
+            if w.spec.channel not in results:
+                continue  # rotation_source encoder without encoder data: no estimate
             est, v_mean, dist = results[w.spec.channel]
+            rot = rotations.get(w.spec.channel)
+            if rot is None:
+                speeds = np.asarray(w.arrays()[2])
+                speed = (v_mean, float(speeds.min()), float(speeds.max()))
+                rot = AxleRotation("speed", "common", speed_mps=v_mean)
+            else:
+                speed = (rot.speed_mps, rot.speed_min_mps, rot.speed_max_mps)
             out.append(
                 self._update(
                     w.spec.wheel_id,
                     w.spec.channel,
                     est,
                     now_s,
-                    est.speed_mps or v_mean,
+                    speed[0],
                     dist,
                     est.dominant_order,
                     est.dominant_order_level_db,
                     c.source,
                     est,
+                    rotation=rot,
+                    speed_range=(speed[1], speed[2]),
                 )
             )
         return out
@@ -507,6 +707,9 @@ class MonitorPipeline:
         dom_db: float,
         source: str,
         est: OorEstimate | None,
+        *,
+        rotation: AxleRotation | None = None,
+        speed_range: tuple[float, float] = (math.nan, math.nan),
     ) -> WheelUpdate:
         speed_for_limits = speed if math.isfinite(speed) and speed > 0 else 1.0
         check = evaluate(oor, self.limits, speed_for_limits)
@@ -531,9 +734,30 @@ class MonitorPipeline:
             speed_mps=speed,
             distance_to_limit_m=left,
             source=source,
+            speed_min_mps=speed_range[0],
+            speed_max_mps=speed_range[1],
+            effective_radius_m=math.nan if rotation is None else rotation.effective_radius_m,
+            effective_radius_std_m=(
+                math.nan if rotation is None else rotation.effective_radius_std_m
+            ),
         )
         upd = WheelUpdate(
-            wheel, channel, now_s, speed, dist, runout, dom, dom_db, check, fc, left, alert, est
+            wheel,
+            channel,
+            now_s,
+            speed,
+            dist,
+            runout,
+            dom,
+            dom_db,
+            check,
+            fc,
+            left,
+            alert,
+            est,
+            rotation,
+            speed_range[0],
+            speed_range[1],
         )
         self.latest[wheel] = upd
         return upd

@@ -145,6 +145,11 @@ class WheelWindow:
             *((s.t0_s, s.samples.size, s.speed_mps) for s in self._segments),
         )
 
+    @property
+    def start_time_s(self) -> float:
+        """Time of the window's first sample, s (NaN when empty)."""
+        return self._segments[0].t0_s if self._segments else math.nan
+
     def samples(self) -> FloatArray:
         """The window's samples, m/s^2."""
         return np.concatenate([s.samples for s in self._segments])

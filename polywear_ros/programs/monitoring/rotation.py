@@ -1,0 +1,631 @@
+"""Each axle's rotation from the vibration itself: order search, phase tracking, track speed.
+
+Pure numpy, no ROS. SI units; angles in rad; "orders" are cycles per wheel revolution.
+
+Why: the synchronous average of :mod:`~polywear_ros.programs.monitoring.estimate` needs the
+wheel angle to about 1e-4 relative over a window (16 revolutions of order 20 are 2000 rad of
+order phase), but on a real vehicle the rolling radius is known to a few millimetres (0.575-0.625
+m over a wheel's life) and the speed signal (GNSS, radar, a tacho with a configured diameter) to
+0.5-2 %. The angle integrated from speed / nominal radius is therefore off by up to a few per
+cent, and the average cancels the OOR it should find (docs/decisions.md D22).
+
+Method (a harmonic-comb search followed by phase tracking, the order-tracking idea of
+computed-order tracking without a tacho: Fyfe and Munck 1997, Bonnardot et al. 2005 "Use of
+the acceleration signal of a gearbox in order to perform angular resampling"):
+
+1. **Prior angle.** The speed signal of the window is smoothed by a least-squares polynomial
+   in time (degree <= 2: a train's speed changes smoothly over a few seconds; the signal's
+   noise would otherwise enter the angle) and integrated: phi_p(t) = int V_s(t) / r_nom dt.
+   Every wheel-locked component is then a line at a constant "prior order" nu = O k in the
+   phi_p domain, with k = omega_true / omega_p the unknown rate scale (1 +- a few per cent);
+   the sleeper-passing line is at nu_sl = 2 pi r_nom c_v / a (a the sleeper spacing,
+   c_v = V_true / V_s the speed signal's error), the same for every axle.
+2. **Prior-order spectrum.** Every channel is resampled uniformly in phi_p (the estimator's
+   :func:`~.estimate.angle_domain_resample`), Hann-windowed and zero-padded 4x, and its power is
+   whitened by its running median (one-order blocks), so that each line counts by how far it
+   stands above the local background (the broad P2 and bogie resonances are background, not
+   lines).
+3. **Track speed.** The strongest line within ``nu_sl (1 +- speed_tolerance)`` of the
+   whitened power summed over all channels is the sleeper-passing line when it stands at least
+   ``min_lock_db`` above the background on most channels (a wheel-locked line is on one
+   axle's channels only). Its refined position gives c_v, i.e. the true speed V = c_v V_s and
+   distance, to the precision of the line (1e-5 in a few seconds); it and its harmonics are
+   kept out of step 4.
+4. **Comb search per axle.** For every candidate k in ``1 +- tolerance`` (steps of a fraction
+   of the comb's resolution), S(k) = sum over O = 1..max_order of log(1 + W(O k)), W the
+   whitened power averaged over the axle's channels. The logarithm lets many orders outvote a
+   single strong line (a single line at nu is matched by k = nu / O for many O; only the true k
+   lines up the whole comb), which is also what keeps a polygon's order from being read as the
+   neighbouring order at a k off by 1/O.
+5. **Phase tracking.** From the best k, the window is cut into revolutions of the current
+   angle theta = k phi_p + Phi g u^2 (u = phi_p / Phi - 1/2, Phi the window's phi_p span; g the
+   rate's change over the window beyond the speed signal's), the complex coefficient of each
+   strong order in each revolution is taken, and the unwrapped phase is fitted (weighted least
+   squares, one intercept per order) by O (e1 u + e2 u^2): k += e1 / Phi, g += e2 / Phi. Two or
+   three passes converge; the fit's covariance gives the uncertainty of k.
+6. **Lock.** The rotation counts as found when the synchronous mean of the strongest order at
+   the final angle stands ``min_lock_db`` above its noise (the per-revolution scatter divided
+   by the revolutions); otherwise it is unknown (``locked`` False): no effective radius is
+   reported, and the caller decides what to do with the window.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+import numpy.typing as npt
+
+from polywear_ros.core.arrays import readonly_array
+from polywear_ros.core.errors import InputError
+from polywear_ros.core.validation import finite_vector, integer, positive_float
+from polywear_ros.programs.monitoring.estimate import angle_domain_resample
+
+__all__ = ["RotationFit", "RotationSearch", "TrackSpeed", "prior_angle"]
+
+FloatArray = npt.NDArray[np.float64]
+ComplexArray = npt.NDArray[np.complex128]
+
+_TWO_PI = 2.0 * math.pi
+_PAD = 4  # zero padding of the prior-order spectrum
+_SEARCH_M = 128  # angle-domain points per prior revolution for the search (orders <= 45)
+_STEP_FRACTION = 0.5  # candidate step: half a padded bin at the highest order
+_STRONG_DB = 10.0  # whitened level of an order used for phase tracking
+_MAX_TRACKED = 12  # strongest orders tracked
+_PASSES = 4  # phase-tracking passes (converges in 2-3)
+_NOTCH_ORDERS = 0.15  # half width of a kept-out track line, prior orders
+_MIN_REVOLUTION_SNR = 4.0  # per-segment SNR of a tracked order: phase noise 0.35 rad
+_SIDEBAND_PARENT = 100.0  # whitened power (20 dB) of a line whose sidebands are masked
+
+
+@dataclass(frozen=True)
+class TrackSpeed:
+    """The vehicle speed read from the sleeper-passing line (module docstring, step 3).
+
+    Attributes:
+        found: The line stands out on most channels.
+        scale: c_v = V_true / V_signal (1.0 when not found).
+        scale_std: 1-sigma of ``scale`` (from the line's phase fit); NaN when not found.
+        line_order: The line's prior order nu_sl (NaN when not found).
+        level_db: The line's whitened level on the summed power, dB.
+        reason: Why not found ("" when found).
+    """
+
+    found: bool
+    scale: float
+    scale_std: float
+    line_order: float
+    level_db: float
+    reason: str = ""
+
+
+@dataclass(frozen=True)
+class RotationFit:
+    """One axle's rotation over one window.
+
+    Attributes:
+        locked: A wheel-locked rotation was found (else every other field but ``reason`` and
+            ``angle_rad`` is NaN and ``angle_rad`` is the prior angle).
+        angle_rad: Rolling angle at the window's samples, rad, 0 at the first, shape ``(n,)``.
+        rate_scale: k, the mean angle rate over the prior's (speed signal / nominal radius).
+        rate_scale_std: 1-sigma of k.
+        rate_change: Relative change of the rotation rate over the window that the speed
+            signal does not show (2 g / k).
+        lock_db: SNR of the strongest order's synchronous mean at the found angle, dB.
+        orders_used: Orders the phase tracking used.
+        reason: Why not locked ("" when locked).
+    """
+
+    locked: bool
+    angle_rad: FloatArray
+    rate_scale: float
+    rate_scale_std: float
+    rate_change: float
+    lock_db: float
+    orders_used: tuple[int, ...]
+    reason: str = ""
+
+
+def prior_angle(
+    time_s: npt.ArrayLike,
+    speed_mps: npt.ArrayLike,
+    speed_time_s: npt.ArrayLike,
+    radius_m: float,
+) -> tuple[FloatArray, FloatArray]:
+    """Prior rolling angle from a smoothed speed signal (module docstring, step 1).
+
+    The speed values are fitted by a least-squares polynomial in time of degree
+    ``min(2, n_values - 1)`` (numpy ``Polynomial.fit``, centred and scaled) and integrated
+    exactly: phi_p(t) = int_{t_0}^{t} V_s / r dt.
+
+    Args:
+        time_s: Sample times, s, shape ``(n,)``, increasing.
+        speed_mps: Speed values, m/s (> 0), shape ``(m,)``.
+        speed_time_s: Their times, s, shape ``(m,)``.
+        radius_m: Nominal rolling radius, m.
+
+    Returns:
+        ``(phi_p, speed_smooth)``: the prior angle at ``time_s`` (rad, 0 at the first sample)
+        and the smoothed speed at ``time_s`` (m/s).
+
+    Raises:
+        InputError: Mismatched shapes, non-finite values, a speed <= 0 after smoothing.
+    """
+    t = finite_vector("time_s", time_s, min_size=2)
+    v = finite_vector("speed_mps", speed_mps, min_size=1)
+    ts = finite_vector("speed_time_s", speed_time_s, min_size=1)
+    if ts.shape != v.shape:
+        raise InputError("speed_time_s", f"shape {ts.shape}", f"the shape of speed_mps {v.shape}")
+    r = positive_float("radius_m", radius_m)
+    degree = min(2, v.size - 1)
+    if degree == 0 or np.ptp(ts) <= 0.0:
+        poly = np.polynomial.Polynomial([float(v.mean())])
+    else:
+        poly = np.polynomial.Polynomial.fit(ts, v, degree).convert()
+    smooth = poly(t)
+    if np.any(smooth <= 0.0):
+        raise InputError("speed_mps", "a smoothed speed <= 0 in the window", "speeds > 0 m/s")
+    integral = poly.integ()
+    phi = (integral(t) - integral(t[0])) / r
+    return np.asarray(phi, dtype=np.float64), np.asarray(smooth, dtype=np.float64)
+
+
+# --------------------------------------------------------------------------------------------
+# prior-order spectrum
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _PriorSpectrum:
+    angle_signal: FloatArray  # (n_ch, n_rev * M) on the phi_p grid
+    grid_rad: FloatArray  # phi_p of the grid points (from the window's start)
+    whitened: FloatArray  # (n_ch, n_bins) power over its running median
+    bins_per_order: int  # padded bins per prior order
+    n_rev: int
+
+
+def _prior_spectrum(acc: FloatArray, phi_p: FloatArray, max_nu: float) -> _PriorSpectrum:
+    m = _SEARCH_M
+    ang = angle_domain_resample(acc, phi_p, m)
+    n = ang.shape[-1]
+    n_rev = n // m
+    q0 = math.ceil(phi_p[0] / _TWO_PI)
+    grid = _TWO_PI * (q0 + (np.arange(n, dtype=np.float64) + 0.5) / m)
+    win = np.hanning(n)
+    spec = np.fft.rfft(ang * win, n=_PAD * n, axis=-1)
+    per_order = _PAD * n_rev
+    n_bins = min(spec.shape[-1], math.ceil(max_nu + 2) * per_order)
+    power = np.abs(spec[..., :n_bins]) ** 2
+    # running median in one-order blocks, interpolated in log between block centres
+    nb = n_bins // per_order
+    blocks = np.median(power[..., : nb * per_order].reshape(*power.shape[:-1], nb, per_order), -1)
+    centres = (np.arange(nb, dtype=np.float64) + 0.5) * per_order
+    where = np.arange(n_bins, dtype=np.float64)
+    logs = np.log(np.maximum(blocks, 1e-300))
+    background = np.exp(np.stack([np.interp(where, centres, row) for row in logs]))
+    whitened = power / np.maximum(background, 1e-300)
+    return _PriorSpectrum(ang, grid, whitened, per_order, n_rev)
+
+
+def _at(whitened: FloatArray, nu: FloatArray, per_order: int) -> FloatArray:
+    """Whitened power at prior orders ``nu`` (max of the two nearest bins), last axis of nu."""
+    j = nu * per_order
+    lo = np.clip(np.floor(j).astype(np.int64), 0, whitened.shape[-1] - 1)
+    hi = np.clip(lo + 1, 0, whitened.shape[-1] - 1)
+    return np.maximum(whitened[..., lo], whitened[..., hi])
+
+
+# --------------------------------------------------------------------------------------------
+# phase tracking
+# --------------------------------------------------------------------------------------------
+
+
+@numba.njit(cache=True)
+def _segment_kernel(  # noqa: PLR0917 - a numba kernel's flat signature
+    signal: FloatArray,
+    theta: FloatArray,
+    weight: FloatArray,
+    lo: npt.NDArray[np.int64],
+    hi: npt.NDArray[np.int64],
+    starts: FloatArray,
+    orders: npt.NDArray[np.int64],
+    scale: float,
+) -> ComplexArray:
+    """Sum over a segment of x w exp(-i O theta) for every channel, segment and order (numba).
+
+    ``weight`` is dtheta per sample; the Hann taper over each segment [start, start + 4 pi)
+    is applied here. Orders are integer multiples of ``scale`` (1 for wheel orders); the
+    exponentials are built by multiplying exp(-i scale theta) up to the highest order, one
+    sin/cos pair per sample.
+    """
+    n_ch = signal.shape[0]
+    n_seg = lo.size
+    max_o = 0
+    for o in orders:
+        max_o = max(max_o, o)
+    out = np.zeros((n_ch, n_seg, orders.size), dtype=np.complex128)
+    powers = np.empty(max_o + 1, dtype=np.complex128)
+    for s in range(n_seg):
+        norm = 0.0
+        for j in range(lo[s], hi[s]):
+            local = (theta[j] - starts[s]) / (4.0 * math.pi)
+            taper = math.sin(math.pi * local) ** 2 * weight[j]
+            norm += taper
+            base = complex(math.cos(scale * theta[j]), -math.sin(scale * theta[j]))
+            powers[0] = 1.0
+            for o in range(1, max_o + 1):
+                powers[o] = powers[o - 1] * base
+            for c in range(n_ch):
+                xw = signal[c, j] * taper
+                for i in range(orders.size):
+                    out[c, s, i] += xw * powers[orders[i]]
+        if norm > 0.0:
+            for c in range(n_ch):
+                for i in range(orders.size):
+                    out[c, s, i] /= 0.5 * norm  # A sin(O th + p) -> A exp(i (p - pi/2))
+    return out
+
+
+def _revolution_coefficients(
+    signal: FloatArray, theta: FloatArray, orders: FloatArray, scale: float = 1.0
+) -> tuple[ComplexArray, FloatArray]:
+    """Complex coefficient of each order in two-revolution Hann segments of ``theta``, hop one.
+
+    Why Hann segments of two turns and not single turns: a single turn is a rectangular window
+    one order wide, whose side lobes carry the vehicle's large low-frequency motion (bogie
+    bounce, the track's long waves: several m/s^2 at orders below 5) into every order of every
+    turn, so the per-turn phases of a healthy wheel's orders are noise (measured on the
+    locomotive model: the synchronous mean of such orders stood 5 dB *below* its per-turn
+    scatter). The Hann window's side lobes fall as 1 / distance^3, and over two turns its zeros
+    sit at +-1 order, so a neighbouring wheel order does not leak either.
+
+    ``signal`` (n_ch, n) on the grid, ``theta`` (n,) increasing, ``orders`` integer multiples
+    of ``scale`` (n_o,). Returns coefficients of shape (n_ch, n_seg, n_o) (kernel
+    :func:`_segment_kernel`) and the segments' centre positions u in [-1/2, 1/2] of theta.
+    """
+    rel = np.ascontiguousarray(theta - theta[0])
+    span = float(rel[-1])
+    n_seg = math.floor(span / _TWO_PI) - 1
+    if n_seg < 1:
+        return np.zeros((signal.shape[0], 0, orders.size), dtype=np.complex128), np.zeros(0)
+    starts = _TWO_PI * np.arange(n_seg, dtype=np.float64)
+    lo = np.searchsorted(rel, starts, side="left").astype(np.int64)
+    hi = np.searchsorted(rel, starts + 2.0 * _TWO_PI, side="left").astype(np.int64)
+    multiples = np.rint(np.asarray(orders, dtype=np.float64) / scale).astype(np.int64)
+    coef = _segment_kernel(
+        np.ascontiguousarray(signal, dtype=np.float64),
+        rel,
+        np.gradient(rel),
+        lo,
+        hi,
+        starts,
+        multiples,
+        float(scale),
+    )
+    centres = (starts + _TWO_PI) / span - 0.5
+    return coef, np.asarray(centres, dtype=np.float64)
+
+
+def _track(
+    spec: _PriorSpectrum,
+    phi_grid: FloatArray,
+    k: float,
+    orders: FloatArray,
+    first_weights: FloatArray,
+) -> tuple[float, float, float, float, FloatArray]:
+    """Phase tracking passes (module docstring, step 5).
+
+    The first pass weights the orders by ``first_weights`` (their whitened level at the comb's
+    peak: k may still be off by a bin there, which drifts a high order's phase by a radian or
+    two over the window and hides its coherence); later passes by each order's per-turn
+    coherence.
+
+    Returns ``(k, k_std, g, lock_db, snr_db per order)``; phi_grid is the grid's phi_p from 0.
+    """
+    span = float(phi_grid[-1] - phi_grid[0])
+    u_grid = (phi_grid - phi_grid[0]) / span - 0.5
+    g = 0.0
+    k_std = math.inf
+    snr_db = np.full(orders.size, -np.inf)
+    for n_pass in range(_PASSES):
+        theta = k * phi_grid + span * g * u_grid**2
+        coef, u = _revolution_coefficients(spec.angle_signal, theta, orders)
+        # every (channel, order) pair is its own phase series with its own intercept: the two
+        # wheels of an axle need not be in phase (nor add)
+        n_ch = coef.shape[0]
+        c = np.moveaxis(coef, 0, 1).reshape(coef.shape[1], n_ch * orders.size)
+        o_all = np.tile(orders, n_ch)
+        q = c.shape[0]
+        if q < 4:
+            break
+        # hop one turn, two-turn segments: neighbours share half their samples; the variance of
+        # the mean is about 1.5x that of independent segments (Hann, 50 % overlap)
+        mean = c.mean(axis=0)
+        var = np.sum(np.abs(c - mean) ** 2, axis=0) / (q - 1)
+        snr = np.abs(mean) ** 2 / np.maximum(1.5 * var / q, 1e-300)
+        snr_db = 10.0 * np.log10(np.maximum(snr, 1e-30)).reshape(n_ch, orders.size).max(axis=0)
+        # per-revolution phase SNR of each order: |mean|^2 / var; phase variance ~ 1 / (2 SNR)
+        rev_snr = np.abs(mean) ** 2 / np.maximum(var, 1e-300)
+        if n_pass == 0:
+            w_all = np.tile(np.asarray(first_weights, dtype=np.float64), n_ch)
+            use = np.ones(w_all.size, dtype=np.bool_)
+        else:
+            w_all = 2.0 * rev_snr  # 1 / phase variance
+            use = rev_snr >= _MIN_REVOLUTION_SNR
+        if not use.any():
+            break
+        ph = np.unwrap(np.angle(c[:, use] * np.conj(mean[use])), axis=0)  # (q, n_use)
+        o = o_all[use]
+        w = w_all[use]
+        # ph[q, j] = a_j + o_j (e1 u_q + e2 u_q^2): remove the per-order intercept
+        a1 = o[None, :] * (u[:, None] - u.mean())
+        a2 = o[None, :] * (u[:, None] ** 2 - np.mean(u**2))
+        y = ph - ph.mean(axis=0)
+        sw = np.sqrt(np.broadcast_to(w, y.shape)).ravel()
+        design = np.stack([a1.ravel(), a2.ravel()], axis=1) * sw[:, None]
+        rhs = y.ravel() * sw
+        sol, *_ = np.linalg.lstsq(design, rhs, rcond=None)
+        resid = rhs - design @ sol
+        dof = max(1, rhs.size - 2 - o.size)
+        chi2 = float(resid @ resid) / dof
+        cov = np.linalg.pinv(design.T @ design) * max(chi2, 1.0)
+        e1, e2 = float(sol[0]), float(sol[1])
+        k += e1 / span
+        g += e2 / span
+        k_std = math.sqrt(max(float(cov[0, 0]), 0.0)) / span
+        g_std = math.sqrt(max(float(cov[1, 1]), 0.0)) / span
+        # converged: the last step is well inside the uncertainty (the next pass would only
+        # re-read the same phases)
+        if n_pass > 0 and abs(e1) / span < 0.1 * k_std and abs(e2) / span < 0.1 * g_std:
+            break
+    lock_db = float(np.max(snr_db)) if snr_db.size else -math.inf
+    return k, k_std, g, lock_db, snr_db
+
+
+def _notch(nu: FloatArray, lines: tuple[float, ...]) -> npt.NDArray[np.bool_]:
+    """True where a prior order lies within _NOTCH_ORDERS of a kept-out line's harmonic."""
+    out = np.zeros(nu.shape, dtype=np.bool_)
+    for line in lines:
+        if not (math.isfinite(line) and line > 0):
+            continue
+        h = np.maximum(np.rint(nu / line), 1.0)
+        out |= np.abs(nu - h * line) <= _NOTCH_ORDERS
+    return out
+
+
+def _mask_sidebands(
+    whitened: FloatArray, per_order: int, track_lines: tuple[float, ...]
+) -> FloatArray:
+    """Set the sidebands of strong lines at +-1, +-2 track-line orders to the background.
+
+    Why: the sleeper-passing stiffness modulates the wheel-rail force, so every strong wheel
+    order O also shows at O +- h nu_sl (measured on the locomotive model: a 0.22 mm polygon's
+    orders 18 and 19 had sidebands 12-17 dB under them at 18 - 6.55 and 19 - 6.55). Such lines
+    are not on the wheel's comb, but a wrong comb k' = k O / (O + 1) can pick enough of them
+    to outscore the true one. A bin near a strong line's sideband position that is at least
+    6 dB under that line is treated as background.
+    """
+    lines = [x for x in track_lines if math.isfinite(x) and x > 0.0]
+    if not lines:
+        return whitened
+    w = whitened
+    inner = w[1:-1]
+    peaks = np.flatnonzero((inner > _SIDEBAND_PARENT) & (inner >= w[:-2]) & (inner >= w[2:])) + 1
+    if peaks.size == 0:
+        return w
+    out = w.copy()
+    half = max(1, round(_NOTCH_ORDERS * per_order))
+    offsets = np.arange(-half, half + 1)
+    for line in lines:
+        for h in (1, 2):
+            for sign in (-1.0, 1.0):
+                centre = np.rint(peaks + sign * h * line * per_order).astype(np.int64)
+                idx = centre[:, None] + offsets[None, :]
+                ok = (idx >= 0) & (idx < w.size)
+                parent = np.broadcast_to(w[peaks][:, None], idx.shape)
+                idx_c = np.clip(idx, 0, w.size - 1)
+                weaker = ok & (w[idx_c] * 4.0 < parent)
+                out[idx_c[weaker]] = 1.0
+    return out
+
+
+class RotationSearch:
+    """The rotation search of one window: one prior-order spectrum for all its channels.
+
+    Build it once per window (the resampling and the spectrum are the costly part), then ask
+    for the track speed (:meth:`track_speed`) and each axle's rotation (:meth:`axle`).
+
+    Args:
+        acceleration_mps2: Every axle-box channel of the window, shape ``(n_ch, n)``, m/s^2,
+            uniformly sampled, finite.
+        prior_angle_rad: phi_p at the samples, rad (:func:`prior_angle`), increasing.
+        max_order: Highest wheel order of the comb (>= 1).
+        tolerance: Relative search band of k around 1 (> 0, < 0.5).
+
+    Raises:
+        InputError: Bad shapes or values, or a window under 6 prior revolutions.
+    """
+
+    def __init__(
+        self,
+        acceleration_mps2: npt.ArrayLike,
+        prior_angle_rad: npt.ArrayLike,
+        *,
+        max_order: int = 40,
+        tolerance: float = 0.07,
+    ) -> None:
+        acc = np.atleast_2d(np.asarray(acceleration_mps2, dtype=np.float64))
+        phi = finite_vector("prior_angle_rad", prior_angle_rad, min_size=8)
+        if acc.ndim != 2 or acc.shape[-1] != phi.size:
+            raise InputError("acceleration_mps2", f"shape {acc.shape}", f"(n_channels, {phi.size})")
+        self.tolerance = positive_float("tolerance", tolerance)
+        if self.tolerance >= 0.5:
+            raise InputError("tolerance", tolerance, "a relative band < 0.5")
+        self.max_order = integer("max_order", max_order, minimum=1)
+        self.prior = phi - phi[0]
+        if self.prior[-1] < 6 * _TWO_PI:
+            raise InputError(
+                "prior_angle_rad",
+                f"a window of {self.prior[-1] / _TWO_PI:.1f} prior revolutions",
+                "at least 6 revolutions",
+            )
+        self._phi0 = float(phi[0])
+        self._nu_max = self.max_order * (1.0 + self.tolerance)
+        self.spectrum = _prior_spectrum(acc, phi, self._nu_max)
+        self._grid = self.spectrum.grid_rad - self.spectrum.grid_rad[0]
+
+    def track_speed(
+        self,
+        radius_m: float,
+        sleeper_spacing_m: float,
+        *,
+        channels: npt.ArrayLike | None = None,
+        speed_tolerance: float = 0.03,
+        min_lock_db: float = 10.0,
+    ) -> TrackSpeed:
+        """The speed signal's error from the sleeper-passing line (module docstring, step 3).
+
+        Args:
+            radius_m: The nominal radius the prior angle was built with, m.
+            sleeper_spacing_m: Sleeper spacing a, m (> 0).
+            channels: Channel indices to look on (default all).
+            speed_tolerance: Relative band searched around the speed signal's line (> 0).
+            min_lock_db: Level the line needs over the background on a channel, dB.
+
+        Returns:
+            :class:`TrackSpeed`.
+
+        Raises:
+            InputError: A bad radius, spacing or tolerance.
+        """
+        a = positive_float("sleeper_spacing_m", sleeper_spacing_m)
+        r = positive_float("radius_m", radius_m)
+        tol = positive_float("speed_tolerance", speed_tolerance)
+        spec = self.spectrum
+        idx = (
+            np.arange(spec.whitened.shape[0])
+            if channels is None
+            else np.asarray(channels, dtype=np.int64)
+        )
+        nu0 = _TWO_PI * r / a
+        lo, hi = nu0 * (1.0 - tol), nu0 * (1.0 + tol)
+        per = spec.bins_per_order
+        j_lo, j_hi = math.floor(lo * per), math.ceil(hi * per)
+        if j_hi >= spec.whitened.shape[-1]:
+            return TrackSpeed(
+                False, 1.0, math.nan, math.nan, -math.inf, "sleeper line above the searched orders"
+            )
+        band = spec.whitened[idx, j_lo : j_hi + 1]
+        total = band.mean(axis=0)
+        j = int(np.argmax(total)) + j_lo
+        level_db = 10.0 * math.log10(max(float(total[j - j_lo]), 1e-30))
+        per_channel_db = 10.0 * np.log10(np.maximum(spec.whitened[idx, j], 1e-30))
+        share = float(np.mean(per_channel_db >= min_lock_db))
+        if share < 0.5:
+            return TrackSpeed(
+                False,
+                1.0,
+                math.nan,
+                math.nan,
+                level_db,
+                f"no sleeper-passing line: the strongest line near {nu0:.3f} prior orders "
+                f"stands {min_lock_db:g} dB out on {share * 100:.0f} % of the channels",
+            )
+        nu = j / per
+        # the line as order 1 of a "rotation" at the rate nu
+        sub = _PriorSpectrum(
+            spec.angle_signal[idx], spec.grid_rad, spec.whitened[idx], per, spec.n_rev
+        )
+        k, k_std, _, lock_db, _ = _track(sub, self._grid, nu, np.ones(1), np.ones(1))
+        if not (math.isfinite(k) and math.isfinite(k_std) and lock_db >= min_lock_db):
+            return TrackSpeed(
+                False, 1.0, math.nan, math.nan, level_db, "sleeper line not trackable"
+            )
+        if abs(k / nu - 1.0) > 2.0 / (per * nu):
+            return TrackSpeed(
+                False, 1.0, math.nan, math.nan, level_db, "sleeper line tracking diverged"
+            )
+        return TrackSpeed(True, k / nu0, k_std / nu0, k, level_db)
+
+    def axle(
+        self,
+        channels: npt.ArrayLike,
+        *,
+        track_lines: tuple[float, ...] = (),
+        min_lock_db: float = 10.0,
+    ) -> RotationFit:
+        """One axle's rotation from its channels (module docstring, steps 4-6).
+
+        Args:
+            channels: Indices of the axle's channels (both wheels' axle boxes).
+            track_lines: Prior orders of lines that are not the wheel's (the sleeper-passing
+                line of :meth:`track_speed`); they and their harmonics are left out.
+            min_lock_db: SNR the strongest order's synchronous mean needs, dB.
+
+        Returns:
+            :class:`RotationFit`.
+        """
+        spec = self.spectrum
+        idx = np.atleast_1d(np.asarray(channels, dtype=np.int64))
+        prior = self.prior
+
+        def unknown(reason: str) -> RotationFit:
+            return RotationFit(
+                False,
+                readonly_array(prior, None),
+                math.nan,
+                math.nan,
+                math.nan,
+                math.nan,
+                (),
+                reason,
+            )
+
+        per = spec.bins_per_order
+        tol = self.tolerance
+        w = spec.whitened[idx].mean(axis=0)  # the axle's channels count alike
+        orders = np.arange(1, self.max_order + 1, dtype=np.float64)
+        step = _STEP_FRACTION / (per * self.max_order)
+        ks = np.arange(1.0 - tol, 1.0 + tol + step / 2, step)
+        nu = ks[:, None] * orders[None, :]  # (n_k, n_o)
+        w = _mask_sidebands(w, per, track_lines)
+        vals = np.where(_notch(nu, track_lines), 1.0, _at(w, nu, per))
+        score = np.log1p(vals).sum(axis=1)
+        best = int(np.argmax(score))
+        k0 = float(ks[best])
+        level = 10.0 * np.log10(np.maximum(vals[best], 1e-30))
+        strong = np.flatnonzero((level >= _STRONG_DB) & ~_notch(nu[best], track_lines))
+        if strong.size == 0:
+            return unknown(
+                f"no wheel-locked order stands {_STRONG_DB:g} dB out in the band k = 1 +- {tol:g}"
+            )
+        strong = np.sort(strong[np.argsort(level[strong])[::-1][:_MAX_TRACKED]])
+        used = orders[strong]
+        sub = _PriorSpectrum(spec.angle_signal[idx], spec.grid_rad, spec.whitened[idx], per, 0)
+        k, k_std, g, lock_db, _ = _track(sub, self._grid, k0, used, vals[best][strong])
+        if not (math.isfinite(k) and math.isfinite(k_std)):
+            return unknown(f"the orders found at k = {k0:.5f} are not phase-coherent")
+        # the highest tracked order must stay inside its Hann main lobe (+- 2 / n_rev orders)
+        if abs(k / k0 - 1.0) * used.max() > 2.0 * _PAD / per:
+            return unknown(f"the phase tracking left the comb's peak (k {k0:.5f} -> {k:.5f})")
+        if lock_db < min_lock_db:
+            return unknown(
+                f"the strongest order's synchronous mean stands {lock_db:.1f} dB over its "
+                f"noise (at least {min_lock_db:g} dB needed)"
+            )
+        # the found angle at the samples: theta = k phi_p + Phi g u^2 over the grid's span
+        span = float(self._grid[-1])
+        u = (prior - (spec.grid_rad[0] - self._phi0)) / span - 0.5
+        theta = k * prior + span * g * u**2
+        theta -= theta[0]
+        return RotationFit(
+            True,
+            readonly_array(theta, None),
+            k,
+            k_std,
+            2.0 * g / k,
+            lock_db,
+            tuple(int(o) for o in used),
+        )
