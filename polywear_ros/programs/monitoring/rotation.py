@@ -232,11 +232,12 @@ def _segment_kernel(  # noqa: PLR0917 - a numba kernel's flat signature
     starts: FloatArray,
     orders: npt.NDArray[np.int64],
     scale: float,
+    length: float,
 ) -> ComplexArray:
     """Sum over a segment of x w exp(-i O theta) for every channel, segment and order (numba).
 
-    ``weight`` is dtheta per sample; the Hann taper over each segment [start, start + 4 pi)
-    is applied here. Orders are integer multiples of ``scale`` (1 for wheel orders); the
+    ``weight`` is dtheta per sample; the Hann taper over each segment [start, start + length)
+    (rad of theta) is applied here. Orders are integer multiples of ``scale`` (1 for wheel orders); the
     exponentials are built by multiplying exp(-i scale theta) up to the highest order, one
     sin/cos pair per sample.
     """
@@ -250,7 +251,7 @@ def _segment_kernel(  # noqa: PLR0917 - a numba kernel's flat signature
     for s in range(n_seg):
         norm = 0.0
         for j in range(lo[s], hi[s]):
-            local = (theta[j] - starts[s]) / (4.0 * math.pi)
+            local = (theta[j] - starts[s]) / length
             taper = math.sin(math.pi * local) ** 2 * weight[j]
             norm += taper
             base = complex(math.cos(scale * theta[j]), -math.sin(scale * theta[j]))
@@ -269,9 +270,18 @@ def _segment_kernel(  # noqa: PLR0917 - a numba kernel's flat signature
 
 
 def _revolution_coefficients(
-    signal: FloatArray, theta: FloatArray, orders: FloatArray, scale: float = 1.0
+    signal: FloatArray,
+    theta: FloatArray,
+    orders: FloatArray,
+    scale: float = 1.0,
+    segment_turns: float = 2.0,
 ) -> tuple[ComplexArray, FloatArray]:
-    """Complex coefficient of each order in two-revolution Hann segments of ``theta``, hop one.
+    """Complex coefficient of each order in Hann segments of ``theta``, half a segment apart.
+
+    Segments are ``segment_turns`` turns of theta long (two wheel revolutions for a wheel's
+    orders; for the sleeper-passing line, whose theta turns once per sleeper, as many sleeper
+    periods as two wheel revolutions hold, so that its window resolves the wheel orders next to
+    it just as well).
 
     Why Hann segments of two turns and not single turns: a single turn is a rectangular window
     one order wide, whose side lobes carry the vehicle's large low-frequency motion (bogie
@@ -287,12 +297,14 @@ def _revolution_coefficients(
     """
     rel = np.ascontiguousarray(theta - theta[0])
     span = float(rel[-1])
-    n_seg = math.floor(span / _TWO_PI) - 1
+    length = _TWO_PI * segment_turns
+    hop = 0.5 * length
+    n_seg = math.floor((span - length) / hop) + 1
     if n_seg < 1:
         return np.zeros((signal.shape[0], 0, orders.size), dtype=np.complex128), np.zeros(0)
-    starts = _TWO_PI * np.arange(n_seg, dtype=np.float64)
+    starts = hop * np.arange(n_seg, dtype=np.float64)
     lo = np.searchsorted(rel, starts, side="left").astype(np.int64)
-    hi = np.searchsorted(rel, starts + 2.0 * _TWO_PI, side="left").astype(np.int64)
+    hi = np.searchsorted(rel, starts + length, side="left").astype(np.int64)
     multiples = np.rint(np.asarray(orders, dtype=np.float64) / scale).astype(np.int64)
     coef = _segment_kernel(
         np.ascontiguousarray(signal, dtype=np.float64),
@@ -303,8 +315,9 @@ def _revolution_coefficients(
         starts,
         multiples,
         float(scale),
+        length,
     )
-    centres = (starts + _TWO_PI) / span - 0.5
+    centres = (starts + hop) / span - 0.5
     return coef, np.asarray(centres, dtype=np.float64)
 
 
@@ -314,6 +327,7 @@ def _track(
     k: float,
     orders: FloatArray,
     first_weights: FloatArray,
+    segment_turns: float = 2.0,
 ) -> tuple[float, float, float, float, FloatArray]:
     """Phase tracking passes (module docstring, step 5).
 
@@ -331,7 +345,9 @@ def _track(
     snr_db = np.full(orders.size, -np.inf)
     for n_pass in range(_PASSES):
         theta = k * phi_grid + span * g * u_grid**2
-        coef, u = _revolution_coefficients(spec.angle_signal, theta, orders)
+        coef, u = _revolution_coefficients(
+            spec.angle_signal, theta, orders, segment_turns=segment_turns
+        )
         # every (channel, order) pair is its own phase series with its own intercept: the two
         # wheels of an axle need not be in phase (nor add)
         n_ch = coef.shape[0]
@@ -538,7 +554,10 @@ class RotationSearch:
         sub = _PriorSpectrum(
             spec.angle_signal[idx], spec.grid_rad, spec.whitened[idx], per, spec.n_rev
         )
-        k, k_std, _, lock_db, _ = _track(sub, self._grid, nu, np.ones(1), np.ones(1))
+        # segments of two wheel revolutions (2 nu sleeper periods), as for the wheel orders
+        k, k_std, _, lock_db, _ = _track(
+            sub, self._grid, nu, np.ones(1), np.ones(1), segment_turns=2.0 * nu
+        )
         if not (math.isfinite(k) and math.isfinite(k_std) and lock_db >= min_lock_db):
             return TrackSpeed(
                 False, 1.0, math.nan, math.nan, level_db, "sleeper line not trackable"
