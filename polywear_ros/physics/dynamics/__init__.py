@@ -37,6 +37,7 @@ from polywear_ros.physics.dynamics.api import (
     ContactLossWarning,
     SimulationResult,
     WheelContact,
+    acceleration_torque_nm,
     frequency_response,
     load_model,
     simulate,
@@ -50,6 +51,7 @@ from polywear_ros.physics.dynamics.models import locomotive as _locomotive  # re
 from polywear_ros.physics.dynamics.models import (
     wheelset_cosleeper as _wheelset_cosleeper,  # registers
 )
+from polywear_ros.physics.dynamics.profile import SpeedProfile
 from polywear_ros.physics.dynamics.registry import Curve, model_names, register_model
 
 __all__ = [
@@ -60,7 +62,9 @@ __all__ = [
     "Curve",
     "LinearSystem",
     "SimulationResult",
+    "SpeedProfile",
     "WheelContact",
+    "acceleration_torque_nm",
     "frequency_response",
     "linearize",
     "load_model",

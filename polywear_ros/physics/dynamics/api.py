@@ -28,6 +28,7 @@ from polywear_ros.physics.dynamics.linearize import (
     linearize,
     static_equilibrium,
 )
+from polywear_ros.physics.dynamics.profile import SpeedProfile
 from polywear_ros.physics.dynamics.registry import Curve, DynamicsModel, build_model
 from polywear_ros.physics.dynamics.tables import oor_table, track_table
 from polywear_ros.physics.dynamics.wheel_rail import (
@@ -59,6 +60,7 @@ __all__ = [
     "ContactLossWarning",
     "SimulationResult",
     "WheelContact",
+    "acceleration_torque_nm",
     "frequency_response",
     "load_model",
     "simulate",
@@ -224,8 +226,10 @@ class SimulationResult:
     Attributes:
         model: Model name.
         time_s: Sample times (n,), from 0 at the output rate.
-        distance_m: Contact position along the track (n,) (start_distance_m + V t).
-        speed_mps: V (m/s).
+        distance_m: Contact position along the track (n,) (start_distance_m + V t; with a
+            speed profile start_distance_m + the exact integral of V(t)).
+        speed_mps: V (m/s), a float at constant speed; with a speed profile the speed V(t) at
+            the samples, an array (n,).
         contact: Wheel id -> :class:`WheelContact`.
         axlebox: Axle-end id (named after its wheel) -> :class:`AxleBoxAcceleration`.
         state: Model state at the samples (n, n_state).
@@ -238,12 +242,15 @@ class SimulationResult:
         bodies: Point id -> :class:`BodyAcceleration` for models with vehicle bodies
             (``locomotive``: ``bogie_frame_1``, ``bogie_frame_2``, ``cab_front``, ``cab_rear``,
             ``motor_1`` .. ``motor_4``); empty for the single wheelset.
+        drive_torque_nm: Torque on each axle about +y at the samples (n,), N m: the given
+            traction_torque_nm plus, with a speed profile, the torque that accelerates the
+            vehicle, :func:`acceleration_torque_nm` of the sample's segment.
     """
 
     model: str
     time_s: FloatArray
     distance_m: FloatArray
-    speed_mps: float
+    speed_mps: float | FloatArray
     contact: Mapping[str, WheelContact]
     axlebox: Mapping[str, AxleBoxAcceleration]
     state: FloatArray
@@ -254,6 +261,7 @@ class SimulationResult:
     output_rate_hz: float
     seed: int
     bodies: Mapping[str, BodyAcceleration] = field(default_factory=dict)
+    drive_torque_nm: FloatArray = field(default_factory=lambda: np.zeros(0))
 
 
 def _positive(name: str, value: Any, unit: str) -> float:
@@ -307,8 +315,11 @@ def simulate(  # noqa: PLR0917 - the documented signature
     allow_large_step: bool = False,
     start_distance_m: float = 0.0,
     initial_state: npt.ArrayLike | None = None,
+    speed_profile: SpeedProfile | None = None,
 ) -> SimulationResult:
-    """Time integration at constant speed from the static equilibrium (seed 3.2.2 step 1).
+    """Time integration at constant speed (or a speed profile) from the static equilibrium.
+
+    Seed 3.2.2 step 1.
 
     The equilibrium is found at the start position (the rail heights and the OOR under the
     contacts at t = 0), so a track that does not start at zero height gives no start jump.
@@ -320,6 +331,18 @@ def simulate(  # noqa: PLR0917 - the documented signature
     OOR at the wheel's material angle theta = phi(t) mod 2 pi (docs/conventions.md 5). A lost
     contact gives N = 0 (never negative, never NaN), a :class:`ContactLossWarning`
     and ``contact_lost=True``.
+
+    Speed profile (docs/decisions.md D23): the run follows V(t) as consecutive segments of
+    constant acceleration, each one ``model.run`` call that goes on from the previous segment's
+    last state, so that the output stays one uniform grid: the profile's knots are moved to the
+    nearest output sample (the run follows the piecewise-linear speed through V at those
+    samples; a knot on a sample is kept exactly), consecutive pieces of the same acceleration
+    are one segment (a constant profile is one call, bit for bit the constant-speed run). In a
+    segment of acceleration a the model sees V(t) = V_j + a t and x(t) = x_j + V_j t + a t^2 / 2
+    (t from the segment's start), and every axle gets the extra torque
+    :func:`acceleration_torque_nm` (r0 M a + I a / r0) on top of ``traction_torque_nm``. The run
+    lasts until the profile has covered ``distance_m`` (its last speed is held after its end).
+    The static equilibrium is that of the start speed with ``traction_torque_nm`` alone.
 
     Args:
         model: A model from :func:`load_model`.
@@ -337,12 +360,16 @@ def simulate(  # noqa: PLR0917 - the documented signature
         allow_large_step: Accept dt_s > 1e-4 s (the caller has shown it stable and accurate).
         start_distance_m: Contact position at t = 0 (m).
         initial_state: Start state instead of the equilibrium (tests, e.g. free vibration).
+        speed_profile: A :class:`~polywear_ros.physics.dynamics.profile.SpeedProfile` V(t), t
+            from the run's start, or None for the constant ``speed_mps``; ``speed_mps`` must then
+            be its start speed.
 
     Returns:
         The :class:`SimulationResult`.
 
     Raises:
-        InputError: Bad speed, distance, step, rate, OOR (NaN, unknown wheel) or irregularity.
+        InputError: Bad speed, distance, step, rate, OOR (NaN, unknown wheel) or irregularity,
+            a speed profile that is not a SpeedProfile or does not start at speed_mps.
         ModelError: No static equilibrium, or the integration became non-finite.
     """
     _check_model(model)
@@ -357,6 +384,7 @@ def simulate(  # noqa: PLR0917 - the documented signature
     crv = _check_curve(curve)
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
         raise InputError("seed", seed, "an integer")
+    profile = _check_profile(speed_profile, speed)
     irr, x0, dx = track_table(irregularity)
     otab = oor_table(oor, model.wheel_ids)
     p = model.parameter_vector(speed, torque, crv, x0, dx, x_start)
@@ -369,15 +397,50 @@ def simulate(  # noqa: PLR0917 - the documented signature
             raise InputError(
                 "initial_state", initial_state, f"a finite state of shape ({model.n_state},)"
             )
-    plan = output_plan(distance / speed, dt, rate)
-    t, ys, ds, n_valid = model.run(
-        y0, p, irr, otab, 0.0, plan.dt_s, plan.n_sub, plan.n_out, model.n_diag
-    )
-    if n_valid < plan.n_out or not np.all(np.isfinite(ds)):
-        raise ModelError(
-            f"{model.name}: the integration became non-finite at t = "
-            f"{plan.output_period_s * n_valid:.4g} s (dt = {plan.dt_s:g} s); reduce dt_s"
+    duration = distance / speed if profile is None else profile.time_at_distance(distance)
+    plan = output_plan(duration, dt, rate)
+    speeds: float | FloatArray = speed
+    if profile is None:
+        t, ys, ds, n_valid = model.run(
+            y0, p, irr, otab, 0.0, plan.dt_s, plan.n_sub, plan.n_out, model.n_diag
         )
+        _check_finite(model, plan.dt_s, plan.output_period_s, n_valid, plan.n_out, ds, first=0)
+        distances = x_start + speed * t
+        drive = np.full(plan.n_out, torque)
+    else:
+        run_profile, bounds = _segments(profile, plan.n_out, plan.n_sub * plan.dt_s)
+        accels = run_profile.accelerations_mps2
+        t = np.arange(plan.n_out, dtype=np.float64) * plan.n_sub * plan.dt_s
+        ys = np.empty((plan.n_out, model.n_state))
+        ds = np.empty((plan.n_out, model.n_diag))
+        drive = np.empty(plan.n_out)
+        y = y0
+        for j in range(bounds.size - 1):
+            lo, hi = int(bounds[j]), int(bounds[j + 1])
+            t_j = float(run_profile.time_s[j])
+            a_j = float(accels[j]) if j < accels.size else 0.0
+            torque_j = torque + acceleration_torque_nm(model, a_j)
+            p_j = model.parameter_vector(
+                float(run_profile.speed_mps[j]),
+                torque_j,
+                crv,
+                x0,
+                dx,
+                x_start + run_profile.distance_at(t_j),
+                accel_mps2=a_j,
+            )
+            _, ys_j, ds_j, n_valid = model.run(
+                y, p_j, irr, otab, 0.0, plan.dt_s, plan.n_sub, hi - lo + 1, model.n_diag
+            )
+            _check_finite(
+                model, plan.dt_s, plan.output_period_s, n_valid, hi - lo + 1, ds_j, first=lo
+            )
+            ys[lo : hi + 1] = ys_j  # the segment's last row is the next one's first
+            ds[lo : hi + 1] = ds_j
+            drive[lo : hi + 1] = torque_j
+            y = ys_j[-1].copy()
+        distances = x_start + run_profile.distance_at(t)
+        speeds = run_profile.speed_at(t)
     contact: dict[str, WheelContact] = {}
     c = model.contact
     lost_any = False
@@ -449,8 +512,8 @@ def simulate(  # noqa: PLR0917 - the documented signature
     return SimulationResult(
         model=model.name,
         time_s=t,
-        distance_m=x_start + speed * t,
-        speed_mps=speed,
+        distance_m=distances,
+        speed_mps=speeds,
         contact=contact,
         axlebox=boxes,
         state=ys,
@@ -461,7 +524,91 @@ def simulate(  # noqa: PLR0917 - the documented signature
         output_rate_hz=rate,
         seed=int(seed),
         bodies=bodies,
+        drive_torque_nm=drive,
     )
+
+
+def acceleration_torque_nm(model: DynamicsModel, accel_mps2: float) -> float:
+    """Torque per axle that accelerates the vehicle at a, T_a = r0 M a + I a / r0 (N m).
+
+    Newton's second law for the vehicle mass per axle M (the creep force M a at the rolling
+    radius r0) and for the axle's spin inertia I (with the reflected motor inertia, the angular
+    acceleration a / r0); no running resistance, grade or curving resistance.
+
+    Args:
+        model: The model (``vehicle_mass_per_axle_kg``, ``spin_inertia_kgm2``,
+            ``wheelset.radius_m``).
+        accel_mps2: Acceleration a (m/s^2), < 0 braking.
+
+    Returns:
+        T_a (N m), > 0 tractive, < 0 braking (0.0 exactly for a = 0).
+    """
+    r0 = float(model.parameters["wheelset.radius_m"])
+    return r0 * model.vehicle_mass_per_axle_kg * accel_mps2 + (
+        model.spin_inertia_kgm2 * accel_mps2 / r0
+    )
+
+
+def _check_profile(profile: Any, speed: float) -> SpeedProfile | None:
+    if profile is None:
+        return None
+    if not isinstance(profile, SpeedProfile):
+        raise InputError(
+            "speed_profile", profile, "None or a polywear_ros.physics.dynamics.SpeedProfile"
+        )
+    if abs(profile.start_speed_mps - speed) > 1e-9 * speed:
+        raise InputError(
+            "speed_mps", speed, f"the speed profile's start speed {profile.start_speed_mps:g} m/s"
+        )
+    return profile
+
+
+def _segments(
+    profile: SpeedProfile, n_out: int, period_s: float
+) -> tuple[SpeedProfile, npt.NDArray[np.int64]]:
+    """The profile as run and its segments' first sample indices (and the last sample).
+
+    The knots are moved to the nearest output sample (D23); the run's profile goes through the
+    given profile's speed at those samples and the run's end, and consecutive pieces of the same
+    acceleration are merged.
+
+    Returns:
+        (run profile, sample indices (m + 1,)): segment j covers samples bounds[j]..bounds[j+1],
+        the run profile's knot j is at bounds[j] (time bounds[j] * period_s).
+    """
+    last = n_out - 1
+    if last == 0:  # a single sample: one segment of one sample at the start speed
+        return SpeedProfile(np.zeros(1), profile.speed_mps[:1]), np.zeros(2, dtype=np.int64)
+    idx = np.rint(profile.time_s / period_s).astype(np.int64)
+    idx = np.unique(np.concatenate([[0], idx[(idx > 0) & (idx < last)], [last]]))
+    times: FloatArray = idx.astype(np.float64) * period_s
+    speeds = profile.speed_at(times)
+    keep = [0]
+    for k in range(1, idx.size - 1):  # drop a knot between two pieces of one acceleration
+        a_in = (speeds[k] - speeds[keep[-1]]) / (times[k] - times[keep[-1]])
+        a_out = (speeds[k + 1] - speeds[k]) / (times[k + 1] - times[k])
+        if a_in != a_out:
+            keep.append(k)
+    keep.append(idx.size - 1)
+    return SpeedProfile(times[keep], speeds[keep]), idx[keep]
+
+
+def _check_finite(  # noqa: PLR0917 - private helper
+    model: DynamicsModel,
+    dt: float,
+    period: float,
+    n_valid: int,
+    n_out: int,
+    ds: FloatArray,
+    *,
+    first: int,
+) -> None:
+    """Raise ModelError if a run call (from output sample ``first``) became non-finite."""
+    if n_valid < n_out or not np.all(np.isfinite(ds)):
+        raise ModelError(
+            f"{model.name}: the integration became non-finite at t = "
+            f"{period * (first + n_valid):.4g} s (dt = {dt:g} s); reduce dt_s"
+        )
 
 
 def _diag_at(

@@ -5,7 +5,7 @@ table of :class:`ParameterSpec` (the models compose their tables from shared one
 specs here, the rigid wheelset's in
 :mod:`polywear_ros.physics.dynamics.models.wheelset_cosleeper`), and every model's njit
 parameter vector starts with the same head of run and wheel-rail contact slots (``P_V`` ..
-``P_X0``), filled by :func:`parameter_vector_head` and read in the right-hand sides by
+``P_ACCEL``), filled by :func:`parameter_vector_head` and read in the right-hand sides by
 :func:`contact_forces`, so that the Hertz/Kalker constants are packed and unpacked in one place.
 """
 
@@ -27,6 +27,7 @@ __all__ = [
     "CONTACT_SPECS",
     "GRAVITY_SPECS",
     "N_HEAD",
+    "P_ACCEL",
     "P_AD",
     "P_B0",
     "P_BD",
@@ -51,12 +52,15 @@ __all__ = [
     "contact_from_parameters",
     "flatten_parameters",
     "parameter_vector_head",
+    "run_position",
+    "run_speed",
     "validate_parameters",
 ]
 
 # Head of every model's parameter vector: the run (speed, torque, track table grid, start
-# position) and the wheel-rail contact (radius, half spacing, static load and penetration, the
-# Hertz/Kalker constants of ContactSetup, friction, conicity). Model slots follow from N_HEAD.
+# position, acceleration) and the wheel-rail contact (radius, half spacing, static load and
+# penetration, the Hertz/Kalker constants of ContactSetup, friction, conicity). Model slots
+# follow from N_HEAD.
 (
     P_V,
     P_R0,
@@ -76,8 +80,12 @@ __all__ = [
     P_IRR_X0,
     P_IRR_DX,
     P_X0,
-) = range(18)
-N_HEAD = 18
+    P_ACCEL,
+) = range(19)
+N_HEAD = 19
+"""Length of the shared head. A run's speed is V(t) = p[P_V] + p[P_ACCEL] t and its contact
+position x(t) = p[P_X0] + p[P_V] t + p[P_ACCEL] t^2 / 2 (constant acceleration over one
+``run`` call, t from the call's start; docs/decisions.md D23)."""
 
 
 @dataclass(frozen=True)
@@ -250,6 +258,7 @@ def parameter_vector_head(  # noqa: PLR0917 - the slots in layout order
     irr_x0_m: float,
     irr_dx_m: float,
     start_distance_m: float,
+    accel_mps2: float = 0.0,
 ) -> npt.NDArray[np.float64]:
     """A model's parameter vector with its head filled (the model's own slots zero).
 
@@ -265,6 +274,8 @@ def parameter_vector_head(  # noqa: PLR0917 - the slots in layout order
         irr_x0_m: First grid position of the track table (m).
         irr_dx_m: Track table spacing (m).
         start_distance_m: Contact position along the track at t = 0 (m).
+        accel_mps2: Constant acceleration a of the run (m/s^2): V(t) = V + a t (0: constant
+            speed).
 
     Returns:
         Array of shape (n_param,).
@@ -288,6 +299,7 @@ def parameter_vector_head(  # noqa: PLR0917 - the slots in layout order
     p[P_IRR_X0] = irr_x0_m
     p[P_IRR_DX] = irr_dx_m
     p[P_X0] = start_distance_m
+    p[P_ACCEL] = accel_mps2
     return p
 
 
@@ -321,3 +333,31 @@ def contact_forces(
         p[P_C22],
         p[P_C23],
     )
+
+
+@numba.njit(cache=True, inline="always")
+def run_speed(p: npt.NDArray[np.float64], t: float) -> float:
+    """Speed of the run at time t of a ``run`` call, V(t) = V + a t (m/s; numba, inlined).
+
+    Args:
+        p: A model's parameter vector (``P_V``, ``P_ACCEL``).
+        t: Time from the start of the ``run`` call (s).
+
+    Returns:
+        V(t) (m/s); exactly p[P_V] when the acceleration is 0.
+    """
+    return p[P_V] + p[P_ACCEL] * t
+
+
+@numba.njit(cache=True, inline="always")
+def run_position(p: npt.NDArray[np.float64], t: float) -> float:
+    """Contact position of the run at time t, x(t) = x0 + V t + a t^2 / 2 (m; numba, inlined).
+
+    Args:
+        p: A model's parameter vector (``P_X0``, ``P_V``, ``P_ACCEL``).
+        t: Time from the start of the ``run`` call (s).
+
+    Returns:
+        x(t) (m); exactly p[P_X0] + p[P_V] t when the acceleration is 0.
+    """
+    return p[P_X0] + p[P_V] * t + 0.5 * p[P_ACCEL] * t * t

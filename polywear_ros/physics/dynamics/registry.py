@@ -132,6 +132,8 @@ class DynamicsModel(abc.ABC):
         irr_x0_m: float = 0.0,
         irr_dx_m: float = 1.0,
         start_distance_m: float = 0.0,
+        *,
+        accel_mps2: float = 0.0,
     ) -> npt.NDArray[np.float64]:
         """The njit parameter vector of a run: the shared head, then the model's slots.
 
@@ -142,6 +144,7 @@ class DynamicsModel(abc.ABC):
             irr_x0_m: First grid position of the track table (m).
             irr_dx_m: Track table spacing (m).
             start_distance_m: Contact position along the track at t = 0 (m).
+            accel_mps2: Constant acceleration of the run (m/s^2), V(t) = V + a t.
 
         Returns:
             Array of shape (n_param,) (head: :mod:`~polywear_ros.physics.dynamics.parameters`).
@@ -159,9 +162,29 @@ class DynamicsModel(abc.ABC):
             irr_x0_m,
             irr_dx_m,
             start_distance_m,
+            accel_mps2,
         )
         self.pack_parameters(p, curve)
         return p
+
+    @property
+    @abc.abstractmethod
+    def vehicle_mass_per_axle_kg(self) -> float:
+        """Mass of the vehicle the model's wheelsets carry, per axle (kg).
+
+        The mass a speed profile accelerates: the drive torque per axle is
+        T = r0 M_axle a + I_axle a / r0 (docs/decisions.md D23).
+        """
+
+    @property
+    @abc.abstractmethod
+    def spin_inertia_kgm2(self) -> float:
+        """Spin inertia of one axle about its axis, with the reflected motor inertia (kg m^2)."""
+
+    @property
+    def n_axles(self) -> int:
+        """Number of wheelsets (one spin freedom each)."""
+        return len(self.spin_rate_indices)
 
     @abc.abstractmethod
     def pack_parameters(self, p: npt.NDArray[np.float64], curve: Curve | None) -> None:

@@ -16,7 +16,8 @@ ballasted track with the seed Table 7-1 properties (config/wheelset_flexible_tra
   damper at the same lateral position (Table 7-1's ballast values taken per rail seat: the
   equivalent track stiffness then matches the Table 7-2 co-running sleeper, 2 x 157 vs
   350 MN/m);
-* a moving load: the contact point of each wheel moves along its rail at x_c = x0 + V t; the
+* a moving load: the contact point of each wheel moves along its rail at x_c = x0 + V t (with
+  an acceleration, x0 + V0 t + a t^2 / 2); the
   rail deflection under it, w(x_c) = sum_j q_j sin(j pi xi_c / L), enters the penetration (vertical)
   and the lateral wheel-rail displacement, the rail's material velocity under it,
   sum_j dq_j/dt sin(j pi xi_c / L), the lateral creepage, and the wheel-rail force enters every
@@ -45,6 +46,11 @@ do not move laterally (Table 7-1 gives no lateral ballast values; the lateral ra
 the lateral pads); the rail seats are at the contact half spacing b0; the linearization of
 :func:`polywear_ros.physics.dynamics.frequency_response` is at the start position (the moving-load
 system is periodically time-varying, seed 7.4).
+
+Varying speed (docs/decisions.md D23): with a constant acceleration a over a ``run`` call the
+moving load is at x_c(t) = x0 + V0 t + a t^2 / 2 and V(t) = V0 + a t replaces V in the creepages
+(as in the rigid model); the wheelset's longitudinal equation has the d'Alembert force -m a of the
+frame moving at V(t). The rails and sleepers are fixed to the ground and get none.
 """
 
 from __future__ import annotations
@@ -63,9 +69,9 @@ from polywear_ros.physics.dynamics.integrator import rk4_loop
 from polywear_ros.physics.dynamics.models import wheelset_cosleeper as rws
 from polywear_ros.physics.dynamics.models.wheelset_cosleeper import (
     N_WHEELSET_PARAM,
-    P_FY_CURVE,
     P_KAPPA,
     add_wheel_forces,
+    curve_force,
     pack_rigid_wheelset,
     rigid_wheelset_motion,
 )
@@ -78,12 +84,12 @@ from polywear_ros.physics.dynamics.parameters import (
     P_IRR_X0,
     P_R0,
     P_TORQUE,
-    P_V,
-    P_X0,
     OptionSpec,
     ParameterSpec,
     contact_forces,
     contact_from_parameters,
+    run_position,
+    run_speed,
     validate_parameters,
 )
 from polywear_ros.physics.dynamics.registry import (
@@ -216,14 +222,14 @@ def rhs(  # noqa: PLR0917 - one flat numba kernel
     isz = il + 2 * nl  # first sleeper z
     isr = isz + ns  # first sleeper roll
     nmax = max(nv, nl)
-    V = p[P_V]
+    V = run_speed(p, t)
     r0 = p[P_R0]
     b0 = p[P_B0]
     br = p[P_BR]
     gamma = p[P_GAMMA]
     sin_g = math.sin(gamma)
     length = p[P_LEN]
-    xc = p[P_X0] + V * t
+    xc = run_position(p, t)
     vx = y[nq + X_W]
     vy = y[nq + Y_W]
     vroll = y[nq + ROLL_W]
@@ -238,7 +244,7 @@ def rhs(  # noqa: PLR0917 - one flat numba kernel
     on_beam = 0.0 < xi_c < length and nmax > 0
     if on_beam:
         _sines(math.pi * xi_c / length, nmax, sn)
-    forces = (0.0, p[P_FY_CURVE], 0.0, 0.0, p[P_TORQUE], 0.0)
+    forces = (0.0, curve_force(p, V), 0.0, 0.0, p[P_TORQUE], 0.0)
     for w in range(2):
         s = 1.0 if w == 0 else -1.0
         wz = 0.0
@@ -430,6 +436,16 @@ class FlexibleTrack(DynamicsModel):
     def static_normal_force_n(self) -> float:
         """Static normal force of each wheel N0 = m g / 2 + P (N)."""
         return rws.static_wheel_load_n(self.parameters)
+
+    @property
+    def vehicle_mass_per_axle_kg(self) -> float:
+        """The vehicle mass the wheelset carries, 2 N0 / g (kg), as in the rigid model."""
+        return rws.rigid_vehicle_mass_per_axle_kg(self.parameters)
+
+    @property
+    def spin_inertia_kgm2(self) -> float:
+        """Axle spin inertia with the reflected motor inertia (kg m^2)."""
+        return rws.rigid_spin_inertia_kgm2(self.parameters)
 
     @property
     def n_param(self) -> int:

@@ -43,6 +43,13 @@ the modal stiffnesses); no gyroscopic or rotating (whirl) terms (the seed, Figur
 negligible below 120 km/h); the traction motor inertia is on the rigid spin (the drive is at a
 node of the torsional mode). The reported ``rolling_angle_rad`` is the rigid angle phi (the
 torsional angle is below 1e-3 rad).
+
+Varying speed (docs/decisions.md D23): as in the rigid model, V(t) = V0 + a t replaces V in the
+creepages, the yaw rate and the curve term, the contacts are at x0 + V0 t + a t^2 / 2, and the
+rigid longitudinal equation has the d'Alembert force -m a of the frame moving at V(t). The
+modal equations get none: the d'Alembert load of a uniform acceleration, -a rho dV along x, does
+no work on a free-free mode orthogonal to the rigid translation (mean-axis frame), so its
+generalized force is zero.
 """
 
 from __future__ import annotations
@@ -64,7 +71,6 @@ from polywear_ros.physics.dynamics.models.wheelset_cosleeper import (
     P_CBR,
     P_CBY,
     P_CBZ,
-    P_FY_CURVE,
     P_ISXX,
     P_KAPPA,
     P_KBR,
@@ -72,6 +78,7 @@ from polywear_ros.physics.dynamics.models.wheelset_cosleeper import (
     P_KBZ,
     P_MS,
     add_wheel_forces,
+    curve_force,
     rigid_wheelset_motion,
 )
 from polywear_ros.physics.dynamics.parameters import (
@@ -83,9 +90,9 @@ from polywear_ros.physics.dynamics.parameters import (
     P_N0,
     P_R0,
     P_TORQUE,
-    P_V,
-    P_X0,
     contact_forces,
+    run_position,
+    run_speed,
 )
 from polywear_ros.physics.dynamics.registry import Curve, DynamicsModel, register_model
 from polywear_ros.physics.dynamics.tables import periodic_interp, track_interp
@@ -142,19 +149,19 @@ def rhs(  # noqa: PLR0917 - one flat numba kernel, the integrator's signature
     """
     nm = int(p[P_NMODES])
     nq = NQ_RIGID + nm
-    V = p[P_V]
+    V = run_speed(p, t)
     r0 = p[P_R0]
     b0 = p[P_B0]
     gamma = p[P_GAMMA]
     sin_g = math.sin(gamma)
-    xc = p[P_X0] + V * t
+    xc = run_position(p, t)
     vx = y[nq + X_W]
     vy = y[nq + Y_W]
     vroll = y[nq + ROLL_W]
     vys = y[nq + Y_S]
     omega = y[nq + PHI]
     yaw_total = y[nq + YAW_W] + V * p[P_KAPPA]
-    forces = (0.0, p[P_FY_CURVE], 0.0, 0.0, p[P_TORQUE], 0.0)
+    forces = (0.0, curve_force(p, V), 0.0, 0.0, p[P_TORQUE], 0.0)
     fy_s = 0.0
     fz_s = 0.0
     mx_s = 0.0
@@ -392,6 +399,16 @@ class FlexibleWheelset(DynamicsModel):
     def static_normal_force_n(self) -> float:
         """Static normal force of each wheel (N)."""
         return self.rigid.static_normal_force_n
+
+    @property
+    def vehicle_mass_per_axle_kg(self) -> float:
+        """The rigid model's vehicle mass per axle, 2 N0 / g (kg)."""
+        return self.rigid.vehicle_mass_per_axle_kg
+
+    @property
+    def spin_inertia_kgm2(self) -> float:
+        """The rigid spin inertia with the reflected motor inertia (kg m^2)."""
+        return self.rigid.spin_inertia_kgm2
 
     def modal_index(self, name: str) -> int:
         """State index of a modal coordinate by mode name.

@@ -11,7 +11,7 @@ Freedoms (small displacements from the static position on a perfect track; frame
 docs/conventions.md 3, x forward, y left, z up; roll about +x, pitch about +y, yaw about +z):
 
 * carbody and bogie frames: lateral, vertical, roll, pitch, yaw (the longitudinal motion is the
-  prescribed run at constant speed V: the traction is balanced at the couplers);
+  prescribed run at the speed V(t): the traction is balanced at the couplers);
 * wheelsets: longitudinal, lateral, vertical, roll, yaw and the rolling angle phi (spin rate
   omega = V / r0 in pure rolling; the axle boxes and bearings do not turn with it);
 * motors: all six; each hangs on its axle by two suspension bearings (stiff bushings at the
@@ -60,6 +60,25 @@ which :func:`polywear_ros.physics.dynamics.simulate` adds to the vertical wheel-
 
 Simplifications (docs/decisions.md): no gyroscopic terms; no gear or rotor torsion (the rotor
 inertia is reflected onto the axle spin); principal inertia axes at the centres of gravity.
+
+Varying speed (docs/decisions.md D23): within one ``run`` call the vehicle may accelerate at a
+constant a = p[P_ACCEL]: V(t) = V0 + a t replaces V in the creepages, the yaw rates
+psi' + V kappa, the flange sliding, the curve's centrifugal force m V(t)^2 kappa, and every
+wheelset's and body's track position is x(t) - L_i with x(t) = x0 + V0 t + a t^2 / 2 (the
+irregularity, the sleeper passing and the curve layout under it). The coordinates are relative
+to the frame moving with the vehicle at V(t), so Newton's second law there adds the d'Alembert
+force -m a to the longitudinal equation of every body with a longitudinal freedom (the wheelsets
+and the motors):
+
+    m_i (d^2x_i/dt^2) = sum F_x,i - m_i a,        Iyy_i (domega_i/dt) = T - sum r_c Fx
+
+The carbody and the bogie frames have no longitudinal freedom: they are the prescribed frame
+moving at V(t), and their inertia -m a is carried by the primary springs' longitudinal
+deflection (no pitching load transfer from the carbody's inertia at its height). The spin needs
+no extra term: omega follows V(t) / r0 through the creep force, which the drive torque supplies
+(:func:`polywear_ros.physics.dynamics.simulate`: T_a = r0 M a + I a / r0 per axle, M the
+vehicle mass per axle). The longitudinal accelerations of the axle boxes and body points are the
+inertial ones (a added), as an accelerometer reads them.
 """
 
 from __future__ import annotations
@@ -79,6 +98,7 @@ from polywear_ros.physics.dynamics.parameters import (
     CONTACT_SPECS,
     GRAVITY_SPECS,
     N_HEAD,
+    P_ACCEL,
     P_B0,
     P_DELTA0,
     P_GAMMA,
@@ -86,11 +106,11 @@ from polywear_ros.physics.dynamics.parameters import (
     P_IRR_X0,
     P_R0,
     P_TORQUE,
-    P_V,
-    P_X0,
     ParameterSpec,
     contact_forces,
     contact_from_parameters,
+    run_position,
+    run_speed,
     validate_parameters,
 )
 from polywear_ros.physics.dynamics.registry import (
@@ -415,7 +435,8 @@ def rhs(  # noqa: PLR0917 - the integrator's signature
     for i in range(N_AXLES):  # the axle boxes do not turn with the wheel
         q[WS0 + i, 4] = 0.0
         v[WS0 + i, 4] = 0.0
-    V = p[P_V]
+    V = run_speed(p, t)
+    x_run = run_position(p, t)  # contact position of wheelset 1
     two_pi = 2.0 * math.pi
     # Curve: every body in its own track frame (on the centreline at its position, along the
     # local tangent, rolled by the local cant); the fictitious centrifugal force and gravity in
@@ -427,7 +448,7 @@ def rhs(  # noqa: PLR0917 - the integrator's signature
         g = p[P_GRAVITY]
         for b in range(NB):
             frac = _curve_fraction(
-                p[P_X0] + V * t - p[P_BODY_OFFSET + b],
+                x_run - p[P_BODY_OFFSET + b],
                 p[P_CURVE_MODE],
                 p[P_CURVE_S1],
                 p[P_CURVE_LT],
@@ -473,7 +494,7 @@ def rhs(  # noqa: PLR0917 - the integrator's signature
         factor = 1.0
         ax_i = CONN_AXLE[c]
         if ax_i >= 0:
-            xs = p[P_X0] + V * t - p[P_OFFSET + ax_i]
+            xs = x_run - p[P_OFFSET + ax_i]
             factor = 1.0 + p[P_EPS] * math.cos(two_pi * xs / p[P_SLEEPER_A] + p[P_SLEEPER_PHASE])
         fx = p[o + 12] - p[o + 6] * dx - _damper(p[o + 9], dvx, p[o + 15], p[o + 18])
         fy = p[o + 13] - p[o + 7] * dy - _damper(p[o + 10], dvy, p[o + 16], p[o + 19])
@@ -501,7 +522,7 @@ def rhs(  # noqa: PLR0917 - the integrator's signature
         s_b = SLEEPER0 + i
         f[w_b, 4] = p[P_TORQUE]  # the bearings carry no moment about the axle
         f[MOTOR0 + i, 4] -= p[P_TORQUE]  # reaction of the traction torque on the motor
-        xc = p[P_X0] + V * t - p[P_OFFSET + i]
+        xc = x_run - p[P_OFFSET + i]
         mask = p[P_RAIL_MASK + i]
         phi = y[PHI_INDEX[i]]
         omega = y[NQ + PHI_INDEX[i]]
@@ -571,6 +592,8 @@ def rhs(  # noqa: PLR0917 - the integrator's signature
             if j >= 0:
                 inv = p[o] if k < 3 else p[o + k - 2]
                 acc[b, k] = f[b, k] * inv
+                if k == 0:  # d'Alembert -m a of the frame moving at V(t)
+                    acc[b, k] -= p[P_ACCEL]
                 dydt[j] = y[NQ + j]
                 dydt[NQ + j] = acc[b, k]
     base = len(WHEEL_IDS) * WHEEL_DIAG
@@ -587,7 +610,7 @@ def rhs(  # noqa: PLR0917 - the integrator's signature
         ry = p[o + 1]
         rz = p[o + 2]
         k = base + e * BOX_DIAG
-        diag[k + 0] = acc[b, 0] + alpha_y * rz - acc[b, 5] * ry
+        diag[k + 0] = acc[b, 0] + alpha_y * rz - acc[b, 5] * ry + p[P_ACCEL]  # inertial
         diag[k + 1] = acc[b, 1] + acc[b, 5] * rx - acc[b, 3] * rz
         diag[k + 2] = acc[b, 2] + acc[b, 3] * ry - alpha_y * rx
 
@@ -751,6 +774,17 @@ class Locomotive(DynamicsModel):
     def static_normal_force_n(self) -> float:
         """Static normal force of each wheel N0 = M g / 8 (N), from the load path."""
         return self.layout.wheel_load_n
+
+    @property
+    def vehicle_mass_per_axle_kg(self) -> float:
+        """The vehicle mass per axle, (carbody + 2 frames + 4 (wheelset + motor)) / 4 (kg)."""
+        return self.layout.total_mass_kg / N_AXLES
+
+    @property
+    def spin_inertia_kgm2(self) -> float:
+        """Axle spin inertia with the motor rotor's reflected to the axle (kg m^2)."""
+        q = self.parameters
+        return q["wheelset.iyy_kgm2"] + q["motor.rotor_inertia_on_axle_kgm2"]
 
     def state_index(self, name: str) -> int:
         """Index of a state by name, e.g. ``"bogie_frame_1.z"``.

@@ -36,6 +36,23 @@ centrifugal force -m V^2 kappa. A left- and a right-hand curve of the same radiu
 each other. No flange contact in this model (the locomotive's is in
 :func:`polywear_ros.physics.dynamics.wheel_rail.flange_contact`).
 A traction torque acts on the axle, whose inertia includes the motor's (reflected to the axle).
+
+Varying speed (docs/decisions.md D23): within one ``run`` call the vehicle may accelerate at a
+constant a = p[P_ACCEL], V(t) = V0 + a t, and the contacts are at x_c(t) = x0 + V0 t + a t^2 / 2;
+V(t) replaces V in every creepage, in the yaw rate dpsi/dt + V kappa and in the curve's
+centrifugal term m V(t)^2 kappa. The coordinates are relative to the frame that moves with the
+vehicle at V(t) (the primary suspension's frame stands for the vehicle), so Newton's second law
+in that non-inertial frame adds the d'Alembert force -m a to the wheelset's longitudinal
+equation:
+
+    m (d^2x_w/dt^2) = sum Fx + F_primary,x - m a          (only with the longitudinal freedom)
+    Iyy (domega/dt) = T - sum r_c Fx
+
+(the sleeper co-runs without a longitudinal freedom). The spin needs no extra term: omega follows
+V(t) / r0 through the creep force, which the drive torque T supplies
+(:func:`polywear_ros.physics.dynamics.simulate` adds T_a = r0 M a + Iyy a / r0 per axle, M the
+vehicle mass per axle 2 N0 / g that the preload stands for). The longitudinal axle-box
+acceleration in the diagnostics is the inertial one, a + d^2x/dt^2 (an accelerometer's).
 """
 
 from __future__ import annotations
@@ -54,6 +71,7 @@ from polywear_ros.physics.dynamics.parameters import (
     CONTACT_SPECS,
     GRAVITY_SPECS,
     N_HEAD,
+    P_ACCEL,
     P_B0,
     P_CH,
     P_DELTA0,
@@ -64,11 +82,12 @@ from polywear_ros.physics.dynamics.parameters import (
     P_R0,
     P_TORQUE,
     P_V,
-    P_X0,
     OptionSpec,
     ParameterSpec,
     contact_forces,
     contact_from_parameters,
+    run_position,
+    run_speed,
     validate_parameters,
 )
 from polywear_ros.physics.dynamics.registry import (
@@ -98,8 +117,11 @@ __all__ = [
     "WheelsetCosleeper",
     "add_wheel_forces",
     "build",
+    "curve_force",
     "mechanical_energy",
     "pack_rigid_wheelset",
+    "rigid_spin_inertia_kgm2",
+    "rigid_vehicle_mass_per_axle_kg",
     "rigid_wheelset_motion",
     "static_wheel_load_n",
 ]
@@ -180,6 +202,23 @@ LONGITUDINAL_OPTION = {"options.longitudinal_dof": OptionSpec(True, (True, False
 
 
 @numba.njit(cache=True, inline="always")
+def curve_force(p: npt.NDArray[np.float64], speed: float) -> float:
+    """Unbalanced lateral curve force on the rigid wheelset at the speed V(t) (N; numba).
+
+    -m (V(t)^2 kappa - sign(kappa) g cant / (2 b0)): the packed value at p[P_V] corrected by
+    -m (V(t)^2 - V^2) kappa (exactly the packed value at constant speed).
+
+    Args:
+        p: Parameter vector (head and rigid-wheelset slots).
+        speed: V(t) (m/s).
+
+    Returns:
+        The lateral force (N).
+    """
+    return p[P_FY_CURVE] - p[P_MW] * (speed * speed - p[P_V] * p[P_V]) * p[P_KAPPA]
+
+
+@numba.njit(cache=True, inline="always")
 def add_wheel_forces(  # noqa: PLR0917 - numba helper with positional arguments
     forces: tuple[float, float, float, float, float, float],
     s: float,
@@ -232,8 +271,9 @@ def rigid_wheelset_motion(  # noqa: PLR0917 - numba helper with positional argum
 
     The primary springs and dampers at the axle ends (half spacing d, frame held at its static
     place) add to the contact force sums; the wheelset's accelerations (x only with the
-    longitudinal freedom) and its spin acceleration My / Iyy go into dydt, the axle boxes'
-    accelerations into their BOX_DIAG columns after the two wheels'.
+    longitudinal freedom, with the d'Alembert force -m a of the frame moving at V(t)) and its
+    spin acceleration My / Iyy go into dydt, the axle boxes' (inertial, a included) accelerations
+    into their BOX_DIAG columns after the two wheels'.
 
     Args:
         forces: (Fx, Fy, Fz, Mx, My, Mz) on the wheelset from the contacts and the curve (N, N m).
@@ -264,7 +304,7 @@ def rigid_wheelset_motion(  # noqa: PLR0917 - numba helper with positional argum
         fz_w += fbz
         mz_w -= s * d * fbx
         mx_w += s * d * fbz
-    ax = fx_w / p[P_MW] * p[P_LONG]
+    ax = (fx_w / p[P_MW] - p[P_ACCEL]) * p[P_LONG]  # d'Alembert -m a of the moving frame
     ay = fy_w / p[P_MW]
     az = fz_w / p[P_MW]
     aroll = mx_w / p[P_IXX]
@@ -278,7 +318,7 @@ def rigid_wheelset_motion(  # noqa: PLR0917 - numba helper with positional argum
     for w in range(2):
         s = 1.0 if w == 0 else -1.0
         k = 2 * WHEEL_DIAG + w * BOX_DIAG
-        diag[k + BOX_ACC_X] = ax - s * d * ayaw
+        diag[k + BOX_ACC_X] = ax - s * d * ayaw + p[P_ACCEL]  # inertial: the frame's a too
         diag[k + BOX_ACC_Y] = ay
         diag[k + BOX_ACC_Z] = az + s * d * aroll
 
@@ -305,12 +345,12 @@ def rhs(  # noqa: PLR0917 - the integrator's stable signature
         dydt: Output, the state derivative (18,).
         diag: Output (26,): WHEEL_DIAG columns per wheel, then BOX_DIAG per axle end (L, R).
     """
-    V = p[P_V]
+    V = run_speed(p, t)
     r0 = p[P_R0]
     b0 = p[P_B0]
     gamma = p[P_GAMMA]
     sin_g = math.sin(gamma)
-    xc = p[P_X0] + V * t
+    xc = run_position(p, t)
     vx = y[NQ + X_W]
     vy = y[NQ + Y_W]
     vroll = y[NQ + ROLL_W]
@@ -318,7 +358,7 @@ def rhs(  # noqa: PLR0917 - the integrator's stable signature
     omega = y[OMEGA]
     yaw_total = y[NQ + YAW_W] + V * p[P_KAPPA]
     # Wheelset (Fx, Fy, Fz, Mx, My, Mz) and sleeper force/moment sums.
-    forces = (0.0, p[P_FY_CURVE], 0.0, 0.0, p[P_TORQUE], 0.0)
+    forces = (0.0, curve_force(p, V), 0.0, 0.0, p[P_TORQUE], 0.0)
     fy_s = 0.0
     fz_s = 0.0
     mx_s = 0.0
@@ -395,6 +435,16 @@ class WheelsetCosleeper(DynamicsModel):
         """Static normal force of each wheel N0 = m g / 2 + P (N)."""
         return static_wheel_load_n(self.parameters)
 
+    @property
+    def vehicle_mass_per_axle_kg(self) -> float:
+        """The vehicle mass the wheelset carries, 2 N0 / g (kg): the preload stands for it."""
+        return rigid_vehicle_mass_per_axle_kg(self.parameters)
+
+    @property
+    def spin_inertia_kgm2(self) -> float:
+        """Axle spin inertia Iyy plus the reflected motor inertia (kg m^2)."""
+        return rigid_spin_inertia_kgm2(self.parameters)
+
     def rebuild_items(self) -> dict[str, Any]:
         """The parameters and the longitudinal option as dotted keys."""
         return {**self.parameters, "options.longitudinal_dof": self.longitudinal_dof}
@@ -465,6 +515,33 @@ def static_wheel_load_n(q: Mapping[str, float]) -> float:
     return q["wheelset.mass_kg"] * q["gravity_mps2"] / 2.0 + q["primary.preload_n"]
 
 
+def rigid_vehicle_mass_per_axle_kg(q: Mapping[str, float]) -> float:
+    """Vehicle mass per axle of the rigid wheelset's models, M = 2 N0 / g (kg).
+
+    The static wheel loads N0 = m g / 2 + P stand for the vehicle (the preload P is the weight
+    of the vehicle above the primary suspension), so the vehicle's mass per axle is 2 N0 / g.
+
+    Args:
+        q: Validated parameters (WHEELSET_SPECS).
+
+    Returns:
+        M (kg).
+    """
+    return 2.0 * static_wheel_load_n(q) / q["gravity_mps2"]
+
+
+def rigid_spin_inertia_kgm2(q: Mapping[str, float]) -> float:
+    """Spin inertia of the rigid wheelset with the reflected motor inertia (kg m^2).
+
+    Args:
+        q: Validated parameters (``wheelset.iyy_kgm2``, ``drive.motor_inertia_kgm2``).
+
+    Returns:
+        Iyy + I_motor (kg m^2), the P_IYY slot.
+    """
+    return q["wheelset.iyy_kgm2"] + q["drive.motor_inertia_kgm2"]
+
+
 def pack_rigid_wheelset(
     p: npt.NDArray[np.float64],
     q: Mapping[str, float],
@@ -486,7 +563,7 @@ def pack_rigid_wheelset(
     p[P_D] = q["primary.half_spacing_m"]
     p[P_MW] = q["wheelset.mass_kg"]
     p[P_IXX] = q["wheelset.ixx_kgm2"]
-    p[P_IYY] = q["wheelset.iyy_kgm2"] + q["drive.motor_inertia_kgm2"]
+    p[P_IYY] = rigid_spin_inertia_kgm2(q)
     p[P_IZZ] = q["wheelset.izz_kgm2"]
     p[P_KX] = q["primary.kx_npm"]
     p[P_KY] = q["primary.ky_npm"]
