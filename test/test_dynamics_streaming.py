@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from polywear_ros.core.errors import InputError
-from polywear_ros.physics.dynamics import load_model, simulate
+from polywear_ros.physics.dynamics import SpeedProfile, load_model, simulate
 from polywear_ros.physics.dynamics.streaming import (
     BlockSimulator,
     RevolutionWindow,
@@ -98,6 +98,54 @@ def test_blocks_on_a_buffered_track_equal_one_simulate_call(model: object) -> No
         )
         > 1e3 * STITCH_TOL
     )
+
+
+def test_blocks_following_a_speed_profile_equal_one_simulate_call(model: object) -> None:
+    """Blocks of a run on a speed profile (knots inside and on block edges) equal one call."""
+    samples, block = 2000, 300  # 0.4 s in blocks of 0.06 s (the last one shorter)
+    profile = SpeedProfile.samples([0.0, 0.05, 0.17, 0.3], [SPEED, SPEED, SPEED + 0.6, SPEED - 0.3])
+    sim = BlockSimulator(model, SPEED, RATE, 1e-4, speed_profile=profile, traction_torque_nm=200.0)
+    oor = _order_profile(5, 2e-5)
+    sim.restart({"1L": oor})
+    blocks = []
+    while sim.sample < samples:
+        n = min(block, samples - sim.sample)
+        blocks.append(sim.run_block(n, final=sim.sample + n == samples))
+    t_end = samples / RATE
+    whole = simulate(
+        model,
+        SPEED,
+        profile.distance_at(t_end),
+        oor={"1L": oor},
+        traction_torque_nm=200.0,
+        output_rate_hz=RATE,
+        speed_profile=profile,
+    )
+    assert whole.time_s.size == samples + 1
+    assert sum(b.count for b in blocks) == samples + 1
+    for field in ("normal_force_n", "creepage_longitudinal", "rolling_angle_rad"):
+        for wheel in model.wheel_ids:
+            got = _joined(blocks, wheel, field)
+            assert _relative_error(got, getattr(whole.contact[wheel], field)) < STITCH_TOL
+    speeds = np.concatenate([b.result.speed_mps[: b.count] for b in blocks])
+    np.testing.assert_allclose(speeds, profile.speed_at(whole.time_s), rtol=1e-12)
+    torque = np.concatenate([b.result.drive_torque_nm[: b.count] for b in blocks])
+    np.testing.assert_allclose(torque, whole.drive_torque_nm, rtol=1e-9)
+    assert sim.distance_m() == pytest.approx(profile.distance_at(t_end), rel=1e-14)
+    # each block's mean speed: the mean of V(t) over its samples
+    first = blocks[1]
+    t = first.result.time_s[: first.count] + first.first_sample / RATE
+    assert first.result.mean_speed_mps(0, first.count) == pytest.approx(
+        float(np.mean(profile.speed_at(t))), rel=1e-12
+    )
+
+
+def test_a_profile_must_start_at_the_speed(model: object) -> None:
+    with pytest.raises(InputError) as info:
+        BlockSimulator(
+            model, SPEED + 1.0, RATE, 1e-4, speed_profile=SpeedProfile.ramp(SPEED, 20.0, 1.0)
+        )
+    assert info.value.input_name == "speed_mps"
 
 
 def test_profile_offered_before_the_first_block_applies_from_the_start(model: object) -> None:

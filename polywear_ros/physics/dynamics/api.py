@@ -263,6 +263,21 @@ class SimulationResult:
     bodies: Mapping[str, BodyAcceleration] = field(default_factory=dict)
     drive_torque_nm: FloatArray = field(default_factory=lambda: np.zeros(0))
 
+    def mean_speed_mps(self, lo: int = 0, hi: int | None = None) -> float:
+        """Mean speed over the samples [lo, hi) (m/s): ``speed_mps`` itself at constant speed.
+
+        Args:
+            lo: First sample.
+            hi: End sample (exclusive), None for the last sample included.
+
+        Returns:
+            The mean of V(t) over the rows (the constant V exactly without a speed profile).
+        """
+        if isinstance(self.speed_mps, float):
+            return self.speed_mps
+        rows = self.speed_mps[lo:hi]
+        return float(np.mean(rows)) if rows.size else float(self.speed_mps[lo])
+
 
 def _positive(name: str, value: Any, unit: str) -> float:
     try:

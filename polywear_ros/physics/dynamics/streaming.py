@@ -6,6 +6,12 @@ state (``initial_state``) at the previous block's final contact position (``star
 so the blocks join into one continuous run; the first block starts from the static equilibrium
 at distance 0.
 
+Speed profile: with a :class:`~polywear_ros.physics.dynamics.profile.SpeedProfile` V(t) (t
+from the run's start) every block is one ``simulate`` call with the profile's piece within the
+block (:meth:`SpeedProfile.window`): constant-acceleration segments between the profile's knots
+in it, joined in the block as in one call (docs/decisions.md D23); the block's start position is
+the profile's exact distance. Without a profile the speed is the constant ``speed_mps``.
+
 Samples: a block of n output periods covers [t_k, t_k + n / rate); its last output (the state at
 the block end) is the first sample of the next block, so it is counted once. A final block
 (``final=True``) also carries that end sample, so a run of duration T gives T * rate + 1 samples,
@@ -40,6 +46,7 @@ import numpy.typing as npt
 
 from polywear_ros.core.errors import InputError
 from polywear_ros.physics.dynamics import ContactLossWarning, SimulationResult, simulate
+from polywear_ros.physics.dynamics.profile import SpeedProfile
 from polywear_ros.physics.dynamics.registry import DynamicsModel
 from polywear_ros.physics.excitation.track import RAILS, TrackIrregularity, track_from_profiles
 
@@ -229,6 +236,11 @@ class BlockSimulator:
         traction_torque_nm: Traction torque per axle, N m.
         revolutions_per_iteration: Revolutions per OOR iteration (0: offered profiles apply at
             the next block).
+        speed_profile: Speed V(t) of the run, t from its start (None: the constant
+            ``speed_mps``, which must otherwise be the profile's start speed).
+
+    Raises:
+        InputError: A speed profile that is not a SpeedProfile or does not start at speed_mps.
     """
 
     def __init__(
@@ -240,8 +252,19 @@ class BlockSimulator:
         *,
         traction_torque_nm: float = 0.0,
         revolutions_per_iteration: int = 0,
+        speed_profile: SpeedProfile | None = None,
     ) -> None:
+        if speed_profile is not None:
+            if not isinstance(speed_profile, SpeedProfile):
+                raise InputError("speed_profile", speed_profile, "None or a SpeedProfile")
+            if abs(speed_profile.start_speed_mps - speed_mps) > 1e-9 * abs(speed_mps):
+                raise InputError(
+                    "speed_mps",
+                    speed_mps,
+                    f"the speed profile's start speed {speed_profile.start_speed_mps:g} m/s",
+                )
         self.model = model
+        self.profile = speed_profile
         self.speed_mps = float(speed_mps)
         self.rate_hz = float(output_rate_hz)
         self.dt_s = float(dt_s)
@@ -325,8 +348,19 @@ class BlockSimulator:
         return (self.sample if sample is None else sample) / self.rate_hz
 
     def distance_m(self, sample: int | None = None) -> float:
-        """Contact position of a sample (default: the next block's first), m."""
-        return self.speed_mps * self.time_s(sample)
+        """Contact position of a sample (default: the next block's first), m.
+
+        V t at constant speed, the profile's exact distance s(t) with a speed profile.
+        """
+        if self.profile is None:
+            return self.speed_mps * self.time_s(sample)
+        return self.profile.distance_at(self.time_s(sample))
+
+    def speed_at(self, sample: int | None = None) -> float:
+        """Speed at a sample (default: the next block's first), m/s."""
+        if self.profile is None:
+            return self.speed_mps
+        return self.profile.speed_at(self.time_s(sample))
 
     def angle(self, wheel_id: str) -> float:
         """Rolling angle of a wheel at the next block's first sample, rad."""
@@ -380,10 +414,17 @@ class BlockSimulator:
         with warnings.catch_warnings():
             # contact loss is counted per block (SimulatedBlock.lost), not warned every block
             warnings.simplefilter("ignore", ContactLossWarning)
+            if self.profile is None:
+                speed, piece = self.speed_mps, None
+                distance = self.speed_mps * samples / self.rate_hz
+            else:
+                piece = self.profile.window(self.time_s(first), self.time_s(first + samples))
+                speed = piece.start_speed_mps
+                distance = self.distance_m(first + samples) - self.distance_m(first)
             result = simulate(
                 self.model,
-                self.speed_mps,
-                self.speed_mps * samples / self.rate_hz,
+                speed,
+                distance,
                 irregularity=irregularity,
                 oor=dict(self.active) or None,
                 traction_torque_nm=self.torque_nm,
@@ -391,6 +432,7 @@ class BlockSimulator:
                 output_rate_hz=self.rate_hz,
                 start_distance_m=self.distance_m(first),
                 initial_state=self.state,
+                speed_profile=piece,
             )
         rows = result.time_s.shape[0]
         if rows != samples + 1:  # the library's output plan must end on the block end
