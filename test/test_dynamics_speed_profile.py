@@ -238,3 +238,36 @@ def test_knots_off_the_output_grid_move_to_the_nearest_sample(model):
     s += 16.0 * np.maximum(t - 0.3, 0.0)
     np.testing.assert_allclose(result.distance_m, s, rtol=1e-12, atol=1e-12)
     assert abs(result.speed_mps[-1] - 16.0) < 1e-12
+
+
+def _parameter_mass_per_axle(model) -> float:
+    """The vehicle mass per axle from the parameter file, written out per model."""
+    q = model.parameters
+    if model.name == "locomotive":
+        total = q["carbody.mass_kg"] + 2.0 * q["bogie.mass_kg"]
+        total += 4.0 * (q["wheelset.mass_kg"] + q["motor.mass_kg"])
+        return total / 4.0
+    return _vehicle_mass(model)
+
+
+@pytest.mark.parametrize(
+    ("config", "duration_s", "settled_s"),
+    [("locomotive.yaml", 4.0, 2.0), ("wheelset_flexible.yaml", 3.0, 2.0)],
+)
+def test_other_models_accelerate_by_newtons_law(config, duration_s, settled_s):
+    """15 m/s + 1 m/s^2: sum of the creep forces of every wheel = M a, omega = V / r0."""
+    model = load_model(CONFIG / config)
+    v0, a = 15.0, 1.0
+    profile = SpeedProfile.ramp(v0, v0 + a * duration_s, duration_s)
+    result = simulate(
+        model, v0, profile.distance_at(duration_s), output_rate_hz=1000.0, speed_profile=profile
+    )
+    mass = _parameter_mass_per_axle(model)
+    assert model.vehicle_mass_per_axle_kg == pytest.approx(mass, rel=1e-12)
+    late = result.time_s >= settled_s
+    fx = sum(c.force_longitudinal_n for c in result.contact.values())
+    np.testing.assert_allclose(fx[late], len(model.spin_rate_indices) * mass * a, rtol=0.01)
+    r0 = model.parameters["wheelset.radius_m"]
+    for i in model.spin_rate_indices:
+        slip = result.state[late, i] * r0 / result.speed_mps[late] - 1.0
+        assert np.max(np.abs(slip)) < 5e-3
