@@ -11,6 +11,12 @@ vehicle_dynamics:
     # Vehicle speed, m/s, 0.01..200: 70 km/h = 19.44 m/s, the seed's locomotive speed
     # (4.4: "70 km/h for all scenarios"), the same as config/track_excitation.yaml.
     speed_mps: 19.44
+    # Speed profile V(t) (docs/decisions.md D23): knot times, s from the run's start (0 first,
+    # strictly increasing), and the speed at each, m/s, 0.01..200; linear between the knots, the
+    # last speed held after the last. Empty (the default): the constant speed_mps. Each block
+    # runs the profile's piece within it; not with iteration_mode.
+    speed_profile_time_s: []
+    speed_profile_mps: []
     # Simulated time per published block, s, 0.001..60. assumption: 0.1 s = 500 samples per
     # message at 5000 Hz, about half a wheel revolution at 70 km/h (0.2 s per revolution).
     block_s: 0.1

@@ -376,6 +376,55 @@ def test_until_stopped_exits_0_on_sigint(ros_env: dict[str, str], tmp_path: Path
     assert np.all(np.diff(angle) > 0)
 
 
+def test_speed_profile_blocks_equal_one_library_run(
+    ros_env: dict[str, str], tmp_path: Path
+) -> None:
+    """A speed profile: the blocks equal one simulate() with it, stamped with their mean speed."""
+    from polywear_ros.physics.dynamics import SpeedProfile, load_model, simulate
+
+    times, speeds = [0.0, 0.08, 0.22], [SPEED, SPEED, SPEED + 1.5]
+    profile = SpeedProfile.samples(times, speeds)
+    length = profile.distance_at(DURATION_S)
+    graph = Graph("vehicle_dynamics_test_profile")
+    vd_file = _vd_file(
+        tmp_path,
+        use_irregularity_topic=False,
+        length_m=length,
+        oor_wait_s=0.0,
+        speed_mps=50.0,  # not used with a profile
+        speed_profile_time_s=times,
+        speed_profile_mps=speeds,
+    )
+    log = tmp_path / "vd.log"
+    vd = start_polywear(
+        ["run", "vehicle_dynamics", "--ros-args", "--params-file", str(vd_file)], ros_env, log
+    )
+    try:
+        _run(vd, graph, log)
+    finally:
+        if vd.poll() is None:
+            vd.kill()
+        graph.close()
+    got = _wheel_arrays(graph.contact, "1L")
+    n = got["normal_force_n"].shape[0]
+    assert n == round(DURATION_S * RATE) + 1
+    expected = simulate(
+        load_model(MODEL_CONFIG), SPEED, length, output_rate_hz=RATE, speed_profile=profile
+    )
+    for field in ("rolling_angle_rad", "normal_force_n", "creepage_longitudinal"):
+        library = getattr(expected.contact["1L"], LIBRARY_FIELDS[field])
+        assert _relative_error(got[field], library) <= STITCH_TOL, field
+    # every message: the mean of V(t) over its samples
+    first = 0
+    for msg in [m for m in graph.contact if m.wheel_id == "1L"]:
+        count = len(np.frombuffer(msg.normal_force_n, dtype=np.float64))
+        t = np.arange(first, first + count) / RATE
+        assert msg.speed_mps == pytest.approx(float(np.mean(profile.speed_at(t))), rel=1e-9)
+        first += count
+    assert graph.axlebox[-1].speed_mps > SPEED + 1.0
+    assert graph.axlebox[-1].distance_m == pytest.approx(profile.distance_at(0.2), rel=1e-9)
+
+
 def test_axlebox_channel_names() -> None:
     from polywear_ros.nodes.messages import axlebox_channels
 
@@ -397,13 +446,18 @@ def test_axlebox_channel_names() -> None:
     [
         ("block_s", -0.1, ("block_s", "-0.1", "[0.001, 60]")),
         ("model_config", "no/such/model.yaml", ("model_config", "no/such/model.yaml")),
+        ("speed_profile_mps", [10.0, -1.0], ("speed_profile_mps", "-1", "[0.01, 200]")),
+        ("speed_profile_time_s", [0.0, 0.2, 0.1], ("speed_profile_time_s", "increasing")),
     ],
 )
 def test_bad_parameter_is_one_line_exit_2(
     ros_env: dict[str, str], tmp_path: Path, name: str, value: Any, needles: tuple[str, ...]
 ) -> None:
     """(c) An out-of-range value (checked before ROS starts) or a missing model file."""
-    bad = _vd_file(tmp_path, **{name: value})
+    extra = {"speed_profile_mps": [10.0, 11.0, 12.0]} if name == "speed_profile_time_s" else {}
+    if name == "speed_profile_mps":
+        extra = {"speed_profile_time_s": [0.0, 1.0]}
+    bad = _vd_file(tmp_path, **{name: value, **extra})
     result = polywear(
         ["run", "vehicle_dynamics", "--ros-args", "--params-file", str(bad)],
         env=ros_env,

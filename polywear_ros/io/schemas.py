@@ -806,7 +806,31 @@ VEHICLE_DYNAMICS: tuple[ParamSpec, ...] = (
         "directory, else to the package share folder (share/polywear_ros).",
     ),
     ParamSpec(
-        "speed_mps", "float", 19.44, "Constant vehicle speed V, m/s.", minimum=0.01, maximum=200.0
+        "speed_mps",
+        "float",
+        19.44,
+        "Constant vehicle speed V, m/s (not used with a speed profile).",
+        minimum=0.01,
+        maximum=200.0,
+    ),
+    ParamSpec(
+        "speed_profile_time_s",
+        "float_list",
+        [],
+        "Speed profile V(t): knot times, s from the run's start, 0 first and strictly "
+        "increasing, one per speed_profile_mps value; linear between the knots, the last "
+        "speed held after the last (empty: the constant speed_mps).",
+        minimum=0.0,
+        maximum=1.0e6,
+    ),
+    ParamSpec(
+        "speed_profile_mps",
+        "float_list",
+        [],
+        "Speed profile V(t): the speed at each knot of speed_profile_time_s, m/s (empty: the "
+        "constant speed_mps).",
+        minimum=0.01,
+        maximum=200.0,
     ),
     ParamSpec(
         "block_s",

@@ -230,7 +230,8 @@ def axlebox_message(
 
     Returns:
         The message: z, y, x of every axle end, channel-major float32, m/s^2; ``distance_m``
-        the contact position of sample lo, m.
+        the contact position of sample lo, m; ``speed_mps`` the mean speed of the rows, m/s
+        (the constant speed, or the mean of a speed profile's V(t)).
     """
     lo, hi = rows
     msg = AxleBoxAcceleration()
@@ -252,7 +253,7 @@ def axlebox_message(
             ]
         )
     )
-    msg.speed_mps = float(result.speed_mps)
+    msg.speed_mps = result.mean_speed_mps(lo, hi)
     msg.distance_m = float(result.distance_m[lo])
     return msg
 

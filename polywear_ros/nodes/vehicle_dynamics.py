@@ -32,6 +32,12 @@ Inputs:
   to the dynamics unchanged: N points, value k for the cell [2 pi k/N, 2 pi (k+1)/N) (the grid of
   :func:`polywear_ros.physics.oor.profile.theta_grid` that the oor_estimator publishes).
 
+Speed: the constant ``speed_mps``, or a speed profile V(t) (``speed_profile_time_s``,
+``speed_profile_mps``: knots from the run's start, linear between them, the last speed held;
+docs/decisions.md D23): every block runs the profile's piece within it, the blocks' positions are
+the profile's exact distance, and each message's ``speed_mps`` is the block's mean speed. A
+profile is not used with ``iteration_mode``.
+
 Iteration mode (``iteration_mode: true``, what ``polywear predict --over-ros`` runs): the
 prediction loop of :func:`polywear_ros.programs.prediction.predict.run_prediction` on topics,
 sample for sample. Every iteration is a new run from the static equilibrium at distance 0 on a
@@ -82,7 +88,7 @@ from polywear_ros.nodes.messages import (
     contact_state_message,
     track_rails,
 )
-from polywear_ros.physics.dynamics import ContactLossWarning, load_model, simulate
+from polywear_ros.physics.dynamics import ContactLossWarning, SpeedProfile, load_model, simulate
 from polywear_ros.physics.dynamics.streaming import (
     BlockSimulator,
     RevolutionWindow,
@@ -92,7 +98,7 @@ from polywear_ros.physics.dynamics.streaming import (
 from polywear_ros.physics.excitation.track import TrackIrregularity as Track
 from polywear_ros.programs.prediction.wear_run import iteration_distance_m, run_periods
 
-__all__ = ["VehicleDynamicsNode", "main", "resolve_config"]
+__all__ = ["VehicleDynamicsNode", "main", "resolve_config", "speed_profile"]
 
 NODE_NAME = "vehicle_dynamics"
 TRACK_TOPIC = "/polywear/track/irregularity"
@@ -109,6 +115,31 @@ _STATUS = f"polywear/{NODE_NAME}/simulation"
 _TWO_PI = 2.0 * math.pi
 
 FloatArray = npt.NDArray[np.float64]
+
+
+def speed_profile(params: Mapping[str, Any]) -> SpeedProfile | None:
+    """The speed profile of the node's parameters, or None for the constant ``speed_mps``.
+
+    Args:
+        params: The validated parameters (``speed_profile_time_s``, ``speed_profile_mps``).
+
+    Returns:
+        The profile, or None when both lists are empty.
+
+    Raises:
+        ConfigError: Only one list given, lists of different lengths, or times that are not
+            strictly increasing from 0 (the library's check, named after the parameter).
+    """
+    times, speeds = params["speed_profile_time_s"], params["speed_profile_mps"]
+    if not times and not speeds:
+        return None
+    try:
+        return SpeedProfile.samples(times, speeds)
+    except InputError as exc:
+        name = {"speed_profile.time_s": "speed_profile_time_s"}.get(
+            exc.input_name, "speed_profile_mps"
+        )
+        raise ConfigError(_PARAMS, name, exc.value, exc.expected) from exc
 
 
 def resolve_config(value: str) -> Path:
@@ -141,19 +172,29 @@ class VehicleDynamicsNode(PolywearNode):
         p = self.params
         self.config_path = resolve_config(p["model_config"])
         self.model = load_model(self.config_path)
+        self.profile = speed_profile(p)
+        if self.profile is not None and p["iteration_mode"]:
+            raise ConfigError(
+                _PARAMS, "speed_profile_time_s", p["speed_profile_time_s"], "[] with iteration_mode"
+            )
+        self.speed0_mps = p["speed_mps"] if self.profile is None else self.profile.start_speed_mps
         self.simulator = BlockSimulator(
             self.model,
-            p["speed_mps"],
+            self.speed0_mps,
             p["output_rate_hz"],
             p["dt_s"],
             traction_torque_nm=p["traction_torque_nm"],
             revolutions_per_iteration=p["revolutions_per_iteration"],
+            speed_profile=self.profile,
         )
         self.block_samples = max(1, round(p["block_s"] * p["output_rate_hz"]))
+        duration = (
+            p["length_m"] / p["speed_mps"]
+            if self.profile is None
+            else self.profile.time_at_distance(p["length_m"])
+        )
         self.total_samples = (
-            max(1, round(p["length_m"] / p["speed_mps"] * p["output_rate_hz"]))
-            if p["length_m"] > 0.0
-            else 0
+            max(1, round(duration * p["output_rate_hz"])) if p["length_m"] > 0.0 else 0
         )
         self.nominal_radius_m = float(
             self.model.parameters.get("wheelset.radius_m", 0.5 / self.model.contact.curvature_a_1pm)
@@ -212,9 +253,15 @@ class VehicleDynamicsNode(PolywearNode):
                 f" (iteration mode: {p['settling_s']:g} s lead-in not published, then "
                 f"{p['revolutions_per_iteration']} revolutions per run)"
             )
+        speed_text = (
+            f"{p['speed_mps']:g} m/s"
+            if self.profile is None
+            else f"speed profile of {self.profile.time_s.size} knots from "
+            f"{self.profile.start_speed_mps:g} m/s"
+        )
         self.get_logger().info(
             f"model {self.model.name} ({self.config_path}), wheels "
-            f"{', '.join(self.model.wheel_ids)}, {p['speed_mps']:g} m/s, {extent} on {track}; "
+            f"{', '.join(self.model.wheel_ids)}, {speed_text}, {extent} on {track}; "
             f"blocks of {self.block_samples} samples at {p['output_rate_hz']:g} Hz on "
             f"{CONTACT_TOPIC} and {AXLEBOX_TOPIC}, {pace}; OOR from {OOR_TOPIC} every "
             f"{p['revolutions_per_iteration']} revolution(s)"
@@ -230,8 +277,8 @@ class VehicleDynamicsNode(PolywearNode):
                 warnings.simplefilter("ignore", ContactLossWarning)
                 simulate(
                     self.model,
-                    p["speed_mps"],
-                    2.0 * p["speed_mps"] / p["output_rate_hz"],
+                    self.speed0_mps,
+                    2.0 * self.speed0_mps / p["output_rate_hz"],
                     traction_torque_nm=p["traction_torque_nm"],
                     dt_s=p["dt_s"],
                     output_rate_hz=p["output_rate_hz"],
@@ -521,7 +568,7 @@ class VehicleDynamicsNode(PolywearNode):
                     stamp=self._stamp(first + wheel_rows[0]),
                     frame_id=p["frame_id"],
                     rate_hz=p["output_rate_hz"],
-                    speed_mps=r.speed_mps,
+                    speed_mps=r.mean_speed_mps(*wheel_rows),
                     nominal_radius_m=self.nominal_radius_m,
                 )
             )
