@@ -10,6 +10,10 @@ demo_bag:
     # revolutions of every wheel.
     duration_s: 40.0
     speed_kmh: 70.0
+    # Speed profile instead of the constant speed_kmh: points "t_s:v_kmh" (0 first, increasing;
+    # linear between them, the last speed held), e.g. ["0:40", "10:100"] accelerates from 40 to
+    # 100 km/h in 10 s (docs/decisions.md D23). Empty: the constant speed_kmh (the shipped bag).
+    speed_profile_kmh: []
     # Sample rate of the shipped channels, Hz: 5000 Hz as the seed's axle-box measurements (5.4.2).
     sample_rate_hz: 5000.0
     # The model is integrated at dt = 1e-4 s and output at 10 kHz ("the analogue signal"),

@@ -103,3 +103,41 @@ def test_generator_reproduces_the_shipped_bag(tmp_path: Path) -> None:
     assert np.all(diff_rms < 2.0 * np.sqrt(2.0) * cfg.noise_rms_mps2), diff_rms
     signal_rms = np.sqrt(np.mean(old.astype(np.float64) ** 2, axis=1))
     assert np.all(signal_rms[:8] > 20 * cfg.noise_rms_mps2), signal_rms
+
+
+def test_generator_on_a_speed_profile_writes_the_true_speed(tmp_path: Path) -> None:
+    """speed_profile_kmh: the blocks carry their mean V(t), the speed topic V at its stamp."""
+    from polywear_ros.io.typestore import TWIST_STAMPED_TYPE, deserialize
+    from polywear_ros.physics.dynamics import SpeedProfile
+
+    cfg = load_demo_bag_config(CONFIG)
+    short = cfg.__class__(
+        **{**cfg.__dict__, "duration_s": 0.3, "speed_profile_kmh": ("0:60", "0.2:72")}
+    )
+    info = write_demo_bag(tmp_path / "bag", short, base_dir=ROOT, progress=False)
+    assert info.n_blocks == 3
+    profile = SpeedProfile.samples([0.0, 0.2], [60.0 / 3.6, 72.0 / 3.6])
+    fs = cfg.sample_rate_hz
+    for k, block in enumerate(_blocks(tmp_path / "bag")):
+        t = (k * 500 + np.arange(500)) / fs
+        assert block.speed_mps == pytest.approx(float(np.mean(profile.speed_at(t))), rel=1e-9)
+        assert block.distance_m == pytest.approx(profile.distance_at(k * 0.1), rel=1e-9, abs=1e-12)
+    speeds = [
+        (m.log_time_ns, deserialize(m.data, TWIST_STAMPED_TYPE).twist.linear.x)
+        for m in iter_messages(tmp_path / "bag", ["/polywear/vehicle/speed"])
+    ]
+    assert len(speeds) == 3
+    for stamp, v in speeds:
+        t = (stamp - cfg.start_ns) / 1e9
+        assert v == pytest.approx(profile.speed_at(t), rel=1e-12)
+    assert speeds[-1][1] == pytest.approx(72.0 / 3.6)
+
+
+@pytest.mark.parametrize("points", [("0:60", "oops"), ("0:60", "0:70"), ("1:60",), ("0:-5",)])
+def test_bad_speed_profile_points_name_the_parameter(points: tuple[str, ...]) -> None:
+    from polywear_ros.core.errors import ConfigError
+    from polywear_ros.programs.studies.demo_data import DemoBagConfig
+
+    with pytest.raises(ConfigError) as info:
+        DemoBagConfig.from_params({"speed_profile_kmh": list(points)}, "demo.yaml")
+    assert info.value.parameter == "speed_profile_kmh"

@@ -3,7 +3,8 @@
 Pure library code (no ROS graph): :func:`write_demo_bag` runs
 :func:`polywear_ros.physics.dynamics.simulate` on the locomotive model (config/locomotive.yaml)
 over a
-random vertical FRA 5 track at constant speed with every wheel's OOR, passes the axle-box and
+random vertical FRA 5 track at constant speed (or on a speed profile, ``speed_profile_kmh``)
+with every wheel's OOR, passes the axle-box and
 vehicle-body accelerations through a model of the acquisition chain (sensor noise, causal
 anti-alias low-pass, decimation, float32) and writes them as ``AxleBoxAcceleration`` blocks on
 ``/polywear/axlebox/measured`` plus the vehicle speed on ``/polywear/vehicle/speed``
@@ -16,7 +17,9 @@ monitoring pipeline maps to wheels ``<N>L``/``<N>R``), ``bogie_frame_1_z``, ``bo
 
 The simulation runs in chunks of :data:`CHUNK_S` simulated seconds, each continuing from the
 previous chunk's last state and contact position (so the run is one continuous solution; a tqdm
-bar shows the progress on a terminal).
+bar shows the progress on a terminal); with a speed profile each chunk runs the profile's piece
+within it (docs/decisions.md D23), and the bag carries the true speed V(t): each block's
+``speed_mps`` is its mean speed, each speed message the speed at its stamp.
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ from scipy import signal as sps
 
 from polywear_ros.core.errors import ConfigError, InputError
 from polywear_ros.io.config import ParamSpec, load_parameter_file, validate_parameters
+from polywear_ros.physics.dynamics.profile import SpeedProfile
 from polywear_ros.physics.dynamics.registry import DynamicsModel
 from polywear_ros.physics.excitation.spectra import SPECTRA
 from polywear_ros.physics.oor.profile import GRID_SIZE, runout, theta_grid
@@ -50,6 +54,7 @@ __all__ = [
     "DemoBagInfo",
     "acquisition_chain",
     "load_demo_bag_config",
+    "parse_speed_profile_kmh",
     "simulate_channels",
     "wheel_profiles",
     "write_demo_bag",
@@ -76,6 +81,14 @@ DEMO_BAG_SCHEMA: tuple[ParamSpec, ...] = (
     ),
     ParamSpec("duration_s", "float", 40.0, "Recorded time, s.", minimum=0.2, maximum=3600.0),
     ParamSpec("speed_kmh", "float", 70.0, "Constant speed, km/h.", minimum=1.0, maximum=400.0),
+    ParamSpec(
+        "speed_profile_kmh",
+        "str_list",
+        [],
+        "Speed profile V(t) as points 't_s:v_kmh' (times from the recording's start, 0 first, "
+        "strictly increasing; linear between the points, the last speed held after the last); "
+        "empty: the constant speed_kmh.",
+    ),
     ParamSpec(
         "sample_rate_hz",
         "float",
@@ -223,6 +236,7 @@ class DemoBagConfig:
     model_config: str = "config/locomotive.yaml"
     duration_s: float = 40.0
     speed_kmh: float = 70.0
+    speed_profile_kmh: tuple[str, ...] = ()
     sample_rate_hz: float = 5000.0
     simulation_rate_hz: float = 10000.0
     lowpass_hz: float = 2000.0
@@ -250,6 +264,21 @@ class DemoBagConfig:
         return self.speed_kmh / 3.6
 
     @property
+    def speed_profile(self) -> SpeedProfile | None:
+        """The speed profile in m/s (:func:`parse_speed_profile_kmh`), None at constant speed."""
+        return parse_speed_profile_kmh(self.speed_profile_kmh)
+
+    def speed_at(self, t_s: float) -> float:
+        """The true speed V(t) at t s after the recording's start, m/s."""
+        profile = self.speed_profile
+        return self.speed_mps if profile is None else profile.speed_at(t_s)
+
+    def distance_at(self, t_s: float) -> float:
+        """Distance covered t s after the recording's start, m (V t, or the profile's integral)."""
+        profile = self.speed_profile
+        return self.speed_mps * t_s if profile is None else profile.distance_at(t_s)
+
+    @property
     def decimation(self) -> int:
         """Simulation samples per bag sample."""
         return round(self.simulation_rate_hz / self.sample_rate_hz)
@@ -270,6 +299,8 @@ class DemoBagConfig:
         """
         v = validate_parameters(DEMO_BAG_SCHEMA, params, source)
         v["polygon_wheels"] = tuple(v["polygon_wheels"])
+        v["speed_profile_kmh"] = tuple(v["speed_profile_kmh"])
+        parse_speed_profile_kmh(v["speed_profile_kmh"], source)
         v["polygon_orders"] = tuple(float(x) for x in v["polygon_orders"])
         cfg = cls(**v)
         ratio = cfg.simulation_rate_hz / cfg.sample_rate_hz
@@ -295,17 +326,53 @@ class DemoBagConfig:
                 list(cfg.polygon_orders),
                 "[lowest, highest] around polygon_dominant_order",
             )
-        need = cfg.start_distance_m + cfg.speed_mps * cfg.duration_s + 10.0
+        need = cfg.start_distance_m + cfg.distance_at(cfg.duration_s) + 10.0
         if cfg.track_length_m < need:
             raise ConfigError(
                 source,
                 "track_length_m",
                 cfg.track_length_m,
-                f"at least start_distance_m + V duration_s + 10 m = {need:.6g} m",
+                f"at least start_distance_m + the run's distance + 10 m = {need:.6g} m",
             )
         if round(cfg.block_s * cfg.sample_rate_hz) < 1:
             raise ConfigError(source, "block_s", cfg.block_s, "at least one sample")
         return cfg
+
+
+def parse_speed_profile_kmh(
+    points: tuple[str, ...] | list[str], source: str = "<demo_bag>"
+) -> SpeedProfile | None:
+    """The speed profile of ``speed_profile_kmh`` points ``"t_s:v_kmh"``, in m/s.
+
+    Args:
+        points: The points, e.g. ``("0:40", "10:100")``; empty for the constant speed.
+        source: Named in errors.
+
+    Returns:
+        The :class:`~polywear_ros.physics.dynamics.profile.SpeedProfile` (speeds / 3.6), or None.
+
+    Raises:
+        ConfigError: A point that is not two numbers ``t_s:v_kmh``, times not strictly
+            increasing from 0, or a speed <= 0.
+    """
+    if not points:
+        return None
+    times, speeds = [], []
+    for point in points:
+        try:
+            t_text, v_text = point.split(":")
+            times.append(float(t_text))
+            speeds.append(float(v_text) / 3.6)
+        except ValueError:
+            raise ConfigError(
+                source, "speed_profile_kmh", point, "points 't_s:v_kmh' (e.g. '10:100')"
+            ) from None
+    try:
+        return SpeedProfile.samples(times, speeds)
+    except InputError as exc:
+        raise ConfigError(
+            source, "speed_profile_kmh", list(points), f"{exc.input_name}: {exc.expected}"
+        ) from exc
 
 
 def load_demo_bag_config(path: str | Path) -> DemoBagConfig:
@@ -430,7 +497,7 @@ def simulate_channels(
     from polywear_ros.physics.dynamics import simulate  # noqa: PLC0415 - numba, lazily
     from polywear_ros.physics.excitation.track import track_irregularity  # noqa: PLC0415
 
-    v = cfg.speed_mps
+    profile = cfg.speed_profile
     rate = cfg.simulation_rate_hz
     n_total = round(cfg.duration_s * rate)
     track = track_irregularity(
@@ -454,16 +521,22 @@ def simulate_channels(
     ) as bar:
         while done < n_total:
             n = min(round(CHUNK_S * rate), n_total - done)
+            # the chunk's piece of the speed profile (None: the constant speed)
+            piece = None if profile is None else profile.window(done / rate, (done + n) / rate)
+            v = cfg.speed_mps if piece is None else piece.start_speed_mps
             res = simulate(
                 model,
                 v,
-                v * n / rate,
+                v * n / rate
+                if piece is None
+                else cfg.distance_at((done + n) / rate) - cfg.distance_at(done / rate),
                 irregularity=track,
                 oor=oor,
                 dt_s=1e-4,
                 output_rate_hz=rate,
                 start_distance_m=x0,
                 initial_state=state,
+                speed_profile=piece,
             )
             rows = [res.axlebox[b].vertical_mps2 for b in boxes]
             rows += [res.bodies[b].vertical_mps2 for b in BODY_CHANNELS]
@@ -504,6 +577,21 @@ def _resolve(path: str, base_dir: Path | None) -> Path:
     if p.is_absolute() or p.exists() or base_dir is None:
         return p
     return base_dir / p
+
+
+def _block_speed(cfg: DemoBagConfig, first: int, count: int, fs: float) -> float:
+    """Mean true speed over the samples first .. first + count - 1 of the bag, m/s."""
+    profile = cfg.speed_profile
+    if profile is None:
+        return cfg.speed_mps
+    return float(np.mean(profile.speed_at(np.arange(first, first + count) / fs)))
+
+
+def _block_distance(cfg: DemoBagConfig, k: int, per: int, fs: float) -> float:
+    """Distance covered at the start of block k (per samples each) from the recording's start, m."""
+    if cfg.speed_profile is None:
+        return cfg.speed_mps * k * per / fs
+    return cfg.distance_at(k * per / fs)
 
 
 def write_demo_bag(
@@ -549,7 +637,6 @@ def write_demo_bag(
     fs = cfg.sample_rate_hz
     per = round(cfg.block_s * fs)
     n_blocks = data.shape[1] // per
-    v = cfg.speed_mps
     start = cfg.start_ns
     speed_ns = [
         start + round(j * _NS_PER_S / cfg.speed_topic_rate_hz)
@@ -564,6 +651,7 @@ def write_demo_bag(
         for k in range(n_blocks):
             stamp = start + round(k * per * _NS_PER_S / fs)
             while j < len(speed_ns) and speed_ns[j] <= stamp:
+                v = cfg.speed_at((speed_ns[j] - start) / _NS_PER_S)  # the true V(t)
                 bag.write(SPEED_TOPIC, speed_ns[j], serialize(make_twist_stamped(speed_ns[j], v)))
                 j += 1
             msg = make_axlebox_block(
@@ -571,8 +659,8 @@ def write_demo_bag(
                 data[:, k * per : (k + 1) * per],
                 fs,
                 stamp,
-                speed_mps=v,
-                distance_m=v * k * per / fs,
+                speed_mps=_block_speed(cfg, k * per, per, fs),
+                distance_m=_block_distance(cfg, k, per, fs),
                 frame_id="axlebox",
             )
             bag.write(AXLEBOX_TOPIC, stamp, serialize(msg))
