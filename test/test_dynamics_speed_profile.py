@@ -271,3 +271,38 @@ def test_other_models_accelerate_by_newtons_law(config, duration_s, settled_s):
     for i in model.spin_rate_indices:
         slip = result.state[late, i] * r0 / result.speed_mps[late] - 1.0
         assert np.max(np.abs(slip)) < 5e-3
+
+
+@pytest.mark.parametrize(
+    "config",
+    [
+        "wheelset_table3_1.yaml",
+        "wheelset_flexible.yaml",
+        "wheelset_flexible_track.yaml",
+        "locomotive.yaml",
+    ],
+)
+def test_every_model_runs_a_constant_profile_bit_for_bit(config):
+    """Every model: the drive properties from its parameters, and a = 0 is the plain run."""
+    model = load_model(CONFIG / config)
+    q = model.parameters
+    rotor = "motor.rotor_inertia_on_axle_kgm2" if model.name == "locomotive" else None
+    inertia = q["wheelset.iyy_kgm2"] + q[rotor or "drive.motor_inertia_kgm2"]
+    assert model.spin_inertia_kgm2 == pytest.approx(inertia, rel=1e-12)
+    assert model.vehicle_mass_per_axle_kg == pytest.approx(_parameter_mass_per_axle(model))
+    speed, distance = 20.0, 1.0
+    plain = simulate(model, speed, distance, traction_torque_nm=150.0, output_rate_hz=1000.0)
+    profile = SpeedProfile.ramp(speed, speed, 0.02, hold_after_s=0.01)
+    run = simulate(
+        model,
+        speed,
+        distance,
+        traction_torque_nm=150.0,
+        output_rate_hz=1000.0,
+        speed_profile=profile,
+    )
+    assert np.array_equal(run.state, plain.state)
+    for w in model.wheel_ids:
+        assert np.array_equal(
+            run.contact[w].force_longitudinal_n, plain.contact[w].force_longitudinal_n
+        )

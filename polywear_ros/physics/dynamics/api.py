@@ -197,7 +197,8 @@ class AxleBoxAcceleration:
     """Acceleration of one axle box (axle end), arrays of shape (n,) in m/s^2.
 
     Attributes:
-        vertical_mps2: z (up). lateral_mps2: y (left). longitudinal_mps2: x (forward).
+        vertical_mps2: z (up). lateral_mps2: y (left). longitudinal_mps2: x (forward; the
+            inertial acceleration, a speed profile's acceleration included).
     """
 
     vertical_mps2: FloatArray
@@ -210,8 +211,9 @@ class BodyAcceleration:
     """Acceleration of a point of a vehicle body (bogie frame, cab, motor), shape (n,), m/s^2.
 
     Attributes:
-        vertical_mps2: z (up). lateral_mps2: y (left). longitudinal_mps2: x (forward; 0 for
-            bodies without a longitudinal freedom).
+        vertical_mps2: z (up). lateral_mps2: y (left). longitudinal_mps2: x (forward, the
+            inertial acceleration: a speed profile's acceleration for bodies without a
+            longitudinal freedom, 0 at constant speed).
     """
 
     vertical_mps2: FloatArray
