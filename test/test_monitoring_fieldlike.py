@@ -108,9 +108,7 @@ def _generate(model: Any, sc: Scenario) -> Record:
         track_seed=sc.seed + 1,
     )
     profiles = wheel_profiles(cfg, tuple(model.wheel_ids))
-    worn = {
-        w: p + R_NOMINAL_M * sc.radius_offsets[int(w[:-1]) - 1] for w, p in profiles.items()
-    }
+    worn = {w: p + R_NOMINAL_M * sc.radius_offsets[int(w[:-1]) - 1] for w, p in profiles.items()}
     channels, raw, lost = simulate_channels(cfg, model, worn, progress=False)
     assert not lost, "contact lost in the generated run"
     data = acquisition_chain(raw, cfg, np.random.default_rng([sc.seed, 1]))
@@ -168,7 +166,8 @@ def test_polygon_found_without_exact_radius_or_speed(
             f"(true {sc.dominant}), level {AlertLevel(upd.alert.level).name}, rotation "
             f"{upd.rotation.source if upd.rotation else '-'}"
         )
-        assert upd.rotation is not None and upd.rotation.source == "search"
+        assert upd.rotation is not None
+        assert upd.rotation.source == "search"
         assert abs(err) <= RUNOUT_TOL
         assert upd.dominant_order == sc.dominant
         assert upd.alert.level == _level(true_runout)
@@ -199,7 +198,8 @@ def test_effective_radius_within_half_a_per_mille_or_unknown(
         assert rot is not None
         truth = R_NOMINAL_M * (1.0 + sc.radius_offsets[int(wheel[:-1]) - 1])
         if math.isnan(rot.effective_radius_m):
-            assert rot.source == "prior" and rot.reason
+            assert rot.source == "prior"
+            assert rot.reason
             print(f"\n[{name}] {wheel}: effective radius unknown ({rot.reason})")
             continue
         reported += 1

@@ -237,9 +237,9 @@ def _segment_kernel(  # noqa: PLR0917 - a numba kernel's flat signature
     """Sum over a segment of x w exp(-i O theta) for every channel, segment and order (numba).
 
     ``weight`` is dtheta per sample; the Hann taper over each segment [start, start + length)
-    (rad of theta) is applied here. Orders are integer multiples of ``scale`` (1 for wheel orders); the
-    exponentials are built by multiplying exp(-i scale theta) up to the highest order, one
-    sin/cos pair per sample.
+    (rad of theta) is applied here. Orders are integer multiples of ``scale`` (1 for wheel
+    orders); the exponentials are built by multiplying exp(-i scale theta) up to the highest
+    order, one sin/cos pair per sample.
     """
     n_ch = signal.shape[0]
     n_seg = lo.size
@@ -321,7 +321,7 @@ def _revolution_coefficients(
     return coef, np.asarray(centres, dtype=np.float64)
 
 
-def _track(
+def _track(  # noqa: PLR0917 - private, positional like the kernels
     spec: _PriorSpectrum,
     phi_grid: FloatArray,
     k: float,
