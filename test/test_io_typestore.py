@@ -205,3 +205,44 @@ def test_msg_lookup_failure_names_places(monkeypatch: pytest.MonkeyPatch, tmp_pa
         ts.find_msg_dir()
     assert "\n" not in str(info.value)
     assert str(tmp_path / "nothing") in str(info.value)
+
+
+def test_joint_state_round_trip_and_rclpy_hash() -> None:
+    names = ["axle1", "axle2", "axle3"]
+    pos = np.array([0.0, 12.566370614359172, -1.5e3])
+    msg = ts.make_joint_state(STAMP, names, pos, [31.1, 31.2, 0.0], frame_id="bogie1")
+    raw = ts.serialize(msg)
+    back = ts.deserialize(raw, ts.JOINT_STATE_TYPE)
+    _fields_equal(msg, back)
+    stamp, got_names, got_pos, got_vel = ts.decode_joint_state(raw)
+    assert stamp == STAMP
+    assert got_names == tuple(names)
+    np.testing.assert_array_equal(got_pos, pos)
+    np.testing.assert_array_equal(got_vel, [31.1, 31.2, 0.0])
+    # no velocity: an empty field, as sensor_msgs/JointState allows
+    _, _, _, vel = ts.decode_joint_state(ts.serialize(ts.make_joint_state(0, ["axle1"], [1.0])))
+    assert vel.size == 0
+    # the definition stored in bags is the standard one (the hash rclpy publishes with)
+    text, rihs = ts.msgdef(ts.JOINT_STATE_TYPE)
+    assert text.startswith("std_msgs/Header header\nstring[] name\nfloat64[] position\n")
+    assert rihs.startswith("RIHS01_")
+    assert ts.ENCODER_TOPIC == "/polywear/vehicle/joint_states"
+
+
+def test_joint_state_errors() -> None:
+    with pytest.raises(InputError, match="position_rad: got '1 values'.*one per name"):
+        ts.make_joint_state(0, ["axle1", "axle2"], [1.0])
+    with pytest.raises(InputError, match="velocity_radps"):
+        ts.make_joint_state(0, ["axle1"], [1.0], [1.0, 2.0])
+    with pytest.raises(InputError, match="finite angles"):
+        ts.make_joint_state(0, ["axle1"], [math.nan])
+    cls: Any = ts.get_typestore().types[ts.JOINT_STATE_TYPE]
+    bad = cls(
+        header=ts.make_header(0),
+        name=["axle1", "axle2"],
+        position=np.array([1.0]),
+        velocity=np.zeros(0),
+        effort=np.zeros(0),
+    )
+    with pytest.raises(BagError, match="2 names with 1 positions"):
+        ts.decode_joint_state(ts.serialize(bad))

@@ -190,3 +190,69 @@ def test_alerts_latched_survive_kill_and_go_stale(ros_env: dict[str, str], tmp_p
             graph.close()
         node.send_signal(signal.SIGINT)
         assert node.wait(timeout=30) == 0, log2.read_text() if log2.exists() else ""
+
+
+def _encoder_reaches_pipeline(node_factory: Callable[..., Any], input_status: str) -> None:
+    """Publish JointStates on the encoder topic; the node's pipeline must buffer them."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from sensor_msgs.msg import JointState
+
+    from polywear_ros.io.typestore import ENCODER_TOPIC
+    from polywear_ros.nodes.base import SAMPLE_QOS
+
+    context = rclpy.Context()
+    rclpy.init(context=context, args=[])
+    executor = SingleThreadedExecutor(context=context)
+    node = node_factory(context)
+    tap = rclpy.create_node("encoder_test", context=context)
+    try:
+        executor.add_node(node)
+        executor.add_node(tap)
+        pub = tap.create_publisher(JointState, ENCODER_TOPIC, SAMPLE_QOS)
+        deadline = time.monotonic() + 30
+        while pub.get_subscription_count() < 1:
+            assert time.monotonic() < deadline, "the node did not subscribe to the encoder topic"
+            executor.spin_once(timeout_sec=0.05)
+        for k in range(5):
+            msg = JointState()
+            msg.header.stamp.sec = 100
+            msg.header.stamp.nanosec = k * 10_000_000
+            # axle2 by the naming rule, axle3_joint too; "door" is no axle: ignored
+            msg.name = ["axle2", "axle3_joint", "door"]
+            msg.position = [0.3 * k, 0.31 * k, 1.0]
+            pub.publish(msg)
+        bad = JointState()
+        bad.name = ["axle1", "axle4"]
+        bad.position = [1.0]  # one angle for two joints: rejected, the node goes on
+        pub.publish(bad)
+        pipeline = node.pipeline
+        while len(pipeline.encoders._t.get(3, ())) < 5:
+            assert time.monotonic() < deadline, pipeline.encoders.axles()
+            executor.spin_once(timeout_sec=0.05)
+        assert pipeline.encoders.axles() == (2, 3)
+        assert list(pipeline.encoders._t[2]) == pytest.approx([100 + 0.01 * k for k in range(5)])
+        assert list(pipeline.encoders._phi[3]) == pytest.approx([0.31 * k for k in range(5)])
+        while node.health.level(input_status) != ERROR:
+            assert time.monotonic() < deadline, "the bad JointState was not reported"
+            executor.spin_once(timeout_sec=0.05)
+    finally:
+        executor.shutdown()
+        node.on_shutdown()
+        node.destroy_node()
+        tap.destroy_node()
+        context.try_shutdown()
+
+
+def test_encoder_joint_states_reach_the_pipeline(ros_env: dict[str, str]) -> None:
+    from rclpy.parameter import Parameter
+
+    from polywear_ros.nodes.monitor import MonitorNode
+
+    _encoder_reaches_pipeline(
+        lambda context: MonitorNode(
+            context=context,
+            parameter_overrides=[Parameter("frf_kind", Parameter.Type.STRING, "analytic_sdof")],
+        ),
+        "polywear/monitor/input",
+    )

@@ -212,3 +212,21 @@ def test_mode_given_on_the_command_line_picks_the_measured_node(ros_env: dict[st
     assert len(lines) == 1, result.stderr
     assert "samples_per_revolution / 4" in lines[0]
     assert "in the measured mode" in lines[0]
+
+
+def test_encoder_joint_states_reach_the_pipeline(ros_env: dict[str, str]) -> None:
+    from rclpy.parameter import Parameter
+    from test_node_monitor import _encoder_reaches_pipeline
+
+    from polywear_ros.nodes.oor_estimator import MeasuredOorEstimatorNode
+
+    _encoder_reaches_pipeline(
+        lambda context: MeasuredOorEstimatorNode(
+            context=context,
+            parameter_overrides=[
+                Parameter("mode", Parameter.Type.STRING, "measured"),
+                Parameter("frf_kind", Parameter.Type.STRING, "analytic_sdof"),
+            ],
+        ),
+        "polywear/oor_estimator/input",
+    )

@@ -35,11 +35,14 @@ if TYPE_CHECKING:
 
 __all__ = [
     "AXLEBOX_TYPE",
+    "ENCODER_TOPIC",
+    "JOINT_STATE_TYPE",
     "MSG_PACKAGE",
     "POLYWEAR_TYPES",
     "TWIST_STAMPED_TYPE",
     "AxleBoxBlock",
     "decode_axlebox",
+    "decode_joint_state",
     "deserialize",
     "find_msg_dir",
     "get_typestore",
@@ -47,6 +50,7 @@ __all__ = [
     "make_axlebox_block",
     "make_contact_state",
     "make_header",
+    "make_joint_state",
     "make_oor_profile",
     "make_reprofiling_alert",
     "make_track_irregularity",
@@ -73,6 +77,13 @@ POLYWEAR_TYPES: tuple[str, ...] = (
 
 AXLEBOX_TYPE = f"{MSG_PACKAGE}/msg/AxleBoxAcceleration"
 TWIST_STAMPED_TYPE = "geometry_msgs/msg/TwistStamped"
+JOINT_STATE_TYPE = "sensor_msgs/msg/JointState"
+
+ENCODER_TOPIC = "/polywear/vehicle/joint_states"
+"""Topic of the axle encoders: ``sensor_msgs/JointState``, one joint per axle (``axle<N>``),
+``position`` the axle's unwrapped rotation angle in rad, ``velocity`` in rad/s (the one
+definition: the demo-bag generator, ``polywear bag convert``, ``polywear analyze`` and the nodes
+import it)."""
 
 _NS_PER_S = 1_000_000_000
 _SOURCE_MSG_DIR = REPO_ROOT / "msg"
@@ -389,6 +400,82 @@ def make_twist_stamped(stamp_ns: int, speed_mps: float, frame_id: str = "base_li
         linear=vec(x=float(speed_mps), y=0.0, z=0.0), angular=vec(x=0.0, y=0.0, z=0.0)
     )
     return types[TWIST_STAMPED_TYPE](header=make_header(stamp_ns, frame_id), twist=twist)
+
+
+def make_joint_state(
+    stamp_ns: int,
+    names: Sequence[str],
+    position_rad: ArrayLike,
+    velocity_radps: ArrayLike | None = None,
+    frame_id: str = "",
+) -> Any:
+    """Build a sensor_msgs/JointState of the axle encoders (:data:`ENCODER_TOPIC`).
+
+    Args:
+        stamp_ns: Stamp, ns since the epoch.
+        names: Joint names, one per axle (e.g. ``axle1``).
+        position_rad: Rotation angle of every joint, rad (unwrapped).
+        velocity_radps: Rotation rate of every joint, rad/s; None leaves ``velocity`` empty
+            (allowed by sensor_msgs/JointState).
+        frame_id: Header frame id.
+
+    Returns:
+        The message object (``effort`` empty).
+
+    Raises:
+        InputError: ``position_rad`` (or ``velocity_radps``) not one finite value per name, or
+            a bad stamp.
+    """
+    pos = _vec("position_rad", position_rad, np.float64)
+    if pos.size != len(names):
+        raise InputError("position_rad", f"{pos.size} values", f"one per name ({len(names)})")
+    if not np.all(np.isfinite(pos)):
+        raise InputError("position_rad", pos.tolist(), "finite angles (rad)")
+    vel = np.zeros(0, dtype=np.float64)
+    if velocity_radps is not None:
+        vel = _vec("velocity_radps", velocity_radps, np.float64)
+        if vel.size != len(names):
+            raise InputError(
+                "velocity_radps", f"{vel.size} values", f"one per name ({len(names)})"
+            )
+    cls = get_typestore().types[JOINT_STATE_TYPE]
+    return cls(
+        header=make_header(stamp_ns, frame_id),
+        name=[str(x) for x in names],
+        position=pos,
+        velocity=vel,
+        effort=np.zeros(0, dtype=np.float64),
+    )
+
+
+def decode_joint_state(
+    raw: bytes | memoryview,
+) -> tuple[int, tuple[str, ...], NDArray[np.float64], NDArray[np.float64]]:
+    """Decode sensor_msgs/JointState CDR bytes (the axle encoders, :data:`ENCODER_TOPIC`).
+
+    Args:
+        raw: CDR bytes of one sensor_msgs/JointState.
+
+    Returns:
+        ``(stamp_ns, names, position_rad, velocity_radps)``: the header stamp (ns since the
+        epoch), the joint names, the angles (rad) and the rates (rad/s; empty when the message
+        has none). The arrays view ``raw`` (read-only, no copy).
+
+    Raises:
+        BagError: The bytes do not decode, or ``position`` (or a non-empty ``velocity``) does
+            not hold one value per name.
+    """
+    msg = deserialize(raw, JOINT_STATE_TYPE)
+    names = tuple(str(x) for x in msg.name)
+    pos = np.asarray(msg.position, dtype=np.float64)
+    vel = np.asarray(msg.velocity, dtype=np.float64)
+    if pos.size != len(names) or vel.size not in {0, len(names)}:
+        text = (
+            f"{JOINT_STATE_TYPE}: {len(names)} names with {pos.size} positions and "
+            f"{vel.size} velocities, expected one position (and none or one velocity) per name"
+        )
+        raise BagError(text)
+    return stamp_to_ns(msg.header), names, pos, vel
 
 
 def make_track_irregularity(

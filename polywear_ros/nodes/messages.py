@@ -49,6 +49,7 @@ __all__ = [
     "contact_block",
     "contact_state_message",
     "float32_as_float64",
+    "joint_state_positions",
     "oor_profile_message",
     "reprofiling_alert_message",
     "stamp_from_s",
@@ -157,6 +158,31 @@ def stamp_from_s(seconds: float) -> Any:
     """A ``builtin_interfaces/Time`` of a time in s (nanoseconds rounded, never 1e9)."""
     sec = math.floor(seconds)
     return Time(sec=int(sec), nanosec=min(999_999_999, round((seconds - sec) * 1e9)))
+
+
+# --- JointState (axle encoders) ------------------------------------------------------------
+
+
+def joint_state_positions(msg: Any) -> tuple[list[str], float, FloatArray]:
+    """The joints of a ``sensor_msgs/JointState`` as the pipeline's ``process_encoder`` takes.
+
+    Args:
+        msg: A JointState of the axle encoders (one joint per axle, ``position`` in rad).
+
+    Returns:
+        ``(names, stamp_s, position_rad)``: the joint names, the header stamp in s and the
+        angles (a view of a received ``position`` field).
+
+    Raises:
+        InputError: ``position`` does not hold one value per name.
+    """
+    names = [str(x) for x in msg.name]
+    position = as_float64(msg.position)
+    if position.size != len(names):
+        raise InputError(
+            "position", f"{position.size} values for {len(names)} joints", "one per joint name"
+        )
+    return names, stamp_s(msg), position
 
 
 # --- AxleBoxAcceleration --------------------------------------------------------------------

@@ -11,6 +11,11 @@ Subscribes:
   ``oor_topic_timeout_s`` (``stale_timeout_s`` when 0).
 - ``/polywear/axlebox/simulated`` (AxleBoxAcceleration, vehicle_dynamics): the simulated side.
 - ``/polywear/vehicle/speed`` (TwistStamped, optional).
+- ``/polywear/vehicle/joint_states`` (sensor_msgs/JointState, optional): the axle encoders,
+  one joint per axle (``encoder_joint_map``), handed to
+  :meth:`~polywear_ros.programs.monitoring.pipeline.MonitorPipeline.process_encoder` (stamps on
+  the blocks' clock); a message whose names and positions differ in length is an ERROR on
+  ``polywear/monitor/input``.
 
 Publishes ``/polywear/alerts`` (ReprofilingAlert, reliable + transient local: a late subscriber
 gets every wheel's latest alert; one per wheel on every update and every ``alert_period_s``),
@@ -36,14 +41,17 @@ from polywear_msgs.msg import (
     OorProfile,
     ReprofilingAlert,
 )
+from sensor_msgs.msg import JointState
 
 from polywear_ros.core.errors import ConfigError, InputError
 from polywear_ros.core.paths import share_dir
 from polywear_ros.io.schemas import MONITOR
+from polywear_ros.io.typestore import ENCODER_TOPIC
 from polywear_ros.nodes.base import ALERT_QOS, SAMPLE_QOS, PolywearNode, run_node
 from polywear_ros.nodes.messages import (
     acceleration_comparison_message,
     axlebox_samples,
+    joint_state_positions,
     reprofiling_alert_message,
     stamp_s,
 )
@@ -64,10 +72,15 @@ COMPARISON_TOPIC = "/polywear/comparison"
 
 
 class MonitorNode(PolywearNode):
-    """Alerts, diagnostics and comparison (module docstring)."""
+    """Alerts, diagnostics and comparison (module docstring).
 
-    def __init__(self) -> None:
-        super().__init__(NODE_NAME, MONITOR)
+    Args:
+        **kwargs: Passed to :class:`rclpy.node.Node` (e.g. ``context``,
+            ``parameter_overrides`` in tests).
+    """
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(NODE_NAME, MONITOR, **kwargs)
         p = self.params
         self.config = MonitorConfig.from_params(p)
         self.pipeline = MonitorPipeline(self.config, base_dir=share_dir())
@@ -91,6 +104,7 @@ class MonitorNode(PolywearNode):
         )
         self.create_subscription(OorProfile, ESTIMATED_TOPIC, self._on_estimated, SAMPLE_QOS)
         self.create_subscription(TwistStamped, SPEED_TOPIC, self._on_speed, SAMPLE_QOS)
+        self.create_subscription(JointState, ENCODER_TOPIC, self._on_encoder, SAMPLE_QOS)
         self.create_timer(p["alert_period_s"], self._republish)
         # STALE is published at most 0.25 s after the timeout (the acceptance allows 1 s)
         self.create_timer(min(0.25, p["stale_timeout_s"] / 4.0), self._check_stale)
@@ -100,7 +114,7 @@ class MonitorNode(PolywearNode):
             + f", depot limit {p['depot_runout_limit_m'] * 1e3:g} mm, "
             f"{len(restored)} wheel state(s) restored from "
             f"{p['alert_log'] or '<no alert log>'}; subscribed to {MEASURED_TOPIC}, "
-            f"{ESTIMATED_TOPIC}, {SIMULATED_TOPIC}; publishing {ALERTS_TOPIC}"
+            f"{ESTIMATED_TOPIC}, {SIMULATED_TOPIC}, {ENCODER_TOPIC}; publishing {ALERTS_TOPIC}"
         )
 
     def _now(self) -> float:
@@ -110,6 +124,12 @@ class MonitorNode(PolywearNode):
 
     def _on_speed(self, msg: Any) -> None:
         self.speed_mps = float(msg.twist.linear.x)
+
+    def _on_encoder(self, msg: Any) -> None:
+        try:
+            self.pipeline.process_encoder(*joint_state_positions(msg))
+        except InputError as exc:
+            self._input_error(f"JointState on {ENCODER_TOPIC} rejected: {exc}")
 
     def _block_speed(self, msg: Any) -> float:
         v = float(msg.speed_mps)

@@ -56,14 +56,17 @@ import numpy as np
 import rclpy
 from geometry_msgs.msg import TwistStamped
 from polywear_msgs.msg import AxleBoxAcceleration, OorProfile, WearIncrement
+from sensor_msgs.msg import JointState
 
 from polywear_ros.core.errors import ConfigError, InputError, PolywearError
 from polywear_ros.core.paths import share_dir
 from polywear_ros.io.schemas import OOR_ESTIMATOR
+from polywear_ros.io.typestore import ENCODER_TOPIC
 from polywear_ros.nodes.base import OOR_QOS, SAMPLE_QOS, PolywearNode, run_node
 from polywear_ros.nodes.messages import (
     as_float64,
     axlebox_samples,
+    joint_state_positions,
     oor_profile_message,
     stamp_from_s,
     stamp_s,
@@ -207,18 +210,25 @@ def requested_mode() -> str:
 class OorEstimatorNode(PolywearNode):
     """The part both modes share: the parameters, the OorProfile QoS and the wheel statuses."""
 
-    def __init__(self) -> None:
-        super().__init__(NODE_NAME, OOR_ESTIMATOR)
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(NODE_NAME, OOR_ESTIMATOR, **kwargs)
 
     def _status(self, wheel: str) -> str:
         return f"polywear/{NODE_NAME}/{wheel}"
 
 
 class MeasuredOorEstimatorNode(OorEstimatorNode):
-    """Measured mode: AxleBoxAcceleration (+ speed) -> estimated OorProfile (module docstring)."""
+    """Measured mode: AxleBoxAcceleration (+ speed, encoders) -> estimated OorProfile.
 
-    def __init__(self) -> None:
-        super().__init__()
+    Module docstring.
+
+    Args:
+        **kwargs: Passed to :class:`rclpy.node.Node` (e.g. ``context``,
+            ``parameter_overrides`` in tests).
+    """
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
         p = self.params
         self.pipeline = measured_pipeline(p)
         self.speed_mps = math.nan
@@ -226,6 +236,7 @@ class MeasuredOorEstimatorNode(OorEstimatorNode):
         self.publisher = self.create_publisher(OorProfile, ESTIMATED_TOPIC, OOR_QOS)
         self.create_subscription(AxleBoxAcceleration, MEASURED_TOPIC, self._on_measured, SAMPLE_QOS)
         self.create_subscription(TwistStamped, SPEED_TOPIC, self._on_speed, SAMPLE_QOS)
+        self.create_subscription(JointState, ENCODER_TOPIC, self._on_encoder, SAMPLE_QOS)
         self.get_logger().info(
             f"mode measured: FRF {p['frf_kind']}"
             + (
@@ -235,6 +246,7 @@ class MeasuredOorEstimatorNode(OorEstimatorNode):
             )
             + f", window {p['window_revolutions']} revolutions, hop {p['hop_revolutions']}, "
             f"max order {p['max_order']}; subscribed to {MEASURED_TOPIC}, {SPEED_TOPIC}, "
+            f"{ENCODER_TOPIC}, "
             f"publishing {ESTIMATED_TOPIC}"
         )
 
@@ -244,6 +256,14 @@ class MeasuredOorEstimatorNode(OorEstimatorNode):
     def _input_error(self, name: str, text: str) -> None:
         self.get_logger().error(text)
         self.health.update(name, 2, text)
+
+    def _on_encoder(self, msg: Any) -> None:
+        try:
+            self.pipeline.process_encoder(*joint_state_positions(msg))
+        except InputError as exc:
+            self._input_error(
+                f"polywear/{NODE_NAME}/input", f"JointState on {ENCODER_TOPIC} rejected: {exc}"
+            )
 
     def _on_measured(self, msg: Any) -> None:
         try:
