@@ -230,7 +230,7 @@ def test_joint_state_round_trip_and_rclpy_hash() -> None:
 
 
 def test_joint_state_errors() -> None:
-    with pytest.raises(InputError, match="position_rad: got '1 values'.*one per name"):
+    with pytest.raises(InputError, match=r"position_rad: got '1 values'.*one per name"):
         ts.make_joint_state(0, ["axle1", "axle2"], [1.0])
     with pytest.raises(InputError, match="velocity_radps"):
         ts.make_joint_state(0, ["axle1"], [1.0], [1.0, 2.0])

@@ -435,9 +435,7 @@ def make_joint_state(
     if velocity_radps is not None:
         vel = _vec("velocity_radps", velocity_radps, np.float64)
         if vel.size != len(names):
-            raise InputError(
-                "velocity_radps", f"{vel.size} values", f"one per name ({len(names)})"
-            )
+            raise InputError("velocity_radps", f"{vel.size} values", f"one per name ({len(names)})")
     cls = get_typestore().types[JOINT_STATE_TYPE]
     return cls(
         header=make_header(stamp_ns, frame_id),
