@@ -57,7 +57,7 @@ def throughput(duration_s: float = 40.0) -> None:
     cfg = replace(DemoBagConfig(), duration_s=duration_s, model_config="config/locomotive.yaml")
     model = load_model(ROOT / "config" / "locomotive.yaml")
     profiles = wheel_profiles(cfg, tuple(model.wheel_ids))
-    _, raw, _ = simulate_channels(cfg, model, profiles, progress=False)
+    raw = simulate_channels(cfg, model, profiles, progress=False).data
     data12 = acquisition_chain(raw, cfg, np.random.default_rng([cfg.seed, 1]))
     data = np.concatenate([data12, data12, data12[:2]]).astype(np.float64)  # 26 channels
     channels = [f"ch{i:02d}" for i in range(26)]

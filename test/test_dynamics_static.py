@@ -139,3 +139,26 @@ def test_equilibrium_at_the_start_of_a_raised_track() -> None:
     expected = model.static_normal_force_n + 2.9e6 * 5e-3
     assert n[0] == pytest.approx(expected, rel=3e-3)
     assert n[0] < expected
+
+
+@pytest.mark.parametrize(
+    "offsets", [(-0.031, -0.029, 0.006, 0.009), (-0.01,) * 4, (0.009, 0.009, 0.0, 0.005)]
+)
+def test_equilibrium_on_worn_axles_rolls_on_their_radius(offsets: tuple[float, ...]) -> None:
+    """A constant OOR r0 offset_N per axle (worn wheels): axle N spins at V / (r0 (1 + offset_N)).
+
+    Pure rolling (no torque: no longitudinal creep force) on the radius r0 + dr is the hand
+    formula. In the first two cases the start guess V / r0 is a saturated creepage and no
+    equilibrium was found before the rolling-radius restart of static_equilibrium.
+    """
+    from polywear_ros.physics.dynamics.linearize import static_equilibrium
+    from polywear_ros.physics.dynamics.tables import oor_table
+
+    model = load_model(ROOT / "config" / "locomotive.yaml")
+    r0 = model.parameters["wheelset.radius_m"]
+    v = 70 / 3.6
+    oor = {w: np.full(64, r0 * offsets[int(w[0]) - 1]) for w in model.wheel_ids}
+    p = model.parameter_vector(v, 0.0, None, 0.0, 1.0, 0.0)
+    y = static_equilibrium(model, p, oor=oor_table(oor, model.wheel_ids))
+    spins = y[np.array(model.spin_rate_indices)]
+    np.testing.assert_allclose(spins, [v / (r0 * (1 + o)) for o in offsets], rtol=1e-6)

@@ -95,10 +95,10 @@ class Record:
 
 def _generate(model: Any, cfg: DemoBagConfig) -> Record:
     profiles = wheel_profiles(cfg, tuple(model.wheel_ids))
-    channels, raw, lost = simulate_channels(cfg, model, profiles, progress=False)
-    assert not lost, "contact lost in the generated run"
-    data = acquisition_chain(raw, cfg, np.random.default_rng([cfg.seed, 1]))
-    return Record(cfg, channels, data, profiles)
+    run = simulate_channels(cfg, model, profiles, progress=False)
+    assert not run.contact_lost, "contact lost in the generated run"
+    data = acquisition_chain(run.data, cfg, np.random.default_rng([cfg.seed, 1]))
+    return Record(cfg, run.channels, data, profiles)
 
 
 def _config(case: Case, speed_kmh: float, **extra: Any) -> DemoBagConfig:

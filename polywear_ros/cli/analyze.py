@@ -2,13 +2,18 @@
 
 Reads the bag's ``/polywear/axlebox/measured`` blocks in receive order (the speed from each
 block's ``speed_mps``, or, when that is NaN, the latest ``/polywear/vehicle/speed``
-TwistStamped ``twist.linear.x`` before it), runs :class:`~polywear_ros.programs.monitoring.pipeline.
-MonitorPipeline` with the ``monitor`` parameters (``--config``, default the schema's defaults,
-i.e. config/monitor.yaml) and prints every wheel's last state: a table, or with ``--json``
-exactly one JSON object ``{"wheels": [{"wheel_id", "runout_m", "dominant_order",
-"dominant_order_level_db", "level", "distance_to_limit_m"}]}`` (NaN as null). The time of every
-update is the block's own time, so the result depends on the bag alone (deterministic). No alert
-log is written unless the config names one.
+TwistStamped ``twist.linear.x`` before it) and, when the bag has them, the axle encoders'
+``sensor_msgs/JointState`` messages on ``/polywear/vehicle/joint_states``
+(:data:`~polywear_ros.io.typestore.ENCODER_TOPIC`), each fed to
+:meth:`~polywear_ros.programs.monitoring.pipeline.MonitorPipeline.process_encoder` in receive
+order between the blocks (header stamp in s, the blocks' clock); runs
+:class:`~polywear_ros.programs.monitoring.pipeline.MonitorPipeline` with the ``monitor``
+parameters (``--config``, default the schema's defaults, i.e. config/monitor.yaml) and prints
+every wheel's last state: a table, or with ``--json`` exactly one JSON object
+``{"wheels": [{"wheel_id", "runout_m", "dominant_order", "dominant_order_level_db", "level",
+"distance_to_limit_m"}]}`` (NaN as null). The time of every update is the block's own time, so
+the result depends on the bag alone (deterministic). No alert log is written unless the config
+names one.
 """
 
 from __future__ import annotations
@@ -25,7 +30,14 @@ from polywear_ros.core.paths import share_dir
 from polywear_ros.io.bags import open_bag
 from polywear_ros.io.config import load_parameter_file, validate_parameters
 from polywear_ros.io.schemas import MONITOR
-from polywear_ros.io.typestore import TWIST_STAMPED_TYPE, decode_axlebox, deserialize
+from polywear_ros.io.typestore import (
+    ENCODER_TOPIC,
+    JOINT_STATE_TYPE,
+    TWIST_STAMPED_TYPE,
+    decode_axlebox,
+    decode_joint_state,
+    deserialize,
+)
 from polywear_ros.programs.monitoring.alerts import AlertLevel
 from polywear_ros.programs.monitoring.config import MonitorConfig
 from polywear_ros.programs.monitoring.pipeline import MonitorPipeline, WheelUpdate
@@ -66,7 +78,9 @@ class AnalyzeResult:
     Attributes:
         wheels: Last update of every wheel, sorted by wheel id.
         blocks: Measured blocks read.
-        rejected: Rejected blocks or channels, as ``(stamp_ns, what)``.
+        encoder_messages: JointState messages of the axle encoders fed to the pipeline.
+        rejected: Rejected blocks, channels or JointStates (a non-finite stamp or angle), as
+            ``(stamp_ns, what)``.
         splits: Window splits (gaps, rate changes), as ``(stamp_ns, channel, reason)``.
     """
 
@@ -74,6 +88,7 @@ class AnalyzeResult:
     blocks: int
     rejected: tuple[tuple[int, str], ...]
     splits: tuple[tuple[int, str, str], ...]
+    encoder_messages: int = 0
 
 
 def analyze_bag(
@@ -91,7 +106,8 @@ def analyze_bag(
         :class:`AnalyzeResult`.
 
     Raises:
-        BagError: The bag cannot be opened or read, or a block does not decode.
+        BagError: The bag cannot be opened or read, or a block or a JointState does not
+            decode (a JointState without one position per name included).
         InputError: No measured topic, or no wheel with enough revolutions for an estimate.
         ConfigError: Bad config (limits file, model).
     """
@@ -99,6 +115,7 @@ def analyze_bag(
     rejected: list[tuple[int, str]] = []
     splits: list[tuple[int, str, str]] = []
     blocks = 0
+    encoder_messages = 0
     try:
         with open_bag(bag) as reader:
             topics = reader.topics
@@ -111,10 +128,21 @@ def analyze_bag(
             wanted = [MEASURED_TOPIC]
             if topics.get(SPEED_TOPIC) == TWIST_STAMPED_TYPE:
                 wanted.append(SPEED_TOPIC)
+            if topics.get(ENCODER_TOPIC) == JOINT_STATE_TYPE:
+                wanted.append(ENCODER_TOPIC)
             speed = math.nan
             for topic, _, _, data in reader.messages(wanted):
                 if topic == SPEED_TOPIC:
                     speed = float(deserialize(data, TWIST_STAMPED_TYPE).twist.linear.x)
+                    continue
+                if topic == ENCODER_TOPIC:
+                    stamp_ns, names, position, _ = decode_joint_state(data)
+                    try:
+                        pipe.process_encoder(names, stamp_ns / _NS_PER_S, position)
+                    except InputError as exc:
+                        rejected.append((stamp_ns, f"{ENCODER_TOPIC}: {exc}"))
+                        continue
+                    encoder_messages += 1
                     continue
                 block = decode_axlebox(data)
                 blocks += 1
@@ -141,7 +169,7 @@ def analyze_bag(
             "(axle<N>_<left|right>_z or channel_map)",
         )
     wheels = tuple(pipe.latest[w] for w in sorted(pipe.latest))
-    return AnalyzeResult(wheels, blocks, tuple(rejected), tuple(splits))
+    return AnalyzeResult(wheels, blocks, tuple(rejected), tuple(splits), encoder_messages)
 
 
 def _num(x: float) -> float | None:

@@ -25,6 +25,7 @@ import numpy as np
 import numpy.typing as npt
 
 from polywear_ros.core.errors import ModelError
+from polywear_ros.physics.dynamics.parameters import P_R0
 from polywear_ros.physics.dynamics.registry import DynamicsModel
 
 __all__ = ["LinearSystem", "evaluate", "frf", "linearize", "static_equilibrium"]
@@ -106,6 +107,24 @@ def static_equilibrium(
     u, r = _newton(
         model, p, y, unknowns, residuals, y[unknowns].copy(), irr, oor, max_iterations, tolerance
     )
+    if not _converged(r, tolerance) and oor is not None:
+        # A rolling radius far from r0 (an axle of worn wheels, the OOR a constant of several
+        # mm) makes the start's pure rolling on r0 a saturated creepage: there the creep force
+        # no longer depends on the spin rate, the Jacobian's spin column vanishes and the
+        # least-squares steps run away. Start again from pure rolling on the contact radius.
+        y = _rolling_start(model, p, y, oor)
+        u, r = _newton(
+            model,
+            p,
+            y,
+            unknowns,
+            residuals,
+            y[unknowns].copy(),
+            irr,
+            oor,
+            max_iterations,
+            tolerance,
+        )
     if not _converged(r, tolerance) and (irr is not None or oor is not None):
         # Continuation: from the perfect track, scale the irregularity and OOR up in steps, each
         # solution the start of the next (a multi-axle vehicle on a rough track can leave the
@@ -145,6 +164,28 @@ def static_equilibrium(
 
 
 _G = 9.81  # residual scale (m/s^2)
+
+
+def _rolling_start(
+    model: DynamicsModel, p: FloatArray, y: FloatArray, oor: FloatArray
+) -> FloatArray:
+    """The start state with every spin rate that of pure rolling on r0 + dr(0).
+
+    dr(0) is the mean OOR of the wheelset's two wheels at the start angle theta = 0 (midway
+    between the table's last and first points, value k at 2 pi (k + 1/2) / N). Only for models
+    with two wheels per spin rate (wheel 2 i and 2 i + 1 on spin rate i); else ``y`` unchanged.
+    """
+    spins = np.asarray(model.spin_rate_indices, dtype=np.intp)
+    if oor.ndim != 2 or oor.shape[0] != 2 * spins.size:
+        return y
+    r0 = float(p[P_R0])
+    dr0 = 0.5 * (oor[:, 0] + oor[:, -1])
+    radius = r0 + 0.5 * (dr0[0::2] + dr0[1::2])
+    if not np.all(radius > 0.0):
+        return y
+    out = y.copy()
+    out[spins] = y[spins] * r0 / radius
+    return out
 
 
 def _converged(r: FloatArray, tolerance: float) -> bool:

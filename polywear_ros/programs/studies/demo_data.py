@@ -10,6 +10,26 @@ anti-alias low-pass, decimation, float32) and writes them as ``AxleBoxAccelerati
 (TwistStamped) to an MCAP bag. Every setting, with the reason for its value, is in
 config/demo.yaml (:data:`DEMO_BAG_SCHEMA` gives the ranges).
 
+What a real vehicle adds (all off by default, so the shipped bag is that of ideal sensors):
+
+- ``axle_radius_offsets``: the true rolling radius of both wheels of axle N is
+  r0 (1 + offset_N) (worn or re-profiled wheels). It enters the model as a constant added to
+  both wheels' OOR (the model's rolling radius at the contact is r0 + dr, so the axle spins at
+  V / (r0 (1 + offset)); the static equilibrium settles the bogies on the smaller wheels). The
+  true OOR returned (:func:`wheel_profiles`, ``DemoBagInfo.profiles_m``, ``truth.json``) stays
+  mean-free, without the offset; the offset and the true effective radius (distance / rolling
+  angle over the run) are reported separately.
+- ``speed_signal_bias`` and ``speed_signal_noise``: the speed written on the speed topic and in
+  every block's ``speed_mps`` (and the blocks' ``distance_m``, the odometer integrating it) is
+  that of a real speed sensor, V (1 + bias + noise n) with n standard normal, seeded; the true
+  speed is in the returned :class:`DemoBagInfo`.
+- ``encoder_pulses_per_revolution`` > 0: ``sensor_msgs/JointState`` messages on
+  :data:`~polywear_ros.io.typestore.ENCODER_TOPIC` at ``encoder_rate_hz``, joints
+  ``axle1..axle<n>``: position = the simulated rolling angle of the axle's left wheel from the
+  run's start, quantised down to whole pulses (floor(phi / step) step, step = 2 pi / pulses),
+  velocity = the pulse count difference over the last message interval times step / interval
+  (the first message: over the interval after it); stamps on the blocks' clock.
+
 Channels (vertical, m/s^2): ``axle<N>_<left|right>_z`` for the 8 axle boxes (the names the
 monitoring pipeline maps to wheels ``<N>L``/``<N>R``), ``bogie_frame_1_z``, ``bogie_frame_2_z``,
 ``cab_front_z``, ``cab_rear_z``.
@@ -25,7 +45,7 @@ import json
 import math
 import shutil
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -48,8 +68,12 @@ __all__ = [
     "SPEED_TOPIC",
     "DemoBagConfig",
     "DemoBagInfo",
+    "SimulatedRun",
     "acquisition_chain",
+    "axle_radius_offsets",
+    "encoder_samples",
     "load_demo_bag_config",
+    "rolling_profiles",
     "simulate_channels",
     "wheel_profiles",
     "write_demo_bag",
@@ -213,6 +237,48 @@ DEMO_BAG_SCHEMA: tuple[ParamSpec, ...] = (
         minimum=0,
         maximum=2**63 - 1,
     ),
+    ParamSpec(
+        "axle_radius_offsets",
+        "float_list",
+        [],
+        "Relative rolling-radius offset of every axle, in axle order: both wheels of axle N "
+        "roll on r0 (1 + offset_N) (empty: all nominal).",
+        minimum=-0.1,
+        maximum=0.1,
+    ),
+    ParamSpec(
+        "speed_signal_bias",
+        "float",
+        0.0,
+        "Relative bias of the written speed (0.02: 2 % high); the true speed is simulated.",
+        minimum=-0.2,
+        maximum=0.2,
+    ),
+    ParamSpec(
+        "speed_signal_noise",
+        "float",
+        0.0,
+        "Relative RMS noise of every written speed value (seeded).",
+        minimum=0.0,
+        maximum=0.1,
+    ),
+    ParamSpec(
+        "encoder_pulses_per_revolution",
+        "int",
+        0,
+        "Pulses per revolution of the axle encoders (JointState on "
+        "/polywear/vehicle/joint_states); 0: no encoder topic.",
+        minimum=0,
+        maximum=100000,
+    ),
+    ParamSpec(
+        "encoder_rate_hz",
+        "float",
+        100.0,
+        "Rate of the encoder JointState messages, Hz (at most simulation_rate_hz).",
+        minimum=1.0,
+        maximum=1.0e4,
+    ),
 )
 
 
@@ -243,6 +309,11 @@ class DemoBagConfig:
     healthy_max_order: int = 40
     seed: int = 7
     start_ns: int = 1_700_000_000 * _NS_PER_S
+    axle_radius_offsets: tuple[float, ...] = ()
+    speed_signal_bias: float = 0.0
+    speed_signal_noise: float = 0.0
+    encoder_pulses_per_revolution: int = 0
+    encoder_rate_hz: float = 100.0
 
     @property
     def speed_mps(self) -> float:
@@ -271,6 +342,7 @@ class DemoBagConfig:
         v = validate_parameters(DEMO_BAG_SCHEMA, params, source)
         v["polygon_wheels"] = tuple(v["polygon_wheels"])
         v["polygon_orders"] = tuple(float(x) for x in v["polygon_orders"])
+        v["axle_radius_offsets"] = tuple(float(x) for x in v["axle_radius_offsets"])
         cfg = cls(**v)
         ratio = cfg.simulation_rate_hz / cfg.sample_rate_hz
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
@@ -305,6 +377,13 @@ class DemoBagConfig:
             )
         if round(cfg.block_s * cfg.sample_rate_hz) < 1:
             raise ConfigError(source, "block_s", cfg.block_s, "at least one sample")
+        if cfg.encoder_rate_hz > cfg.simulation_rate_hz:
+            raise ConfigError(
+                source,
+                "encoder_rate_hz",
+                cfg.encoder_rate_hz,
+                f"at most simulation_rate_hz = {cfg.simulation_rate_hz:g} Hz",
+            )
         return cfg
 
 
@@ -333,8 +412,17 @@ class DemoBagInfo:
         n_blocks: AxleBoxAcceleration blocks.
         n_speed: TwistStamped messages.
         size_bytes: Size of the bag's files.
-        profiles_m: Wheel id -> the true OOR (4096-point grid, m) the model ran with.
+        profiles_m: Wheel id -> the true OOR (4096-point grid, m, mean-free: without the
+            axle's radius offset, which the model ran with in addition).
         contact_lost: True if a wheel lost contact in the simulation.
+        n_encoder: JointState messages on the encoder topic (0: none).
+        radius_offsets: Axle -> relative rolling-radius offset the model ran with.
+        effective_radius_m: Axle -> the true effective rolling radius over the run, m: the
+            true distance over the axle's simulated rolling angle.
+        true_block_speed_mps: The true mean speed of every block, m/s (from the simulated
+            distance).
+        block_speed_mps: The speed written in every block's ``speed_mps``, m/s (with the
+            speed sensor's bias and noise).
     """
 
     path: Path
@@ -344,6 +432,40 @@ class DemoBagInfo:
     size_bytes: int
     profiles_m: Mapping[str, FloatArray]
     contact_lost: bool
+    n_encoder: int = 0
+    radius_offsets: Mapping[int, float] = field(default_factory=dict)
+    effective_radius_m: Mapping[int, float] = field(default_factory=dict)
+    true_block_speed_mps: FloatArray = field(default_factory=lambda: np.zeros(0))
+    block_speed_mps: FloatArray = field(default_factory=lambda: np.zeros(0))
+
+
+@dataclass(frozen=True)
+class SimulatedRun:
+    """What :func:`simulate_channels` returns: the channels and the true kinematics.
+
+    Attributes:
+        channels: Channel names, one per row of ``data``.
+        data: Vertical accelerations at ``simulation_rate_hz``, shape (channels, n), m/s^2,
+            ``n = duration x rate``.
+        contact_lost: True if a wheel lost contact.
+        time_s: Times of the kinematics, s, shape (n + 1,): 0 .. duration inclusive.
+        distance_m: True distance run since t = 0, m, shape (n + 1,).
+        rolling_angle_rad: Axle number -> the true rolling angle of its left wheel since
+            t = 0, rad, shape (n + 1,) (unwrapped, continuous across the chunks).
+    """
+
+    channels: tuple[str, ...]
+    data: FloatArray
+    contact_lost: bool
+    time_s: FloatArray
+    distance_m: FloatArray
+    rolling_angle_rad: Mapping[int, FloatArray]
+
+    def effective_radius_m(self) -> dict[int, float]:
+        """Axle -> true effective rolling radius over the run (distance / angle), m."""
+        return {
+            a: float(self.distance_m[-1] / phi[-1]) for a, phi in self.rolling_angle_rad.items()
+        }
 
 
 # --------------------------------------------------------------------------------------------
@@ -401,6 +523,53 @@ def wheel_profiles(
     return out
 
 
+def _axles(wheel_ids: tuple[str, ...]) -> tuple[int, ...]:
+    """Axle numbers of the model's wheels ``<N>L``/``<N>R``, ascending."""
+    return tuple(sorted({int(w[:-1]) for w in wheel_ids}))
+
+
+def axle_radius_offsets(cfg: DemoBagConfig, wheel_ids: tuple[str, ...]) -> dict[int, float]:
+    """Axle -> relative rolling-radius offset (``axle_radius_offsets``; empty: all 0).
+
+    Args:
+        cfg: The settings.
+        wheel_ids: The model's wheels (``<N>L``/``<N>R``).
+
+    Returns:
+        Axle number -> offset (the axle's wheels roll on r0 (1 + offset)).
+
+    Raises:
+        InputError: Not one offset per axle of the model.
+    """
+    axles = _axles(wheel_ids)
+    if not cfg.axle_radius_offsets:
+        return dict.fromkeys(axles, 0.0)
+    if len(cfg.axle_radius_offsets) != len(axles):
+        raise InputError(
+            "axle_radius_offsets",
+            list(cfg.axle_radius_offsets),
+            f"one offset per axle of the model ({len(axles)}: axles "
+            f"{', '.join(map(str, axles))}) or none",
+        )
+    return dict(zip(axles, (float(x) for x in cfg.axle_radius_offsets), strict=True))
+
+
+def rolling_profiles(
+    profiles: Mapping[str, FloatArray], offsets: Mapping[int, float], radius_m: float
+) -> dict[str, FloatArray]:
+    """The OOR the model runs with: each wheel's true OOR plus its axle's radius offset.
+
+    Args:
+        profiles: Wheel id -> true OOR (mean-free), m.
+        offsets: Axle -> relative radius offset.
+        radius_m: Nominal rolling radius r0, m.
+
+    Returns:
+        Wheel id -> r0 offset + OOR, m (the model's rolling radius is r0 + this).
+    """
+    return {w: p + radius_m * offsets.get(int(w[:-1]), 0.0) for w, p in profiles.items()}
+
+
 # --------------------------------------------------------------------------------------------
 # simulation and acquisition chain
 # --------------------------------------------------------------------------------------------
@@ -411,17 +580,20 @@ def simulate_channels(
     model: DynamicsModel,
     profiles: Mapping[str, npt.ArrayLike],
     progress: bool | None = None,
-) -> tuple[tuple[str, ...], FloatArray, bool]:
-    """Run the model and return the vertical accelerations at ``simulation_rate_hz``.
+) -> SimulatedRun:
+    """Run the model; the vertical accelerations at ``simulation_rate_hz`` and the kinematics.
 
     Args:
         cfg: The settings.
         model: The dynamics model (with ``bodies`` outputs for :data:`BODY_CHANNELS`).
-        profiles: Wheel id -> OOR (m).
+        profiles: Wheel id -> OOR the model runs with (m; a radius offset included, see
+            :func:`rolling_profiles`).
         progress: tqdm bar (None: on a terminal only).
 
     Returns:
-        ``(channels, data (n_channels, n) m/s^2, contact_lost)``, ``n = duration x rate``.
+        :class:`SimulatedRun`: channels, data (n_channels, n) m/s^2 with
+        ``n = duration x rate``, contact loss, and the true distance and per-axle rolling angle
+        at the n + 1 output times.
 
     Raises:
         InputError: Bad settings for the model.
@@ -440,6 +612,9 @@ def simulate_channels(
     channels = tuple(f"axle{w[:-1]}_{'left' if w[-1] == 'L' else 'right'}_z" for w in boxes)
     channels += tuple(f"{b}_z" for b in BODY_CHANNELS)
     parts: list[FloatArray] = []
+    axles = _axles(tuple(model.wheel_ids))
+    angle_parts: dict[int, list[FloatArray]] = {a: [] for a in axles}
+    distance_parts: list[FloatArray] = []
     state = None
     x0 = cfg.start_distance_m
     done = 0
@@ -469,12 +644,28 @@ def simulate_channels(
             rows += [res.bodies[b].vertical_mps2 for b in BODY_CHANNELS]
             # the last sample (the chunk's end state) is the next chunk's first sample
             parts.append(np.stack(rows)[:, :n])
+            distance_parts.append(res.distance_m[:n])
+            for a in axles:
+                angle_parts[a].append(res.contact[f"{a}L"].rolling_angle_rad[:n])
             state = res.state[-1]
             x0 = float(res.distance_m[-1])
             lost |= res.contact_lost
             done += n
             bar.update(n / rate)
-    return channels, np.concatenate(parts, axis=1), lost
+    # the kinematics include the run's end (the last chunk's end state): n_total + 1 samples
+    distance = np.append(np.concatenate(distance_parts), res.distance_m[-1])
+    angles = {
+        a: np.append(np.concatenate(angle_parts[a]), res.contact[f"{a}L"].rolling_angle_rad[-1])
+        for a in axles
+    }
+    return SimulatedRun(
+        channels=channels,
+        data=np.concatenate(parts, axis=1),
+        contact_lost=lost,
+        time_s=np.arange(n_total + 1) / rate,
+        distance_m=distance - distance[0],
+        rolling_angle_rad={a: phi - phi[0] for a, phi in angles.items()},
+    )
 
 
 def acquisition_chain(
@@ -497,6 +688,47 @@ def acquisition_chain(
     noise *= cfg.noise_rms_mps2 / np.sqrt(np.mean(noise**2, axis=-1, keepdims=True))
     out = sps.sosfilt(sos, data, axis=-1) + noise
     return np.ascontiguousarray(out[:, :: cfg.decimation], dtype=np.float32)
+
+
+def encoder_samples(
+    time_s: FloatArray,
+    angle_rad: FloatArray,
+    pulses_per_revolution: int,
+    rate_hz: float,
+    end_s: float,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """A pulse-wheel encoder read at a fixed rate: quantised angle and pulse-count rate.
+
+    Args:
+        time_s: Times of the true angle, s, increasing, from 0.
+        angle_rad: True rolling angle at ``time_s``, rad (unwrapped, 0 at t = 0).
+        pulses_per_revolution: Pulses per revolution (> 0).
+        rate_hz: Read-out rate, Hz (> 0).
+        end_s: Last read-out time at most this, s (within ``time_s``).
+
+    Returns:
+        ``(t, position, velocity)``: the read-out times j / rate_hz (s), the angle quantised
+        down to whole pulses, floor(phi / step) step with step = 2 pi / pulses (rad), and the
+        pulse count difference over the last interval times step / interval (rad/s; the first
+        read-out: over the interval after it).
+
+    Raises:
+        InputError: No pulses, a rate not > 0, or ``end_s`` outside ``time_s``.
+    """
+    if pulses_per_revolution < 1:
+        raise InputError("pulses_per_revolution", pulses_per_revolution, "an integer >= 1")
+    if not (math.isfinite(rate_hz) and rate_hz > 0):
+        raise InputError("rate_hz", rate_hz, "a finite rate > 0 (Hz)")
+    if not float(time_s[0]) <= end_s <= float(time_s[-1]):
+        raise InputError(
+            "end_s", end_s, f"within the simulated times {time_s[0]:g}-{time_s[-1]:g} s"
+        )
+    step = 2.0 * math.pi / pulses_per_revolution
+    t = np.arange(math.floor(end_s * rate_hz + 1e-9) + 1) / rate_hz
+    counts = np.floor(np.interp(t, time_s, angle_rad) / step)
+    diff = np.diff(counts)
+    rate_counts = np.concatenate((diff[:1], diff)) if diff.size else np.zeros(1)
+    return t, counts * step, rate_counts * step * rate_hz
 
 
 def _resolve(path: str, base_dir: Path | None) -> Path:
@@ -528,14 +760,19 @@ def write_demo_bag(
 
     Raises:
         ConfigError: A bad model config.
+        InputError: Settings the model does not fit (a polygon wheel it lacks, not one radius
+            offset per axle).
         BagError: The bag cannot be written (the path exists and not ``overwrite``).
         ModelError: The simulation failed.
     """
     from polywear_ros.io.bags import QOS_SAMPLES, open_writer  # noqa: PLC0415
     from polywear_ros.io.typestore import (  # noqa: PLC0415
         AXLEBOX_TYPE,
+        ENCODER_TOPIC,
+        JOINT_STATE_TYPE,
         TWIST_STAMPED_TYPE,
         make_axlebox_block,
+        make_joint_state,
         make_twist_stamped,
         serialize,
     )
@@ -543,39 +780,90 @@ def write_demo_bag(
 
     path = Path(path)
     model = load_model(_resolve(cfg.model_config, None if base_dir is None else Path(base_dir)))
-    profiles = wheel_profiles(cfg, tuple(model.wheel_ids))
-    channels, raw, lost = simulate_channels(cfg, model, profiles, progress)
-    data = acquisition_chain(raw, cfg, np.random.default_rng([cfg.seed, 1]))
+    wheel_ids = tuple(model.wheel_ids)
+    profiles = wheel_profiles(cfg, wheel_ids)
+    offsets = axle_radius_offsets(cfg, wheel_ids)
+    r0 = float(model.parameters["wheelset.radius_m"])
+    run = simulate_channels(cfg, model, rolling_profiles(profiles, offsets, r0), progress)
+    channels, lost = run.channels, run.contact_lost
+    data = acquisition_chain(run.data, cfg, np.random.default_rng([cfg.seed, 1]))
     fs = cfg.sample_rate_hz
     per = round(cfg.block_s * fs)
     n_blocks = data.shape[1] // per
-    v = cfg.speed_mps
     start = cfg.start_ns
     speed_ns = [
         start + round(j * _NS_PER_S / cfg.speed_topic_rate_hz)
         for j in range(math.ceil(n_blocks * per / fs * cfg.speed_topic_rate_hz - 1e-9))
     ]
+    # the true speed, from the simulated distance: instantaneous at the speed messages, the
+    # block mean in the blocks; the written values are a speed sensor's (module docstring)
+    rate = cfg.simulation_rate_hz
+    true_v = np.gradient(run.distance_m, 1.0 / rate)
+    span = per * cfg.decimation  # simulation samples per block
+    x_at = run.distance_m[: (n_blocks + 1) * span : span]
+    true_block_v = np.diff(x_at) / (span / rate)
+    true_speed_v = true_v[[round((ns - start) / _NS_PER_S * rate) for ns in speed_ns]]
+    bias, noise = cfg.speed_signal_bias, cfg.speed_signal_noise
+    speed_v = true_speed_v * (
+        1.0 + bias + noise * np.random.default_rng([cfg.seed, 2]).standard_normal(len(speed_ns))
+    )
+    block_v = true_block_v * (
+        1.0 + bias + noise * np.random.default_rng([cfg.seed, 3]).standard_normal(n_blocks)
+    )
+    block_x = np.concatenate(([0.0], np.cumsum(block_v * per / fs)))  # the odometer
+    pending = [
+        (ns, SPEED_TOPIC, serialize(make_twist_stamped(ns, float(x))))
+        for ns, x in zip(speed_ns, speed_v, strict=True)
+    ]
+    n_encoder = 0
+    if cfg.encoder_pulses_per_revolution > 0:
+        axles = sorted(run.rolling_angle_rad)
+        names = [f"axle{a}" for a in axles]
+        reads = [
+            encoder_samples(
+                run.time_s,
+                run.rolling_angle_rad[a],
+                cfg.encoder_pulses_per_revolution,
+                cfg.encoder_rate_hz,
+                n_blocks * per / fs,
+            )
+            for a in axles
+        ]
+        t_enc = reads[0][0]
+        position = np.stack([r[1] for r in reads], axis=1)
+        velocity = np.stack([r[2] for r in reads], axis=1)
+        for k, t in enumerate(t_enc.tolist()):
+            ns = start + round(t * _NS_PER_S)
+            msg = make_joint_state(ns, names, position[k], velocity[k], frame_id="axles")
+            pending.append((ns, ENCODER_TOPIC, serialize(msg)))
+        n_encoder = t_enc.size
+    pending.sort(key=lambda m: m[0])  # stable: at one stamp, speed before encoder
     if overwrite and path.exists():
         shutil.rmtree(path)
     with open_writer(path, "mcap") as bag:
         bag.add_topic(AXLEBOX_TOPIC, AXLEBOX_TYPE, QOS_SAMPLES)
         bag.add_topic(SPEED_TOPIC, TWIST_STAMPED_TYPE, QOS_SAMPLES)
+        if n_encoder:
+            bag.add_topic(ENCODER_TOPIC, JOINT_STATE_TYPE, QOS_SAMPLES)
         j = 0
         for k in range(n_blocks):
             stamp = start + round(k * per * _NS_PER_S / fs)
-            while j < len(speed_ns) and speed_ns[j] <= stamp:
-                bag.write(SPEED_TOPIC, speed_ns[j], serialize(make_twist_stamped(speed_ns[j], v)))
+            while j < len(pending) and pending[j][0] <= stamp:
+                bag.write(pending[j][1], pending[j][0], pending[j][2])
                 j += 1
             msg = make_axlebox_block(
                 channels,
                 data[:, k * per : (k + 1) * per],
                 fs,
                 stamp,
-                speed_mps=v,
-                distance_m=v * k * per / fs,
+                speed_mps=float(block_v[k]),
+                distance_m=float(block_x[k]),
                 frame_id="axlebox",
             )
             bag.write(AXLEBOX_TOPIC, stamp, serialize(msg))
+        for ns, topic, raw in pending[j:]:  # encoder reads after the last block's start
+            bag.write(topic, ns, raw)
+    effective = run.effective_radius_m()
     truth = {
         "generator": "polywear_ros.programs.studies.demo_data.write_demo_bag",
         "config": {k: (list(x) if isinstance(x, tuple) else x) for k, x in asdict(cfg).items()},
@@ -583,8 +871,26 @@ def write_demo_bag(
             w: {"runout_m": runout(p), "polygon": w in cfg.polygon_wheels}
             for w, p in profiles.items()
         },
+        "axles": {
+            str(a): {"radius_offset": offsets[a], "effective_radius_m": effective[a]}
+            for a in sorted(offsets)
+        },
+        "mean_speed_mps": float(run.distance_m[-1] / run.time_s[-1]),
         "contact_lost": bool(lost),
     }
     (path / "truth.json").write_text(json.dumps(truth, indent=1) + "\n", encoding="utf-8")
     size = sum(f.stat().st_size for f in path.iterdir() if f.is_file())
-    return DemoBagInfo(path, channels, n_blocks, len(speed_ns), size, profiles, bool(lost))
+    return DemoBagInfo(
+        path,
+        channels,
+        n_blocks,
+        len(speed_ns),
+        size,
+        profiles,
+        bool(lost),
+        n_encoder=n_encoder,
+        radius_offsets=offsets,
+        effective_radius_m=effective,
+        true_block_speed_mps=true_block_v,
+        block_speed_mps=block_v,
+    )
