@@ -296,3 +296,55 @@ def test_pipeline_inverts_the_two_wheels_of_an_axle_together() -> None:
         assert got == pytest.approx(abs(dr[j, o - 1]), rel=0.03)
     alone = run(["axle1_left_z"])
     assert alone["1L"].frf_cross is None  # type: ignore[attr-defined]
+
+
+def test_analyze_feeds_the_encoder_joint_states_in_receive_order(
+    tmp_path_factory: pytest.TempPathFactory,
+) -> None:
+    """A generated bag with axle encoders: every JointState reaches process_encoder in order."""
+    from dataclasses import replace
+
+    from polywear_ros.cli.analyze import analyze_bag
+    from polywear_ros.io.bags import iter_messages
+    from polywear_ros.io.typestore import ENCODER_TOPIC, decode_axlebox, decode_joint_state
+    from polywear_ros.programs.studies.demo_data import load_demo_bag_config, write_demo_bag
+
+    cfg = replace(
+        load_demo_bag_config(ROOT / "config" / "demo.yaml"),
+        duration_s=2.5,
+        encoder_pulses_per_revolution=100,
+        encoder_rate_hz=50.0,
+    )
+    path = tmp_path_factory.mktemp("encoder") / "bag"
+    info = write_demo_bag(path, cfg, base_dir=ROOT, progress=False)
+    calls: list[tuple[str, float, object]] = []
+
+    class Spy(MonitorPipeline):
+        def process_encoder(self, names, stamp_s, position_rad):  # type: ignore[no-untyped-def]
+            calls.append(("encoder", stamp_s, (tuple(names), np.array(position_rad))))
+            return super().process_encoder(names, stamp_s, position_rad)
+
+        def process_block(self, channels, data, rate, t0, *args, **kwargs):  # type: ignore[no-untyped-def]
+            calls.append(("block", t0, None))
+            return super().process_block(channels, data, rate, t0, *args, **kwargs)
+
+    config = MonitorConfig(frf_kind="analytic_sdof", window_revolutions=6, hop_revolutions=3)
+    pipe = Spy(config)
+    result = analyze_bag(path, config, pipe)
+    assert result.encoder_messages == info.n_encoder == 126
+    assert result.blocks == info.n_blocks == 25
+    # the bag's order, stamps in s on the blocks' clock
+    expected = []
+    for m in iter_messages(path, [ENCODER_TOPIC, "/polywear/axlebox/measured"]):
+        if m.topic == ENCODER_TOPIC:
+            stamp, names, pos, _ = decode_joint_state(m.data)
+            expected.append(("encoder", stamp / 1e9, (names, pos)))
+        else:
+            expected.append(("block", decode_axlebox(m.data).stamp_ns / 1e9, None))
+    assert [(k, t) for k, t, _ in calls] == [(k, t) for k, t, _ in expected]
+    for (kind, _, got), (_, _, want) in zip(calls, expected, strict=True):
+        if kind == "encoder":
+            assert got[0] == want[0] == ("axle1", "axle2", "axle3", "axle4")  # type: ignore[index]
+            np.testing.assert_array_equal(got[1], want[1])  # type: ignore[index]
+    assert calls[0][0] == "encoder"  # the first read (t = 0) comes before the first block
+    assert pipe.encoders.axles() == (1, 2, 3, 4)
