@@ -2,10 +2,23 @@
 
 The CSV has a header line with column names, then one row per sample (comma-separated by
 default, no comment lines): a time column in seconds, one column per acceleration channel and a
-speed column. The bag gets polywear_msgs/AxleBoxAcceleration blocks (all channels of one block
-in one message) and one geometry_msgs/TwistStamped per block with the block-mean speed in
-``twist.linear.x``. Header stamps and log times are the block's first sample time plus the
-configured start time.
+speed column, optionally axle encoder or tacho columns. The bag gets
+polywear_msgs/AxleBoxAcceleration blocks (all channels of one block in one message) and one
+geometry_msgs/TwistStamped per block with the block-mean speed in ``twist.linear.x``. Header
+stamps and log times are the block's first sample time plus the configured start time.
+
+With ``encoders``, one ``sensor_msgs/JointState`` of all of them every ``encoder_rate_hz`` goes
+to ``encoder_topic`` (default :data:`~polywear_ros.io.typestore.ENCODER_TOPIC`), one joint per
+entry (the key is the joint name: ``axle<N>`` is what the monitor's ``encoder_joint_map`` maps
+to axle N by default), stamped like the blocks at the CSV rows it is read at (every
+``round(sample rate / encoder_rate_hz)``-th row from the first). Per joint either
+
+- ``angle_column``: the axle's unwrapped rotation angle, ``unit`` ``rad`` or ``pulses`` (a pulse
+  count, 2 pi / ``pulses_per_revolution`` rad each); ``velocity`` is the angle difference over
+  the last message interval / the interval (the first message: over the interval after it); or
+- ``rate_column``: a tacho, the rotation rate, ``unit`` ``rad/s``, ``rev/s`` or ``hz`` (a pulse
+  frequency, with ``pulses_per_revolution``), integrated to the angle with the cumulative
+  trapezoid from the first row (angle 0 there); ``velocity`` is the rate at the row, rad/s.
 
 Config file schema (YAML; a ROS 2 parameter-file form ``<name>: {ros__parameters: {...}}`` with
 one entry is accepted too)::
@@ -28,6 +41,14 @@ one entry is accepted too)::
     frame_id: axlebox         # header frame of the blocks
     topic: /polywear/axlebox/measured
     speed_topic: /polywear/vehicle/speed
+    encoders:                 # optional: joint name -> angle or tacho column
+      axle1: {angle_column: enc1, unit: pulses, pulses_per_revolution: 90}
+      axle2: {rate_column: tacho2_hz, unit: hz, pulses_per_revolution: 90}
+      axle3: {angle_column: phi3_rad, unit: rad}
+      axle4: {rate_column: omega4, unit: rad/s}   # or rev/s
+    encoder_rate_hz: 100.0    # JointState rate, Hz (<= the sample rate; default 100)
+    encoder_topic: /polywear/vehicle/joint_states
+    encoder_frame_id: axles
 
 Block speed is the mean of the block's speed samples; ``distance_m`` is the trapezoid integral
 of the speed from the first CSV sample (plus ``start_distance_m``) at the block's first sample.
@@ -47,8 +68,11 @@ from polywear_ros.core.errors import ConfigError, InputError
 from polywear_ros.io.bags import QOS_SAMPLES, Storage, open_writer
 from polywear_ros.io.typestore import (
     AXLEBOX_TYPE,
+    ENCODER_TOPIC,
+    JOINT_STATE_TYPE,
     TWIST_STAMPED_TYPE,
     make_axlebox_block,
+    make_joint_state,
     make_twist_stamped,
     serialize,
 )
@@ -56,9 +80,25 @@ from polywear_ros.io.typestore import (
 if TYPE_CHECKING:
     from numpy.typing import NDArray
 
-__all__ = ["ChannelMap", "ConvertConfig", "ConvertResult", "convert_csv", "load_convert_config"]
+__all__ = [
+    "ChannelMap",
+    "ConvertConfig",
+    "ConvertResult",
+    "EncoderColumn",
+    "convert_csv",
+    "load_convert_config",
+]
 
 _NS_PER_S = 1_000_000_000
+
+#: ``unit`` of an encoder column -> (angle or rate column, needs pulses_per_revolution).
+_ENCODER_UNITS: dict[str, tuple[str, bool]] = {
+    "rad": ("angle", False),
+    "pulses": ("angle", True),
+    "rad/s": ("rate", False),
+    "rev/s": ("rate", False),
+    "hz": ("rate", True),
+}
 
 
 @dataclass(frozen=True)
@@ -74,6 +114,33 @@ class ChannelMap:
     column: str
     name: str
     scale: float
+
+
+@dataclass(frozen=True)
+class EncoderColumn:
+    """One axle encoder (or tacho) column mapped to a JointState joint (module docstring).
+
+    Attributes:
+        joint: Joint name in the JointState (e.g. ``axle1``).
+        column: CSV column name.
+        kind: ``angle`` (the column is the rotation angle) or ``rate`` (a tacho: the rotation
+            rate, integrated to the angle).
+        unit: ``rad`` or ``pulses`` (angle); ``rad/s``, ``rev/s`` or ``hz`` (rate).
+        pulses_per_revolution: Pulses per revolution (units ``pulses`` and ``hz``), else None.
+    """
+
+    joint: str
+    column: str
+    kind: str
+    unit: str
+    pulses_per_revolution: int | None = None
+
+    @property
+    def scale(self) -> float:
+        """Factor from the column's unit to rad (angle) or rad/s (rate)."""
+        if self.unit in {"pulses", "hz"}:
+            return 2.0 * math.pi / float(self.pulses_per_revolution or 1)
+        return 2.0 * math.pi if self.unit == "rev/s" else 1.0
 
 
 @dataclass(frozen=True)
@@ -96,6 +163,10 @@ class ConvertConfig:
         frame_id: Header frame id of the blocks.
         topic: Topic of the blocks.
         speed_topic: Topic of the TwistStamped speeds.
+        encoders: Axle encoder columns (JointState joints), in message order; empty: none.
+        encoder_rate_hz: Rate of the JointState messages, Hz.
+        encoder_topic: Topic of the JointState messages.
+        encoder_frame_id: Header frame id of the JointState messages.
     """
 
     channels: tuple[ChannelMap, ...]
@@ -113,6 +184,10 @@ class ConvertConfig:
     frame_id: str = "axlebox"
     topic: str = "/polywear/axlebox/measured"
     speed_topic: str = "/polywear/vehicle/speed"
+    encoders: tuple[EncoderColumn, ...] = ()
+    encoder_rate_hz: float = 100.0
+    encoder_topic: str = ENCODER_TOPIC
+    encoder_frame_id: str = "axles"
 
 
 @dataclass(frozen=True)
@@ -127,6 +202,8 @@ class ConvertResult:
         sample_rate_hz: Sample rate written, Hz.
         channels: Channel names.
         duration_s: Time from the first to the last sample, s.
+        n_encoder: JointState messages written (0: no encoders configured).
+        encoder_rate_hz: Their rate, Hz (the CSV rate over the row step; 0 without).
     """
 
     path: Path
@@ -136,6 +213,8 @@ class ConvertResult:
     sample_rate_hz: float
     channels: tuple[str, ...]
     duration_s: float
+    n_encoder: int = 0
+    encoder_rate_hz: float = 0.0
 
 
 _SCALARS: dict[str, tuple[type, ...]] = {
@@ -153,6 +232,9 @@ _SCALARS: dict[str, tuple[type, ...]] = {
     "frame_id": (str,),
     "topic": (str,),
     "speed_topic": (str,),
+    "encoder_rate_hz": (float, int),
+    "encoder_topic": (str,),
+    "encoder_frame_id": (str,),
 }
 
 
@@ -193,10 +275,10 @@ def load_convert_config(config_path: str | Path) -> ConvertConfig:
             data = inner["ros__parameters"]
     if not isinstance(data, dict):
         raise ConfigError(src, "<file>", type(data).__name__, "a mapping of parameters")
-    unknown = sorted(set(data) - set(_SCALARS) - {"channels"})
+    unknown = sorted(set(data) - set(_SCALARS) - {"channels", "encoders"})
     if unknown:
         raise ConfigError(
-            src, unknown[0], data[unknown[0]], f"one of {sorted(_SCALARS)} or channels"
+            src, unknown[0], data[unknown[0]], f"one of {sorted(_SCALARS)}, channels or encoders"
         )
     kwargs: dict[str, Any] = {}
     for key, types in _SCALARS.items():
@@ -208,7 +290,7 @@ def load_convert_config(config_path: str | Path) -> ConvertConfig:
             names = " or ".join(t.__name__ for t in types)
             raise ConfigError(src, key, value, f"a {names}")
         kwargs[key] = value
-    for key in ("speed_scale", "block_s", "sample_rate_hz", "rate_tolerance"):
+    for key in ("speed_scale", "block_s", "sample_rate_hz", "rate_tolerance", "encoder_rate_hz"):
         if key in kwargs:
             kwargs[key] = _positive(src, key, kwargs[key])
     for key in ("start_time_s", "start_distance_m"):
@@ -221,7 +303,51 @@ def load_convert_config(config_path: str | Path) -> ConvertConfig:
     if len(kwargs.get("delimiter", ",")) != 1:
         raise ConfigError(src, "delimiter", kwargs["delimiter"], "a single character")
     kwargs["channels"] = _channels(src, data.get("channels"))
+    if data.get("encoders") is not None:
+        kwargs["encoders"] = _encoders(src, data["encoders"])
     return ConvertConfig(**kwargs)
+
+
+def _encoders(src: str, raw: Any) -> tuple[EncoderColumn, ...]:
+    """Validate the ``encoders`` mapping (module docstring)."""
+    expected = (
+        "a non-empty mapping joint name -> {angle_column or rate_column, unit, "
+        "pulses_per_revolution}"
+    )
+    if not isinstance(raw, dict) or not raw:
+        raise ConfigError(src, "encoders", raw, expected)
+    out = []
+    for joint, spec in raw.items():
+        key = f"encoders.{joint}"
+        if not isinstance(joint, str) or not joint:
+            raise ConfigError(src, "encoders", joint, "joint names that are non-empty strings")
+        allowed = {"angle_column", "rate_column", "unit", "pulses_per_revolution"}
+        if not isinstance(spec, dict) or set(spec) - allowed:
+            raise ConfigError(src, key, spec, f"a mapping with keys among {sorted(allowed)}")
+        columns = [k for k in ("angle_column", "rate_column") if k in spec]
+        if len(columns) != 1:
+            raise ConfigError(src, key, spec, "exactly one of angle_column and rate_column")
+        kind = columns[0].removesuffix("_column")
+        column = spec[columns[0]]
+        if not isinstance(column, str) or not column:
+            raise ConfigError(src, f"{key}.{columns[0]}", column, "a CSV column name")
+        units = [u for u, (k, _) in _ENCODER_UNITS.items() if k == kind]
+        unit = spec.get("unit")
+        if unit not in units:
+            raise ConfigError(src, f"{key}.unit", unit, f"one of {units} for a {kind} column")
+        pulses = spec.get("pulses_per_revolution")
+        if _ENCODER_UNITS[unit][1]:
+            if isinstance(pulses, bool) or not isinstance(pulses, int) or pulses < 1:
+                raise ConfigError(
+                    src,
+                    f"{key}.pulses_per_revolution",
+                    pulses,
+                    f"an integer >= 1 (needed for unit {unit})",
+                )
+        elif pulses is not None:
+            raise ConfigError(src, f"{key}.pulses_per_revolution", pulses, f"none with unit {unit}")
+        out.append(EncoderColumn(joint, column, kind, unit, pulses))
+    return tuple(out)
 
 
 def _channels(src: str, raw: Any) -> tuple[ChannelMap, ...]:
@@ -310,6 +436,68 @@ def _blocks(n: int, n_block: int, keep_partial: bool) -> NDArray[np.int64]:
     return starts
 
 
+def _encoder_messages(
+    cfg: ConvertConfig,
+    config_path: str | Path,
+    data: NDArray[np.float64],
+    i_enc: list[int],
+    *,
+    t: NDArray[np.float64],
+    fs: float,
+) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
+    """Rows of the JointState messages and the angle (rad) and rate (rad/s) of every joint there.
+
+    Returns:
+        ``(rows, position (rows, joints), velocity (rows, joints))``; no rows without encoders.
+
+    Raises:
+        ConfigError: ``encoder_rate_hz`` above the sample rate.
+    """
+    if not cfg.encoders:
+        return np.zeros(0, np.int64), np.zeros((0, 0)), np.zeros((0, 0))
+    if cfg.encoder_rate_hz > fs * (1 + cfg.rate_tolerance):
+        raise ConfigError(
+            str(config_path),
+            "encoder_rate_hz",
+            cfg.encoder_rate_hz,
+            f"at most the sample rate of the CSV, {fs:g} Hz",
+        )
+    step = max(1, round(fs / cfg.encoder_rate_hz))
+    rows = np.arange(0, t.size, step, dtype=np.int64)
+    dt = np.diff(t)
+    position = np.empty((rows.size, len(cfg.encoders)))
+    velocity = np.empty_like(position)
+    for j, (enc, col) in enumerate(zip(cfg.encoders, i_enc, strict=True)):
+        values = data[:, col] * enc.scale
+        if enc.kind == "rate":
+            # cumulative trapezoid from the first row (angle 0 there)
+            angle = np.concatenate(([0.0], np.cumsum(0.5 * (values[1:] + values[:-1]) * dt)))
+            position[:, j] = angle[rows]
+            velocity[:, j] = values[rows]
+        else:
+            position[:, j] = values[rows]
+            if rows.size > 1:
+                rate = np.diff(position[:, j]) / np.diff(t[rows])
+                velocity[:, j] = np.concatenate((rate[:1], rate))
+            else:
+                velocity[:, j] = 0.0
+    return rows, position, velocity
+
+
+def _write_joint_state(  # noqa: PLR0917 - internal helper
+    bag: Any,
+    cfg: ConvertConfig,
+    stamp: int,
+    names: list[str],
+    position: NDArray[np.float64],
+    velocity: NDArray[np.float64],
+    k: int,
+) -> None:
+    """Write the k-th JointState of the encoders."""
+    msg = make_joint_state(stamp, names, position[k], velocity[k], frame_id=cfg.encoder_frame_id)
+    bag.write(cfg.encoder_topic, stamp, serialize(msg))
+
+
 def convert_csv(
     csv_path: str | Path,
     config_path: str | Path,
@@ -321,7 +509,8 @@ def convert_csv(
     Everything is validated before the bag is created, so a bad input leaves no bag behind.
 
     Args:
-        csv_path: The CSV file (time in s, one column per channel, speed).
+        csv_path: The CSV file (time in s, one column per channel, speed, optional encoder
+            columns).
         config_path: The YAML config (schema in the module docstring).
         out_path: Bag folder to create (must not exist).
         storage: ``mcap`` (default) or ``sqlite3``.
@@ -330,8 +519,8 @@ def convert_csv(
         A :class:`ConvertResult`.
 
     Raises:
-        ConfigError: Bad config file.
-        InputError: Bad CSV: a missing time, speed or channel column, a non-numeric, NaN or
+        ConfigError: Bad config file, or ``encoder_rate_hz`` above the CSV's sample rate.
+        InputError: Bad CSV: a missing time, speed, channel or encoder column, a non-numeric, NaN or
             infinite value, a non-increasing or duplicated time, a time step off the median by
             more than the tolerance, a rate that disagrees with ``sample_rate_hz``, or a negative
             speed (the message names the file, the line, the column and the value).
@@ -344,8 +533,9 @@ def convert_csv(
     i_t = _column(src, header, cfg.time_column, "time")
     i_v = _column(src, header, cfg.speed_column, "speed")
     i_ch = [_column(src, header, m.column, "channel") for m in cfg.channels]
+    i_enc = [_column(src, header, e.column, f"encoder {e.joint!r}") for e in cfg.encoders]
 
-    used = [i_t, i_v, *i_ch]
+    used = [i_t, i_v, *i_ch, *i_enc]
     bad = ~np.isfinite(data[:, used])
     if bad.any():
         row, j = (int(x) for x in np.argwhere(bad)[0])
@@ -400,6 +590,8 @@ def convert_csv(
         n_block = round(cfg.block_s * fs)
         if n_block < 1:
             raise ConfigError(str(config_path), "block_s", cfg.block_s, f">= 1/{fs:g} s")
+    encoder = _encoder_messages(cfg, config_path, data, i_enc, t=t, fs=fs)
+    encoder_rate = fs / max(1, round(fs / cfg.encoder_rate_hz))
     starts = _blocks(t.size, n_block, cfg.keep_partial_block)
     if starts.size == 0:
         raise InputError(src, f"{t.size} samples", f">= block_samples ({n_block}) samples")
@@ -411,11 +603,20 @@ def convert_csv(
     acc = (data[:, i_ch] * scales).T.astype(np.float32)  # (channels, samples), m/s^2
     names = [m.name for m in cfg.channels]
 
+    rows, position, velocity = encoder
+    rows = rows[rows < int(stops[-1])]  # the rows converted
+    joints = [e.joint for e in cfg.encoders]
     with open_writer(out_path, storage) as bag:
         bag.add_topic(cfg.topic, AXLEBOX_TYPE, QOS_SAMPLES)
         bag.add_topic(cfg.speed_topic, TWIST_STAMPED_TYPE, QOS_SAMPLES)
+        if rows.size:
+            bag.add_topic(cfg.encoder_topic, JOINT_STATE_TYPE, QOS_SAMPLES)
+        j = 0
         for b, (i0, i1) in enumerate(zip(starts.tolist(), stops.tolist(), strict=True)):
             stamp = int(stamps[i0])
+            while j < rows.size and rows[j] <= i0:  # in receive order: encoders up to the block
+                _write_joint_state(bag, cfg, int(stamps[rows[j]]), joints, position, velocity, j)
+                j += 1
             block = make_axlebox_block(
                 names,
                 acc[:, i0:i1],
@@ -428,6 +629,8 @@ def convert_csv(
             bag.write(cfg.topic, stamp, serialize(block))
             speed = make_twist_stamped(stamp, float(mean_v[b]))
             bag.write(cfg.speed_topic, stamp, serialize(speed))
+        for k in range(j, rows.size):  # the last block's rows after its first
+            _write_joint_state(bag, cfg, int(stamps[rows[k]]), joints, position, velocity, k)
 
     return ConvertResult(
         path=Path(out_path),
@@ -437,4 +640,6 @@ def convert_csv(
         sample_rate_hz=float(fs),
         channels=tuple(names),
         duration_s=float(t[-1] - t[0]),
+        n_encoder=int(rows.size),
+        encoder_rate_hz=encoder_rate if rows.size else 0.0,
     )
