@@ -59,3 +59,24 @@ demo_bag:
     # Stamp of the first sample, ns since the epoch (2023-11-14T22:13:20Z): the bag does not
     # depend on the wall clock.
     start_ns: 1700000000000000000
+    # --- What a real vehicle adds (issue 11). The shipped bag is that of ideal sensors (all
+    # off below: nominal radii, the true speed, no encoder topic), so that its analysis shows
+    # the estimator alone; the values in the comments are plausible for a real locomotive.
+    # Rolling-radius offset of every axle, relative, in axle order: both wheels of axle N roll on
+    # r0 (1 + offset_N). Empty: all nominal (r0 = 0.625 m). # assumption: wheels are turned
+    # from 1250 mm to a last-cut diameter of about 1170 mm (-6.4 %) and the two bogies are
+    # often re-profiled at different times, so e.g. [-0.031, -0.029, 0.006, 0.009] (one bogie
+    # half worn, the other nearly new; within a bogie a few tenths of a per cent).
+    axle_radius_offsets: []
+    # Speed sensor of the vehicle (what the speed topic and every block's speed_mps carry):
+    # V (1 + bias + noise n), n standard normal, seeded. # assumption: a speed from a
+    # traction-motor or axle tacho is off by its own wheel's radius (a few per cent: 0.02);
+    # a radar/GNSS speed reads about 0.2 % RMS noise (0.002). 0 and 0: the true speed.
+    speed_signal_bias: 0.0
+    speed_signal_noise: 0.0
+    # Axle encoders: sensor_msgs/JointState on /polywear/vehicle/joint_states, joints
+    # axle1..axle4, angle quantised down to whole pulses. # assumption: pulse wheels of
+    # odometry and wheel-slide protection have 60-120 pulses per revolution (e.g. 90) and
+    # are read out at about 100 Hz. 0: no encoder topic.
+    encoder_pulses_per_revolution: 0
+    encoder_rate_hz: 100.0

@@ -37,19 +37,24 @@ def sample_bags(tmp_path_factory: pytest.TempPathFactory) -> dict[float, Path]:
     return out
 
 
-def _by_topic(path: Path) -> dict[str, list[bytes]]:
-    out: dict[str, list[bytes]] = {t: [] for t in TOPICS}
+def _by_topic(path: Path, topics: tuple[str, ...] = TOPICS) -> dict[str, list[bytes]]:
+    out: dict[str, list[bytes]] = {t: [] for t in topics}
     for message in iter_messages(path):
         out[message.topic].append(bytes(message.data))
     return out
 
 
-def _round_trip(
-    bag: Path, tmp: Path, env: dict[str, str], rate: float, storage: str = "mcap"
+def _round_trip(  # noqa: PLR0917 - test helper
+    bag: Path,
+    tmp: Path,
+    env: dict[str, str],
+    rate: float,
+    storage: str = "mcap",
+    topics: tuple[str, ...] = TOPICS,
 ) -> Path:
     out = tmp / f"recorded_{rate:g}_{storage}"
     log = tmp / f"record_{rate:g}.log"
-    recorder = start_polywear(["bag", "record", "-o", str(out), "-s", storage, *TOPICS], env, log)
+    recorder = start_polywear(["bag", "record", "-o", str(out), "-s", storage, *topics], env, log)
     try:
         wait_for_text(log, "recording", timeout=60)
         played = polywear(
@@ -96,3 +101,41 @@ def test_round_trip_sqlite3_storage(ros_env: dict[str, str], tmp_path: Path) -> 
     recorded = _round_trip(bag, tmp_path, ros_env, 5.0, storage="sqlite3")
     assert _by_topic(recorded) == _by_topic(bag)
     assert (recorded / "metadata.yaml").read_text().count("version: 9") == 1
+
+
+def test_round_trip_of_the_axle_encoders(ros_env: dict[str, str], tmp_path: Path) -> None:
+    """sensor_msgs/JointState on the encoder topic is replayed and recorded like the blocks."""
+    import numpy as np
+
+    from polywear_ros.io.bags import bag_info, open_writer
+    from polywear_ros.io.typestore import (
+        AXLEBOX_TYPE,
+        ENCODER_TOPIC,
+        JOINT_STATE_TYPE,
+        make_axlebox_block,
+        make_joint_state,
+        serialize,
+    )
+
+    bag = tmp_path / "encoders"
+    start = 1_700_000_000 * 10**9
+    rng = np.random.default_rng(3)
+    with open_writer(bag) as w:
+        w.add_topic(TOPICS[0], AXLEBOX_TYPE)
+        w.add_topic(ENCODER_TOPIC, JOINT_STATE_TYPE)
+        for k in range(200):  # 2 s of encoder reads at 100 Hz, a block every 0.1 s
+            stamp = start + k * 10_000_000
+            phi = np.floor(31.1 * k * 0.01 / 0.07) * 0.07 + np.array([0.0, 0.07])
+            w.write(
+                ENCODER_TOPIC,
+                stamp,
+                serialize(make_joint_state(stamp, ["axle1", "axle2"], phi, [31.0, 31.5])),
+            )
+            if k % 10 == 0:
+                block = make_axlebox_block(["axle1_left_z"], rng.normal(size=(1, 500)), 5e3, stamp)
+                w.write(TOPICS[0], stamp, serialize(block))
+    topics = (TOPICS[0], ENCODER_TOPIC)
+    recorded = _round_trip(bag, tmp_path, ros_env, 4.0, topics=topics)
+    assert _by_topic(recorded, topics) == _by_topic(bag, topics)
+    types = {t.name: t.msgtype for t in bag_info(recorded).topics}
+    assert types[ENCODER_TOPIC] == JOINT_STATE_TYPE
