@@ -30,8 +30,11 @@ restarts) later still receives the latest profile of every wheel.
 
 Measured mode (``mode: measured``): the node subscribes ``polywear_msgs/AxleBoxAcceleration`` on
 ``/polywear/axlebox/measured`` (and ``geometry_msgs/TwistStamped`` on ``/polywear/vehicle/speed``,
-whose ``twist.linear.x`` is the speed of a block whose ``speed_mps`` is NaN), maps the channels to
-wheels (``channel_map``, else ``axle<N>_<left|right>_z`` -> ``<N>L``/``<N>R``) and runs the
+whose ``twist.linear.x`` is the speed of a block whose ``speed_mps`` is NaN, and the axle
+encoders' ``sensor_msgs/JointState`` on ``/polywear/vehicle/joint_states``, handed to the
+pipeline's ``process_encoder``; a malformed one is an ERROR on ``polywear/oor_estimator/input``),
+maps the channels to wheels (``channel_map``, else ``axle<N>_<left|right>_z`` ->
+``<N>L``/``<N>R``) and runs the
 per-wheel chain of :class:`polywear_ros.programs.monitoring.pipeline.MonitorPipeline` (the same
 code as the monitor and ``polywear analyze``: sliding window of ``window_revolutions``
 revolutions split at gaps and rate changes, an estimate every ``hop_revolutions``, synchronous
