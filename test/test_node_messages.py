@@ -167,3 +167,29 @@ def test_stamps(ros_env: dict[str, str], seconds: float, sec: int, nanosec: int)
     msg = WearIncrement()
     msg.header.stamp = stamp
     assert stamp_s(msg) == pytest.approx(seconds, abs=1e-9)
+
+
+def test_joint_state_of_the_axle_encoders(ros_env: dict[str, str]) -> None:
+    from sensor_msgs.msg import JointState
+
+    from polywear_ros.io.typestore import make_joint_state, serialize
+    from polywear_ros.nodes.messages import joint_state_positions
+
+    msg = JointState()
+    msg.header.stamp.sec, msg.header.stamp.nanosec = 1_700_000_000, 250_000_000
+    msg.name = ["axle1", "axle2"]
+    msg.position = [12.5, 12.25]
+    msg.velocity = [31.0, 30.9]
+    names, stamp, position = joint_state_positions(_received(msg))
+    assert names == ["axle1", "axle2"]
+    assert stamp == pytest.approx(1_700_000_000.25)
+    np.testing.assert_array_equal(position, [12.5, 12.25])
+    # the bytes the type store writes into bags are the ones rclpy reads (demo bag, convert)
+    from rclpy.serialization import deserialize_message
+
+    raw = serialize(make_joint_state(5 * 10**9, ["axle3"], [1.5], [2.0]))
+    names, stamp, position = joint_state_positions(deserialize_message(raw, JointState))
+    assert (names, stamp, position.tolist()) == (["axle3"], 5.0, [1.5])
+    msg.position = [1.0]
+    with pytest.raises(InputError, match="one per joint name"):
+        joint_state_positions(_received(msg))
