@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 import monitor_synth as ms
 import numpy as np
@@ -320,13 +321,13 @@ def test_analyze_feeds_the_encoder_joint_states_in_receive_order(
     calls: list[tuple[str, float, object]] = []
 
     class Spy(MonitorPipeline):
-        def process_encoder(self, names, stamp_s, position_rad):  # type: ignore[no-untyped-def]
+        def process_encoder(self, names: Any, stamp_s: float, position_rad: Any) -> tuple[int, ...]:
             calls.append(("encoder", stamp_s, (tuple(names), np.array(position_rad))))
             return super().process_encoder(names, stamp_s, position_rad)
 
-        def process_block(self, channels, data, rate, t0, *args, **kwargs):  # type: ignore[no-untyped-def]
-            calls.append(("block", t0, None))
-            return super().process_block(channels, data, rate, t0, *args, **kwargs)
+        def process_block(self, *args: Any, **kwargs: Any) -> BlockResult:
+            calls.append(("block", args[3], None))  # (channels, data, rate, t0, ...)
+            return super().process_block(*args, **kwargs)
 
     config = MonitorConfig(frf_kind="analytic_sdof", window_revolutions=6, hop_revolutions=3)
     pipe = Spy(config)

@@ -20,7 +20,11 @@ from conftest import ROOT, polywear
 
 from polywear_ros.io.bags import bag_info, iter_messages
 from polywear_ros.io.typestore import decode_axlebox
-from polywear_ros.programs.studies.demo_data import load_demo_bag_config, write_demo_bag
+from polywear_ros.programs.studies.demo_data import (
+    DemoBagInfo,
+    load_demo_bag_config,
+    write_demo_bag,
+)
 
 BAG = ROOT / "data" / "demo_bag"
 CONFIG = ROOT / "config" / "demo.yaml"
@@ -112,7 +116,7 @@ PULSES = 90
 
 
 @pytest.fixture(scope="module")
-def real_vehicle(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, object]:
+def real_vehicle(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, DemoBagInfo]:
     from dataclasses import replace
 
     cfg = replace(
@@ -138,11 +142,11 @@ def _encoder(path: Path) -> tuple[np.ndarray, tuple[str, ...], np.ndarray, np.nd
     return stamps, names, np.stack([r[2] for r in rows]), np.stack([r[3] for r in rows])
 
 
-def test_worn_axles_roll_on_their_own_radius(real_vehicle: tuple[Path, object]) -> None:
+def test_worn_axles_roll_on_their_own_radius(real_vehicle: tuple[Path, DemoBagInfo]) -> None:
     path, info = real_vehicle
     r0, v = 0.625, 70 / 3.6  # config/locomotive.yaml wheelset.radius_m; the true speed
-    assert not info.contact_lost  # type: ignore[attr-defined]
-    assert info.radius_offsets == dict(zip((1, 2, 3, 4), OFFSETS, strict=True))  # type: ignore[attr-defined]
+    assert not info.contact_lost
+    assert info.radius_offsets == dict(zip((1, 2, 3, 4), OFFSETS, strict=True))
     # the hand formula: pure rolling on r0 (1 + offset) turns the axle at V / (r0 (1 + offset))
     stamps, names, pos, _ = _encoder(path)
     assert names == ("axle1", "axle2", "axle3", "axle4")
@@ -150,11 +154,11 @@ def test_worn_axles_roll_on_their_own_radius(real_vehicle: tuple[Path, object]) 
     for k, off in enumerate(OFFSETS):
         rate = np.polyfit(t, pos[:, k], 1)[0]
         assert rate == pytest.approx(v / (r0 * (1 + off)), rel=2e-4), (k + 1, rate)
-        eff = info.effective_radius_m[k + 1]  # type: ignore[attr-defined]
+        eff = info.effective_radius_m[k + 1]
         assert eff == pytest.approx(r0 * (1 + off), rel=1e-4)
     # the offset is not OOR: the true profiles stay mean-free with the configured run-out
     truth = json.loads((path / "truth.json").read_text())
-    for w, prof in info.profiles_m.items():  # type: ignore[attr-defined]
+    for w, prof in info.profiles_m.items():
         assert abs(float(np.mean(prof))) < 1e-12
         expected = 2.5e-4 if w in POLYGON else 2.0e-5
         assert truth["wheels"][w]["runout_m"] == pytest.approx(expected, rel=1e-9)
@@ -164,7 +168,7 @@ def test_worn_axles_roll_on_their_own_radius(real_vehicle: tuple[Path, object]) 
     )
 
 
-def test_encoder_is_quantised_to_whole_pulses(real_vehicle: tuple[Path, object]) -> None:
+def test_encoder_is_quantised_to_whole_pulses(real_vehicle: tuple[Path, DemoBagInfo]) -> None:
     path, info = real_vehicle
     stamps, _, pos, vel = _encoder(path)
     step = 2 * np.pi / PULSES
@@ -173,14 +177,14 @@ def test_encoder_is_quantised_to_whole_pulses(real_vehicle: tuple[Path, object])
     assert stamps[0] == blocks[0].stamp_ns
     np.testing.assert_array_equal(np.diff(stamps), 10_000_000)
     assert stamps[-1] >= blocks[-1].stamp_ns + 0.1e9
-    assert stamps.size == info.n_encoder == 301  # type: ignore[attr-defined]
+    assert stamps.size == info.n_encoder == 301
     counts = pos / step
     np.testing.assert_allclose(counts, np.round(counts), atol=1e-9)
     assert np.all(pos[0] == 0.0)
     # floor: the true angle (V t / the true effective radius) lies 0..1 step above the reads
     t = (stamps - stamps[0]) / 1e9
     for k in range(pos.shape[1]):
-        true = 70 / 3.6 * t / info.effective_radius_m[k + 1]  # type: ignore[attr-defined]
+        true = 70 / 3.6 * t / info.effective_radius_m[k + 1]
         above = true - pos[:, k]
         assert np.min(above) > -0.01 * step  # the true angle is not quite linear: 2e-4 rad
         assert np.max(above) < 1.01 * step
@@ -197,15 +201,15 @@ def test_encoder_is_quantised_to_whole_pulses(real_vehicle: tuple[Path, object])
     assert logs == sorted(logs)
 
 
-def test_speed_sensor_bias_and_noise(real_vehicle: tuple[Path, object]) -> None:
+def test_speed_sensor_bias_and_noise(real_vehicle: tuple[Path, DemoBagInfo]) -> None:
     from polywear_ros.io.typestore import TWIST_STAMPED_TYPE, deserialize
 
     path, info = real_vehicle
     v = 70 / 3.6
-    np.testing.assert_allclose(info.true_block_speed_mps, v, rtol=1e-9)  # type: ignore[attr-defined]
+    np.testing.assert_allclose(info.true_block_speed_mps, v, rtol=1e-9)
     blocks = _blocks(path)
     written = np.array([b.speed_mps for b in blocks])
-    np.testing.assert_array_equal(written, info.block_speed_mps)  # type: ignore[attr-defined]
+    np.testing.assert_array_equal(written, info.block_speed_mps)
     topic = np.array(
         [
             deserialize(m.data, TWIST_STAMPED_TYPE).twist.linear.x
