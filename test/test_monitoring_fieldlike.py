@@ -5,9 +5,9 @@ acquisition chain (:mod:`polywear_ros.programs.studies.demo_data`), with conditi
 is not told about:
 
 - every axle's true rolling radius differs from the nominal 0.625 m that the monitor assumes,
-  by -4 % .. +1 % (all four axles different; a worn wheel's constant radius deficit is put into
-  the model as the mean of both wheels' profiles, so the wheelset really rolls at
-  V / (r0 (1 + offset)));
+  by -4 % .. +1 % (all four axles different; the generator's ``axle_radius_offsets``, so the
+  wheelset really rolls at about V / (r0 (1 + offset)); the truth of the effective radius is the
+  simulation's own distance / rolling angle);
 - the speed the monitor gets is biased by -2 % .. +2 % and carries 0.2 % RMS noise (one value
   per 0.1 s block, as a TwistStamped or the block's own speed field would);
 - the polygon, its orders, the speeds (40-140 km/h) and the seeds are this file's own; none
@@ -42,6 +42,8 @@ from polywear_ros.programs.monitoring.pipeline import MonitorPipeline, WheelUpda
 from polywear_ros.programs.studies.demo_data import (
     DemoBagConfig,
     acquisition_chain,
+    axle_radius_offsets,
+    rolling_profiles,
     simulate_channels,
     wheel_profiles,
 )
@@ -92,6 +94,7 @@ class Record:
     channels: tuple[str, ...]
     data: npt.NDArray[np.float32]
     profiles: dict[str, FloatArray]  # the true OOR (mean-free)
+    effective_radius_m: dict[int, float]  # true distance / angle per axle (the simulation's)
 
 
 def _generate(model: Any, sc: Scenario) -> Record:
@@ -106,13 +109,16 @@ def _generate(model: Any, sc: Scenario) -> Record:
         polygon_runout_m=sc.runout_m,
         seed=sc.seed,
         track_seed=sc.seed + 1,
+        axle_radius_offsets=sc.radius_offsets,
     )
-    profiles = wheel_profiles(cfg, tuple(model.wheel_ids))
-    worn = {w: p + R_NOMINAL_M * sc.radius_offsets[int(w[:-1]) - 1] for w, p in profiles.items()}
-    channels, raw, lost = simulate_channels(cfg, model, worn, progress=False)
-    assert not lost, "contact lost in the generated run"
-    data = acquisition_chain(raw, cfg, np.random.default_rng([sc.seed, 1]))
-    return Record(sc, cfg, channels, data, profiles)
+    wheel_ids = tuple(model.wheel_ids)
+    profiles = wheel_profiles(cfg, wheel_ids)
+    offsets = axle_radius_offsets(cfg, wheel_ids)
+    worn = rolling_profiles(profiles, offsets, R_NOMINAL_M)
+    run = simulate_channels(cfg, model, worn, progress=False)
+    assert not run.contact_lost, "contact lost in the generated run"
+    data = acquisition_chain(run.data, cfg, np.random.default_rng([sc.seed, 1]))
+    return Record(sc, cfg, run.channels, data, profiles, run.effective_radius_m())
 
 
 def _feed(pipe: MonitorPipeline, rec: Record) -> None:
@@ -196,7 +202,7 @@ def test_effective_radius_within_half_a_per_mille_or_unknown(
     for wheel, upd in sorted(latest.items()):
         rot = upd.rotation
         assert rot is not None
-        truth = R_NOMINAL_M * (1.0 + sc.radius_offsets[int(wheel[:-1]) - 1])
+        truth = rec.effective_radius_m[int(wheel[:-1])]
         if math.isnan(rot.effective_radius_m):
             assert rot.source == "prior"
             assert rot.reason
@@ -212,9 +218,8 @@ def test_effective_radius_within_half_a_per_mille_or_unknown(
         )
         assert abs(err) <= RADIUS_TOL
         assert rot.distance_source == "sleeper passing"
-        # the reported uncertainty is honest: the error is within 4 sigma (a floor of 1e-5
-        # for the model's own creep and contact geometry, which the truth here leaves out)
-        assert abs(err) <= 4.0 * rot.effective_radius_std_m / truth + 1e-4
+        # the reported uncertainty is honest: the error is within 4 sigma
+        assert abs(err) <= 4.0 * rot.effective_radius_std_m / truth
         # the window's speed is the true one, not the biased signal
         assert rot.speed_mps == pytest.approx(sc.speed_kmh / 3.6, rel=1e-3)
     # the healthy wheels' small OOR (20 um) is enough for every axle here

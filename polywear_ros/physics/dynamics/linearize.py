@@ -25,7 +25,7 @@ import numpy as np
 import numpy.typing as npt
 
 from polywear_ros.core.errors import ModelError
-from polywear_ros.physics.dynamics.parameters import P_R0, P_V
+from polywear_ros.physics.dynamics.parameters import P_R0
 from polywear_ros.physics.dynamics.registry import DynamicsModel
 
 __all__ = ["LinearSystem", "evaluate", "frf", "linearize", "static_equilibrium"]
@@ -104,11 +104,27 @@ def static_equilibrium(
     """
     unknowns, residuals = model.equilibrium_unknowns()
     y = model.nominal_state(float(p[0]))
-    if oor is not None:
-        _spin_guess(model, p, y, oor)
     u, r = _newton(
         model, p, y, unknowns, residuals, y[unknowns].copy(), irr, oor, max_iterations, tolerance
     )
+    if not _converged(r, tolerance) and oor is not None:
+        # A rolling radius far from r0 (an axle of worn wheels, the OOR a constant of several
+        # mm) makes the start's pure rolling on r0 a saturated creepage: there the creep force
+        # no longer depends on the spin rate, the Jacobian's spin column vanishes and the
+        # least-squares steps run away. Start again from pure rolling on the contact radius.
+        y = _rolling_start(model, p, y, oor)
+        u, r = _newton(
+            model,
+            p,
+            y,
+            unknowns,
+            residuals,
+            y[unknowns].copy(),
+            irr,
+            oor,
+            max_iterations,
+            tolerance,
+        )
     if not _converged(r, tolerance) and (irr is not None or oor is not None):
         # Continuation: from the perfect track, scale the irregularity and OOR up in steps, each
         # solution the start of the next (a multi-axle vehicle on a rough track can leave the
@@ -150,21 +166,26 @@ def static_equilibrium(
 _G = 9.81  # residual scale (m/s^2)
 
 
-def _spin_guess(model: DynamicsModel, p: FloatArray, y: FloatArray, oor: FloatArray) -> None:
-    """Start each wheelset's spin rate at V / (r0 + mean OOR of its wheels at theta = 0).
+def _rolling_start(
+    model: DynamicsModel, p: FloatArray, y: FloatArray, oor: FloatArray
+) -> FloatArray:
+    """The start state with every spin rate that of pure rolling on r0 + dr(0).
 
-    Why: a wheel whose profile has a mean offset (a worn wheel of smaller rolling radius, as
-    the monitoring tests generate it) rolls at V / (r0 + offset); starting Newton at V / r0
-    puts the contact at a creepage of the offset's relative size (a few per cent), deep in the
-    saturated creep region where the Jacobian is nearly singular, and the search fails.
+    dr(0) is the mean OOR of the wheelset's two wheels at the start angle theta = 0 (midway
+    between the table's last and first points, value k at 2 pi (k + 1/2) / N). Only for models
+    with two wheels per spin rate (wheel 2 i and 2 i + 1 on spin rate i); else ``y`` unchanged.
     """
-    angles = np.asarray(model.rolling_angle_index, dtype=np.intp)
-    shift = int(model.spin_rate_indices[0]) - int(angles[0])  # velocities follow positions
-    at_zero = 0.5 * (oor[:, 0] + oor[:, -1])  # table cells centred at 2 pi (k + 1/2) / N
+    spins = np.asarray(model.spin_rate_indices, dtype=np.intp)
+    if oor.ndim != 2 or oor.shape[0] != 2 * spins.size:
+        return y
     r0 = float(p[P_R0])
-    for index in np.unique(angles):
-        wheels = np.flatnonzero(angles == index)
-        y[int(index) + shift] = float(p[P_V]) / (r0 + float(at_zero[wheels].mean()))
+    dr0 = 0.5 * (oor[:, 0] + oor[:, -1])
+    radius = r0 + 0.5 * (dr0[0::2] + dr0[1::2])
+    if not np.all(radius > 0.0):
+        return y
+    out = y.copy()
+    out[spins] = y[spins] * r0 / radius
+    return out
 
 
 def _converged(r: FloatArray, tolerance: float) -> bool:
