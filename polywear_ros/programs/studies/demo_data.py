@@ -875,7 +875,13 @@ def write_demo_bag(
     span = per * cfg.decimation  # simulation samples per block
     x_at = run.distance_m[: (n_blocks + 1) * span : span]
     true_block_v = np.diff(x_at) / (span / rate)
-    true_speed_v = true_v[[round((ns - start) / _NS_PER_S * rate) for ns in speed_ns]]
+    # V at the message stamps: the profile's own value (exact; the gradient of the sampled
+    # distance is one-sided at the run's ends), else the simulated speed
+    true_speed_v = (
+        np.array([cfg.speed_at((ns - start) / _NS_PER_S) for ns in speed_ns])
+        if cfg.speed_profile is not None
+        else true_v[[round((ns - start) / _NS_PER_S * rate) for ns in speed_ns]]
+    )
     bias, noise = cfg.speed_signal_bias, cfg.speed_signal_noise
     speed_v = true_speed_v * (
         1.0 + bias + noise * np.random.default_rng([cfg.seed, 2]).standard_normal(len(speed_ns))
