@@ -77,6 +77,18 @@ oor_estimator:
     # are off by 0.5-2 %; the sleeper-passing line is looked for within 1.5 times this, and
     # without it the effective radius carries this uncertainty.
     speed_signal_tolerance: 0.02
+    # A window whose speed changes by less than this calibrates the speed signal on the
+    # sleeper-passing line; while the speed changes more, the line's phase also drifts with
+    # the track's response (its group delay; measured on the locomotive model: a 1e-3 error
+    # braking at 0.7 m/s^2), so the last calibration is used. # assumption: 0.5 %, twice the
+    # spread a 0.2 % noisy speed signal shows in a steady window.
+    speed_steady_change: 0.005
+    # Group delay of the vehicle-track response, s: while the speed changes a line's phase
+    # lags its excitation by this, so a rotation found in the vibration (and the sleeper line's
+    # speed before any calibration) is uncertain by this times |dV/dt| / V (measured on the
+    # locomotive model: 1.3e-3 braking at 0.7 m/s^2 near 10 m/s). # assumption: 50 ms, a P2
+    # resonance of quality factor about 7 at 45 Hz.
+    response_group_delay_s: 0.05
     # Wheel-locked power over its noise needed to report a rotation, dB. # assumption: 10 dB,
     # the min_snr_db of an order; below it the rotation is unknown, never a guess.
     rotation_min_lock_db: 10.0

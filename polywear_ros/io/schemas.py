@@ -444,6 +444,26 @@ MONITOR: tuple[ParamSpec, ...] = (
         maximum=0.2,
     ),
     ParamSpec(
+        "speed_steady_change",
+        "float",
+        0.005,
+        "A window whose speed changes by less than this (relative) calibrates the speed signal "
+        "on the sleeper-passing line; windows with a larger change use the last calibration.",
+        minimum=0.0001,
+        maximum=0.5,
+    ),
+    ParamSpec(
+        "response_group_delay_s",
+        "float",
+        0.05,
+        "Largest group delay of the vehicle-track response (axle box per sleeper passing or per "
+        "OOR), s: while the speed changes, a line's phase lags its excitation by this, so the "
+        "rotation found in the vibration (and the sleeper line's speed, when no calibration is "
+        "held) carries an uncertainty of this times |dV/dt| / V.",
+        minimum=0.0,
+        maximum=1.0,
+    ),
+    ParamSpec(
         "rotation_min_lock_db",
         "float",
         10.0,
@@ -676,6 +696,8 @@ _MEASURED_MODE = (
     "rotation_source",
     "rotation_prior_tolerance",
     "speed_signal_tolerance",
+    "speed_steady_change",
+    "response_group_delay_s",
     "rotation_min_lock_db",
     "sleeper_spacing_m",
     "encoder_joint_map",

@@ -376,7 +376,8 @@ def simulate(  # noqa: PLR0917 - the documented signature
         seed: Recorded in the result (no random input in the model itself).
         allow_large_step: Accept dt_s > 1e-4 s (the caller has shown it stable and accurate).
         start_distance_m: Contact position at t = 0 (m).
-        initial_state: Start state instead of the equilibrium (tests, e.g. free vibration).
+        initial_state: Start state instead of the equilibrium (a run continued in chunks, tests);
+            the result's ``equilibrium`` is then this state when Newton finds none.
         speed_profile: A :class:`~polywear_ros.physics.dynamics.profile.SpeedProfile` V(t), t
             from the run's start, or None for the constant ``speed_mps``; ``speed_mps`` must then
             be its start speed.
@@ -405,8 +406,8 @@ def simulate(  # noqa: PLR0917 - the documented signature
     irr, x0, dx = track_table(irregularity)
     otab = oor_table(oor, model.wheel_ids)
     p = model.parameter_vector(speed, torque, crv, x0, dx, x_start)
-    equilibrium = static_equilibrium(model, p, irr=irr, oor=otab)
     if initial_state is None:
+        equilibrium = static_equilibrium(model, p, irr=irr, oor=otab)
         y0 = equilibrium.copy()
     else:
         y0 = np.asarray(initial_state, dtype=np.float64).copy()
@@ -414,6 +415,13 @@ def simulate(  # noqa: PLR0917 - the documented signature
             raise InputError(
                 "initial_state", initial_state, f"a finite state of shape ({model.n_state},)"
             )
+        # a run that goes on from a given state does not need the equilibrium; it is only
+        # reported (and the static loads read at it), so a start position where Newton does
+        # not converge (a worn wheel's start angle on a rough track) must not stop the run
+        try:
+            equilibrium = static_equilibrium(model, p, irr=irr, oor=otab)
+        except ModelError:
+            equilibrium = y0.copy()
     duration = distance / speed if profile is None else profile.time_at_distance(distance)
     plan = output_plan(duration, dt, rate)
     speeds: float | FloatArray = speed

@@ -52,6 +52,8 @@ class MonitorConfig:
     rotation_source: str = _DEFAULTS["rotation_source"]
     rotation_prior_tolerance: float = _DEFAULTS["rotation_prior_tolerance"]
     speed_signal_tolerance: float = _DEFAULTS["speed_signal_tolerance"]
+    speed_steady_change: float = _DEFAULTS["speed_steady_change"]
+    response_group_delay_s: float = _DEFAULTS["response_group_delay_s"]
     rotation_min_lock_db: float = _DEFAULTS["rotation_min_lock_db"]
     sleeper_spacing_m: float = _DEFAULTS["sleeper_spacing_m"]
     encoder_joint_map: tuple[str, ...] = _DEFAULTS["encoder_joint_map"]

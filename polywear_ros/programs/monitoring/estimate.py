@@ -516,10 +516,12 @@ def _frf_values(
     revolution_speeds: FloatArray,
     speed_points: int,
     width: int = 1,
-) -> ComplexArray:
-    """H at the orders, averaged over the revolutions' speeds.
+) -> tuple[ComplexArray, ComplexArray | None]:
+    """H at the orders: averaged over the revolutions' speeds, and per revolution.
 
-    Shape ``(m,)`` for one wheel (``width`` 1), ``(m, width, width)`` for a coupled group.
+    Shapes ``(m,)`` for one wheel (``width`` 1), ``(m, width, width)`` for a coupled group;
+    the per-revolution H has a leading axis of the revolutions, and is None when H is one for
+    the whole window (an array, or a speed that does not change by 0.1 %).
     """
     m = orders.size
     shape = (m,) if width == 1 else (m, width, width)
@@ -528,7 +530,7 @@ def _frf_values(
         h = np.asarray(frf_accel_per_oor, dtype=np.complex128)
         if h.shape != shape:
             raise InputError("frf_accel_per_oor", f"array of shape {h.shape}", what)
-        return h
+        return h, None
     v_lo, v_hi = float(revolution_speeds.min()), float(revolution_speeds.max())
     n_pts = 1 if (v_hi - v_lo) <= 1e-3 * v_hi else max(2, speed_points)
     speeds = np.array([0.5 * (v_lo + v_hi)]) if n_pts == 1 else np.linspace(v_lo, v_hi, n_pts)
@@ -548,13 +550,13 @@ def _frf_values(
             )
         table[i] = hv
     if speeds.size == 1:
-        return table[0]
-    # linear interpolation in speed for every revolution (real and imaginary parts), then mean
+        return table[0], None
+    # linear interpolation in speed for every revolution (real and imaginary parts)
     w = np.interp(revolution_speeds, speeds, np.arange(speeds.size, dtype=np.float64))
     i0 = np.clip(np.floor(w).astype(np.int64), 0, speeds.size - 2)
     f = (w - i0).reshape(-1, *([1] * len(shape)))
-    per_rev = table[i0] * (1.0 - f) + table[i0 + 1] * f
-    return np.asarray(per_rev.mean(axis=0), dtype=np.complex128)
+    per_rev = np.asarray(table[i0] * (1.0 - f) + table[i0 + 1] * f, dtype=np.complex128)
+    return np.asarray(per_rev.mean(axis=0), dtype=np.complex128), per_rev
 
 
 @dataclass(frozen=True)
@@ -657,24 +659,58 @@ def _floors(frf_floor_ratio: float, frf_floor_abs: float) -> tuple[float, float]
     return floor_ratio, floor_abs
 
 
-def _invert_single(
-    sp: _Spectra, ch: int, h: ComplexArray, floor_ratio: float, floor_abs: float
+def _invert_single(  # noqa: PLR0917
+    sp: _Spectra,
+    ch: int,
+    h: ComplexArray,
+    floor_ratio: float,
+    floor_abs: float,
+    h_rev: ComplexArray | None = None,
 ) -> tuple[ComplexArray, FloatArray, FloatArray, FloatArray, npt.NDArray[np.bool_]]:
-    """One wheel, dr = a / H: (coef, snr, snr_db, noise power of coef, frf_ok)."""
+    """One wheel, dr = a / H: (coef, snr, snr_db, noise power of coef, frf_ok).
+
+    With ``h_rev`` (H at each revolution's speed, shape (n_rev, m)) every revolution's order
+    coefficients are divided by their own H before the average, and the noise is the scatter
+    of the per-revolution dr (the speed changes in the window: |H| of an order can change by
+    several dB between its first and last revolution when its frequency crosses a resonance).
+    """
     mag = np.abs(h)
     finite = np.isfinite(h)
     peak = float(mag[finite].max()) if finite.any() else 0.0
     frf_ok = finite & (mag > max(floor_ratio * peak, floor_abs)) & (mag > 0.0)
     safe_h = np.where(frf_ok, h, 1.0)
-    coef = np.where(frf_ok, sp.acc[ch] / safe_h, 0.0).astype(np.complex128)
-    noise = sp.noise_var_mean[ch] / np.abs(safe_h) ** 2
-    return coef, sp.snr[ch], sp.snr_db[ch], noise, frf_ok
+    if h_rev is None:
+        coef = np.where(frf_ok, sp.acc[ch] / safe_h, 0.0).astype(np.complex128)
+        noise = sp.noise_var_mean[ch] / np.abs(safe_h) ** 2
+        return coef, sp.snr[ch], sp.snr_db[ch], noise, frf_ok
+    n = sp.n_rev
+    ok_rev = frf_ok & np.all(np.isfinite(h_rev[:n]) & (np.abs(h_rev[:n]) > 0.0), axis=0)
+    frf_ok = ok_rev
+    a_rev = sp.res[ch] + sp.acc[ch][None, :]  # (n_rev, m): every revolution's coefficients
+    dr_rev = np.where(frf_ok, a_rev / np.where(frf_ok, h_rev[:n], 1.0), 0.0)
+    coef = np.asarray(dr_rev.mean(axis=0), dtype=np.complex128)
+    noise_dr = np.sum(np.abs(dr_rev - coef) ** 2, axis=0) / ((n - 1) * n)
+    sig = np.clip(np.abs(coef) ** 2 - noise_dr, 0.0, None)
+    snr, snr_db = _snr(sig, noise_dr)
+    snr = np.where(frf_ok, snr, sp.snr[ch])
+    snr_db = np.where(frf_ok, snr_db, sp.snr_db[ch])
+    noise = np.where(frf_ok, noise_dr, sp.noise_var_mean[ch])
+    return coef, snr, snr_db, noise, frf_ok
 
 
-def _invert_coupled(
-    sp: _Spectra, chans: Sequence[int], h: ComplexArray, floor_ratio: float, floor_abs: float
+def _invert_coupled(  # noqa: PLR0917
+    sp: _Spectra,
+    chans: Sequence[int],
+    h: ComplexArray,
+    floor_ratio: float,
+    floor_abs: float,
+    h_rev: ComplexArray | None = None,
 ) -> list[tuple[ComplexArray, FloatArray, FloatArray, FloatArray, npt.NDArray[np.bool_]]]:
-    """[dr_j] = H^-1 [a_i] per order for the wheels of one axle (``h`` shape (mo, k, k))."""
+    """[dr_j] = H^-1 [a_i] per order for the wheels of one axle (``h`` shape (mo, k, k)).
+
+    With ``h_rev`` (shape (n_rev, mo, k, k)) each revolution is inverted through its own H
+    and the noise is the scatter of the per-revolution dr (as :func:`_invert_single`).
+    """
     k = len(chans)
     finite = np.all(np.isfinite(h), axis=(1, 2))
     sv = np.zeros((h.shape[0], k))
@@ -687,16 +723,29 @@ def _invert_coupled(
     eye = np.eye(k, dtype=np.complex128)
     safe_h = np.where(frf_ok[:, None, None], h, eye)
     idx = list(chans)
-    b = sp.acc[idx].T  # (mo, k)
-    coef = np.linalg.solve(safe_h, b[..., None])[..., 0].T  # (k, mo)
-    coef = np.where(frf_ok, coef, 0.0)
-    # noise: covariance of the mean's order coefficients over the channels (the residuals of
-    # the two axle boxes are correlated: the same track), mapped through H^-1
-    e = sp.res[idx]  # (k, n_rev, mo)
-    cov = np.einsum("iqo,jqo->oij", e, e.conj()) / ((sp.n_rev - 1) * sp.n_rev)
-    hinv = np.linalg.inv(safe_h)
-    cov_dr = np.einsum("oij,ojl,okl->oik", hinv, cov, hinv.conj())
-    noise_dr = np.clip(np.real(np.einsum("oii->io", cov_dr)), 0.0, None)  # (k, mo)
+    if h_rev is None:
+        b = sp.acc[idx].T  # (mo, k)
+        coef = np.linalg.solve(safe_h, b[..., None])[..., 0].T  # (k, mo)
+        coef = np.where(frf_ok, coef, 0.0)
+        # noise: covariance of the mean's order coefficients over the channels (the residuals
+        # of the two axle boxes are correlated: the same track), mapped through H^-1
+        e = sp.res[idx]  # (k, n_rev, mo)
+        cov = np.einsum("iqo,jqo->oij", e, e.conj()) / ((sp.n_rev - 1) * sp.n_rev)
+        hinv = np.linalg.inv(safe_h)
+        cov_dr = np.einsum("oij,ojl,okl->oik", hinv, cov, hinv.conj())
+        noise_dr = np.clip(np.real(np.einsum("oii->io", cov_dr)), 0.0, None)  # (k, mo)
+    else:
+        n = sp.n_rev
+        hr = h_rev[:n]
+        frf_ok = frf_ok & np.all(np.isfinite(hr), axis=(0, 2, 3))
+        safe_rev = np.where(frf_ok[None, :, None, None], hr, eye)
+        a_rev = sp.res[idx] + sp.acc[idx][:, None, :]  # (k, n_rev, mo)
+        b_rev = np.moveaxis(a_rev, 0, -1)  # (n_rev, mo, k)
+        dr_rev = np.linalg.solve(safe_rev, b_rev[..., None])[..., 0]  # (n_rev, mo, k)
+        dr_rev = np.where(frf_ok[None, :, None], dr_rev, 0.0)
+        coef = dr_rev.mean(axis=0).T  # (k, mo)
+        e_dr = dr_rev - dr_rev.mean(axis=0)
+        noise_dr = np.sum(np.abs(e_dr) ** 2, axis=0).T / ((n - 1) * n)  # (k, mo)
     out = []
     for j, ch in enumerate(chans):
         sig = np.clip(np.abs(coef[j]) ** 2 - noise_dr[j], 0.0, None)
@@ -842,22 +891,23 @@ def estimate_oor_groups(  # noqa: PLR0917 - the documented scipy.signal-like sig
             "groups", f"channel indices {seen}", f"every channel 0..{n_ch - 1} in exactly one group"
         )
     orders = np.arange(1, sp.mo + 1, dtype=np.float64)
-    h_cache: dict[tuple[int, int], ComplexArray] = {}
+    h_cache: dict[tuple[int, int], tuple[ComplexArray, ComplexArray | None]] = {}
     out: list[OorEstimate | None] = [None] * n_ch
     for chans, frf in groups:
         idx = [int(c) for c in chans]
         key = (id(frf), len(idx))
-        h = h_cache.get(key) if callable(frf) else None
-        if h is None:
-            h = _frf_values(frf, orders, sp.rev_speeds, frf_speed_points, len(idx))
+        cached = h_cache.get(key) if callable(frf) else None
+        if cached is None:
+            cached = _frf_values(frf, orders, sp.rev_speeds, frf_speed_points, len(idx))
             if callable(frf):
-                h_cache[key] = h
+                h_cache[key] = cached
+        h, h_rev = cached
         if len(idx) == 1:
-            inv = _invert_single(sp, idx[0], h, floor_ratio, floor_abs)
+            inv = _invert_single(sp, idx[0], h, floor_ratio, floor_abs, h_rev)
             out[idx[0]] = _make_estimate(sp, idx[0], inv, h, None, min_snr_db, grid_size)
             continue
         for j, (ch, inv_j) in enumerate(
-            zip(idx, _invert_coupled(sp, idx, h, floor_ratio, floor_abs), strict=True)
+            zip(idx, _invert_coupled(sp, idx, h, floor_ratio, floor_abs, h_rev), strict=True)
         ):
             cross = h[:, j, :].sum(axis=-1) - h[:, j, j]
             out[ch] = _make_estimate(sp, ch, inv_j, h[:, j, j], cross, min_snr_db, grid_size)
@@ -949,10 +999,12 @@ def estimate_oor(  # noqa: PLR0917 - the documented scipy.signal-like signature
     order use only the resolved orders (FRF above the floor and SNR >= ``min_snr_db``), so that
     noise amplified by a small |H| (the low orders: |H| ~ (2 pi f)^2) does not make a run-out.
 
-    With a callable FRF and a speed that varies in the window, H is evaluated at
-    ``frf_speed_points`` speeds spanning the revolution-mean speeds, interpolated to every
-    revolution's speed and averaged over the revolutions: the synchronous mean of a
-    quasi-stationary response is the revolution-average of H times dr.
+    With a callable FRF and a speed that varies in the window (by more than 0.1 %), H is
+    evaluated at ``frf_speed_points`` speeds spanning the revolution-mean speeds and
+    interpolated to every revolution's speed; every revolution's order coefficients are
+    divided by that revolution's H before the average (dr_O = mean_q a_qO / H(O, V_q)), and
+    the noise is the scatter of the per-revolution dr_qO over the revolutions, so nothing
+    assumes a constant speed. At one speed this is exactly a_O / H.
 
     Args:
         time_s: Sample times in s, shape ``(n,)``, strictly increasing, one sample rate.

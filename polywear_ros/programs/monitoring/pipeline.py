@@ -118,8 +118,11 @@ class AxleRotation:
             search).
         effective_radius_std_m: Its 1-sigma, m (the angle's and the distance's).
         distance_source: ``"sleeper passing"`` (the speed from the sleeper-passing line and
-            ``sleeper_spacing_m``) or ``"speed signal"`` (then within
-            ``speed_signal_tolerance``).
+            ``sleeper_spacing_m`` in this steady window), ``"sleeper passing (calibrated
+            before)"`` (the speed changes: the speed signal scaled by the calibration of the
+            last steady windows), ``"sleeper passing (speed changing)"`` (no calibration yet:
+            the line's speed, with the group-delay bound ``response_group_delay_s`` in its
+            uncertainty) or ``"speed signal"`` (then within ``speed_signal_tolerance``).
         speed_mps: Mean speed of the window, m/s (the speed signal corrected by the
             sleeper-passing line when found).
         speed_min_mps: Lowest speed in the window, m/s.
@@ -127,6 +130,8 @@ class AxleRotation:
         rate_scale: Angle rate over speed signal / nominal radius (NaN unless search).
         lock_db: SNR of the strongest tracked order (search), dB (NaN otherwise).
         reason: Why the rotation is unknown ("" when known).
+        window_start_s: Time of the window's first sample, s (the blocks' clock).
+        window_end_s: Time of its last sample, s.
     """
 
     source: str
@@ -140,6 +145,8 @@ class AxleRotation:
     rate_scale: float = math.nan
     lock_db: float = math.nan
     reason: str = ""
+    window_start_s: float = math.nan
+    window_end_s: float = math.nan
 
 
 @dataclass(frozen=True)
@@ -239,6 +246,10 @@ class MonitorPipeline:
         self._axle_frfs: dict[tuple[str, ...], FrfFunction | None] = {}
         self._history: dict[str, list[tuple[float, float]]] = {}
         self.latest: dict[str, WheelUpdate] = {}
+        # (V_true / V_signal, its relative 1-sigma) from the last steady windows
+        self._speed_calibration: tuple[float, float] | None = None
+        # running mean of the speed signal's relative scatter squared over the windows
+        self._speed_scatter_var: float | None = None
         self.encoder_map = EncoderMap.parse(config.encoder_joint_map)
         self.encoders = EncoderBuffer(config.encoder_max_gap_s)
 
@@ -448,7 +459,16 @@ class MonitorPipeline:
         w0 = members[0]
         time, _, speeds, centres, _, _ = w0.arrays()
         r_nom = w0.spec.radius_m
-        phi_p, v_smooth = prior_angle(time, speeds, centres, r_nom)
+        # the blocks are contiguous: each ends where the next starts, its centre midway
+        ends = np.empty(centres.size)
+        start = 0.0
+        for b, centre in enumerate(centres):
+            ends[b] = 2.0 * centre - start
+            start = ends[b]
+        span = np.diff(np.concatenate(([0.0], ends)))
+        # the signal's distance from the first to the last sample ((n - 1) / n of the blocks')
+        signal_distance = float(np.sum(np.asarray(speeds) * span)) * (time.size - 1) / time.size
+        phi_p, v_smooth = prior_angle(time, speeds, centres, r_nom, distance_m=signal_distance)
         axles: dict[str, list[int]] = {}
         for i, w in enumerate(members):
             parsed = parse_wheel_id(w.spec.wheel_id)
@@ -473,12 +493,50 @@ class MonitorPipeline:
                 speed_tolerance=1.5 * c.speed_signal_tolerance,
                 min_lock_db=c.rotation_min_lock_db,
             )
-        if track.found:
+        v_mean = float(v_smooth.mean())
+        change = float(v_smooth.max() - v_smooth.min()) / v_mean
+        # |dV/dt| / V over the window: a line's phase lags its excitation by the response's group
+        # delay, so while the speed changes a rate read from the vibration is off by up to
+        # response_group_delay_s times this
+        rate = abs(float(v_smooth[-1] - v_smooth[0])) / (float(time[-1] - time[0]) * v_mean)
+        lag_rel = c.response_group_delay_s * rate
+        # relative noise of the speed signal's mean over the window: the values' scatter (from
+        # their successive differences, std / sqrt 2: a smooth trend does not enter, and a
+        # smoothing curve would absorb part of the noise) over the square root of their number
+        # A window holds a few tens of values, so its own scatter is itself uncertain by some
+        # 15-30 %: the larger of it and the running mean over the windows is used.
+        v_arr = np.asarray(speeds, dtype=np.float64)
+        scatter = float(np.std(np.diff(v_arr))) / math.sqrt(2.0) / v_mean if v_arr.size > 2 else 0.0
+        run_var = self._speed_scatter_var
+        run_var = scatter**2 if run_var is None else 0.8 * run_var + 0.2 * scatter**2
+        self._speed_scatter_var = run_var
+        signal_noise = max(scatter, math.sqrt(run_var)) / math.sqrt(max(1, v_arr.size))
+        steady = change < c.speed_steady_change
+        held = self._speed_calibration
+        if track.found and steady:
+            # calibrate: the running mean of the steady windows' speed-signal error
+            if held is None:
+                held = (track.scale, track.scale_std / track.scale)
+            else:
+                held = (0.7 * held[0] + 0.3 * track.scale, track.scale_std / track.scale)
+            self._speed_calibration = held
             c_v, c_v_rel = track.scale, track.scale_std / track.scale
             distance_source = "sleeper passing"
+        elif held is not None and (track.found or c.sleeper_spacing_m > 0.0):
+            # the speed changes: the line drifts with the track's response, the signal's
+            # error does not (a scale factor): the last calibration holds, and the distance is
+            # the calibrated signal's integral, as noisy as the signal's mean over the window
+            c_v, c_v_rel = held[0], math.hypot(held[1], signal_noise)
+            distance_source = "sleeper passing (calibrated before)"
+        elif track.found:
+            # the speed changes and nothing is held: the line's speed with the group-delay bound
+            c_v = track.scale
+            c_v_rel = math.hypot(track.scale_std / track.scale, lag_rel)
+            distance_source = "sleeper passing (speed changing)"
         else:
             # a uniform error within +- tolerance: sigma = tolerance / sqrt(3)
-            c_v, c_v_rel = 1.0, c.speed_signal_tolerance / math.sqrt(3.0)
+            c_v = 1.0
+            c_v_rel = math.hypot(c.speed_signal_tolerance / math.sqrt(3.0), signal_noise)
             distance_source = "speed signal"
         v = c_v * v_smooth
         speed = (float(v.mean()), float(v.min()), float(v.max()))
@@ -499,10 +557,11 @@ class MonitorPipeline:
                     idx,
                     track_lines=(track.line_order,) if track.found else (),
                     min_lock_db=c.rotation_min_lock_db,
+                    other_axles=tuple(v for k, v in axles.items() if k != axle),
                 )
                 if fit.locked:
                     angle, source = np.asarray(fit.angle_rad), "search"
-                    rel_std = fit.rate_scale_std / fit.rate_scale
+                    rel_std = math.hypot(fit.rate_scale_std / fit.rate_scale, lag_rel)
                     scale, lock, reason = fit.rate_scale, fit.lock_db, ""
                 else:
                     reason = "; ".join(x for x in (reason, fit.reason) if x)
@@ -540,6 +599,8 @@ class MonitorPipeline:
                 scale,
                 lock,
                 reason,
+                float(t_abs[0]),
+                float(t_abs[-1]),
             )
             for i in axles[axle]:
                 rotations[members[i].spec.channel] = rot

@@ -57,6 +57,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 import numpy.typing as npt
+from scipy.interpolate import make_smoothing_spline
 
 from polywear_ros.core.arrays import readonly_array
 from polywear_ros.core.errors import InputError
@@ -69,6 +70,7 @@ FloatArray = npt.NDArray[np.float64]
 ComplexArray = npt.NDArray[np.complex128]
 
 _TWO_PI = 2.0 * math.pi
+_SPLINE_MIN_POINTS = 8  # speed values for the smoothing spline (else a polynomial)
 _PAD = 4  # zero padding of the prior-order spectrum
 _SEARCH_M = 128  # angle-domain points per prior revolution for the search (orders <= 45)
 _STEP_FRACTION = 0.5  # candidate step: half a padded bin at the highest order
@@ -133,6 +135,8 @@ def prior_angle(
     speed_mps: npt.ArrayLike,
     speed_time_s: npt.ArrayLike,
     radius_m: float,
+    *,
+    distance_m: float | None = None,
 ) -> tuple[FloatArray, FloatArray]:
     """Prior rolling angle from a smoothed speed signal (module docstring, step 1).
 
@@ -145,6 +149,10 @@ def prior_angle(
         speed_mps: Speed values, m/s (> 0), shape ``(m,)``.
         speed_time_s: Their times, s, shape ``(m,)``.
         radius_m: Nominal rolling radius, m.
+        distance_m: The speed signal's own distance over ``time_s`` (the block speeds times
+            the block durations), m: the prior angle is scaled to it, so that its total is the
+            signal's distance exactly (a smoothing curve's integral differs from the mean of
+            the values, most at the window's ends); None: the smoothed curve's integral.
 
     Returns:
         ``(phi_p, speed_smooth)``: the prior angle at ``time_s`` (rad, 0 at the first sample)
@@ -159,16 +167,29 @@ def prior_angle(
     if ts.shape != v.shape:
         raise InputError("speed_time_s", f"shape {ts.shape}", f"the shape of speed_mps {v.shape}")
     r = positive_float("radius_m", radius_m)
-    degree = min(2, v.size - 1)
-    if degree == 0 or np.ptp(ts) <= 0.0:
-        poly = np.polynomial.Polynomial([float(v.mean())])
+    if v.size >= _SPLINE_MIN_POINTS and np.all(np.diff(ts) > 0.0):
+        # a cubic smoothing spline, its smoothing chosen by generalized cross-validation
+        # (scipy make_smoothing_spline): it follows the kink where a brake or a ramp starts,
+        # which a polynomial over the window rounds off
+        spline = make_smoothing_spline(ts, v)
+        integral = spline.antiderivative()
+        smooth = spline(t)
+        phi = (integral(t) - integral(t[0])) / r
     else:
-        poly = np.polynomial.Polynomial.fit(ts, v, degree).convert()
-    smooth = poly(t)
+        degree = min(2, v.size - 1)
+        if degree == 0 or np.ptp(ts) <= 0.0:
+            poly = np.polynomial.Polynomial([float(v.mean())])
+        else:
+            poly = np.polynomial.Polynomial.fit(ts, v, degree).convert()
+        smooth = poly(t)
+        integral_p = poly.integ()
+        phi = (integral_p(t) - integral_p(t[0])) / r
     if np.any(smooth <= 0.0):
         raise InputError("speed_mps", "a smoothed speed <= 0 in the window", "speeds > 0 m/s")
-    integral = poly.integ()
-    phi = (integral(t) - integral(t[0])) / r
+    if distance_m is not None:
+        d = positive_float("distance_m", distance_m)
+        if phi[-1] > 0.0:
+            phi = phi * (d / radius_m / float(phi[-1]))
     return np.asarray(phi, dtype=np.float64), np.asarray(smooth, dtype=np.float64)
 
 
@@ -321,6 +342,21 @@ def _revolution_coefficients(
     return coef, np.asarray(centres, dtype=np.float64)
 
 
+@dataclass(frozen=True)
+class _Tracked:
+    """Result of :func:`_track`: theta(u) = span (k (u + 1/2) + g u^2 + h u^3)."""
+
+    k: float
+    g: float
+    h: float
+    mean_rate: float  # total angle / span = k + h / 4 (u from -1/2 to 1/2)
+    mean_rate_std: float
+    lock_db: float
+
+    def theta(self, span: float, u: FloatArray) -> FloatArray:
+        return span * (self.k * (u + 0.5) + self.g * u**2 + self.h * u**3)
+
+
 def _track(  # noqa: PLR0917 - private, positional like the kernels
     spec: _PriorSpectrum,
     phi_grid: FloatArray,
@@ -328,23 +364,32 @@ def _track(  # noqa: PLR0917 - private, positional like the kernels
     orders: FloatArray,
     first_weights: FloatArray,
     segment_turns: float = 2.0,
-) -> tuple[float, float, float, float, FloatArray]:
+) -> _Tracked:
     """Phase tracking passes (module docstring, step 5).
+
+    The angle model is theta(u) = span (k (u + 1/2) + g u^2 + h u^3) with u = phi_p / span -
+    1/2: the linear term is the rate, the quadratic one a rate change over the window, the
+    cubic one what the prior's shape gets wrong (the speed signal's polynomial fits its
+    noise: without the cubic term a braking window's mean rate was off by up to 1e-3). The
+    reported mean rate is the total angle over the span, k + h / 4.
 
     The first pass weights the orders by ``first_weights`` (their whitened level at the comb's
     peak: k may still be off by a bin there, which drifts a high order's phase by a radian or
     two over the window and hides its coherence); later passes by each order's per-turn
     coherence.
 
-    Returns ``(k, k_std, g, lock_db, snr_db per order)``; phi_grid is the grid's phi_p from 0.
+    Returns:
+        :class:`_Tracked` (``mean_rate_std`` inf when no pass could fit).
     """
     span = float(phi_grid[-1] - phi_grid[0])
     u_grid = (phi_grid - phi_grid[0]) / span - 0.5
-    g = 0.0
-    k_std = math.inf
-    snr_db = np.full(orders.size, -np.inf)
+    coef_shape = np.array([k, 0.0, 0.0])  # k, g, h
+    cov = np.full((3, 3), np.inf)
+    lock_db = -math.inf
     for n_pass in range(_PASSES):
-        theta = k * phi_grid + span * g * u_grid**2
+        theta = span * (
+            coef_shape[0] * (u_grid + 0.5) + coef_shape[1] * u_grid**2 + coef_shape[2] * u_grid**3
+        )
         coef, u = _revolution_coefficients(
             spec.angle_signal, theta, orders, segment_turns=segment_turns
         )
@@ -354,15 +399,15 @@ def _track(  # noqa: PLR0917 - private, positional like the kernels
         c = np.moveaxis(coef, 0, 1).reshape(coef.shape[1], n_ch * orders.size)
         o_all = np.tile(orders, n_ch)
         q = c.shape[0]
-        if q < 4:
+        if q < 6:
             break
-        # hop one turn, two-turn segments: neighbours share half their samples; the variance of
-        # the mean is about 1.5x that of independent segments (Hann, 50 % overlap)
+        # segments half a segment apart share half their samples: the variance of the mean is
+        # about 1.5x that of independent segments (Hann, 50 % overlap)
         mean = c.mean(axis=0)
         var = np.sum(np.abs(c - mean) ** 2, axis=0) / (q - 1)
         snr = np.abs(mean) ** 2 / np.maximum(1.5 * var / q, 1e-300)
-        snr_db = 10.0 * np.log10(np.maximum(snr, 1e-30)).reshape(n_ch, orders.size).max(axis=0)
-        # per-revolution phase SNR of each order: |mean|^2 / var; phase variance ~ 1 / (2 SNR)
+        lock_db = float(10.0 * np.log10(max(float(snr.max()), 1e-30)))
+        # per-segment phase SNR of each order: |mean|^2 / var; phase variance ~ 1 / (2 SNR)
         rev_snr = np.abs(mean) ** 2 / np.maximum(var, 1e-300)
         if n_pass == 0:
             w_all = np.tile(np.asarray(first_weights, dtype=np.float64), n_ch)
@@ -375,29 +420,29 @@ def _track(  # noqa: PLR0917 - private, positional like the kernels
         ph = np.unwrap(np.angle(c[:, use] * np.conj(mean[use])), axis=0)  # (q, n_use)
         o = o_all[use]
         w = w_all[use]
-        # ph[q, j] = a_j + o_j (e1 u_q + e2 u_q^2): remove the per-order intercept
-        a1 = o[None, :] * (u[:, None] - u.mean())
-        a2 = o[None, :] * (u[:, None] ** 2 - np.mean(u**2))
+        # ph[q, j] = a_j + o_j (e1 u_q + e2 u_q^2 + e3 u_q^3): the per-order intercept removed
+        cols = [o[None, :] * (u[:, None] ** p - np.mean(u**p)) for p in (1, 2, 3)]
         y = ph - ph.mean(axis=0)
         sw = np.sqrt(np.broadcast_to(w, y.shape)).ravel()
-        design = np.stack([a1.ravel(), a2.ravel()], axis=1) * sw[:, None]
+        design = np.stack([col.ravel() for col in cols], axis=1) * sw[:, None]
         rhs = y.ravel() * sw
         sol, *_ = np.linalg.lstsq(design, rhs, rcond=None)
         resid = rhs - design @ sol
-        dof = max(1, rhs.size - 2 - o.size)
+        dof = max(1, rhs.size - 3 - o.size)
         chi2 = float(resid @ resid) / dof
-        cov = np.linalg.pinv(design.T @ design) * max(chi2, 1.0)
-        e1, e2 = float(sol[0]), float(sol[1])
-        k += e1 / span
-        g += e2 / span
-        k_std = math.sqrt(max(float(cov[0, 0]), 0.0)) / span
-        g_std = math.sqrt(max(float(cov[1, 1]), 0.0)) / span
+        cov = np.linalg.pinv(design.T @ design) * max(chi2, 1.0) / span**2
+        step = np.asarray(sol, dtype=np.float64) / span
+        coef_shape = coef_shape + step
+        std = np.sqrt(np.maximum(np.diag(cov), 0.0))
         # converged: the last step is well inside the uncertainty (the next pass would only
         # re-read the same phases)
-        if n_pass > 0 and abs(e1) / span < 0.1 * k_std and abs(e2) / span < 0.1 * g_std:
+        if n_pass > 0 and np.all(np.abs(step) < 0.1 * std):
             break
-    lock_db = float(np.max(snr_db)) if snr_db.size else -math.inf
-    return k, k_std, g, lock_db, snr_db
+    k_, g_, h_ = (float(x) for x in coef_shape)
+    # the mean rate k + h / 4 and its variance through the covariance
+    j = np.array([1.0, 0.0, 0.25])
+    var_mean = float(j @ cov @ j) if np.all(np.isfinite(cov)) else math.inf
+    return _Tracked(k_, g_, h_, k_ + h_ / 4.0, math.sqrt(max(var_mean, 0.0)), lock_db)
 
 
 def _notch(nu: FloatArray, lines: tuple[float, ...]) -> npt.NDArray[np.bool_]:
@@ -555,9 +600,8 @@ class RotationSearch:
             spec.angle_signal[idx], spec.grid_rad, spec.whitened[idx], per, spec.n_rev
         )
         # segments of two wheel revolutions (2 nu sleeper periods), as for the wheel orders
-        k, k_std, _, lock_db, _ = _track(
-            sub, self._grid, nu, np.ones(1), np.ones(1), segment_turns=2.0 * nu
-        )
+        tracked = _track(sub, self._grid, nu, np.ones(1), np.ones(1), segment_turns=2.0 * nu)
+        k, k_std, lock_db = tracked.mean_rate, tracked.mean_rate_std, tracked.lock_db
         if not (math.isfinite(k) and math.isfinite(k_std) and lock_db >= min_lock_db):
             return TrackSpeed(
                 False, 1.0, math.nan, math.nan, level_db, "sleeper line not trackable"
@@ -574,14 +618,23 @@ class RotationSearch:
         *,
         track_lines: tuple[float, ...] = (),
         min_lock_db: float = 10.0,
+        other_axles: tuple[npt.ArrayLike, ...] = (),
     ) -> RotationFit:
         """One axle's rotation from its channels (module docstring, steps 4-6).
+
+        Lines that stand higher on another axle's channels than on this axle's are that
+        axle's wheels seen through the bogie frame, not this axle's: they are set to the
+        background before the comb search. Why: a polygonal axle's orders reach the other axle
+        of its bogie well above a healthy wheel's own orders (measured on the locomotive model:
+        a healthy axle locked onto its bogie neighbour's 0.24 mm polygon, 0.2 % away in rate,
+        without this); a wheel's own orders are strongest in its own axle box.
 
         Args:
             channels: Indices of the axle's channels (both wheels' axle boxes).
             track_lines: Prior orders of lines that are not the wheel's (the sleeper-passing
                 line of :meth:`track_speed`); they and their harmonics are left out.
             min_lock_db: SNR the strongest order's synchronous mean needs, dB.
+            other_axles: The channel indices of each other axle of the vehicle.
 
         Returns:
             :class:`RotationFit`.
@@ -605,6 +658,13 @@ class RotationSearch:
         per = spec.bins_per_order
         tol = self.tolerance
         w = spec.whitened[idx].mean(axis=0)  # the axle's channels count alike
+        if other_axles:
+            elsewhere = np.max(
+                [spec.whitened[np.atleast_1d(np.asarray(o, dtype=np.int64))].mean(axis=0)
+                 for o in other_axles],
+                axis=0,
+            )  # fmt: skip
+            w = np.where(w < elsewhere, 1.0, w)
         orders = np.arange(1, self.max_order + 1, dtype=np.float64)
         step = _STEP_FRACTION / (per * self.max_order)
         ks = np.arange(1.0 - tol, 1.0 + tol + step / 2, step)
@@ -623,7 +683,8 @@ class RotationSearch:
         strong = np.sort(strong[np.argsort(level[strong])[::-1][:_MAX_TRACKED]])
         used = orders[strong]
         sub = _PriorSpectrum(spec.angle_signal[idx], spec.grid_rad, spec.whitened[idx], per, 0)
-        k, k_std, g, lock_db, _ = _track(sub, self._grid, k0, used, vals[best][strong])
+        tracked = _track(sub, self._grid, k0, used, vals[best][strong])
+        k, k_std, lock_db = tracked.mean_rate, tracked.mean_rate_std, tracked.lock_db
         if not (math.isfinite(k) and math.isfinite(k_std)):
             return unknown(f"the orders found at k = {k0:.5f} are not phase-coherent")
         # the highest tracked order must stay inside its Hann main lobe (+- 2 / n_rev orders)
@@ -634,17 +695,22 @@ class RotationSearch:
                 f"the strongest order's synchronous mean stands {lock_db:.1f} dB over its "
                 f"noise (at least {min_lock_db:g} dB needed)"
             )
-        # the found angle at the samples: theta = k phi_p + Phi g u^2 over the grid's span
+        # the found angle at the samples (the model over the grid's span, extended to the
+        # few samples before the first and after the last grid point)
         span = float(self._grid[-1])
         u = (prior - (spec.grid_rad[0] - self._phi0)) / span - 0.5
-        theta = k * prior + span * g * u**2
+        theta = tracked.theta(span, u)
         theta -= theta[0]
+        if not np.all(np.diff(theta) > 0.0):
+            return unknown("the tracked angle does not increase")
+        # rate change over the window: d theta / du at u = +-1/2, relative to the mean
+        rate = lambda x: tracked.k + 2.0 * tracked.g * x + 3.0 * tracked.h * x**2  # noqa: E731
         return RotationFit(
             True,
             readonly_array(theta, None),
             k,
             k_std,
-            2.0 * g / k,
+            (rate(0.5) - rate(-0.5)) / k,
             lock_db,
             tuple(int(o) for o in used),
         )
