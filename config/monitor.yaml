@@ -80,6 +80,15 @@ monitor:
     # from the effects study (seed 5.4.4); empty: the depot limit alone.
     limits_file: ""
     limits_interpolation: linear
+    # Sensor faults of the channels (docs/decisions.md D24): clipped, dropped-out, frozen and
+    # dead blocks are left out (the window restarts), few spikes are interpolated, a channel
+    # with a wrong gain or polarity gives no alert until it recovers; a frozen or dead
+    # channel's wheel is STALE.
+    fault_detection: true
+    # Range of the accelerometers, m/s^2 (a sample at 99.9 % of it is clipped); 0: unknown,
+    # clipping is found from flat tops alone. # assumption: unknown in general; axle-box
+    # sensors are typically +-500 or +-1000 m/s^2 (50-100 g).
+    sensor_range_mps2: 0.0
     # STALE after this long without data of a wheel, s. # assumption: a minute covers a stop at
     # a station without raising STALE at every halt shorter than that.
     stale_timeout_s: 60.0

@@ -568,6 +568,23 @@ MONITOR: tuple[ParamSpec, ...] = (
         choices=("linear", "nearest"),
     ),
     ParamSpec(
+        "fault_detection",
+        "bool",
+        True,
+        "Check every channel's block for sensor faults (clipping, dropout, spikes, frozen, "
+        "dead, wrong gain or polarity) before the windows; faulty data are repaired or left "
+        "out (polywear_ros.programs.monitoring.faults).",
+    ),
+    ParamSpec(
+        "sensor_range_mps2",
+        "float",
+        0.0,
+        "Measuring range of the axle-box accelerometers, m/s^2 (a sample at it is clipped); "
+        "0: unknown, flat tops only.",
+        minimum=0.0,
+        maximum=1.0e6,
+    ),
+    ParamSpec(
         "stale_timeout_s",
         "float",
         60.0,

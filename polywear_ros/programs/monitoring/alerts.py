@@ -14,7 +14,9 @@ by less than that band therefore raises once and never flaps.
 
 STALE. :meth:`AlertStateMachine.check_stale` turns a wheel STALE when no data came for
 ``stale_timeout_s`` (data: an update, or :meth:`AlertStateMachine.touch` for a block that gives
-no estimate yet); the next data update leaves STALE (the hysteresis level is remembered).
+no estimate yet); :meth:`AlertStateMachine.mark_stale` at once, with a reason (a frozen or dead
+sensor, :mod:`~polywear_ros.programs.monitoring.faults`); the next data update leaves STALE (the
+hysteresis level is remembered).
 
 Persistence. :class:`AlertLog` appends every alert as one JSON line (flush and fsync per line,
 so a killed node loses nothing that was reported) and reloads the last alert of every wheel on
@@ -327,15 +329,42 @@ class AlertStateMachine:
         silent = now - self._last_data_time
         if silent < self.stale_timeout_s:
             return None
+        return self._stale(
+            now,
+            f"no data for {silent:.1f} s (timeout {self.stale_timeout_s:g} s); last level "
+            f"{AlertLevel(self._data_level).name}",
+        )
+
+    def mark_stale(self, time_s: float, reason: str) -> Alert | None:
+        """Turn STALE now, with a reason (a sensor fault: the wheel's data are not usable).
+
+        Unlike :meth:`check_stale` this does not wait for ``stale_timeout_s``; the wheel leaves
+        STALE at its next data update, as after a timeout.
+
+        Args:
+            time_s: The current time, s.
+            reason: Why (e.g. the channel's fault); the last data level is appended.
+
+        Returns:
+            The STALE alert when the wheel just became STALE, else None (it already was).
+
+        Raises:
+            InputError: If ``time_s`` is not finite.
+        """
+        now = float(time_s)
+        if not math.isfinite(now):
+            raise InputError("time_s", time_s, "a finite time in s")
+        if self._level == AlertLevel.STALE:
+            return None
+        return self._stale(now, f"{reason}; last level {AlertLevel(self._data_level).name}")
+
+    def _stale(self, now: float, reason: str) -> Alert:
         last = self._last
         self._level = int(AlertLevel.STALE)
         alert = Alert(
             wheel_id=self.wheel_id,
             level=int(AlertLevel.STALE),
-            reason=(
-                f"no data for {silent:.1f} s (timeout {self.stale_timeout_s:g} s); last level "
-                f"{AlertLevel(self._data_level).name}"
-            ),
+            reason=reason,
             time_s=now,
             runout_m=last.runout_m if last else math.nan,
             runout_limit_m=last.runout_limit_m if last else math.nan,
@@ -526,6 +555,20 @@ class AlertTracker:
             time_s: Time of the data, s.
         """
         self.machine(wheel_id).touch(time_s)
+
+    def mark_stale(self, wheel_id: str, time_s: float, reason: str) -> Alert | None:
+        """:meth:`AlertStateMachine.mark_stale` of one wheel (a sensor fault), logged.
+
+        Args:
+            wheel_id: The wheel.
+            time_s: The current time, s.
+            reason: Why.
+
+        Returns:
+            The STALE alert when the wheel just became STALE, else None.
+        """
+        a = self.machine(wheel_id).mark_stale(time_s, reason)
+        return None if a is None else self._emit(a)
 
     def check_stale(self, now_s: float) -> list[Alert]:
         """:meth:`AlertStateMachine.check_stale` of every wheel; the new STALE alerts, logged.

@@ -68,6 +68,8 @@ class MonitorConfig:
     hysteresis: float = _DEFAULTS["hysteresis"]
     limits_file: str = _DEFAULTS["limits_file"]
     limits_interpolation: str = _DEFAULTS["limits_interpolation"]
+    fault_detection: bool = _DEFAULTS["fault_detection"]
+    sensor_range_mps2: float = _DEFAULTS["sensor_range_mps2"]
     stale_timeout_s: float = _DEFAULTS["stale_timeout_s"]
     alert_log: str = _DEFAULTS["alert_log"]
     log_changes_only: bool = _DEFAULTS["log_changes_only"]

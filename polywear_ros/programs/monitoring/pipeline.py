@@ -62,13 +62,18 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from polywear_ros.core.errors import InputError, PolywearError
+from polywear_ros.core.errors import ConfigError, InputError, PolywearError
 from polywear_ros.core.validation import positive_float
 from polywear_ros.programs.monitoring.alerts import Alert, AlertLog, AlertTracker
 from polywear_ros.programs.monitoring.channels import ChannelMap, ChannelSpec, axle_partner
 from polywear_ros.programs.monitoring.config import MonitorConfig
 from polywear_ros.programs.monitoring.encoder import EncoderBuffer, EncoderMap
 from polywear_ros.programs.monitoring.estimate import FrfFunction, OorEstimate, estimate_oor_groups
+from polywear_ros.programs.monitoring.faults import (
+    FaultReport,
+    FaultThresholds,
+    SensorFaultDetector,
+)
 from polywear_ros.programs.monitoring.forecast import Forecast, distance_to_limit
 from polywear_ros.programs.monitoring.frf import FrfProvider, ModelFrf, build_frf_provider
 from polywear_ros.programs.monitoring.limits import LimitCheck, RunoutLimits, evaluate
@@ -140,12 +145,17 @@ class BlockResult:
         rejected: Channels whose samples were rejected, with the reason.
         splits: Channels whose window was split, with the reason.
         ignored: Channels that map to no wheel.
+        faults: Sensor faults found in the block, with the action taken
+            (:mod:`~polywear_ros.programs.monitoring.faults`).
+        stale: Wheels the faults turned STALE in this block (frozen or dead channel).
     """
 
     updates: tuple[WheelUpdate, ...] = ()
     rejected: tuple[tuple[str, str], ...] = ()
     splits: tuple[tuple[str, str], ...] = ()
     ignored: tuple[str, ...] = ()
+    faults: tuple[FaultReport, ...] = ()
+    stale: tuple[Alert, ...] = ()
 
 
 class MonitorPipeline:
@@ -188,6 +198,15 @@ class MonitorPipeline:
         self.latest: dict[str, WheelUpdate] = {}
         self.encoder_map = EncoderMap.parse(config.encoder_joint_map)
         self.encoders = EncoderBuffer(config.encoder_max_gap_s)
+        self.faults: SensorFaultDetector | None = None
+        if config.fault_detection:
+            try:
+                thresholds = FaultThresholds(sensor_range_mps2=config.sensor_range_mps2)
+            except InputError as exc:
+                raise ConfigError(
+                    "<monitor parameters>", exc.input_name, exc.value, exc.expected
+                ) from exc
+            self.faults = SensorFaultDetector(thresholds)
 
     # -- windows ------------------------------------------------------------------------------
 
@@ -265,6 +284,7 @@ class MonitorPipeline:
         rejected: list[tuple[str, str]] = []
         splits: list[tuple[str, str]] = []
         due: list[WheelWindow] = []
+        repaired, excluded, faults, stale = self._check_faults(used, arr, fs, now)
         for i, spec in used:
             row = arr[i]
             window = self._window(spec)
@@ -275,8 +295,13 @@ class MonitorPipeline:
                 window.reset(f"block rejected: {reason}")
                 rejected.append((spec.channel, reason))
                 continue
+            if i in excluded:
+                # left out: the window restarts (a hole in time is never bridged); no touch,
+                # the wheel has no usable data
+                window.reset(excluded[i])
+                continue
             before = window.splits
-            due_now = window.add(t0, fs, row.copy(), v, float(distance_m))
+            due_now = window.add(t0, fs, repaired.get(i, row).copy(), v, float(distance_m))
             # data came: the STALE clock restarts even between estimates (alerts.touch)
             self.tracker.touch(spec.wheel_id, now)
             if window.splits != before:
@@ -284,7 +309,54 @@ class MonitorPipeline:
             if due_now:
                 due.append(window)
         updates.extend(self._estimate_due(due, now))
-        return BlockResult(tuple(updates), tuple(rejected), tuple(splits), ignored)
+        return BlockResult(tuple(updates), tuple(rejected), tuple(splits), ignored, faults, stale)
+
+    def _check_faults(
+        self,
+        used: Sequence[tuple[int, ChannelSpec]],
+        arr: FloatArray,
+        fs: float,
+        now_s: float,
+    ) -> tuple[dict[int, FloatArray], dict[int, str], tuple[FaultReport, ...], tuple[Alert, ...]]:
+        """Sensor faults of the block's finite mapped rows (module faults).
+
+        Returns:
+            ``(repaired rows, rows left out with the reason, the reports, the wheels turned
+            STALE)``: a row with spikes repaired goes on repaired; a clipped, dropped-out,
+            frozen, dead or spiky row, and every row of a channel under a gain or polarity flag
+            (its estimate is not trusted), is left out; a frozen or dead channel turns its wheel
+            STALE at once with the fault as the reason.
+        """
+        if self.faults is None:
+            return {}, {}, (), ()
+        rows = [(i, s) for i, s in used if np.isfinite(arr[i]).all()]
+        if not rows:
+            return {}, {}, (), ()
+        health = self.faults.check(
+            [s.channel for _, s in rows],
+            [s.wheel_id for _, s in rows],
+            arr[[i for i, _ in rows]],
+            fs,
+        )
+        repaired: dict[int, FloatArray] = {}
+        excluded: dict[int, str] = {}
+        stale: list[Alert] = []
+        for k, (i, spec) in enumerate(rows):
+            own = [r for r in health.reports if r.channel == spec.channel]
+            if not own:
+                continue
+            what = "; ".join(f"{r.kind}: {r.detail}" for r in own)
+            if health.usable[k] and health.trusted[k]:
+                repaired[i] = health.data[k]
+                continue
+            excluded[i] = f"sensor fault ({what})"
+            if any(r.kind in ("frozen", "dead") for r in own):
+                a = self.tracker.mark_stale(
+                    spec.wheel_id, now_s, f"channel {spec.channel}: sensor fault ({what})"
+                )
+                if a is not None:
+                    stale.append(a)
+        return repaired, excluded, health.reports, tuple(stale)
 
     def process_encoder(
         self,
