@@ -133,7 +133,7 @@ def _kinds(reports: list[tuple[FaultReport, ...]]) -> dict[tuple[str, str], list
     return out
 
 
-# -- the detectors ---------------------------------------------------------------------------------
+# -- the detectors ------------------------------------------------------------------------------
 
 
 def test_no_false_fault_on_clean_data(clean: list[Record]) -> None:
@@ -154,7 +154,8 @@ def test_clipping_at_a_sensor_range(clean: list[Record]) -> None:
         level = float(np.percentile(np.abs(rec.data[row]), 99.0))  # clips ~1 % of the samples
         data = fi.clip(rec.data, row, level)
         changed = np.sum(data != rec.data, axis=1)
-        assert changed[row] > 0 and changed.sum() == changed[row]
+        assert changed[row] > 0
+        assert changed.sum() == changed[row]
         reports = _check_all(rec, data)
         got = _kinds(reports)
         assert set(got) <= {(rec.channels[row], "clipping")}
@@ -194,7 +195,8 @@ def test_spikes_repaired_when_few_left_out_when_many(clean: list[Record]) -> Non
         h = det.check(rec.channels, WHEELS, data[:, k * PER : (k + 1) * PER], FS)
         assert [(r.channel, r.kind) for r in h.reports] == [(rec.channels[row], "spikes")]
         assert h.reports[0].action.startswith(ACTION_REPAIRED)
-        assert h.usable[row] and h.trusted[row]
+        assert h.usable[row]
+        assert h.trusted[row]
         clean_block = rec.data[row, k * PER : (k + 1) * PER]
         err = float(np.max(np.abs(h.data[row] - clean_block)))
         assert err < 0.1 * amp, err  # the spike is gone, the interpolation is close
@@ -270,7 +272,9 @@ def test_channel_status_text() -> None:
     )
     assert channel_status("c", reps) == (0, "OK: no sensor fault", {})
     level, msg, values = channel_status("b", reps)
-    assert level == 2 and msg.startswith("ERROR: dead") and values["dead"] == "ratio 0.01"
+    assert level == 2
+    assert msg.startswith("ERROR: dead")
+    assert values["dead"] == "ratio 0.01"
     assert channel_diagnostic_name("axle1_left_z") == "polywear/channel/axle1_left_z"
 
 
@@ -279,12 +283,14 @@ def test_tracker_mark_stale_now() -> None:
     check = LimitCheck(0, "run-out 0.05 mm", 2e-4, 0.5e-4, 0.25, 0.8)
     tr.update("1L", check, 1.0)
     a = tr.mark_stale("1L", 2.0, "channel x frozen")
-    assert a is not None and a.level == AlertLevel.STALE and a.reason.startswith("channel x")
+    assert a is not None
+    assert a.level == AlertLevel.STALE
+    assert a.reason.startswith("channel x")
     assert tr.mark_stale("1L", 3.0, "again") is None
     assert tr.update("1L", check, 4.0).level == AlertLevel.OK
 
 
-# -- the pipeline ------------------------------------------------------------------------------------
+# -- the pipeline ---------------------------------------------------------------------------------
 
 
 @pytest.fixture(scope="module")
@@ -346,7 +352,8 @@ def reference(stream: Record, provider: FrfProvider) -> Run:
 
 def _same_estimate(a: WheelUpdate, b: WheelUpdate) -> bool:
     ea, eb = a.estimate, b.estimate
-    assert ea is not None and eb is not None
+    assert ea is not None
+    assert eb is not None
     return (
         a.time_s == b.time_s
         and ea.runout_m == eb.runout_m
@@ -355,14 +362,13 @@ def _same_estimate(a: WheelUpdate, b: WheelUpdate) -> bool:
 
 
 def _wheel(channel: str) -> str:
-    return {
-        c: w
-        for c, w in zip(
+    return dict(
+        zip(
             [f"axle{w[0]}_{'left' if w[1] == 'L' else 'right'}_z" for w in WHEELS],
             WHEELS,
             strict=True,
         )
-    }[channel]
+    )[channel]
 
 
 def _no_false_alert(run: Run, rec: Record) -> None:
@@ -453,7 +459,8 @@ def test_faulty_channel_through_the_pipeline(
             assert states[w].level == reference.pipe.states()[w].level, w
     if name in ("frozen", "dead"):
         assert states[wheel].level == AlertLevel.STALE
-        assert channel in states[wheel].reason and name in states[wheel].reason
+        assert channel in states[wheel].reason
+        assert name in states[wheel].reason
         assert [a.wheel_id for r in run.results for a in r.stale] == [wheel]
     else:
         assert wheel not in states  # never trusted: unknown
@@ -472,7 +479,9 @@ def test_polygonal_wheel_keeps_its_alert(
     }[fault]
     run = _run(stream, provider, inject(stream.data))
     first = [a for a in run.alerts if a.wheel_id == "2L"]
-    assert first and first[0].level == AlertLevel.ERROR and first[0].time_s < start / FS
+    assert first
+    assert first[0].level == AlertLevel.ERROR
+    assert first[0].time_s < start / FS
     _no_false_alert(run, stream)
     expected = AlertLevel.ERROR if fault == "gain" else AlertLevel.STALE
     assert run.pipe.states()["2L"].level == expected
