@@ -362,6 +362,10 @@ def test_alert_latency_after_the_limit_is_crossed(model: Any, provider: FrfProvi
                 track_seed=8,
             ),
         )
+        # the simulation's start transient (its first ~10 ms, second differences up to ~100
+        # robust sigma) is no sensor's: at the jump the fault detection would leave that block
+        # out as spikes (D24) and restart the windows; the worn record starts after it
+        worn = replace(worn, data=worn.data[:, round(0.2 * worn.cfg.sample_rate_hz) :])
         r_new = runout(worn.profiles["2L"])
         pipe = MonitorPipeline(cfg, frf_provider=provider)
         alerts: list[tuple[float, str, int]] = []

@@ -146,8 +146,14 @@ class FaultThresholds:
             cosine read down to -0.37 within the first 10 blocks, 0.03 after).
         polarity_band_hz: Band of the L/R cosine, Hz (above 60 Hz the two wheels' own OOR and
             the roll modes decorrelate the ends: measured cosines near 0 at 10-200 Hz).
-        polarity_cos: A pair's median cosine below this is a sign disagreement (clean: at
-            least 0.03; a flip of the clean pairs reads -0.63 or below).
+        polarity_alpha: Weight of a new block in the pair's EWMA cross-spectrum (0.1: about
+            10 blocks; channels without a common input, the uncorrelated synthetic data of
+            test/monitor_synth.py, then read median cosines of -0.31 to 0.26 over 4 x 30 s;
+            with 0.2 they reached -0.49).
+        polarity_cos: A pair's median cosine below this is a sign disagreement; the flag
+            clears when the cosine is back above 0 (clean, alpha 0.1, after the warm-up: at
+            least 0.71, or -0.07 for one wheel's in-band polygon at 30 km/h; a flip of the
+            clean pairs reads -0.7 or below).
         polarity_history_s: History kept for the majority vote, s.
         polarity_max_lag_s: Largest lag of the cross-correlation with the other axles, s (the
             vehicle's axle distance over the speed: 2.8 m at 30 km/h is 0.34 s).
@@ -171,7 +177,8 @@ class FaultThresholds:
     ewma_alpha: float = 0.2
     warmup_blocks: int = 10
     polarity_band_hz: tuple[float, float] = (10.0, 60.0)
-    polarity_cos: float = -0.4
+    polarity_alpha: float = 0.1
+    polarity_cos: float = -0.5
     polarity_history_s: float = 3.0
     polarity_max_lag_s: float = 1.5
     axles_per_bogie: int = 2
@@ -199,7 +206,8 @@ class FaultThresholds:
             "ewma_alpha": 0.0 < self.ewma_alpha <= 1.0,
             "warmup_blocks": self.warmup_blocks >= 1,
             "polarity_band_hz": 0.0 <= self.polarity_band_hz[0] < self.polarity_band_hz[1],
-            "polarity_cos": -1.0 < self.polarity_cos < 1.0,
+            "polarity_alpha": 0.0 < self.polarity_alpha <= 1.0,
+            "polarity_cos": -1.0 < self.polarity_cos < 0.0,
             "polarity_history_s": self.polarity_history_s > 0.0,
             "polarity_max_lag_s": self.polarity_max_lag_s > 0.0,
             "axles_per_bogie": self.axles_per_bogie >= 1,
@@ -637,7 +645,7 @@ class SensorFaultDetector:
             if usable[i] and usable[j] and psel.sum() >= 1:
                 xc = spectra[i, psel] * np.conj(spectra[j, psel])
                 pp = np.stack([power[i, psel], power[j, psel]])
-                a = th.ewma_alpha
+                a = th.polarity_alpha
                 if pair.cross is None or pair.power is None or pair.cross.shape != xc.shape:
                     pair.cross, pair.power, pair.blocks = xc, pp, 0
                 else:
@@ -661,7 +669,7 @@ class SensorFaultDetector:
                             f"{th.polarity_band_hz[0]:g}-{th.polarity_band_hz[1]:g} Hz (threshold "
                             f"{th.polarity_cos:g}); {pair.detail}"
                         )
-                    elif cos >= th.polarity_cos:
+                    elif cos >= 0.0:
                         pair.flagged = False
             for k, flipped in ((i, pair.verdict[0]), (j, pair.verdict[1])):
                 self.health(names[k]).polarity_flag = pair.flagged and flipped
