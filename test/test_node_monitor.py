@@ -190,3 +190,42 @@ def test_alerts_latched_survive_kill_and_go_stale(ros_env: dict[str, str], tmp_p
             graph.close()
         node.send_signal(signal.SIGINT)
         assert node.wait(timeout=30) == 0, log2.read_text() if log2.exists() else ""
+
+
+def test_channel_faults_on_diagnostics(ros_env: dict[str, str], tmp_path: Path) -> None:
+    """A frozen channel: ERROR on polywear/channel/<channel>, its wheel STALE with the reason."""
+    cfg = ms.monitor_config(tmp_path / "monitor.yaml", stale_timeout_s=600.0)
+    log = tmp_path / "monitor.log"
+    node = _start(ros_env, cfg, log)
+    graph: Graph | None = None
+    try:
+        graph = g = Graph()
+        g.spin_until(lambda: g.measured.get_subscription_count() >= 1)
+        per = round(ms.BLOCK_S * ms.RATE_HZ)
+        data = ms.acceleration(1.0)
+        data[4] = 0.75  # axle3_left_z frozen at 0.75 m/s^2
+        for k in range(data.shape[1] // per):
+            msg = g.block("x", data[0, :per], k * ms.BLOCK_S)
+            msg.channels = list(ms.CHANNELS)
+            msg.data = data[:, k * per : (k + 1) * per].astype(np.float32).ravel().tolist()
+            msg.samples_per_channel = per
+            g.measured.publish(msg)
+        frozen, clean = "polywear/channel/axle3_left_z", "polywear/channel/axle1_left_z"
+        g.spin_until(lambda: frozen in g.statuses and clean in g.statuses)
+        status = g.statuses[frozen]
+        assert status.level[0] == ERROR
+        assert status.message.startswith("ERROR: frozen (left out")
+        assert {kv.key for kv in status.values} == {"frozen", "frozen_action"}
+        assert g.statuses[clean].level[0] == OK
+        g.spin_until(lambda: "3L" in g.alerts)
+        assert int(g.alerts["3L"].level) == STALE
+        assert "axle3_left_z" in g.alerts["3L"].reason
+        assert "frozen" in g.alerts["3L"].reason
+        g.spin_until(lambda: "polywear/axle3/left/oor" in g.statuses)
+        assert g.statuses["polywear/axle3/left/oor"].level[0] == STALE
+        g.spin_until(lambda: "channel axle3_left_z: frozen" in log.read_text())
+    finally:
+        if graph is not None:
+            graph.close()
+        node.send_signal(signal.SIGINT)
+        assert node.wait(timeout=30) == 0, log.read_text()

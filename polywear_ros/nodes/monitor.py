@@ -18,9 +18,13 @@ gets every wheel's latest alert; one per wheel on every update and every ``alert
 (``polywear/axle<N>/<side>/oor``: OK/WARN/ERROR/STALE with runout_m, dominant_order,
 distance_to_limit_m; ``polywear/monitor/input``: ERROR naming the channel or field of a rejected
 block or channel (NaN/inf samples, a speed not > 0, a sample-rate change of a channel, a channel
-outside an explicit ``channel_map``); the other channels of the block go on). Times are the
-node's clock. Every alert goes to ``alert_log`` (JSONL, fsync per line); at start the last state
-of every wheel is reloaded and published at once.
+outside an explicit ``channel_map``); the other channels of the block go on;
+``polywear/channel/<channel>``: the sensor faults of every monitored channel in its last block,
+OK / WARN (spikes, clipping, dropout: handled) / ERROR (frozen, dead, gain, polarity), the
+fault and the action in the message, the details as values; the action is logged with its
+reason when a channel's faults change; a frozen or dead channel's wheel is published STALE at
+once). Times are the node's clock. Every alert goes to ``alert_log`` (JSONL, fsync per line); at
+start the last state of every wheel is reloaded and published at once.
 """
 
 from __future__ import annotations
@@ -51,6 +55,7 @@ from polywear_ros.programs.monitoring.alerts import Alert, AlertLevel
 from polywear_ros.programs.monitoring.channels import diagnostic_name
 from polywear_ros.programs.monitoring.compare import AccelerationComparisonResult, ComparisonBuffer
 from polywear_ros.programs.monitoring.config import MonitorConfig
+from polywear_ros.programs.monitoring.faults import channel_diagnostic_name, channel_status
 from polywear_ros.programs.monitoring.pipeline import MonitorPipeline
 from polywear_ros.programs.monitoring.window import BlockRejectedError
 
@@ -78,6 +83,7 @@ class MonitorNode(PolywearNode):
         self.speed_mps = math.nan
         self.external_time: dict[str, float] = {}
         self._reported: set[str] = set()
+        self._channel_faults: dict[str, tuple[str, ...]] = {}
         self.alert_pub = self.create_publisher(ReprofilingAlert, ALERTS_TOPIC, ALERT_QOS)
         self.comparison_pub = self.create_publisher(
             AccelerationComparison, COMPARISON_TOPIC, SAMPLE_QOS
@@ -144,6 +150,13 @@ class MonitorNode(PolywearNode):
             return
         for channel, reason in result.rejected:
             self._input_error(f"channel {channel} rejected: {reason}")
+        rejected = {c for c, _ in result.rejected}
+        self._channel_health(
+            [c for c in msg.channels if c not in result.ignored and c not in rejected], result
+        )
+        for alert in result.stale:
+            self.get_logger().warning(f"wheel {alert.wheel_id}: STALE ({alert.reason})")
+            self._publish(alert)
         for channel, reason in result.splits:
             if reason.startswith("sample rate changed"):
                 # one rate per channel is expected: a change is an input fault, not a gap
@@ -192,6 +205,21 @@ class MonitorNode(PolywearNode):
             "simulated", list(msg.channels), data, float(msg.sample_rate_hz), self._block_speed(msg)
         ):
             self._publish_comparison(res)
+
+    def _channel_health(self, channels: list[str], result: Any) -> None:
+        """``polywear/channel/<channel>`` per checked channel; log the actions on a change."""
+        for channel in channels:
+            level, message, values = channel_status(channel, result.faults)
+            self.health.update(channel_diagnostic_name(channel), level, message, **values)
+            own = [f for f in result.faults if f.channel == channel]
+            kinds = tuple(f.kind for f in own)
+            if kinds != self._channel_faults.get(channel, ()):
+                self._channel_faults[channel] = kinds
+                for f in own:
+                    log = self.get_logger().error if f.level >= 2 else self.get_logger().warning
+                    log(f"channel {channel}: {f.kind} ({f.detail}): {f.action}")
+                if not own:
+                    self.get_logger().info(f"channel {channel}: no sensor fault any more")
 
     def _input_error(self, text: str, once_key: str | None = None) -> None:
         """ERROR on ``polywear/monitor/input`` (logged once per ``once_key`` when given)."""
