@@ -19,19 +19,20 @@ Faults and what is done (docs/decisions.md D24):
   ``spike_max_width`` samples are repaired (linear interpolation of the neighbours), else the
   block is left out.
 - ``dead``: variance but no vibration (the sensor is off the box or unpowered: electrical noise
-  only). The block's spectral amplitude ratio to its peers (below) is under ``dead_ratio``.
-  Left out.
-- ``gain``: the EWMA (``ewma_alpha``) of the log of the same ratio is off by more than
-  ``gain_factor`` after ``warmup_blocks`` blocks. Untrusted: left out of the estimate (no
+  only). The block's spectral amplitude ratio to its peers (below) in ``dead_band_hz`` (the
+  vehicle-vibration band) is under ``dead_ratio``. Left out.
+- ``gain``: the EWMA (``ewma_alpha``) of the log of the ratio in ``band_hz`` is off by more
+  than ``gain_factor`` after ``warmup_blocks`` blocks. Untrusted: left out of the estimate (no
   alert from it) until the EWMA is back within the factor.
 - ``polarity``: the two boxes of an axle (wheel ids ``<N>L``/``<N>R``) move together at low
-  frequency (one vertical track, the axle bounce); the EWMA'd cross-spectrum's median cosine
-  over ``polarity_band_hz`` below ``polarity_cos`` after the warm-up is a sign disagreement.
-  The channel that disagrees with the majority is found from the history
-  (``polarity_history_s``): the signed peak of the band-passed (2-60 Hz) cross-correlation,
-  within ``polarity_max_lag_s``, with every channel of the other axles (the same rail reaches
-  them delayed by the axle distance over the speed), median over them; the channel with the
-  negative median is flipped. If that does not decide, both channels are untrusted.
+  frequency (one vertical track, the axle bounce); the EWMA'd (``polarity_alpha``)
+  cross-spectrum's median cosine over ``polarity_band_hz`` below ``polarity_cos`` after the
+  warm-up is a sign disagreement (cleared when it is back above 0). The channel that disagrees
+  with the majority is found from the history (``polarity_history_s``): the signed peak of the
+  band-passed (2-20 Hz) cross-correlation, within ``polarity_max_lag_s``, with the channels of
+  the other axle(s) of its bogie (the same rails reach them delayed by the wheelbase over the
+  speed), median over them; the channel with the negative median is flipped. Until that
+  decides (1.5 s of history), both channels are untrusted.
 
 Spectral ratio to the peers: Hann-windowed block spectra, per bin in ``band_hz`` the channel's
 power over the median of its peers' (the other usable channels of the block, at least
@@ -42,15 +43,16 @@ bins (its orders), not the median.
 Measured on clean data of the model generator (demo_data.simulate_channels and
 acquisition_chain, config/locomotive.yaml, 6 s records at 30, 50, 70, 70, 100 and 120 km/h,
 seeds 53, 11, 7, 41, 61, 29; polygons on 4L (order 8, 0.2 mm), 3L/3R (order 12), 2L/2R (order
-19), 1L/1R (order 21) or none; 2520 channel blocks of 0.1 s after the first 0.2 s, the
+19), none, none, 1L/1R (order 21); 2784 channel blocks of 0.1 s after the first 0.2 s, the
 simulation's start transient): spike statistic at most 5.2 robust standard deviations; at most
-2 samples at a block extreme; at most 2 identical consecutive samples; the per-block spectral
-amplitude ratio 0.53-1.78, its EWMA (alpha 0.2, after 5 blocks) 0.76-1.38; the axle L/R median
-cosine (EWMA) at least 0.03 (4L's in-band polygon at 30 km/h alone), else at least 0.63; the
-signed cross-correlation peak with the other axles at least 0.27 (except the bogie of the
-order-12 polygon at 50 km/h: -0.2 between its axles, the median over the six other channels
-stays positive). In the 2-60 Hz band-power ratio that the issue proposed, an in-band polygon
-(order 8-16 at 50 km/h) reads 6.8x its peers: hence the median over bins of 10-400 Hz.
+2 samples at a block extreme; at most 2 identical consecutive samples; the dead test's ratio
+(10-60 Hz) at least 0.32; the gain's ratio (10-400 Hz) 0.63-1.78 per block, its EWMA 0.82-1.31
+after 10 blocks; the axle L/R median cosine (EWMA 0.1, after 10 blocks) at least 0.71, except
+-0.07 on axle 4 at 30 km/h where 4L alone carries an in-band polygon (a flip there is not
+seen); the signed cross-correlation peak between the axles of a bogie at least 0.27 (2-60 Hz;
+the zero-lag correlation is negative, median -0.35: the wheelbase delays the track). In the
+2-60 Hz band-power ratio first proposed, an in-band polygon (orders 8-16 at 50 km/h) reads 6.8x
+its peers: hence the median over bins. docs/decisions.md D24 has the rest.
 
 All thresholds (:class:`FaultThresholds`) are assumptions with the margins stated there.
 """
@@ -138,8 +140,8 @@ class FaultThresholds:
             dead (clean: at least 0.32 per block, 6 times this; a 0.3 gain reads 0.096 or
             more, a wrong gain and not a dead sensor).
         gain_factor: The EWMA'd ratio above this or below its inverse is a wrong gain (clean:
-            0.76-1.38, 1.45 times inside the factor; a 0.3 or 3 gain reads 0.23-0.41 or
-            2.3-4.1).
+            0.82-1.31, 1.5 times inside the factor; a 0.3 or 3 gain reads 0.25-0.39 or
+            2.5-3.9).
         ewma_alpha: Weight of a new block in the EWMAs (0.2: about 5 blocks, 0.5 s).
         warmup_blocks: Blocks of a channel (a pair) before gain (polarity) is judged (10: 1 s
             of 0.1 s blocks; before that the EWMA's first blocks weigh too much: the clean L/R
