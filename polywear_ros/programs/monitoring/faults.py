@@ -14,10 +14,10 @@ Faults and what is done (docs/decisions.md D24):
   the block's peak magnitude) of the block's maximum or minimum (a flat top), or any sample
   at ``range_fraction`` of a configured ``sensor_range_mps2``. Left out.
 - ``spikes``: samples whose second difference ``x[k-1] - 2 x[k] + x[k+1]`` (a high-pass without
-  a filter transient) is more than ``spike_mad`` robust standard deviations (1.4826 x the
-  median absolute deviation) from its median. At most ``spike_max_repaired`` spikes of at most
-  ``spike_max_width`` samples are repaired (linear interpolation of the neighbours), else the
-  block is left out.
+  a filter transient, median ~0) is more than ``spike_mad`` robust standard deviations
+  (1.4826 x its median absolute value) in magnitude. At most ``spike_max_repaired`` spikes of
+  at most ``spike_max_width`` samples are repaired (linear interpolation of the neighbours),
+  else the block is left out.
 - ``dead``: variance but no vibration (the sensor is off the box or unpowered: electrical noise
   only). The block's spectral amplitude ratio to its peers (below) in ``dead_band_hz`` (the
   vehicle-vibration band) is under ``dead_ratio``. Left out.
@@ -44,7 +44,7 @@ Measured on clean data of the model generator (demo_data.simulate_channels and
 acquisition_chain, config/locomotive.yaml, 6 s records at 30, 50, 70, 70, 100 and 120 km/h,
 seeds 53, 11, 7, 41, 61, 29; polygons on 4L (order 8, 0.2 mm), 3L/3R (order 12), 2L/2R (order
 19), none, none, 1L/1R (order 21); 2784 channel blocks of 0.1 s after the first 0.2 s, the
-simulation's start transient): spike statistic at most 5.2 robust standard deviations; at most
+simulation's start transient): spike statistic at most 5.3 robust standard deviations; at most
 2 samples at a block extreme; at most 2 identical consecutive samples; the dead test's ratio
 (10-60 Hz) at least 0.32; the gain's ratio (10-400 Hz) 0.63-1.78 per block, its EWMA 0.82-1.31
 after 10 blocks; the axle L/R median cosine (EWMA 0.1, after 10 blocks) at least 0.71, except
@@ -124,7 +124,7 @@ class FaultThresholds:
         dropout_min_run: Identical consecutive samples that make a dropout (clean float32
             data: at most 2; 10 samples are 2 ms at 5 kHz).
         spike_mad: Spike threshold in robust standard deviations of the second difference
-            (clean data: at most 5.2; 12 is 2.3 times that).
+            (clean data: at most 5.3; 12 is 2.3 times that).
         spike_max_width: Widest spike, samples (an electrical spike is one or a few samples;
             a wider event is not repaired).
         spike_max_repaired: Most spikes in a block that are repaired; more leave the block out
@@ -249,7 +249,8 @@ class ChannelStats:
     Attributes:
         spike_sigma: Largest second-difference deviation, robust standard deviations.
         at_extreme: Samples at the block's maximum or minimum (the larger count).
-        longest_run: Longest run of identical consecutive samples.
+        longest_run: Longest run of identical consecutive samples (1 when the block has fewer
+            than ``dropout_min_run`` - 1 equal neighbours).
         dead_ratio: Spectral amplitude ratio to the peers in the dead test's band.
         peer_ratio: Spectral amplitude ratio to the peers in this block (the gain's band).
         gain_ewma: EWMA of the ratio (the gain estimate).
@@ -294,6 +295,7 @@ class ChannelHealth:
         gain_flag: A wrong gain is flagged.
         polarity_flag: A wrong polarity is flagged.
         history: The last usable blocks, ``(block index, samples)``.
+        history_samples: Samples in ``history``.
     """
 
     def __init__(self, channel: str) -> None:
@@ -303,6 +305,7 @@ class ChannelHealth:
         self.gain_flag = False
         self.polarity_flag = False
         self.history: deque[tuple[int, FloatArray]] = deque()
+        self.history_samples = 0
 
     def reset_gain(self) -> None:
         """Forget the gain EWMA (the block length changed)."""
@@ -359,15 +362,19 @@ def channel_status(channel: str, reports: Sequence[FaultReport]) -> tuple[int, s
     return level, message, values
 
 
-def _longest_runs(x: FloatArray) -> tuple[npt.NDArray[np.int64], FloatArray]:
-    """Longest run of identical consecutive samples per row, and the run's value."""
+def _longest_runs(x: FloatArray, min_run: int) -> tuple[npt.NDArray[np.int64], FloatArray]:
+    """Longest run of identical consecutive samples per row, and the run's value.
+
+    Rows that cannot hold a run of ``min_run`` report 1 (or less than ``min_run``).
+    """
     n_rows, n = x.shape
     lengths = np.ones(n_rows, dtype=np.int64)
     values = x[:, 0].copy() if n else np.zeros(n_rows)
     if n < 2:
         return lengths, values
     same = np.diff(x, axis=1) == 0.0
-    for i in np.flatnonzero(same.any(axis=1)):
+    # a row needs min_run - 1 equal neighbours somewhere to hold a run of min_run
+    for i in np.flatnonzero(same.sum(axis=1) >= min_run - 1).tolist():
         edges = np.flatnonzero(np.diff(np.concatenate(([0], same[i].astype(np.int8), [0]))))
         starts, stops = edges[::2], edges[1::2]
         k = int(np.argmax(stops - starts))
@@ -396,13 +403,24 @@ def _peer_ratio(power: FloatArray, rows: npt.NDArray[np.int64], min_peers: int) 
     NaN for the other rows, and for all when fewer than ``min_peers`` peers or 3 bins.
     """
     out = np.full(power.shape[0], math.nan)
-    if power.shape[1] < 3 or rows.size < min_peers + 1:
+    m = rows.size
+    if power.shape[1] < 3 or m < min_peers + 1:
         return out
-    for i in rows:
-        peers = np.median(power[rows[rows != i]], axis=0)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            r = float(np.median(power[i] / peers))
-        out[i] = math.sqrt(r) if math.isfinite(r) else math.nan
+    # the median of the other m - 1 rows per bin, from one sort: leaving out the row of rank r,
+    # the remaining element j is the sorted element j (j < r) or j + 1
+    own = power[rows]
+    order = np.argsort(own, axis=0)
+    ranked = np.take_along_axis(own, order, axis=0)
+    rank = np.empty_like(order)
+    np.put_along_axis(rank, order, np.arange(m)[:, None], axis=0)
+    n_others = m - 1
+    lo_j, hi_j = (n_others - 1) // 2, n_others // 2
+    lo = np.where(lo_j < rank, lo_j, lo_j + 1)
+    hi = np.where(hi_j < rank, hi_j, hi_j + 1)
+    peers = 0.5 * (np.take_along_axis(ranked, lo, axis=0) + np.take_along_axis(ranked, hi, axis=0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = np.median(own / peers, axis=1)
+    out[rows] = np.where(np.isfinite(r), np.sqrt(np.abs(r)), math.nan)
     return out
 
 
@@ -430,6 +448,7 @@ class SensorFaultDetector:
         self._pairs: dict[tuple[str, str], _PairState] = {}
         self._block = 0
         self._rate = math.nan
+        self._window: FloatArray = np.zeros(0)
 
     def health(self, channel: str) -> ChannelHealth:
         """The state of a channel (created on first use).
@@ -484,6 +503,7 @@ class SensorFaultDetector:
             for h in self.channels.values():
                 h.reset_gain()
                 h.history.clear()
+                h.history_samples = 0
             self._pairs.clear()
         self._block += 1
         n_rows, n = x.shape
@@ -502,7 +522,7 @@ class SensorFaultDetector:
         n_hi = np.sum(x >= (hi - tol)[:, None], axis=1)
         n_lo = np.sum(x <= (lo + tol)[:, None], axis=1)
         at_extreme = np.maximum(n_hi, n_lo)
-        run_len, run_val = _longest_runs(x)
+        run_len, run_val = _longest_runs(x, th.dropout_min_run)
         in_range = (
             np.sum(np.abs(x) >= th.range_fraction * th.sensor_range_mps2, axis=1)
             if th.sensor_range_mps2 > 0.0
@@ -552,15 +572,17 @@ class SensorFaultDetector:
                     left,
                 )
         if n >= 3:
+            # the second difference of the vibration has a median of ~0 (a high-pass): its
+            # median absolute value is the MAD (one median per row instead of two)
             d2 = x[:, :-2] - 2.0 * x[:, 1:-1] + x[:, 2:]
-            med = np.median(d2, axis=1, keepdims=True)
-            dev = np.abs(d2 - med)
+            dev = np.abs(d2)
             scale = _MAD_TO_SIGMA * np.median(dev, axis=1)
-            for i in np.flatnonzero(usable).tolist():
-                if scale[i] <= 0.0:
-                    continue
+            with np.errstate(divide="ignore", invalid="ignore"):
+                worst = np.where(scale > 0.0, dev.max(axis=1) / scale, math.nan)
+            for i in np.flatnonzero(usable & (scale > 0.0)).tolist():
+                stats[i]["spike_sigma"] = float(worst[i])
+            for i in np.flatnonzero(usable & (worst > th.spike_mad)).tolist():
                 sigma = dev[i] / scale[i]
-                stats[i]["spike_sigma"] = float(sigma.max())
                 bad = np.zeros(n, dtype=bool)
                 bad[1:-1] = sigma > th.spike_mad
                 if not bad.any():
@@ -597,7 +619,9 @@ class SensorFaultDetector:
         freqs = np.fft.rfftfreq(n, 1.0 / fs)
         sel = (freqs >= th.band_hz[0]) & (freqs <= th.band_hz[1])
         psel = (freqs >= th.polarity_band_hz[0]) & (freqs <= th.polarity_band_hz[1])
-        spectra = np.fft.rfft((x - x.mean(axis=1, keepdims=True)) * np.hanning(n), axis=1)
+        if self._window.size != n:
+            self._window = np.hanning(n)
+        spectra = np.fft.rfft((x - x.mean(axis=1, keepdims=True)) * self._window, axis=1)
         power = np.abs(spectra) ** 2
         dsel = (freqs >= th.dead_band_hz[0]) & (freqs <= th.dead_band_hz[1])
         ok = np.flatnonzero(usable)
@@ -631,9 +655,10 @@ class SensorFaultDetector:
                 stats[i]["gain_ewma"] = math.exp(h.log_gain)
             if usable[i]:
                 h.history.append((self._block, x[i].copy()))
+                h.history_samples += n
             keep = th.polarity_history_s * fs
-            while h.history and sum(s.size for _, s in h.history) - h.history[0][1].size >= keep:
-                h.history.popleft()
+            while h.history and h.history_samples - h.history[0][1].size >= keep:
+                h.history_samples -= h.history.popleft()[1].size
         # -- polarity of the axles' pairs --------------------------------------------------------
         row_of = {w: i for i, w in enumerate(str(w) for w in wheel_ids)}
         for i, wid in enumerate(str(w) for w in wheel_ids):
@@ -655,9 +680,7 @@ class SensorFaultDetector:
                     pair.power = (1.0 - a) * pair.power + a * pp
                 pair.blocks += 1
                 with np.errstate(divide="ignore", invalid="ignore"):
-                    cos = float(
-                        np.nanmedian(pair.cross.real / np.sqrt(pair.power[0] * pair.power[1]))
-                    )
+                    cos = float(np.median(pair.cross.real / np.sqrt(pair.power[0] * pair.power[1])))
                 stats[i]["pair_cos"] = stats[j]["pair_cos"] = cos
                 if pair.blocks >= th.warmup_blocks and math.isfinite(cos):
                     if cos < th.polarity_cos and (not pair.flagged or all(pair.verdict)):
