@@ -11,7 +11,13 @@ The chain for every wheel (docs/architecture.md section 4.9):
    blocks holding at least ``window_revolutions`` wheel revolutions, split at gaps and rate
    changes. A block with a NaN/inf sample or without a speed > 0 is rejected
    (:class:`~polywear_ros.programs.monitoring.window.BlockRejectedError`) and empties the
-   windows it touches.
+   windows it touches. Before a block enters a window, its channels are checked for sensor
+   faults (:mod:`~polywear_ros.programs.monitoring.faults`, ``fault_detection``): spikes are
+   repaired; a clipped, dropped-out, frozen, dead or spiky block is left out and the window
+   restarts; a channel under a gain or polarity flag stays out (no estimate, no alert) until the
+   flag clears; a frozen or dead channel turns its wheel STALE at once
+   (:meth:`~polywear_ros.programs.monitoring.alerts.AlertTracker.mark_stale`). The reports are
+   :attr:`BlockResult.faults`.
 3. :func:`~polywear_ros.programs.monitoring.estimate.estimate_oor` through an FRF callable of the
    wheel (:data:`~polywear_ros.programs.monitoring.frf.FrfProvider`, pluggable; the model's FRF
    :class:`~polywear_ros.programs.monitoring.frf.ModelFrf` by default, the test/diagnostic
@@ -249,7 +255,8 @@ class MonitorPipeline:
         Raises:
             BlockRejectedError: The block as a whole is unusable (shape, rate, stamp or speed); the
                 windows of its channels are emptied first. Channels with NaN/inf samples are
-                rejected one by one in the result instead.
+                rejected one by one in the result instead, sensor faults reported in
+                ``faults``.
         """
         arr = np.asarray(data, dtype=np.float64)
         specs = [self.channel_map.spec(str(c)) for c in channels]
