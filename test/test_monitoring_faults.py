@@ -71,9 +71,10 @@ class Record:
 def _generate(model: Any, **kw: Any) -> Record:
     cfg = replace(DemoBagConfig(), model_config=str(MODEL), **kw)
     profiles = wheel_profiles(cfg, tuple(model.wheel_ids))
-    channels, raw, lost = simulate_channels(cfg, model, profiles, progress=False)
-    assert not lost
-    data = acquisition_chain(raw, cfg, np.random.default_rng([cfg.seed, 1]))
+    run = simulate_channels(cfg, model, profiles, progress=False)
+    assert not run.contact_lost
+    channels = run.channels
+    data = acquisition_chain(run.data, cfg, np.random.default_rng([cfg.seed, 1]))
     return Record(cfg, channels[:8], data[:8, CUT:].astype(np.float64), tuple(cfg.polygon_wheels))
 
 
