@@ -14,6 +14,12 @@ is not told about:
   of these scenarios was used to choose any setting of the search (those were chosen on other
   seeds, radii and speeds while writing polywear_ros/programs/monitoring/rotation.py).
 
+The polygons are put where the vehicle lets them be seen: at 140 km/h the locomotive model's
+axle-box FRF has antiresonances at orders 15-18 and 24 (|H| <= 3e4 m/s^2 per m, a seventh of its
+neighbours), so an order-19 polygon there reads about 30 % low even with the exact angle (orders
+17-18 stay under the noise); the fast scenario's polygon is of order 27. That limit is the
+estimator's, not the rotation search's (noted on issue 12).
+
 Criteria (those of the exact-angle acceptance, test_monitoring_acceptance.py): run-out within
 15 %, the dominant order exact, the alert level right, no WARN/ERROR on a healthy wheel; and the
 effective rolling radius within 0.05 % of the truth on every axle where it is reported, NaN
@@ -83,8 +89,8 @@ SCENARIOS = (
              (15.0, 23.0), 2.5e-4, 101, 9.0),
     Scenario("mid", 90.0, (-0.011, -0.033, 0.004, -0.021), -0.02, ("3L", "3R"), 12,
              (9.0, 15.0), 1.8e-4, 202, 6.0),
-    Scenario("fast", 140.0, (0.0, -0.026, -0.031, 0.009), 0.012, ("1L", "1R"), 21,
-             (17.0, 25.0), 2.2e-4, 303, 4.0),
+    Scenario("fast", 140.0, (0.0, -0.026, -0.031, 0.009), 0.012, ("1L", "1R"), 27,
+             (23.0, 31.0), 2.2e-4, 303, 4.0),
     Scenario("low_order", 65.0, (-0.02, -0.018, 0.005, -0.001), -0.008, ("4L", "4R"), 9,
              (7.0, 11.0), 1.2e-4, 404, 6.0),
 )  # fmt: skip
