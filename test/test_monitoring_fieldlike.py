@@ -366,8 +366,8 @@ def test_encoder_gives_the_same_alerts_and_radius_as_the_search(
         assert rot is not None
         assert rot.source == "encoder"
         assert upd.alert.level == ref.alert.level
-        assert upd.dominant_order == ref.dominant_order
-        if wheel in rec.scenario.polygon_wheels:
+        if wheel in rec.scenario.polygon_wheels:  # a healthy wheel's dominant order is noise
+            assert upd.dominant_order == ref.dominant_order
             true_runout = runout(rec.profiles[wheel])
             assert abs(upd.runout_m / true_runout - 1.0) <= RUNOUT_TOL
         truth = _true_radius(rec, int(wheel[:-1]), rot.window_start_s, rot.window_end_s)

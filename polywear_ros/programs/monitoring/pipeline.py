@@ -573,7 +573,14 @@ class MonitorPipeline:
                 min_lock_db=c.rotation_min_lock_db,
             )
         v_mean = float(v_smooth.mean())
-        change = float(v_smooth.max() - v_smooth.min()) / v_mean
+        # the speed's change over the window, from a quadratic least-squares trend of the
+        # values (the smoothing curve keeps some of the signal's noise, which is not a change)
+        v_arr = np.asarray(speeds, dtype=np.float64)
+        if v_arr.size >= 3:
+            trend = np.polynomial.Polynomial.fit(centres, v_arr, 2)(time)
+            change = float(trend.max() - trend.min()) / v_mean
+        else:
+            change = float(v_smooth.max() - v_smooth.min()) / v_mean
         # |dV/dt| / V over the window: a line's phase lags its excitation by the response's group
         # delay, so while the speed changes a rate read from the vibration is off by up to
         # response_group_delay_s times this
@@ -584,7 +591,6 @@ class MonitorPipeline:
         # smoothing curve would absorb part of the noise) over the square root of their number
         # A window holds a few tens of values, so its own scatter is itself uncertain by some
         # 15-30 %: the larger of it and the running mean over the windows is used.
-        v_arr = np.asarray(speeds, dtype=np.float64)
         scatter = float(np.std(np.diff(v_arr))) / math.sqrt(2.0) / v_mean if v_arr.size > 2 else 0.0
         run_var = self._speed_scatter_var
         run_var = scatter**2 if run_var is None else 0.8 * run_var + 0.2 * scatter**2

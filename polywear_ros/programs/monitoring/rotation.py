@@ -43,10 +43,12 @@ the acceleration signal of a gearbox in order to perform angular resampling"):
    strong order in each revolution is taken, and the unwrapped phase is fitted (weighted least
    squares, one intercept per order) by O (e1 u + e2 u^2): k += e1 / Phi, g += e2 / Phi. Two or
    three passes converge; the fit's covariance gives the uncertainty of k.
-6. **Lock.** The rotation counts as found when the synchronous mean of the strongest order at
-   the final angle stands ``min_lock_db`` above its noise (the per-revolution scatter divided
-   by the revolutions); otherwise it is unknown (``locked`` False): no effective radius is
-   reported, and the caller decides what to do with the window.
+6. **Lock.** The rotation counts as found when the synchronous means of two tracked orders at
+   the final angle stand ``min_lock_db`` above their noise (the per-segment scatter divided by
+   the segments), or one stands 10 dB more (the comb's peak is the best of a thousand
+   candidate rates: one order just over the threshold is what noise gives now and then);
+   otherwise it is unknown (``locked`` False): no effective radius is reported, and the caller
+   decides what to do with the window.
 """
 
 from __future__ import annotations
@@ -71,6 +73,7 @@ ComplexArray = npt.NDArray[np.complex128]
 
 _TWO_PI = 2.0 * math.pi
 _SPLINE_MIN_POINTS = 8  # speed values for the smoothing spline (else a polynomial)
+_SPEED_SMOOTHING_HZ = 0.5  # the speed signal's smoothing bandwidth (a train's speed changes slower)
 _PAD = 4  # zero padding of the prior-order spectrum
 _SEARCH_M = 128  # angle-domain points per prior revolution for the search (orders <= 45)
 _STEP_FRACTION = 0.5  # candidate step: half a padded bin at the highest order
@@ -78,6 +81,7 @@ _STRONG_DB = 10.0  # whitened level of an order used for phase tracking
 _MAX_TRACKED = 12  # strongest orders tracked
 _PASSES = 4  # phase-tracking passes (converges in 2-3)
 _NOTCH_ORDERS = 0.15  # half width of a kept-out track line, prior orders
+_LOOK_ELSEWHERE_DB = 10.0  # extra SNR a rotation resting on a single order needs
 _MIN_REVOLUTION_SNR = 4.0  # per-segment SNR of a tracked order: phase noise 0.35 rad
 _SIDEBAND_PARENT = 100.0  # whitened power (20 dB) of a line whose sidebands are masked
 
@@ -168,10 +172,13 @@ def prior_angle(
         raise InputError("speed_time_s", f"shape {ts.shape}", f"the shape of speed_mps {v.shape}")
     r = positive_float("radius_m", radius_m)
     if v.size >= _SPLINE_MIN_POINTS and np.all(np.diff(ts) > 0.0):
-        # a cubic smoothing spline, its smoothing chosen by generalized cross-validation
-        # (scipy make_smoothing_spline): it follows the kink where a brake or a ramp starts,
-        # which a polynomial over the window rounds off
-        spline = make_smoothing_spline(ts, v)
+        # a cubic smoothing spline (scipy make_smoothing_spline): it follows the kink where a
+        # brake or a ramp starts, which a polynomial over the window rounds off. Its penalty
+        # lam = dt / (2 pi f_c)^4 puts the -6 dB point of the smoothing at f_c (the spline's
+        # equivalent low-pass for values dt apart): a train's speed does not change faster,
+        # and a fixed lam costs one banded solve where a cross-validated one cost twenty.
+        dt = float(np.mean(np.diff(ts)))
+        spline = make_smoothing_spline(ts, v, lam=dt / (2.0 * math.pi * _SPEED_SMOOTHING_HZ) ** 4)
         integral = spline.antiderivative()
         smooth = spline(t)
         phi = (integral(t) - integral(t[0])) / r
@@ -259,33 +266,43 @@ def _segment_kernel(  # noqa: PLR0917 - a numba kernel's flat signature
 
     ``weight`` is dtheta per sample; the Hann taper over each segment [start, start + length)
     (rad of theta) is applied here. Orders are integer multiples of ``scale`` (1 for wheel
-    orders); the exponentials are built by multiplying exp(-i scale theta) up to the highest
-    order, one sin/cos pair per sample.
+    orders); the exponentials of the wanted orders are built once per sample (segments overlap
+    by half) by multiplying exp(-i scale theta) up to the highest order, one sin/cos pair per
+    sample.
     """
     n_ch = signal.shape[0]
     n_seg = lo.size
+    n_o = orders.size
     max_o = 0
     for o in orders:
         max_o = max(max_o, o)
-    out = np.zeros((n_ch, n_seg, orders.size), dtype=np.complex128)
-    powers = np.empty(max_o + 1, dtype=np.complex128)
+    first = lo[0] if n_seg > 0 else 0
+    last = hi[n_seg - 1] if n_seg > 0 else 0
+    # x exp(-i O theta) dtheta of every channel, sample and wanted order
+    xe = np.zeros((n_ch, max(last - first, 0), n_o), dtype=np.complex128)
+    for j in range(first, last):
+        base = complex(math.cos(scale * theta[j]), -math.sin(scale * theta[j]))
+        power = complex(1.0, 0.0)
+        k = 0
+        for o in range(1, max_o + 1):
+            power *= base
+            while k < n_o and orders[k] == o:
+                for c in range(n_ch):
+                    xe[c, j - first, k] = signal[c, j] * weight[j] * power
+                k += 1
+    out = np.zeros((n_ch, n_seg, n_o), dtype=np.complex128)
     for s in range(n_seg):
         norm = 0.0
         for j in range(lo[s], hi[s]):
             local = (theta[j] - starts[s]) / length
-            taper = math.sin(math.pi * local) ** 2 * weight[j]
-            norm += taper
-            base = complex(math.cos(scale * theta[j]), -math.sin(scale * theta[j]))
-            powers[0] = 1.0
-            for o in range(1, max_o + 1):
-                powers[o] = powers[o - 1] * base
+            taper = math.sin(math.pi * local) ** 2
+            norm += taper * weight[j]
             for c in range(n_ch):
-                xw = signal[c, j] * taper
-                for i in range(orders.size):
-                    out[c, s, i] += xw * powers[orders[i]]
+                for i in range(n_o):
+                    out[c, s, i] += taper * xe[c, j - first, i]
         if norm > 0.0:
             for c in range(n_ch):
-                for i in range(orders.size):
+                for i in range(n_o):
                     out[c, s, i] /= 0.5 * norm  # A sin(O th + p) -> A exp(i (p - pi/2))
     return out
 
@@ -327,14 +344,16 @@ def _revolution_coefficients(
     lo = np.searchsorted(rel, starts, side="left").astype(np.int64)
     hi = np.searchsorted(rel, starts + length, side="left").astype(np.int64)
     multiples = np.rint(np.asarray(orders, dtype=np.float64) / scale).astype(np.int64)
-    coef = _segment_kernel(
+    ascending = np.argsort(multiples, kind="stable")  # the kernel walks the orders upwards
+    coef = np.empty((signal.shape[0], n_seg, multiples.size), dtype=np.complex128)
+    coef[..., ascending] = _segment_kernel(
         np.ascontiguousarray(signal, dtype=np.float64),
         rel,
         np.gradient(rel),
         lo,
         hi,
         starts,
-        multiples,
+        np.ascontiguousarray(multiples[ascending]),
         float(scale),
         length,
     )
@@ -352,6 +371,7 @@ class _Tracked:
     mean_rate: float  # total angle / span = k + h / 4 (u from -1/2 to 1/2)
     mean_rate_std: float
     lock_db: float
+    order_snr_db: FloatArray  # per order (the best channel), at the last pass
 
     def theta(self, span: float, u: FloatArray) -> FloatArray:
         return span * (self.k * (u + 0.5) + self.g * u**2 + self.h * u**3)
@@ -386,6 +406,7 @@ def _track(  # noqa: PLR0917 - private, positional like the kernels
     coef_shape = np.array([k, 0.0, 0.0])  # k, g, h
     cov = np.full((3, 3), np.inf)
     lock_db = -math.inf
+    order_snr_db = np.full(orders.size, -np.inf)
     for n_pass in range(_PASSES):
         theta = span * (
             coef_shape[0] * (u_grid + 0.5) + coef_shape[1] * u_grid**2 + coef_shape[2] * u_grid**3
@@ -407,6 +428,7 @@ def _track(  # noqa: PLR0917 - private, positional like the kernels
         var = np.sum(np.abs(c - mean) ** 2, axis=0) / (q - 1)
         snr = np.abs(mean) ** 2 / np.maximum(1.5 * var / q, 1e-300)
         lock_db = float(10.0 * np.log10(max(float(snr.max()), 1e-30)))
+        order_snr_db = 10.0 * np.log10(np.maximum(snr, 1e-30)).reshape(n_ch, orders.size).max(0)
         # per-segment phase SNR of each order: |mean|^2 / var; phase variance ~ 1 / (2 SNR)
         rev_snr = np.abs(mean) ** 2 / np.maximum(var, 1e-300)
         if n_pass == 0:
@@ -442,7 +464,7 @@ def _track(  # noqa: PLR0917 - private, positional like the kernels
     # the mean rate k + h / 4 and its variance through the covariance
     j = np.array([1.0, 0.0, 0.25])
     var_mean = float(j @ cov @ j) if np.all(np.isfinite(cov)) else math.inf
-    return _Tracked(k_, g_, h_, k_ + h_ / 4.0, math.sqrt(max(var_mean, 0.0)), lock_db)
+    return _Tracked(k_, g_, h_, k_ + h_ / 4.0, math.sqrt(max(var_mean, 0.0)), lock_db, order_snr_db)
 
 
 def _notch(nu: FloatArray, lines: tuple[float, ...]) -> npt.NDArray[np.bool_]:
@@ -690,10 +712,16 @@ class RotationSearch:
         # the highest tracked order must stay inside its Hann main lobe (+- 2 / n_rev orders)
         if abs(k / k0 - 1.0) * used.max() > 2.0 * _PAD / per:
             return unknown(f"the phase tracking left the comb's peak (k {k0:.5f} -> {k:.5f})")
-        if lock_db < min_lock_db:
+        # The comb's peak is the best of some thousand candidate rates, so one order a little
+        # over the threshold is what noise gives now and then (measured: 10.7 dB on pure
+        # noise); a rotation needs two orders over it, or one _LOOK_ELSEWHERE_DB higher.
+        n_over = int(np.sum(tracked.order_snr_db >= min_lock_db))
+        if not (n_over >= 2 or lock_db >= min_lock_db + _LOOK_ELSEWHERE_DB):
             return unknown(
                 f"the strongest order's synchronous mean stands {lock_db:.1f} dB over its "
-                f"noise (at least {min_lock_db:g} dB needed)"
+                f"noise and {n_over} order(s) {min_lock_db:g} dB (two orders over "
+                f"{min_lock_db:g} dB, or one over {min_lock_db + _LOOK_ELSEWHERE_DB:g} dB "
+                "needed)"
             )
         # the found angle at the samples (the model over the grid's span, extended to the
         # few samples before the first and after the last grid point)
