@@ -81,6 +81,7 @@ _STRONG_DB = 10.0  # whitened level of an order used for phase tracking
 _MAX_TRACKED = 12  # strongest orders tracked
 _PASSES = 4  # phase-tracking passes (converges in 2-3)
 _NOTCH_ORDERS = 0.15  # half width of a kept-out track line, prior orders
+_FOREIGN_MARGIN = 10.0  # a line 10 dB stronger on another axle's channels is that axle's
 _LOOK_ELSEWHERE_DB = 10.0  # extra SNR a rotation resting on a single order needs
 _MIN_REVOLUTION_SNR = 4.0  # per-segment SNR of a tracked order: phase noise 0.35 rad
 _SIDEBAND_PARENT = 100.0  # whitened power (20 dB) of a line whose sidebands are masked
@@ -212,6 +213,7 @@ class _PriorSpectrum:
     whitened: FloatArray  # (n_ch, n_bins) power over its running median
     bins_per_order: int  # padded bins per prior order
     n_rev: int
+    power: FloatArray | None = None  # (n_ch, n_bins) the power itself, (m/s^2)^2
 
 
 def _prior_spectrum(acc: FloatArray, phi_p: FloatArray, max_nu: float) -> _PriorSpectrum:
@@ -234,7 +236,7 @@ def _prior_spectrum(acc: FloatArray, phi_p: FloatArray, max_nu: float) -> _Prior
     logs = np.log(np.maximum(blocks, 1e-300))
     background = np.exp(np.stack([np.interp(where, centres, row) for row in logs]))
     whitened = power / np.maximum(background, 1e-300)
-    return _PriorSpectrum(ang, grid, whitened, per_order, n_rev)
+    return _PriorSpectrum(ang, grid, whitened, per_order, n_rev, power)
 
 
 def _at(whitened: FloatArray, nu: FloatArray, per_order: int) -> FloatArray:
@@ -644,12 +646,14 @@ class RotationSearch:
     ) -> RotationFit:
         """One axle's rotation from its channels (module docstring, steps 4-6).
 
-        Lines that stand higher on another axle's channels than on this axle's are that
+        Lines that stand 10 dB higher on another axle's channels than on this axle's are that
         axle's wheels seen through the bogie frame, not this axle's: they are set to the
         background before the comb search. Why: a polygonal axle's orders reach the other axle
         of its bogie well above a healthy wheel's own orders (measured on the locomotive model:
         a healthy axle locked onto its bogie neighbour's 0.24 mm polygon, 0.2 % away in rate,
-        without this); a wheel's own orders are strongest in its own axle box.
+        without this); a wheel's own orders are strongest in its own axle box. The margin keeps
+        a line that two axles of one wheel size both have (the same order, amplitudes a few dB
+        apart) on both.
 
         Args:
             channels: Indices of the axle's channels (both wheels' axle boxes).
@@ -680,13 +684,16 @@ class RotationSearch:
         per = spec.bins_per_order
         tol = self.tolerance
         w = spec.whitened[idx].mean(axis=0)  # the axle's channels count alike
-        if other_axles:
+        if other_axles and spec.power is not None:
+            # the power itself (m/s^2)^2, not the whitened level: each channel is whitened
+            # by its own background, which a polygon raises
+            own = spec.power[idx].mean(axis=0)
             elsewhere = np.max(
-                [spec.whitened[np.atleast_1d(np.asarray(o, dtype=np.int64))].mean(axis=0)
+                [spec.power[np.atleast_1d(np.asarray(o, dtype=np.int64))].mean(axis=0)
                  for o in other_axles],
                 axis=0,
             )  # fmt: skip
-            w = np.where(w < elsewhere, 1.0, w)
+            w = np.where(own * _FOREIGN_MARGIN < elsewhere, 1.0, w)
         orders = np.arange(1, self.max_order + 1, dtype=np.float64)
         step = _STEP_FRACTION / (per * self.max_order)
         ks = np.arange(1.0 - tol, 1.0 + tol + step / 2, step)
