@@ -3,8 +3,11 @@
 The bag (test/monitor_synth.py) has a 19th-order polygon (orders 15-22) of 0.25 mm run-out on
 wheels 2L and 2R and healthy wheels elsewhere, at 70 km/h; the analytic SDOF FRF is plugged in
 through the test-only ``frf_kind: analytic_sdof`` parameter, so the inversion is exact but for the
-noise. Also: the pipeline library alone (window splits, rejected blocks, external OOR), and bad
-input giving one line and exit code 2.
+noise. Also: the pipeline library alone (window splits, rejected blocks, external OOR), bad
+input giving one line and exit code 2, and a bag of the locomotive model with worn axles and a
+biased speed signal (test/worn_bag.py), with and without axle encoders: the effective rolling
+radius per axle against the generator's truth, the rotation and distance sources, the speed
+range, in the JSON, the table and the per-axle HTML table.
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ from typing import Any
 import monitor_synth as ms
 import numpy as np
 import pytest
+import worn_bag
 from conftest import ROOT, polywear
 
 from polywear_ros.programs.monitoring.channels import ChannelMap, diagnostic_name
@@ -32,6 +36,14 @@ KEYS = {
     "dominant_order_level_db",
     "level",
     "distance_to_limit_m",
+    "effective_radius_m",
+    "effective_radius_std_m",
+    "rotation_source",
+    "distance_source",
+    "speed_mps",
+    "speed_min_mps",
+    "speed_max_mps",
+    "rotation_reason",
 }
 
 
@@ -349,3 +361,119 @@ def test_analyze_feeds_the_encoder_joint_states_in_receive_order(
             np.testing.assert_array_equal(got[1], want[1])  # type: ignore[index]
     assert calls[0][0] == "encoder"  # the first read (t = 0) comes before the first block
     assert pipe.encoders.axles() == (1, 2, 3, 4)
+
+
+# --- worn axles, a biased speed signal, with and without encoders (issue 11) -------------------
+
+RADIUS_TOL = 5e-4  # 0.05 %
+
+
+@pytest.fixture(scope="module")
+def worn_bags(tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[Path, Any]]:
+    """The two bags of test/worn_bag.py, generated once: ``search`` (no encoder), ``encoder``."""
+    folder = tmp_path_factory.mktemp("worn")
+    out = {}
+    for name, pulses in (("search", 0), ("encoder", 100)):
+        info = worn_bag.write_worn_bag(folder / name, encoder_pulses=pulses)
+        assert not info.contact_lost
+        out[name] = (info.path, info)
+    return out
+
+
+def _analyze_json(bag: Path) -> dict[str, dict[str, Any]]:
+    done = polywear(["analyze", str(bag), "--json"], timeout=300)
+    assert done.returncode == 0, done.stderr
+    doc = json.loads(done.stdout)
+    assert set(doc) == {"wheels"}
+    return {w["wheel_id"]: w for w in doc["wheels"]}
+
+
+@pytest.fixture(scope="module")
+def worn_results(
+    worn_bags: dict[str, tuple[Path, Any]],
+) -> dict[str, dict[str, dict[str, Any]]]:
+    return {name: _analyze_json(path) for name, (path, _) in worn_bags.items()}
+
+
+@pytest.mark.parametrize(("name", "source"), [("search", "search"), ("encoder", "encoder")])
+def test_analyze_json_effective_radius_of_worn_axles(
+    name: str,
+    source: str,
+    worn_bags: dict[str, tuple[Path, Any]],
+    worn_results: dict[str, dict[str, dict[str, Any]]],
+) -> None:
+    """Radii within 0.05 % of the truth (truth.json), the sources, the speed range, the levels."""
+    path, info = worn_bags[name]
+    wheels = worn_results[name]
+    truth = json.loads((path / "truth.json").read_text())["axles"]
+    true_v = float(np.mean(info.true_block_speed_mps))
+    for wid, w in sorted(wheels.items()):
+        assert set(w) == KEYS
+        axle = int(wid[:-1])
+        true_r = truth[str(axle)]["effective_radius_m"]
+        assert true_r == pytest.approx(info.effective_radius_m[axle])
+        err = w["effective_radius_m"] / true_r - 1.0
+        print(
+            f"\n[{name}] {wid}: r_eff {w['effective_radius_m'] * 1e3:.3f} mm +- "
+            f"{w['effective_radius_std_m'] * 1e3:.3f} (true {true_r * 1e3:.3f}, "
+            f"{err * 100:+.4f} %), rotation {w['rotation_source']}, distance "
+            f"{w['distance_source']}, speed {w['speed_min_mps']:.3f}-{w['speed_max_mps']:.3f} "
+            f"m/s (true mean {true_v:.3f}), {w['level']}"
+        )
+        assert abs(err) <= RADIUS_TOL
+        assert 0.0 < w["effective_radius_std_m"] < 1e-3 * true_r
+        assert w["rotation_source"] == source
+        assert w["rotation_reason"] is None
+        assert w["distance_source"].startswith("sleeper passing")
+        # the window's speed: the signal's 2 % bias corrected by the sleeper-passing line
+        assert w["speed_min_mps"] <= w["speed_mps"] <= w["speed_max_mps"]
+        assert w["speed_mps"] == pytest.approx(true_v, rel=2e-3)
+        assert w["level"] == ("ERROR" if wid in worn_bag.POLYGON_WHEELS else "OK")
+
+
+def test_analyze_encoder_and_search_agree(
+    worn_results: dict[str, dict[str, dict[str, Any]]],
+) -> None:
+    """The same levels, dominant orders and run-outs (within 15 %) with and without encoders."""
+    search, encoder = worn_results["search"], worn_results["encoder"]
+    assert sorted(search) == sorted(encoder)
+    for wid in search:
+        a, b = search[wid], encoder[wid]
+        assert a["level"] == b["level"]
+        assert a["dominant_order"] == b["dominant_order"]
+        assert abs(a["runout_m"] - b["runout_m"]) <= 0.15 * max(a["runout_m"], b["runout_m"])
+
+
+def test_analyze_table_and_html_of_worn_axles(
+    worn_bags: dict[str, tuple[Path, Any]],
+    worn_results: dict[str, dict[str, dict[str, Any]]],
+    tmp_path: Path,
+) -> None:
+    """The table's new columns, and the per-axle HTML table built from the JSON records."""
+    from polywear_ros.programs.report import HtmlReport
+
+    path, info = worn_bags["encoder"]
+    done = polywear(["analyze", str(path)], timeout=300)
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    assert lines[0].split()[10:] == ["r_eff", "mm", "1-sigma", "mm", "rotation", "speed", "km/h",
+                                    "distance"]  # fmt: skip
+    wheels = worn_results["encoder"]
+    rows = {line.split()[0]: line.split() for line in lines[2:] if line.split()[0] in wheels}
+    assert sorted(rows) == sorted(wheels)
+    for wid, row in rows.items():
+        assert float(row[6]) == pytest.approx(wheels[wid]["effective_radius_m"] * 1e3, abs=0.006)
+        assert row[8] == "encoder"
+        lo, hi = (float(x) for x in row[9].split("-"))
+        assert lo == pytest.approx(wheels[wid]["speed_min_mps"] * 3.6, abs=0.06)
+        assert hi == pytest.approx(wheels[wid]["speed_max_mps"] * 3.6, abs=0.06)
+        assert " ".join(row[10:]) == wheels[wid]["distance_source"]
+    report = HtmlReport(tmp_path / "html", "worn axles")
+    report.axle_rotation_table(list(wheels.values()), dict(info.effective_radius_m))
+    page = report.write().read_text(encoding="utf-8")
+    for axle in (1, 2, 3, 4):
+        w = wheels[f"{axle}L"]
+        r, sd = w["effective_radius_m"] * 1e3, w["effective_radius_std_m"] * 1e3
+        assert f"<td>{axle}</td><td>{axle}L {axle}R</td><td>{r:.3f} \u00b1 {sd:.3f}</td>" in page
+        assert f"<td>{info.effective_radius_m[axle] * 1e3:.3f}</td>" in page
+    assert page.count("<td>encoder</td>") == 4

@@ -41,3 +41,49 @@ def test_running_node_reports_ok_on_diagnostics(ros_env: dict[str, str], tmp_pat
     assert statuses, [s.name for s in received]
     assert statuses[-1].level == DiagnosticStatus.OK
     assert statuses[-1].hardware_id == "bag_record"
+
+
+def test_wheel_status_values_of_the_monitor() -> None:
+    """The key values of a wheel's polywear/axle<N>/<side>/oor status, from its alert.
+
+    The node publishes them as they are (nodes/monitor.py); an alert without the rotation (an
+    external OOR, an older log line) says "none"; a STALE alert keeps the last data's values.
+    """
+    from polywear_ros.programs.monitoring.alerts import Alert, AlertStateMachine
+    from polywear_ros.programs.monitoring.limits import LimitCheck
+    from polywear_ros.programs.monitoring.summary import wheel_status_values
+
+    m = AlertStateMachine("2L", stale_timeout_s=5.0)
+    check = LimitCheck(2, "run-out", 2e-4, 2.5e-4, 1.25, 0.8)
+    alert = m.update(
+        check,
+        10.0,
+        runout_m=2.5e-4,
+        dominant_order=19,
+        distance_to_limit_m=0.0,
+        speed_min_mps=19.42,
+        speed_max_mps=19.47,
+        effective_radius_m=0.6075354,
+        effective_radius_std_m=3.8e-5,
+        rotation_source="encoder",
+        distance_source="sleeper passing",
+    )
+    values = wheel_status_values(alert)
+    assert values == {
+        "runout_m": "0.00025",
+        "dominant_order": "19",
+        "distance_to_limit_m": "0",
+        "effective_radius_m": "0.607535",
+        "effective_radius_std_m": "3.8e-05",
+        "rotation_source": "encoder",
+        "distance_source": "sleeper passing",
+        "speed_min_mps": "19.42",
+        "speed_max_mps": "19.47",
+    }
+    stale = m.check_stale(20.0)
+    assert stale is not None
+    assert wheel_status_values(stale) == values
+    assert Alert.from_json(alert.to_json()) == alert  # persisted and restored with them
+    bare = wheel_status_values(Alert("3L", 0, "external", 1.0))
+    assert bare["rotation_source"] == bare["distance_source"] == "none"
+    assert bare["effective_radius_m"] == "nan"

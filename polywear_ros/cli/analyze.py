@@ -11,9 +11,18 @@ order between the blocks (header stamp in s, the blocks' clock); runs
 parameters (``--config``, default the schema's defaults, i.e. config/monitor.yaml) and prints
 every wheel's last state: a table, or with ``--json`` exactly one JSON object
 ``{"wheels": [{"wheel_id", "runout_m", "dominant_order", "dominant_order_level_db", "level",
-"distance_to_limit_m"}]}`` (NaN as null). The time of every update is the block's own time, so
-the result depends on the bag alone (deterministic). No alert log is written unless the config
-names one.
+"distance_to_limit_m", "effective_radius_m", "effective_radius_std_m", "rotation_source",
+"distance_source", "speed_mps", "speed_min_mps", "speed_max_mps", "rotation_reason"}]}`` (NaN
+as null). Per wheel, of its last window (:func:`~polywear_ros.programs.monitoring.summary.
+rotation_record`): the effective rolling radius of its axle (distance / angle) and its 1-sigma,
+m (null when unknown); ``rotation_source`` where the rolling angle came from (``encoder``,
+``search``, ``speed``, ``prior`` or ``none``); ``distance_source`` where the distance came from
+(``sleeper passing``, ``sleeper passing (calibrated before)``, ``sleeper passing (speed
+changing)`` or ``speed signal``); the window's mean, lowest and highest speed, m/s; and
+``rotation_reason``, why the effective radius is unknown (null when it is known). The table
+shows the same (radius in mm, speeds in km/h) and lists the reasons under it. The time of every
+update is the block's own time, so the result depends on the bag alone (deterministic). No
+alert log is written unless the config names one.
 """
 
 from __future__ import annotations
@@ -41,6 +50,7 @@ from polywear_ros.io.typestore import (
 from polywear_ros.programs.monitoring.alerts import AlertLevel
 from polywear_ros.programs.monitoring.config import MonitorConfig
 from polywear_ros.programs.monitoring.pipeline import MonitorPipeline, WheelUpdate
+from polywear_ros.programs.monitoring.summary import rotation_record
 from polywear_ros.programs.monitoring.window import BlockRejectedError
 
 __all__ = ["AnalyzeResult", "analyze_bag", "format_table", "load_monitor_config", "to_json"]
@@ -190,38 +200,55 @@ def to_json(result: AnalyzeResult) -> str:
             "dominant_order_level_db": _num(u.dominant_order_level_db),
             "level": _level_name(u.alert.level),
             "distance_to_limit_m": _num(u.distance_to_limit_m),
+            **rotation_record(u),
         }
         for u in result.wheels
     ]
     return json.dumps({"wheels": wheels}, allow_nan=False)
 
 
+def _fmt(x: object, scale: float = 1.0, digits: int = 1) -> str:
+    """A number in the table ("-" unless a finite float or int)."""
+    if not isinstance(x, int | float) or not math.isfinite(x):
+        return "-"
+    return f"{x * scale:.{digits}f}"
+
+
 def format_table(result: AnalyzeResult) -> str:
-    """A per-wheel table (run-out in mm, level in dB re 1 um, distance in km)."""
+    """A per-wheel table (module docstring).
+
+    Run-out in mm, level in dB re 1 um, distance in km, the effective radius and its 1-sigma in
+    mm, the window's speed range in km/h; the distance source last (it has spaces), then the
+    reasons of the wheels whose rotation is unknown.
+    """
     head = (
         f"{'wheel':<6} {'run-out mm':>10} {'order':>5} {'level dB':>8} {'state':<5} "
-        f"{'to limit km':>11}"
+        f"{'to limit km':>11} {'r_eff mm':>9} {'1-sigma mm':>10} {'rotation':<8} "
+        f"{'speed km/h':>11} distance"
     )
     lines = [head, "-" * len(head)]
+    reasons = []
     for u in result.wheels:
-        lv = (
-            "-"
-            if not math.isfinite(u.dominant_order_level_db)
-            else (f"{u.dominant_order_level_db:.1f}")
-        )
-        dl = (
-            "-"
-            if not math.isfinite(u.distance_to_limit_m)
-            else (f"{u.distance_to_limit_m / 1e3:.1f}")
-        )
+        rec = rotation_record(u)
+        lv = _fmt(u.dominant_order_level_db)
+        dl = _fmt(u.distance_to_limit_m, 1e-3)
+        r_eff = _fmt(rec["effective_radius_m"], 1e3, 2)
+        r_std = _fmt(rec["effective_radius_std_m"], 1e3, 3)
+        v_lo = _fmt(rec["speed_min_mps"], 3.6)
+        v_hi = _fmt(rec["speed_max_mps"], 3.6)
         lines.append(
             f"{u.wheel_id:<6} {u.runout_m * 1e3:>10.3f} {u.dominant_order:>5d} "
-            f"{lv:>8} {_level_name(u.alert.level):<5} {dl:>11}"
+            f"{lv:>8} {_level_name(u.alert.level):<5} {dl:>11} {r_eff:>9} {r_std:>10} "
+            f"{rec['rotation_source']!s:<8} {v_lo + '-' + v_hi:>11} "
+            f"{rec['distance_source'] or '-'}"
         )
+        if rec["rotation_reason"]:
+            reasons.append(f"{u.wheel_id}: effective radius unknown ({rec['rotation_reason']})")
     lines.append(
         f"{result.blocks} blocks; {len(result.rejected)} rejected; "
         f"{len(result.splits)} window splits (gaps or rate changes)"
     )
+    lines.extend(reasons)
     return "\n".join(lines)
 
 

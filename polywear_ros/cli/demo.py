@@ -18,8 +18,10 @@
    without ROS).
 4. An HTML report (``<out>/index.html``): the alert table, per wheel the order spectrum and the
    one-third octave spectrum (against the ISO 3095 limit as a reference line) of the last
-   estimated profile with the true profile beside it, and the comparison with the healthy
-   reference; the data as JSON.
+   estimated profile with the true profile beside it, per axle the effective rolling radius
+   +- 1 sigma with the sources of the rolling angle and of the distance and the window's speed
+   range (from the offline ``polywear analyze``, beside the bag's true radius when its
+   truth.json has it), and the comparison with the healthy reference; the data as JSON.
 """
 
 from __future__ import annotations
@@ -256,6 +258,17 @@ def _offline(bag: Path) -> dict[str, Any]:
     return {w["wheel_id"]: w for w in json.loads(done.stdout)["wheels"]}
 
 
+def _true_radii(bag: Path) -> dict[int, float] | None:
+    """Axle -> the true effective radius of a generated bag (its truth.json), m; None if absent."""
+    try:
+        axles = json.loads((bag / "truth.json").read_text(encoding="utf-8")).get("axles")
+    except (OSError, ValueError):
+        return None
+    if not isinstance(axles, dict) or not axles:
+        return None
+    return {int(a): float(v["effective_radius_m"]) for a, v in axles.items()}
+
+
 def _fmt(x: float | None, scale: float = 1.0, digits: int = 3) -> str:
     return "-" if x is None or not math.isfinite(x) else f"{x * scale:.{digits}f}"
 
@@ -351,6 +364,8 @@ def _report(
     true_profiles: dict[str, np.ndarray],
     notes: list[str],
     subtitle: str,
+    offline: dict[str, Any] | None = None,
+    true_radius_m: dict[int, float] | None = None,
 ) -> Path:
     from polywear_ros.physics.oor.spectrum import (
         iso3095_limit,
@@ -369,6 +384,19 @@ def _report(
     )
     for note in notes:
         report.text(note)
+    if offline:
+        report.section("Axles: rolling angle and effective radius")
+        report.text(
+            "From the offline polywear analyze (the same pipeline), each axle's last window: "
+            "the effective rolling radius (distance / rolling angle) with its 1-sigma, where the "
+            "angle came from (encoder, search: found in the vibration, speed: speed / nominal "
+            "radius, prior: nothing found, none) and the distance (the sleeper-passing line or "
+            "the speed signal), and the window's speed range; the true radius is the "
+            "generator's (truth.json) when the bag carries it."
+        )
+        report.axle_rotation_table(
+            [offline[w] for w in wheels if w in offline], true_radius_m=true_radius_m
+        )
     circ = 2 * math.pi * 0.625
     report.section("Order spectra and one-third octave spectra")
     report.text(
@@ -601,6 +629,8 @@ def run_demo(out_dir: Path, rate: float = 5.0, regenerate: bool = False) -> int:
         rows,
         true_profiles=true_profiles,
         notes=notes,
+        offline=offline,
+        true_radius_m=_true_radii(DEMO_BAG),
         subtitle=f"{DEMO_BAG.name}: {cfg.duration_s:g} s at {cfg.speed_kmh:g} km/h, "
         f"replayed at {rate:g}x through launch/demo.yaml",
     )

@@ -21,8 +21,11 @@ Publishes ``/polywear/alerts`` (ReprofilingAlert, reliable + transient local: a 
 gets every wheel's latest alert; one per wheel on every update and every ``alert_period_s``),
 ``/polywear/comparison`` (AccelerationComparison per channel) and ``/diagnostics``
 (``polywear/axle<N>/<side>/oor``: OK/WARN/ERROR/STALE with runout_m, dominant_order,
-distance_to_limit_m; ``polywear/monitor/input``: ERROR naming the channel or field of a rejected
-block or channel (NaN/inf samples, a speed not > 0, a sample-rate change of a channel, a channel
+distance_to_limit_m, effective_radius_m, effective_radius_std_m, rotation_source,
+distance_source, speed_min_mps, speed_max_mps of the wheel's alert, built by
+:func:`~polywear_ros.programs.monitoring.summary.wheel_status_values`;
+``polywear/monitor/input``: ERROR naming the channel or field of a rejected block or channel
+(NaN/inf samples, a speed not > 0, a sample-rate change of a channel, a channel
 outside an explicit ``channel_map``); the other channels of the block go on;
 ``polywear/channel/<channel>``: the sensor faults of every monitored channel in its last block,
 OK / WARN (spikes, clipping, dropout: handled) / ERROR (frozen, dead, gain, polarity), the
@@ -65,6 +68,7 @@ from polywear_ros.programs.monitoring.compare import AccelerationComparisonResul
 from polywear_ros.programs.monitoring.config import MonitorConfig
 from polywear_ros.programs.monitoring.faults import channel_diagnostic_name, channel_status
 from polywear_ros.programs.monitoring.pipeline import MonitorPipeline
+from polywear_ros.programs.monitoring.summary import wheel_status_values
 from polywear_ros.programs.monitoring.window import BlockRejectedError
 
 NODE_NAME = "monitor"
@@ -261,9 +265,7 @@ class MonitorNode(PolywearNode):
             diagnostic_name(alert.wheel_id),
             int(alert.level),
             f"{AlertLevel(alert.level).name}: {alert.reason}",
-            runout_m=f"{alert.runout_m:.6g}",
-            dominant_order=alert.dominant_order,
-            distance_to_limit_m=f"{alert.distance_to_limit_m:.6g}",
+            **wheel_status_values(alert),
         )
 
     def _publish_comparison(self, res: AccelerationComparisonResult) -> None:

@@ -13,6 +13,8 @@
 - :mod:`.window`: sliding window of whole blocks of one wheel's channel.
 - :mod:`.pipeline`: the per-wheel chain (window, estimate, limits, alert, forecast) of the
   ``monitor`` node and ``polywear analyze``.
+- :mod:`.summary`: a wheel's last result as plain values (the ``polywear analyze`` rotation
+  record, the /diagnostics key values).
 
 Import from the submodules: the package itself imports nothing, so a node that needs only
 :mod:`.alerts` does not load scipy.signal or the dynamics models.

@@ -88,6 +88,12 @@ class Alert:
         effective_radius_m: Effective rolling radius of the wheel's axle (distance / angle), m
             (NaN if unknown: no encoder and no wheel-locked rotation found).
         effective_radius_std_m: Its 1-sigma uncertainty, m (NaN if unknown).
+        rotation_source: Where the window's rolling angle came from (``"encoder"``,
+            ``"search"``, ``"speed"``, ``"prior"``, ``"none"``; ``""`` when not from the
+            pipeline's own estimate, e.g. an external OOR or an older log line).
+        distance_source: Where the window's distance came from (``"sleeper passing"``, ...,
+            ``"speed signal"``: :class:`~polywear_ros.programs.monitoring.pipeline.
+            AxleRotation`; ``""`` when unknown).
     """
 
     wheel_id: str
@@ -109,6 +115,8 @@ class Alert:
     speed_max_mps: float = math.nan
     effective_radius_m: float = math.nan
     effective_radius_std_m: float = math.nan
+    rotation_source: str = ""
+    distance_source: str = ""
 
     def to_json(self) -> str:
         """One JSON line (no newline); NaN and inf floats become null.
@@ -240,6 +248,8 @@ class AlertStateMachine:
         speed_max_mps: float = math.nan,
         effective_radius_m: float = math.nan,
         effective_radius_std_m: float = math.nan,
+        rotation_source: str = "",
+        distance_source: str = "",
     ) -> Alert:
         """Feed a new limit check (new data) and get the wheel's alert.
 
@@ -257,6 +267,8 @@ class AlertStateMachine:
             speed_max_mps: Highest speed of the data's window, m/s.
             effective_radius_m: Effective rolling radius of the wheel's axle, m.
             effective_radius_std_m: Its 1-sigma uncertainty, m.
+            rotation_source: Where the window's rolling angle came from ("" unknown).
+            distance_source: Where the window's distance came from ("" unknown).
 
         Returns:
             The alert (``changed`` says whether the level moved).
@@ -310,6 +322,8 @@ class AlertStateMachine:
             speed_max_mps=float(speed_max_mps),
             effective_radius_m=float(effective_radius_m),
             effective_radius_std_m=float(effective_radius_std_m),
+            rotation_source=str(rotation_source),
+            distance_source=str(distance_source),
         )
         self._last = alert
         return alert
@@ -398,6 +412,13 @@ class AlertStateMachine:
             data_level=self._data_level,
             last_data_time_s=self._last_data_time,
             changed=True,
+            # what the last data said about the window (kept, like the run-out)
+            speed_min_mps=last.speed_min_mps if last else math.nan,
+            speed_max_mps=last.speed_max_mps if last else math.nan,
+            effective_radius_m=last.effective_radius_m if last else math.nan,
+            effective_radius_std_m=last.effective_radius_std_m if last else math.nan,
+            rotation_source=last.rotation_source if last else "",
+            distance_source=last.distance_source if last else "",
         )
         self._last = alert
         return alert

@@ -880,6 +880,8 @@ class MonitorPipeline:
             effective_radius_std_m=(
                 math.nan if rotation is None else rotation.effective_radius_std_m
             ),
+            rotation_source="" if rotation is None else rotation.source,
+            distance_source="" if rotation is None else rotation.distance_source,
         )
         upd = WheelUpdate(
             wheel,
