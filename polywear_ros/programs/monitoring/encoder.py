@@ -180,7 +180,7 @@ class EncoderBuffer:
         """The axle's angle at ``time_s`` (absolute, s) from its samples, or why not.
 
         Needs samples from the first to the last time (the fit may reach past the samples by
-        up to the smaller of ``max_gap_s`` and 5 % of the window: the encoder topic may lag the
+        up to the smaller of ``max_gap_s`` and 10 % of the window: the encoder topic may lag the
         acceleration blocks), no gap over ``max_gap_s`` between them, and more than
         :data:`ENCODER_FIT_DEGREE` + 1 of them.
 
@@ -196,8 +196,8 @@ class EncoderBuffer:
         ps = np.fromiter(self._phi[axle], dtype=np.float64)
         t0, t1 = float(time_s[0]), float(time_s[-1])
         # the encoder topic may lag the blocks by a message or two: the fit may reach past its
-        # first and last sample by up to the smaller of max_gap_s and 5 % of the window
-        reach = min(self.max_gap_s, 0.05 * (t1 - t0))
+        # first and last sample by up to the smaller of max_gap_s and 10 % of the window
+        reach = min(self.max_gap_s, 0.1 * (t1 - t0))
         lo = max(int(np.searchsorted(ts, t0, side="right")) - 1, 0)
         hi = min(int(np.searchsorted(ts, t1, side="left")), ts.size - 1)
         if ts[lo] > t0 + reach or ts[hi] < t1 - reach:
