@@ -3,7 +3,7 @@
 Plain script (``source tools/env.sh && python bench/bench_monitor.py [--skip-replay]``):
 
 1. Throughput: 40 s of 26 channels at 5 kHz (a 70 km/h locomotive-model record of the demo
-   generator, its 12 channels tiled to 26) through
+   generator, its 8 axle-box channels tiled to 26) through
    :class:`~polywear_ros.programs.monitoring.pipeline.MonitorPipeline` with an explicit channel map
    of
    26 wheels (monitor defaults: model FRF, 16-revolution windows, hop 8), 0.1 s blocks; and
@@ -59,7 +59,11 @@ def throughput(duration_s: float = 40.0) -> None:
     profiles = wheel_profiles(cfg, tuple(model.wheel_ids))
     raw = simulate_channels(cfg, model, profiles, progress=False).data
     data12 = acquisition_chain(raw, cfg, np.random.default_rng([cfg.seed, 1]))
-    data = np.concatenate([data12, data12, data12[:2]]).astype(np.float64)  # 26 channels
+    # 26 channels, every one an axle box (the 8 of the record tiled): a channel mapped to a
+    # wheel is an axle box, and the fault detection rightly flags a bogie-frame or cab channel
+    # mapped as one (it was so before the fault detection existed)
+    boxes = data12[:8]
+    data = np.concatenate([boxes, boxes, boxes, boxes[:2]]).astype(np.float64)
     channels = [f"ch{i:02d}" for i in range(26)]
     mapping = tuple(f"{c}={i // 2 + 1}{'LR'[i % 2]}" for i, c in enumerate(channels))
     mcfg = MonitorConfig(channel_map=mapping)

@@ -266,6 +266,11 @@ class MonitorPipeline:
         self._speed_calibration: tuple[float, float] | None = None
         # running mean of the speed signal's relative scatter squared over the windows
         self._speed_scatter_var: float | None = None
+        # (radius, channels of an axle) -> (rate scale, orders, window start) of its last lock:
+        # the next window's phase tracking starts there (RotationSearch.axle, start)
+        self._rotation_memory: dict[
+            tuple[float, tuple[str, ...]], tuple[float, tuple[int, ...], float]
+        ] = {}
         self.encoder_map = EncoderMap.parse(config.encoder_joint_map)
         self.encoders = EncoderBuffer(config.encoder_max_gap_s)
         self.faults: SensorFaultDetector | None = None
@@ -638,12 +643,26 @@ class MonitorPipeline:
                 else:
                     reason = why or "encoder angle not increasing"
             if angle is None and search is not None:
+                memory_key = (r_nom, tuple(members[i].spec.channel for i in idx))
+                last = self._rotation_memory.get(memory_key)
+                fresh = last is not None and 0.0 <= float(t_abs[0]) - last[2] <= float(
+                    time[-1] - time[0]
+                )
                 fit = search.axle(
                     idx,
                     track_lines=(track.line_order,) if track.found else (),
                     min_lock_db=c.rotation_min_lock_db,
                     other_axles=tuple(v for k, v in axles.items() if k != axle),
+                    start=(last[0], last[1]) if fresh and last is not None else None,
                 )
+                if fit.locked:
+                    self._rotation_memory[memory_key] = (
+                        fit.rate_scale,
+                        fit.orders_used,
+                        float(t_abs[0]),
+                    )
+                else:
+                    self._rotation_memory.pop(memory_key, None)
                 if fit.locked:
                     angle, source = np.asarray(fit.angle_rad), "search"
                     rel_std = math.hypot(fit.rate_scale_std / fit.rate_scale, lag_rel)

@@ -458,9 +458,9 @@ def _track(  # noqa: PLR0917 - private, positional like the kernels
         step = np.asarray(sol, dtype=np.float64) / span
         coef_shape = coef_shape + step
         std = np.sqrt(np.maximum(np.diag(cov), 0.0))
-        # converged: the last step is well inside the uncertainty (the next pass would only
-        # re-read the same phases)
-        if n_pass > 0 and np.all(np.abs(step) < 0.1 * std):
+        # converged: the last step is well inside the uncertainty (a third of a sigma; the
+        # next pass would only re-read the same phases)
+        if n_pass > 0 and np.all(np.abs(step) < 0.3 * std):
             break
     k_, g_, h_ = (float(x) for x in coef_shape)
     # the mean rate k + h / 4 and its variance through the covariance
@@ -643,8 +643,14 @@ class RotationSearch:
         track_lines: tuple[float, ...] = (),
         min_lock_db: float = 10.0,
         other_axles: tuple[npt.ArrayLike, ...] = (),
+        start: tuple[float, tuple[int, ...]] | None = None,
     ) -> RotationFit:
         """One axle's rotation from its channels (module docstring, steps 4-6).
+
+        With ``start`` (the rate scale and the orders of this axle's previous lock) the comb
+        search is skipped and the phase tracking starts there; when that does not lock, the
+        full search runs. Why: the comb is a third of the search's cost, and from one window
+        to the next the rate scale moves only by the speed signal's noise (a few 1e-4).
 
         Lines that stand 10 dB higher on another axle's channels than on this axle's are that
         axle's wheels seen through the bogie frame, not this axle's: they are set to the
@@ -661,6 +667,7 @@ class RotationSearch:
                 line of :meth:`track_speed`); they and their harmonics are left out.
             min_lock_db: SNR the strongest order's synchronous mean needs, dB.
             other_axles: The channel indices of each other axle of the vehicle.
+            start: ``(rate scale, orders)`` of this axle's previous lock, or None.
 
         Returns:
             :class:`RotationFit`.
@@ -695,25 +702,46 @@ class RotationSearch:
             )  # fmt: skip
             w = np.where(own * _FOREIGN_MARGIN < elsewhere, 1.0, w)
         orders = np.arange(1, self.max_order + 1, dtype=np.float64)
-        step = _STEP_FRACTION / (per * self.max_order)
-        ks = np.arange(1.0 - tol, 1.0 + tol + step / 2, step)
-        nu = ks[:, None] * orders[None, :]  # (n_k, n_o)
         w = _mask_sidebands(w, per, track_lines)
-        vals = np.where(_notch(nu, track_lines), 1.0, _at(w, nu, per))
-        score = np.log1p(vals).sum(axis=1)
-        best = int(np.argmax(score))
-        k0 = float(ks[best])
-        level = 10.0 * np.log10(np.maximum(vals[best], 1e-30))
-        strong = np.flatnonzero((level >= _STRONG_DB) & ~_notch(nu[best], track_lines))
-        if strong.size == 0:
-            return unknown(
-                f"no wheel-locked order stands {_STRONG_DB:g} dB out in the band k = 1 +- {tol:g}"
-            )
-        strong = np.sort(strong[np.argsort(level[strong])[::-1][:_MAX_TRACKED]])
-        used = orders[strong]
+        if start is not None and start[1] and abs(start[0] - 1.0) < tol:
+            k0 = float(start[0])
+            used = np.asarray(sorted(start[1]), dtype=np.float64)
+            weights = _at(w, k0 * used, per)
+        else:
+            start = None
+            step = _STEP_FRACTION / (per * self.max_order)
+            ks = np.arange(1.0 - tol, 1.0 + tol + step / 2, step)
+            nu = ks[:, None] * orders[None, :]  # (n_k, n_o)
+            vals = np.where(_notch(nu, track_lines), 1.0, _at(w, nu, per))
+            score = np.log1p(vals).sum(axis=1)
+            best = int(np.argmax(score))
+            k0 = float(ks[best])
+            level = 10.0 * np.log10(np.maximum(vals[best], 1e-30))
+            strong = np.flatnonzero((level >= _STRONG_DB) & ~_notch(nu[best], track_lines))
+            if strong.size == 0:
+                return unknown(
+                    f"no wheel-locked order stands {_STRONG_DB:g} dB out in the band "
+                    f"k = 1 +- {tol:g}"
+                )
+            strong = np.sort(strong[np.argsort(level[strong])[::-1][:_MAX_TRACKED]])
+            used = orders[strong]
+            weights = vals[best][strong]
         sub = _PriorSpectrum(spec.angle_signal[idx], spec.grid_rad, spec.whitened[idx], per, 0)
-        tracked = _track(sub, self._grid, k0, used, vals[best][strong])
+        tracked = _track(sub, self._grid, k0, used, weights)
         k, k_std, lock_db = tracked.mean_rate, tracked.mean_rate_std, tracked.lock_db
+        n_over = int(np.sum(tracked.order_snr_db >= min_lock_db))
+        if start is not None and not (
+            math.isfinite(k)
+            and math.isfinite(k_std)
+            and (n_over >= 2 or lock_db >= min_lock_db + _LOOK_ELSEWHERE_DB)
+        ):
+            # the previous lock does not hold here: search the whole band
+            return self.axle(
+                idx,
+                track_lines=track_lines,
+                min_lock_db=min_lock_db,
+                other_axles=other_axles,
+            )
         if not (math.isfinite(k) and math.isfinite(k_std)):
             return unknown(f"the orders found at k = {k0:.5f} are not phase-coherent")
         # the highest tracked order must stay inside its Hann main lobe (+- 2 / n_rev orders)
@@ -722,7 +750,6 @@ class RotationSearch:
         # The comb's peak is the best of some thousand candidate rates, so one order a little
         # over the threshold is what noise gives now and then (measured: 10.7 dB on pure
         # noise); a rotation needs two orders over it, or one _LOOK_ELSEWHERE_DB higher.
-        n_over = int(np.sum(tracked.order_snr_db >= min_lock_db))
         if not (n_over >= 2 or lock_db >= min_lock_db + _LOOK_ELSEWHERE_DB):
             return unknown(
                 f"the strongest order's synchronous mean stands {lock_db:.1f} dB over its "
