@@ -66,7 +66,13 @@ from polywear_ros.core.errors import InputError
 from polywear_ros.core.validation import finite_vector, integer, positive_float
 from polywear_ros.programs.monitoring.estimate import angle_domain_resample
 
-__all__ = ["RotationFit", "RotationSearch", "TrackSpeed", "prior_angle"]
+__all__ = ["MIN_SEARCH_TURNS", "RotationFit", "RotationSearch", "TrackSpeed", "prior_angle"]
+
+MIN_SEARCH_TURNS = 12
+"""Fewest prior revolutions the search accepts. Why: the lines of a wrong comb k O / (O + 1)
+lie within 0.05 orders of a 20th-order polygon's neighbours, which a window of n turns resolves
+only for n well above 1 / 0.05 / 2; with 8 turns the search locked wrong orders and read radii
+up to 6 % off (bench/bench_rotation.py), with 16 within 0.02 %."""
 
 FloatArray = npt.NDArray[np.float64]
 ComplexArray = npt.NDArray[np.complex128]
@@ -530,7 +536,8 @@ class RotationSearch:
         tolerance: Relative search band of k around 1 (> 0, < 0.5).
 
     Raises:
-        InputError: Bad shapes or values, or a window under 6 prior revolutions.
+        InputError: Bad shapes or values, or a window under :data:`MIN_SEARCH_TURNS` prior
+            revolutions.
     """
 
     def __init__(
@@ -550,11 +557,12 @@ class RotationSearch:
             raise InputError("tolerance", tolerance, "a relative band < 0.5")
         self.max_order = integer("max_order", max_order, minimum=1)
         self.prior = phi - phi[0]
-        if self.prior[-1] < 6 * _TWO_PI:
+        if self.prior[-1] < MIN_SEARCH_TURNS * _TWO_PI:
             raise InputError(
                 "prior_angle_rad",
                 f"a window of {self.prior[-1] / _TWO_PI:.1f} prior revolutions",
-                "at least 6 revolutions",
+                f"at least {MIN_SEARCH_TURNS} revolutions (the comb cannot tell an order from "
+                "its neighbour in fewer)",
             )
         self._phi0 = float(phi[0])
         self._nu_max = self.max_order * (1.0 + self.tolerance)
