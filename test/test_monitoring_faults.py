@@ -352,13 +352,27 @@ def reference(stream: Record, provider: FrfProvider) -> Run:
 
 
 def _same_estimate(a: WheelUpdate, b: WheelUpdate) -> bool:
+    """The same estimate to its own precision.
+
+    Not bit for bit: each axle's rotation is found in the vibration, the vehicle's wheels share
+    one angle (the mean of the axles') when their sizes agree, and the speed signal is
+    calibrated on all axle boxes, so a fault on one channel moves the others' angle by parts
+    in 1e6 (and the run-out in the last digits).
+    """
     ea, eb = a.estimate, b.estimate
     assert ea is not None
     assert eb is not None
+    ca, cb = np.asarray(ea.order_coefficients_m), np.asarray(eb.order_coefficients_m)
+    scale = max(float(np.max(np.abs(cb))), 1e-9)
     return (
         a.time_s == b.time_s
-        and ea.runout_m == eb.runout_m
-        and np.array_equal(ea.order_level_db, eb.order_level_db, equal_nan=True)
+        and a.alert.level == b.alert.level
+        and a.dominant_order == b.dominant_order
+        and abs(ea.runout_m - eb.runout_m) <= 1e-3 * max(eb.runout_m, 1e-7)
+        and np.array_equal(ea.resolved, eb.resolved)
+        # every order's coefficient within 1e-3 of the largest (a noise order's level in dB
+        # moves more for the same change)
+        and float(np.max(np.abs(ca - cb))) <= 1e-3 * scale
     )
 
 
@@ -411,7 +425,8 @@ def test_transient_fault_through_the_pipeline(
     assert kinds == {(channel, kind)}, kinds
     _no_false_alert(run, stream)
     # the last estimates come from windows after the fault: the other wheels' are the clean
-    # ones, bit for bit (the faulty channel's window restarted, so its hops moved)
+    # ones, to the estimate's precision (_same_estimate; the faulty channel's window
+    # restarted, so its hops moved)
     for w in WHEELS:
         if w != _wheel(channel):
             assert _same_estimate(run.pipe.latest[w], reference.pipe.latest[w]), w
@@ -446,8 +461,9 @@ def test_faulty_channel_through_the_pipeline(
     assert {f.channel for f in run.faults} <= {channel, stream.channels[row ^ 1]}
     _no_false_alert(run, stream)
     assert not any(u.wheel_id == wheel for r in run.results[15:] for u in r.updates)
-    # the other wheels: as if the channel were not there, bit for bit (a polarity fault's axle
-    # partner is untrusted too until the vote, so its hops moved: its level is checked below)
+    # the other wheels: as if the channel were not there, to the estimate's precision (a
+    # polarity fault's axle partner is untrusted too until the vote, so its hops moved: its
+    # level is checked below)
     without = _run(stream, provider, stream.data, drop=channel)
     partner = _wheel(stream.channels[row ^ 1])
     for w in WHEELS:
