@@ -660,7 +660,11 @@ class SensorFaultDetector:
             while h.history and h.history_samples - h.history[0][1].size >= keep:
                 h.history_samples -= h.history.popleft()[1].size
         # -- polarity of the axles' pairs --------------------------------------------------------
+        # first every pair's averaged spectra, then one median over all pairs (a median per
+        # pair was most of this check's time on a 26-channel vehicle), then the decisions
         row_of = {w: i for i, w in enumerate(str(w) for w in wheel_ids)}
+        pending: list[tuple[int, int, str, _PairState, bool]] = []
+        cos_rows: list[FloatArray] = []
         for i, wid in enumerate(str(w) for w in wheel_ids):
             parsed = parse_wheel_id(wid)
             partner = axle_partner(wid)
@@ -669,7 +673,8 @@ class SensorFaultDetector:
             j = row_of[str(partner)]
             key = (names[i], names[j])
             pair = self._pairs.setdefault(key, _PairState())
-            if usable[i] and usable[j] and psel.sum() >= 1:
+            updated = bool(usable[i] and usable[j] and psel.sum() >= 1)
+            if updated:
                 xc = spectra[i, psel] * np.conj(spectra[j, psel])
                 pp = np.stack([power[i, psel], power[j, psel]])
                 a = th.polarity_alpha
@@ -680,7 +685,16 @@ class SensorFaultDetector:
                     pair.power = (1.0 - a) * pair.power + a * pp
                 pair.blocks += 1
                 with np.errstate(divide="ignore", invalid="ignore"):
-                    cos = float(np.median(pair.cross.real / np.sqrt(pair.power[0] * pair.power[1])))
+                    cos_rows.append(pair.cross.real / np.sqrt(pair.power[0] * pair.power[1]))
+            pending.append((i, j, wid, pair, updated))
+        medians = iter(
+            np.median(np.stack(cos_rows), axis=1).tolist()
+            if cos_rows and len({r.size for r in cos_rows}) == 1
+            else [float(np.median(r)) for r in cos_rows]
+        )
+        for i, j, wid, pair, updated in pending:
+            if updated:
+                cos = float(next(medians))
                 stats[i]["pair_cos"] = stats[j]["pair_cos"] = cos
                 if pair.blocks >= th.warmup_blocks and math.isfinite(cos):
                     if cos < th.polarity_cos and (not pair.flagged or all(pair.verdict)):
