@@ -62,7 +62,10 @@ def throughput(duration_s: float = 40.0) -> None:
     # 26 channels, every one an axle box (the 8 of the record tiled): a channel mapped to a
     # wheel is an axle box, and the fault detection rightly flags a bogie-frame or cab channel
     # mapped as one (it was so before the fault detection existed)
-    boxes = data12[:8]
+    # without the simulation's start transient (its first 0.2 s: the fault detection rightly
+    # reads it as spikes, repairs them on some channels and leaves the block out on others,
+    # which splits the vehicle's windows into two layouts, each with its own search)
+    boxes = data12[:8, round(0.2 * cfg.sample_rate_hz) :]
     data = np.concatenate([boxes, boxes, boxes, boxes[:2]]).astype(np.float64)
     channels = [f"ch{i:02d}" for i in range(26)]
     mapping = tuple(f"{c}={i // 2 + 1}{'LR'[i % 2]}" for i, c in enumerate(channels))
@@ -76,6 +79,7 @@ def throughput(duration_s: float = 40.0) -> None:
         warm.process_block(channels, data[:, k * per : (k + 1) * per], fs, k * 0.1, v)
     pipe = MonitorPipeline(mcfg, frf_provider=provider)
     n_blocks = data.shape[1] // per
+    duration_s = n_blocks * per / fs  # the data fed (the transient cut off)
     updates = 0
     t0 = time.perf_counter()
     for k in range(n_blocks):
