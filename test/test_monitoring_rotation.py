@@ -210,3 +210,14 @@ def test_encoder_map_and_quantised_angle() -> None:
     none, _, reason = buf.angle_at(2, window)
     assert none is None
     assert "axle 2" in reason
+
+
+def test_window_signal_distance_is_speed_times_time() -> None:
+    from polywear_ros.programs.monitoring.channels import ChannelSpec
+    from polywear_ros.programs.monitoring.window import WheelWindow
+
+    w = WheelWindow(ChannelSpec("axle1_left_z", "1L", R_NOM), 16, 8)
+    w.add(0.0, 5000.0, np.zeros(500), 10.0, math.nan)
+    w.add(0.1, 5000.0, np.zeros(500), 12.0, math.nan)
+    # 0.1 s at 10 m/s and 0.1 s at 12 m/s, less the last of the 1000 sample periods
+    assert w.signal_distance() == pytest.approx(2.2 * 999 / 1000, rel=1e-12)

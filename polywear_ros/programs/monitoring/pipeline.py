@@ -543,16 +543,7 @@ class MonitorPipeline:
         w0 = members[0]
         time, _, speeds, centres, _, _ = w0.arrays()
         r_nom = w0.spec.radius_m
-        # the blocks are contiguous: each ends where the next starts, its centre midway
-        ends = np.empty(centres.size)
-        start = 0.0
-        for b, centre in enumerate(centres):
-            ends[b] = 2.0 * centre - start
-            start = ends[b]
-        span = np.diff(np.concatenate(([0.0], ends)))
-        # the signal's distance from the first to the last sample ((n - 1) / n of the blocks')
-        signal_distance = float(np.sum(np.asarray(speeds) * span)) * (time.size - 1) / time.size
-        phi_p, v_smooth = prior_angle(time, speeds, centres, r_nom, distance_m=signal_distance)
+        phi_p, v_smooth = prior_angle(time, speeds, centres, r_nom, distance_m=w0.signal_distance())
         axles: dict[str, list[int]] = {}
         for i, w in enumerate(members):
             parsed = parse_wheel_id(w.spec.wheel_id)

@@ -150,6 +150,18 @@ class WheelWindow:
         """Time of the window's first sample, s (NaN when empty)."""
         return self._segments[0].t0_s if self._segments else math.nan
 
+    def signal_distance(self) -> float:
+        """Distance the blocks' speeds give from the first to the last sample, m.
+
+        The sum of every block's speed times its duration, less the last sample period
+        ((n - 1) / n of it: the window spans n - 1 sample periods).
+        """
+        n = sum(s.samples.size for s in self._segments)
+        if n < 2:
+            return 0.0
+        total = sum(s.speed_mps * s.samples.size for s in self._segments) / self._rate
+        return float(total) * (n - 1) / n
+
     def samples(self) -> FloatArray:
         """The window's samples, m/s^2."""
         return np.concatenate([s.samples for s in self._segments])
