@@ -6,10 +6,21 @@ m^2/(cycle/m):
 :func:`psd_si`), one-channel samples in :mod:`~polywear_ros.physics.excitation.samples`, the
 four-rail
 track in :mod:`~polywear_ros.physics.excitation.track`, measured CSV in
-:mod:`~polywear_ros.physics.excitation.measured`.
+:mod:`~polywear_ros.physics.excitation.measured`, short-wave rail roughness (ISO 3095 limit +
+offset or measured, 0.4 m down to 0.01 m, contact filter) in
+:mod:`~polywear_ros.physics.excitation.roughness`.
 """
 
 from polywear_ros.physics.excitation.measured import MeasuredIrregularity, load_irregularity_csv
+from polywear_ros.physics.excitation.roughness import (
+    RailRoughness,
+    RoughnessSpectrum,
+    add_rail_roughness,
+    contact_filter_transfer,
+    iso3095_spectrum,
+    rail_roughness,
+    roughness_spectrum,
+)
 from polywear_ros.physics.excitation.samples import (
     DEFAULT_SLEEPER_SPACING_M,
     DEFAULT_WAVELENGTH_BAND_M,
@@ -62,22 +73,29 @@ __all__ = [
     "IrregularitySample",
     "MeasuredIrregularity",
     "Profile",
+    "RailRoughness",
+    "RoughnessSpectrum",
     "SleeperPassing",
     "SpectrumUnits",
     "TrackIrregularity",
     "WhiteNoiseSample",
+    "add_rail_roughness",
     "channels_of",
+    "contact_filter_transfer",
     "derive_seed",
     "equal_energy_psd_si",
     "equal_energy_white_noise",
     "harmonic",
     "irregularity",
+    "iso3095_spectrum",
     "iteration_seed",
     "load_irregularity_csv",
     "native_units",
     "psd",
     "psd_si",
     "psd_si_radpm",
+    "rail_roughness",
+    "roughness_spectrum",
     "sample_psd",
     "sleeper_passing",
     "sleeper_passing_frequency_hz",

@@ -26,7 +26,8 @@ from __future__ import annotations
 import csv
 import math
 from pathlib import Path
-from typing import Literal
+from types import MappingProxyType
+from typing import Final, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -38,6 +39,7 @@ from polywear_ros.core.validation import finite_vector, integer, positive_array,
 __all__ = [
     "GRID_SIZE",
     "SPIKE_CURVATURE_THRESHOLD_UM_PER_M2",
+    "VALUE_UNIT_TO_M",
     "curvature_processing",
     "detrend_endpoints",
     "find_spikes",
@@ -47,6 +49,7 @@ __all__ = [
     "order_limit",
     "order_to_frequency_hz",
     "order_to_wavelength_m",
+    "read_two_columns",
     "remove_spikes",
     "resample_periodic",
     "runout",
@@ -188,6 +191,8 @@ def resample_periodic(
 
 _ANGLE_UNITS = ("deg", "rad", "m")
 _VALUE_SCALE = {"m": 1.0, "mm": 1e-3, "um": 1e-6}
+VALUE_UNIT_TO_M: Final = MappingProxyType(_VALUE_SCALE)
+"""Length units accepted by the CSV imports (``"m"``, ``"mm"``, ``"um"``) -> factor to m."""
 _DIRECTIONS = ("with_rolling", "against_rolling")
 
 
@@ -234,6 +239,31 @@ def _read_two_columns(
         if not (math.isfinite(angles[i]) and math.isfinite(vals[i])):
             raise InputError(f"{path}:{lineno}", delimiter.join(row), "finite numbers (no NaN/inf)")
     return angles, vals
+
+
+def read_two_columns(
+    path: str | Path, x_column: int | str, value_column: int | str, delimiter: str = ","
+) -> tuple[FloatArray, FloatArray]:
+    """Two numeric columns of a CSV file, with the checks of :func:`load_oor_csv`.
+
+    Comment lines (``#``) are skipped; a first line that is not numeric is the header, and
+    columns are chosen by index or header name. Also used by the rail roughness import
+    (:mod:`polywear_ros.physics.excitation.roughness`).
+
+    Args:
+        path: CSV file.
+        x_column: Index or header name of the first column (angle, distance, wavelength).
+        value_column: Index or header name of the second column.
+        delimiter: Field delimiter.
+
+    Returns:
+        ``(x, value)`` as read (no unit conversion), one entry per data row.
+
+    Raises:
+        InputError: Unreadable file, no data rows, an unknown column, a non-numeric, missing,
+            NaN or inf cell (the message names the file and line).
+    """
+    return _read_two_columns(Path(path), x_column, value_column, delimiter)
 
 
 def load_oor_csv(
