@@ -293,3 +293,41 @@ def test_forever_repeats_the_sample_seamlessly(ros_env: dict[str, str], tmp_path
     for name in CHANNELS:
         one = np.asarray(getattr(sample, name), np.float32)
         np.testing.assert_array_equal(got[name], np.resize(one, total), err_msg=name)
+
+
+def test_rail_roughness_is_the_library_track_with_roughness(
+    ros_env: dict[str, str], tmp_path: Path
+) -> None:
+    """rail_roughness: iso3095 publishes the library's rough track on the 1 mm grid."""
+    from polywear_ros.physics.excitation.roughness import track_with_roughness
+
+    length = 40.0
+    blocks = _receive(
+        ros_env,
+        tmp_path / "rough.log",
+        3,
+        length_m=length,
+        rail_roughness="iso3095",
+        rail_roughness_offset_db=5.0,
+    )
+    p = validate_parameters(TRACK_EXCITATION, load_parameter_file(CONFIG, "track_excitation"))
+    expected, spec = track_with_roughness(
+        _library(3, length),
+        "iso3095",
+        seed=3,
+        offset_db=5.0,
+        wavelength_band_m=tuple(p["rail_roughness_band_m"]),
+        spacing_m=p["rail_roughness_spacing_m"],
+        contact_semi_length_m=p["contact_semi_length_m"],
+    )
+    assert spec is not None
+    assert all(b.spacing_m == pytest.approx(0.001) for b in blocks)
+    got = _concatenate(blocks)
+    for name in CHANNELS:
+        np.testing.assert_array_equal(
+            got[name], np.asarray(getattr(expected, name), np.float32), err_msg=name
+        )
+    # the roughness is there: left minus right differs from the long-wave cross-level
+    smooth = _library(3, length)
+    rough_diff = got["vertical_left_m"][::50] - got["vertical_right_m"][::50]
+    assert np.std(rough_diff - smooth.cross_level_m) > 1e-6

@@ -7,6 +7,7 @@ these parameters with these descriptions and ranges; the CLI validates parameter
 from __future__ import annotations
 
 from polywear_ros.io.config import ParamSpec
+from polywear_ros.physics.excitation.roughness import ROUGHNESS_SOURCES
 from polywear_ros.physics.excitation.spectra import SPECTRA
 
 __all__ = [
@@ -15,6 +16,7 @@ __all__ = [
     "CONTACT_WEAR",
     "MONITOR",
     "OOR_ESTIMATOR",
+    "RAIL_ROUGHNESS",
     "SCHEMAS",
     "TRACK_EXCITATION",
     "VEHICLE_DYNAMICS",
@@ -845,6 +847,65 @@ TRACK_EXCITATION: tuple[ParamSpec, ...] = (
     ),
     ParamSpec("frame_id", "str", "track", "header.frame_id of the published blocks."),
 )
+
+#: Rail roughness parameters shared by the track_excitation node and the demo-bag generator
+#: (polywear_ros.physics.excitation.roughness.track_with_roughness).
+RAIL_ROUGHNESS: tuple[ParamSpec, ...] = (
+    ParamSpec(
+        "rail_roughness",
+        "str",
+        "none",
+        "Short-wave rail roughness added to both vertical rails (independent rails): none, "
+        "iso3095 (the ISO 3095:2013 limit + rail_roughness_offset_db), csv_bands (band levels "
+        "of rail_roughness_csv: wavelength_m, level in dB re 1 um) or csv_profile (a measured "
+        "profile in rail_roughness_csv: distance in m, height in um, analysed into bands).",
+        choices=ROUGHNESS_SOURCES,
+    ),
+    ParamSpec(
+        "rail_roughness_offset_db",
+        "float",
+        0.0,
+        "Roughness level over the ISO 3095 limit (or added to the CSV's levels), dB.",
+        minimum=-20.0,
+        maximum=40.0,
+    ),
+    ParamSpec(
+        "rail_roughness_csv",
+        "str",
+        "",
+        "CSV file of the csv_bands or csv_profile roughness (absolute or relative to the "
+        "working directory).",
+    ),
+    ParamSpec(
+        "rail_roughness_band_m",
+        "float_list",
+        [0.01, 0.4],
+        "Roughness bands [shortest, longest] nominal one-third octave centre wavelength, m "
+        "(the ISO 3095 table: 0.00315 .. 0.4 m).",
+        minimum=0.001,
+        maximum=1.0,
+    ),
+    ParamSpec(
+        "rail_roughness_spacing_m",
+        "float",
+        0.001,
+        "Grid of the rough track, m (a divisor of the long-wave spacing, at most half the "
+        "shortest band's edge wavelength).",
+        minimum=1.0e-4,
+        maximum=0.05,
+    ),
+    ParamSpec(
+        "contact_semi_length_m",
+        "float",
+        0.0086,
+        "Hertz contact semi-axis a in the rolling direction of the contact filter "
+        "2 J1(ka)/(ka) applied to the roughness, m (0: no filter).",
+        minimum=0.0,
+        maximum=0.05,
+    ),
+)
+
+TRACK_EXCITATION = TRACK_EXCITATION + RAIL_ROUGHNESS
 
 VEHICLE_DYNAMICS: tuple[ParamSpec, ...] = (
     ParamSpec(

@@ -4,9 +4,14 @@ The track is one random sample of :func:`polywear_ros.physics.excitation.track.t
 (spectrum, channels, wavelength band, seed, spacing), generated at start-up over ``length_m``
 and published cut into blocks of ``block_length_m`` as ``polywear_msgs/TrackIrregularity`` on
 ``/polywear/track/irregularity`` (float32 samples); the blocks concatenated are that sample,
-so a run is reproducible from its seed. With ``length_m = 0`` the node runs forever over a
-sample of ``repeat_length_m`` repeated periodically (the random-phase sample is periodic over
-its n points, so the repetition has no seam); the block positions keep growing.
+so a run is reproducible from its seed. With ``rail_roughness`` (default ``none``) the
+short-wave rail roughness of
+:func:`~polywear_ros.physics.excitation.roughness.track_with_roughness` is added to both
+vertical rails and the track is published on its finer grid (``rail_roughness_spacing_m``;
+docs/decisions.md D38). With ``length_m = 0`` the node runs forever over a sample of
+``repeat_length_m`` repeated periodically (the random-phase sample is periodic over its n
+points, so the repetition has no seam; so is the rough track); the block positions keep
+growing.
 
 Blocks are published while the track covered so far ends less than ``lookahead_m`` ahead of the
 vehicle position. The position advances with time at ``speed_mps`` (on the node's clock, so
@@ -37,6 +42,7 @@ from polywear_ros.core.errors import ConfigError, InputError
 from polywear_ros.io.schemas import TRACK_EXCITATION
 from polywear_ros.nodes.base import SAMPLE_QOS, PolywearNode, run_node
 from polywear_ros.nodes.messages import track_irregularity_message
+from polywear_ros.physics.excitation.roughness import track_with_roughness
 from polywear_ros.physics.excitation.track import RAILS, track_irregularity
 
 NODE_NAME = "track_excitation"
@@ -106,6 +112,14 @@ class TrackExcitationNode(PolywearNode):
             raise ConfigError(
                 "<ros parameters>", "band_m", band, "[shortest, longest] wavelength in m"
             )
+        rough_band = p["rail_roughness_band_m"]
+        if len(rough_band) != 2:
+            raise ConfigError(
+                "<ros parameters>",
+                "rail_roughness_band_m",
+                rough_band,
+                "[shortest, longest] band centre wavelength in m",
+            )
         self.finite = p["length_m"] > 0.0
         length = p["length_m"] if self.finite else p["repeat_length_m"]
         try:
@@ -119,6 +133,25 @@ class TrackExcitationNode(PolywearNode):
             )
         except InputError as exc:
             name = {"wavelength_band_m": "band_m"}.get(exc.input_name, exc.input_name)
+            raise ConfigError("<ros parameters>", name, exc.value, exc.expected) from exc
+        try:
+            self.track, self.roughness = track_with_roughness(
+                self.track,
+                p["rail_roughness"],
+                seed=p["seed"],
+                offset_db=p["rail_roughness_offset_db"],
+                csv_path=p["rail_roughness_csv"],
+                wavelength_band_m=(rough_band[0], rough_band[1]),
+                spacing_m=p["rail_roughness_spacing_m"],
+                contact_semi_length_m=p["contact_semi_length_m"],
+                periodic=not self.finite,
+            )
+        except InputError as exc:
+            name = {
+                "wavelength_band_m": "rail_roughness_band_m",
+                "offset_db": "rail_roughness_offset_db",
+                "spacing_m": "rail_roughness_spacing_m",
+            }.get(exc.input_name, exc.input_name)
             raise ConfigError("<ros parameters>", name, exc.value, exc.expected) from exc
         self.spacing_m: float = self.track.spacing_m
         self.samples = {
@@ -149,6 +182,12 @@ class TrackExcitationNode(PolywearNode):
             f"track {p['spectrum']} channels {', '.join(self.track.include)} seed {p['seed']}, "
             f"{self.n} points at {self.spacing_m:g} m, {extent}; blocks of {self.block_points} "
             f"points on {TRACK_TOPIC}, {p['lookahead_m']:g} m ahead, position from {source}"
+            + (
+                ""
+                if self.roughness is None
+                else f"; rail roughness {self.roughness.source}, contact filter a = "
+                f"{p['contact_semi_length_m']:g} m"
+            )
         )
         self._thread = threading.Thread(target=self._run, name=NODE_NAME, daemon=True)
         self._thread.start()

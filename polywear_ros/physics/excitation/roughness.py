@@ -97,6 +97,7 @@ __all__ = [
     "rail_roughness",
     "resolved_shortest_wavelength_m",
     "roughness_spectrum",
+    "track_with_roughness",
     "write_band_levels_csv",
     "write_profile_csv",
 ]
@@ -893,3 +894,75 @@ def roughness_spectrum(
         tuple(v + off for v in spec.level_db),
         f"{csv_path}" + (f" {off:+g} dB" if off else ""),
     )
+
+
+def track_with_roughness(
+    track: TrackIrregularity,
+    source: str,
+    *,
+    seed: Seed,
+    offset_db: float = 0.0,
+    csv_path: str | Path = "",
+    wavelength_band_m: tuple[float, float] = DEFAULT_ROUGHNESS_BAND_M,
+    spacing_m: float = DEFAULT_ROUGHNESS_SPACING_M,
+    contact_semi_length_m: float = DEFAULT_CONTACT_SEMI_LENGTH_M,
+    periodic: bool = False,
+    max_speed_mps: float | None = None,
+    dt_s: float | None = None,
+) -> tuple[TrackIrregularity, RoughnessSpectrum | None]:
+    """A track with rail roughness from a named source (the nodes' and programs' entry point).
+
+    With ``max_speed_mps`` and ``dt_s`` the band is limited to the wavelengths the integration
+    resolves (:func:`resolved_shortest_wavelength_m`): bands whose centre is shorter are left
+    out, and the returned spectrum says which bands remain.
+
+    Args:
+        track: The long-wave track.
+        source: One of :data:`ROUGHNESS_SOURCES` (``"none"``: the track is returned as it is).
+        seed: Base seed of the roughness; the rails draw ``derive_seed(seed, "rail_roughness")``.
+        offset_db: dB over the ISO 3095 limit (or added to a measured spectrum).
+        csv_path: File of the csv sources.
+        wavelength_band_m: (shortest, longest) band centre, m.
+        spacing_m: Grid of the result, m (a divisor of the track's spacing).
+        contact_semi_length_m: a of the contact filter, m (0: none).
+        periodic: See :func:`add_rail_roughness`.
+        max_speed_mps: Highest speed of the run, m/s (None: no band limit).
+        dt_s: Integration step of the dynamics, s (with ``max_speed_mps``).
+
+    Returns:
+        ``(track, spectrum)``: the track with roughness and the bands synthesised (None for
+        ``"none"``).
+
+    Raises:
+        InputError: A bad source, file, offset, band, spacing or semi-axis, or a band limit
+            that leaves no band.
+    """
+    spec = roughness_spectrum(
+        source, offset_db=offset_db, csv_path=csv_path, wavelength_band_m=wavelength_band_m
+    )
+    if spec is None:
+        return track, None
+    if max_speed_mps is not None and dt_s is not None:
+        shortest = resolved_shortest_wavelength_m(max_speed_mps, dt_s)
+        keep = [i for i, wl in enumerate(spec.centre_wavelength_m) if wl >= shortest * 0.99]
+        if not keep:
+            raise InputError(
+                "rail_roughness_band_m",
+                wavelength_band_m,
+                f"bands at or above {shortest:.4g} m, the shortest wavelength the step "
+                f"dt = {dt_s:g} s resolves at {max_speed_mps:g} m/s",
+            )
+        spec = RoughnessSpectrum(
+            tuple(spec.band_index[i] for i in keep),
+            tuple(spec.level_db[i] for i in keep),
+            spec.source,
+        )
+    out = add_rail_roughness(
+        track,
+        spec,
+        derive_seed(seed, "rail_roughness"),
+        spacing_m=spacing_m,
+        contact_semi_length_m=contact_semi_length_m,
+        periodic=periodic,
+    )
+    return out, spec
