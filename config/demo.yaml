@@ -84,3 +84,15 @@ demo_bag:
     # are read out at about 100 Hz. 0: no encoder topic.
     encoder_pulses_per_revolution: 0
     encoder_rate_hz: 100.0
+    # --- Short-wave rail roughness (issue 12; docs/decisions.md D37, D38), on both vertical
+    # rails, independent, contact-filtered; the parameters of the track_excitation node
+    # (config/track_excitation.yaml explains each). none: the shipped bag (a smooth rail, so
+    # the channels above 20 Hz hold only OOR and noise). # assumption for a realistic bag:
+    # iso3095 with 0-10 dB (issue 12). The bands are cut at 4 integration steps per period at
+    # the run's top speed (7.8 mm at 70 km/h: all bands down to 0.01 m are kept).
+    rail_roughness: none
+    rail_roughness_offset_db: 0.0
+    rail_roughness_csv: ""
+    rail_roughness_band_m: [0.01, 0.4]
+    rail_roughness_spacing_m: 0.001
+    contact_semi_length_m: 0.0086

@@ -11,6 +11,11 @@ anti-alias low-pass, decimation, float32) and writes them as ``AxleBoxAccelerati
 (TwistStamped) to an MCAP bag. Every setting, with the reason for its value, is in
 config/demo.yaml (:data:`DEMO_BAG_SCHEMA` gives the ranges).
 
+Short-wave rail roughness (``rail_roughness``, off by default so that the shipped bag keeps its
+results; docs/decisions.md D38): the ISO 3095 limit + ``rail_roughness_offset_db`` or a measured
+CSV spectrum, synthesised on both rails independently, contact-filtered and added to the
+vertical track (:func:`rough_track`).
+
 What a real vehicle adds (all off by default, so the shipped bag is that of ideal sensors):
 
 - ``axle_radius_offsets``: the true rolling radius of both wheels of axle N is
@@ -58,6 +63,7 @@ from scipy import signal as sps
 
 from polywear_ros.core.errors import ConfigError, InputError
 from polywear_ros.io.config import ParamSpec, load_parameter_file, validate_parameters
+from polywear_ros.io.schemas import RAIL_ROUGHNESS
 from polywear_ros.physics.dynamics.profile import SpeedProfile
 from polywear_ros.physics.dynamics.registry import DynamicsModel
 from polywear_ros.physics.excitation.spectra import SPECTRA
@@ -69,6 +75,7 @@ __all__ = [
     "BODY_CHANNELS",
     "CHUNK_S",
     "DEMO_BAG_SCHEMA",
+    "DYNAMICS_STEP_S",
     "SPEED_TOPIC",
     "DemoBagConfig",
     "DemoBagInfo",
@@ -79,6 +86,7 @@ __all__ = [
     "load_demo_bag_config",
     "parse_speed_profile_kmh",
     "rolling_profiles",
+    "rough_track",
     "simulate_channels",
     "wheel_profiles",
     "write_demo_bag",
@@ -92,6 +100,8 @@ SPEED_TOPIC = "/polywear/vehicle/speed"
 BODY_CHANNELS = ("bogie_frame_1", "bogie_frame_2", "cab_front", "cab_rear")
 #: Simulated seconds per ``simulate`` call (progress granularity).
 CHUNK_S = 2.0
+#: Integration step of the generator's simulation, s.
+DYNAMICS_STEP_S = 1e-4
 _SECTION = "demo_bag"
 _NS_PER_S = 1_000_000_000
 
@@ -292,6 +302,9 @@ DEMO_BAG_SCHEMA: tuple[ParamSpec, ...] = (
         minimum=1.0,
         maximum=1.0e4,
     ),
+    # short-wave rail roughness on both vertical rails (the track_excitation node's parameters;
+    # docs/decisions.md D38), band-limited to what the step resolves at the run's top speed
+    *RAIL_ROUGHNESS,
 )
 
 
@@ -328,6 +341,12 @@ class DemoBagConfig:
     speed_signal_noise: float = 0.0
     encoder_pulses_per_revolution: int = 0
     encoder_rate_hz: float = 100.0
+    rail_roughness: str = "none"
+    rail_roughness_offset_db: float = 0.0
+    rail_roughness_csv: str = ""
+    rail_roughness_band_m: tuple[float, ...] = (0.01, 0.4)
+    rail_roughness_spacing_m: float = 0.001
+    contact_semi_length_m: float = 0.0086
 
     @property
     def speed_mps(self) -> float:
@@ -374,6 +393,14 @@ class DemoBagConfig:
         parse_speed_profile_kmh(v["speed_profile_kmh"], source)
         v["polygon_orders"] = tuple(float(x) for x in v["polygon_orders"])
         v["axle_radius_offsets"] = tuple(float(x) for x in v["axle_radius_offsets"])
+        v["rail_roughness_band_m"] = tuple(float(x) for x in v["rail_roughness_band_m"])
+        if len(v["rail_roughness_band_m"]) != 2:
+            raise ConfigError(
+                source,
+                "rail_roughness_band_m",
+                list(v["rail_roughness_band_m"]),
+                "[shortest, longest] band centre wavelength in m",
+            )
         cfg = cls(**v)
         ratio = cfg.simulation_rate_hz / cfg.sample_rate_hz
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
@@ -675,6 +702,7 @@ def simulate_channels(
     track = track_irregularity(
         cfg.track_spectrum, cfg.track_length_m, 0.01, seed=cfg.track_seed, include=("vertical",)
     )
+    track, _ = rough_track(cfg, track)
     boxes = tuple(model.axle_end_ids())
     channels = tuple(f"axle{w[:-1]}_{'left' if w[-1] == 'L' else 'right'}_z" for w in boxes)
     channels += tuple(f"{b}_z" for b in BODY_CHANNELS)
@@ -707,7 +735,7 @@ def simulate_channels(
                 else cfg.distance_at((done + n) / rate) - cfg.distance_at(done / rate),
                 irregularity=track,
                 oor=oor,
-                dt_s=1e-4,
+                dt_s=DYNAMICS_STEP_S,
                 output_rate_hz=rate,
                 start_distance_m=x0,
                 initial_state=state,
@@ -739,6 +767,52 @@ def simulate_channels(
         distance_m=distance - distance[0],
         rolling_angle_rad={a: phi - phi[0] for a, phi in angles.items()},
     )
+
+
+def rough_track(cfg: DemoBagConfig, track: Any) -> tuple[Any, Any]:
+    """The demo's track with the configured rail roughness (docs/decisions.md D38).
+
+    The roughness bands are limited to the wavelengths the integration step (1e-4 s) resolves
+    at the run's highest speed, 4 steps per period
+    (:func:`polywear_ros.physics.excitation.roughness.resolved_shortest_wavelength_m`): at
+    70 km/h 7.8 mm (every band down to 0.01 m), at 120 km/h 13.3 mm (the 0.0125 and 0.01 m
+    bands are left out).
+
+    Args:
+        cfg: The settings (``rail_roughness`` and the related parameters, ``track_seed``).
+        track: The long-wave track (0.01 m grid).
+
+    Returns:
+        ``(track, spectrum)``: the track with roughness on the roughness grid and the bands
+        synthesised, or the track unchanged and None with ``rail_roughness: none``.
+
+    Raises:
+        ConfigError: A bad roughness file, band or spacing (named as the parameter).
+    """
+    from polywear_ros.physics.excitation.roughness import track_with_roughness  # noqa: PLC0415
+
+    profile = cfg.speed_profile
+    top = cfg.speed_mps if profile is None else float(np.max(profile.speed_mps))
+    try:
+        return track_with_roughness(
+            track,
+            cfg.rail_roughness,
+            seed=cfg.track_seed,
+            offset_db=cfg.rail_roughness_offset_db,
+            csv_path=cfg.rail_roughness_csv,
+            wavelength_band_m=(cfg.rail_roughness_band_m[0], cfg.rail_roughness_band_m[1]),
+            spacing_m=cfg.rail_roughness_spacing_m,
+            contact_semi_length_m=cfg.contact_semi_length_m,
+            max_speed_mps=top,
+            dt_s=DYNAMICS_STEP_S,
+        )
+    except InputError as exc:
+        name = {
+            "wavelength_band_m": "rail_roughness_band_m",
+            "offset_db": "rail_roughness_offset_db",
+            "spacing_m": "rail_roughness_spacing_m",
+        }.get(exc.input_name, exc.input_name)
+        raise ConfigError("<demo_bag>", name, exc.value, exc.expected) from exc
 
 
 def acquisition_chain(
