@@ -22,6 +22,14 @@ predict:
   settling_s: 0.3                 # assumption: lead-in discarded before the revolutions; 16 time constants of the P2 mode (56 Hz, damping ratio 0.05)
   track:
     kind: none                    # seed 3.3.3: "no rail irregularity is applied"
+    # Short-wave rail roughness (docs/decisions.md D37, D38): none | iso3095 | csv_bands |
+    # csv_profile, added to both vertical rails (independent, new rails every iteration,
+    # contact filter a = contact_semi_length_m, bands cut at 4 steps of dt_s per period).
+    # none: the seed's perfect track of 3.3.3; e.g. iso3095 with rail_roughness_offset_db 0-10
+    # for a real line (issue 12). Other fields: rail_roughness_csv, rail_roughness_band_m
+    # [0.01, 0.4], rail_roughness_spacing_m 0.001, contact_semi_length_m 0.0086 (defaults).
+    rail_roughness: none
+    rail_roughness_offset_db: 0.0
   wear:
     model: kth                    # seed 3.2.3: KTH wear model, local method (FASTSIM)
     nx: 50                        # seed Figure 4-3: >= 50 elements per direction

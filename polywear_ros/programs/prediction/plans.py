@@ -9,6 +9,7 @@ sees a new, uncorrelated track (seed 3.3.7; :func:`build_track`).
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
@@ -17,6 +18,7 @@ import numpy as np
 
 from polywear_ros.core.errors import InputError
 from polywear_ros.core.validation import choice, finite_float, positive_float
+from polywear_ros.physics.excitation.roughness import ROUGHNESS_SOURCES
 
 __all__ = [
     "TRACK_KINDS",
@@ -28,6 +30,14 @@ __all__ = [
 ]
 
 TRACK_KINDS = ("none", "harmonic", "random")
+_ROUGHNESS_FIELDS = (
+    "rail_roughness",
+    "rail_roughness_offset_db",
+    "rail_roughness_csv",
+    "rail_roughness_band_m",
+    "rail_roughness_spacing_m",
+    "contact_semi_length_m",
+)
 
 
 @dataclass(frozen=True)
@@ -47,6 +57,17 @@ class TrackSpec:
         seed: Base seed; iteration i draws with ``iteration_seed(seed, i)``.
         spacing_m: Track grid spacing (m); None: wavelength / 32 (harmonic) or the shortest
             wavelength / 8 (random).
+        rail_roughness: Short-wave rail roughness added to both vertical rails (independent,
+            contact-filtered; docs/decisions.md D37, D38): ``"none"`` (default), ``"iso3095"``
+            (the ISO 3095 limit + ``rail_roughness_offset_db``), ``"csv_bands"`` or
+            ``"csv_profile"`` (``rail_roughness_csv``). Drawn with
+            ``derive_seed(iteration_seed(seed, i), "rail_roughness")``: new rails every
+            iteration, as the long-wave track.
+        rail_roughness_offset_db: dB over the limit (or added to the CSV's levels).
+        rail_roughness_csv: The CSV of the csv sources.
+        rail_roughness_band_m: (shortest, longest) band centre, m.
+        rail_roughness_spacing_m: Grid of the rough track, m.
+        contact_semi_length_m: a of the contact filter, m (0: none).
     """
 
     kind: str = "none"
@@ -58,9 +79,30 @@ class TrackSpec:
     wavelength_band_m: tuple[float, float] = (1.0, 50.0)
     seed: int = 0
     spacing_m: float | None = None
+    rail_roughness: str = "none"
+    rail_roughness_offset_db: float = 0.0
+    rail_roughness_csv: str = ""
+    rail_roughness_band_m: tuple[float, float] = (0.01, 0.4)
+    rail_roughness_spacing_m: float = 0.001
+    contact_semi_length_m: float = 0.0086
 
     def __post_init__(self) -> None:
         choice("track.kind", self.kind, TRACK_KINDS)
+        choice("track.rail_roughness", self.rail_roughness, ROUGHNESS_SOURCES)
+        finite_float(
+            "track.rail_roughness_offset_db",
+            self.rail_roughness_offset_db,
+            "an offset in dB within -20..40",
+            minimum=-20.0,
+            maximum=40.0,
+        )
+        positive_float("track.rail_roughness_spacing_m", self.rail_roughness_spacing_m)
+        finite_float(
+            "track.contact_semi_length_m",
+            self.contact_semi_length_m,
+            "a semi-axis >= 0 in m",
+            minimum=0.0,
+        )
         if self.kind == "harmonic":
             if self.wavelength_m is None:
                 raise InputError("track.wavelength_m", None, "a wavelength (m) for kind harmonic")
@@ -87,8 +129,16 @@ class IterationPlan:
     track: TrackSpec
 
     def key(self) -> str:
-        """A canonical JSON text of the plan (compared on resume)."""
-        return json.dumps(asdict(self), sort_keys=True)
+        """A canonical JSON text of the plan (compared on resume).
+
+        Without rail roughness the roughness fields are left out, so a history written before
+        they existed still resumes.
+        """
+        d = asdict(self)
+        if self.track.rail_roughness == "none":
+            for name in _ROUGHNESS_FIELDS:
+                d["track"].pop(name)
+        return json.dumps(d, sort_keys=True)
 
 
 def _per_iteration(name: str, value: Any, iterations: int) -> list[Any]:
@@ -172,52 +222,100 @@ def track_from_mapping(m: Mapping[str, Any], name: str) -> TrackSpec:
     values = dict(m)
     if "include" in values:
         values["include"] = tuple(values["include"])
-    if "wavelength_band_m" in values:
-        values["wavelength_band_m"] = tuple(float(v) for v in values["wavelength_band_m"])
+    for band in ("wavelength_band_m", "rail_roughness_band_m"):
+        if band in values:
+            values[band] = tuple(float(v) for v in values[band])
     try:
         return TrackSpec(**values)
     except TypeError as exc:
         raise InputError(name, m, f"track fields ({exc})") from exc
 
 
-def build_track(spec: TrackSpec, length_m: float, iteration: int) -> Any:
-    """The track irregularity of one iteration (None for a perfect track).
+def build_track(
+    spec: TrackSpec,
+    length_m: float,
+    iteration: int,
+    *,
+    speed_mps: float | None = None,
+    dt_s: float | None = None,
+) -> Any:
+    """The track irregularity of one iteration (None for a perfect track without roughness).
+
+    With ``rail_roughness`` the roughness is added on its own grid
+    (:func:`polywear_ros.physics.excitation.roughness.track_with_roughness`); the long-wave
+    grid is then rounded to a multiple of ``rail_roughness_spacing_m`` (a perfect long-wave
+    track, ``kind: none``, is zero on a 0.01 m grid). With ``speed_mps`` and ``dt_s`` the
+    roughness bands are limited to 4 integration steps per period (docs/decisions.md D37).
 
     Args:
         spec: The track specification.
         length_m: Track length needed (m), from x = 0.
         iteration: Iteration number (the random seed is ``iteration_seed(spec.seed, i)``).
+        speed_mps: The iteration's speed, m/s (for the roughness band limit).
+        dt_s: The integration step, s (for the roughness band limit).
 
     Returns:
         A :class:`polywear_ros.physics.excitation.TrackIrregularity` or None.
+
+    Raises:
+        InputError: A bad roughness source, file or band.
     """
     from polywear_ros.physics.excitation import iteration_seed  # noqa: PLC0415
+    from polywear_ros.physics.excitation.roughness import track_with_roughness  # noqa: PLC0415
     from polywear_ros.physics.excitation.samples import harmonic  # noqa: PLC0415
     from polywear_ros.physics.excitation.track import (  # noqa: PLC0415
         track_from_profiles,
         track_irregularity,
     )
 
-    if spec.kind == "none":
+    rough = spec.rail_roughness != "none"
+    if spec.kind == "none" and not rough:
         return None
     length = positive_float("length_m", length_m) + 1.0
-    if spec.kind == "harmonic":
+
+    def grid(spacing: float) -> float:
+        if not rough:
+            return spacing
+        fine = spec.rail_roughness_spacing_m
+        return max(1, math.floor(spacing / fine + 1e-9)) * fine
+
+    if spec.kind == "none":
+        x = np.arange(math.floor(length / 0.01) + 1) * 0.01
+        track = track_from_profiles(x, source="perfect")
+    elif spec.kind == "harmonic":
         assert spec.wavelength_m is not None
-        spacing = spec.spacing_m or spec.wavelength_m / 32.0
+        spacing = grid(spec.spacing_m or spec.wavelength_m / 32.0)
         h = harmonic(length, spacing, spec.wavelength_m, spec.amplitude_m, spec.phase_rad)
         z = np.asarray(h.value_m)
-        return track_from_profiles(
+        track = track_from_profiles(
             h.distance_m,
             vertical_left_m=z,
             vertical_right_m=z,
             source=f"harmonic {spec.wavelength_m:g} m",
         )
-    spacing = spec.spacing_m or spec.wavelength_band_m[0] / 8.0
-    return track_irregularity(
-        spec.spectrum,
-        length,
-        spacing,
-        iteration_seed(spec.seed, iteration),
-        spec.wavelength_band_m,
-        include=spec.include,
+    else:
+        spacing = grid(spec.spacing_m or spec.wavelength_band_m[0] / 8.0)
+        track = track_irregularity(
+            spec.spectrum,
+            length,
+            spacing,
+            iteration_seed(spec.seed, iteration),
+            spec.wavelength_band_m,
+            include=spec.include,
+        )
+    if not rough:
+        return track
+    band = spec.rail_roughness_band_m
+    out, _ = track_with_roughness(
+        track,
+        spec.rail_roughness,
+        seed=iteration_seed(spec.seed, iteration),
+        offset_db=spec.rail_roughness_offset_db,
+        csv_path=spec.rail_roughness_csv,
+        wavelength_band_m=(band[0], band[1]),
+        spacing_m=spec.rail_roughness_spacing_m,
+        contact_semi_length_m=spec.contact_semi_length_m,
+        max_speed_mps=speed_mps,
+        dt_s=dt_s,
     )
+    return out

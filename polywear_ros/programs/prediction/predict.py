@@ -223,7 +223,13 @@ def run_prediction(
             plan = plans[i]
             loop.amplification = plan.amplification
             distance = iteration_distance_m(n_rev, circ, plan.speed_mps, output_rate_hz)
-            irr = build_track(plan.track, distance + settling_s * plan.speed_mps, i)
+            irr = build_track(
+                plan.track,
+                distance + settling_s * plan.speed_mps,
+                i,
+                speed_mps=plan.speed_mps,
+                dt_s=dt_s,
+            )
             oor = {w: loop.profile(w) for w in wheels}
             done = [0.0]
 
