@@ -249,6 +249,7 @@ def test_add_rail_roughness_sums_on_the_fine_grid(periodic: bool) -> None:
         DX,
         derive_seed(3, "rail_roughness"),
         contact_semi_length_m=rg.DEFAULT_CONTACT_SEMI_LENGTH_M,
+        periodic=periodic,
     )
     np.testing.assert_allclose(
         rough.vertical_left_m[::50][:n] - expected.left_m[::50][:n],
@@ -258,3 +259,12 @@ def test_add_rail_roughness_sums_on_the_fine_grid(periodic: bool) -> None:
     np.testing.assert_allclose(rough.lateral_right_m[::50][:n], track.lateral_right_m, atol=1e-12)
     with pytest.raises(InputError, match="divisor"):
         rg.add_rail_roughness(track, spec, 1, spacing_m=0.003)
+
+
+def test_fast_length_synthesis_keeps_the_levels() -> None:
+    spec = rg.iso3095_spectrum(5.0)
+    rails = rg.rail_roughness(spec, 50.0, DX, 2, periodic=False)  # n = 50001 = 3 x 7 x 2381
+    assert rails.left_m.size == 50001
+    got = filter_bank_levels(np.asarray(rails.left_m), DX, spec.band_index)
+    err = got - np.asarray(spec.level_db)
+    assert np.max(np.abs(err)) < 1.0, err

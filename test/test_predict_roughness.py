@@ -33,6 +33,7 @@ def test_roughness_on_a_perfect_track_is_the_library_roughness() -> None:
         0.001,
         rg.derive_seed(iteration_seed(0, 2), "rail_roughness"),
         contact_semi_length_m=0.0086,
+        periodic=False,
     )
     np.testing.assert_allclose(track.vertical_left_m, rails.left_m, atol=1e-15)
     np.testing.assert_allclose(track.vertical_right_m, rails.right_m, atol=1e-15)

@@ -58,6 +58,7 @@ from typing import Final, Literal
 
 import numpy as np
 import numpy.typing as npt
+from scipy import fft as sp_fft
 from scipy import special
 
 from polywear_ros.core.arrays import readonly_array
@@ -383,6 +384,7 @@ def rail_roughness(
     seed: Seed = 0,
     *,
     contact_semi_length_m: float = 0.0,
+    periodic: bool = True,
 ) -> RailRoughness:
     """Random roughness of both rails with a given band spectrum (module docstring).
 
@@ -395,10 +397,15 @@ def rail_roughness(
             ``derive_seed(seed, "roughness_right")`` (independent rails).
         contact_semi_length_m: a of the contact filter, m; 0 (default) gives the rail's own
             roughness, a > 0 the roughness as the point contact of the dynamics should see it.
+        periodic: True (default): the sample is periodic over its n points and its band mean
+            squares are exactly the spectrum's. False: it is synthesised over the next
+            FFT-friendly length N >= n (``scipy.fft.next_fast_len``) and cut to n points, which
+            is up to 5x faster for an n with large prime factors (1 km at 1 mm: n = 1000001 =
+            101 x 9901) at the price of band levels that hold only statistically (within
+            ~0.1 dB for 1 km).
 
     Returns:
-        Both rails' roughness. Unfiltered, each rail's band mean squares are exactly the
-        spectrum's (bands the grid resolves).
+        Both rails' roughness.
 
     Raises:
         InputError: A bad spectrum, grid, seed or semi-axis, or a grid too coarse for the
@@ -416,14 +423,15 @@ def rail_roughness(
             f"<= half the shortest band's edge wavelength, {0.5 / float(f_top):.4g} m "
             f"(band centre {spectrum.centre_wavelength_m[-1]:.4g} m)",
         )
-    j, p = _line_powers(spectrum, n, dx)
+    n_fft = n if periodic else int(sp_fft.next_fast_len(n, real=True))
+    j, p = _line_powers(spectrum, n_fft, dx)
     amp = np.sqrt(2.0 * p)
     if a > 0.0:
-        amp = amp * _transfer_of_wavenumber(2.0 * math.pi * j / (n * dx), a)
+        amp = amp * _transfer_of_wavenumber(2.0 * math.pi * j / (n_fft * dx), a)
     rails = []
     for name in ("roughness_left", "roughness_right"):
-        phases = random_phases(np.random.default_rng(derive_seed(seed, name)), n)
-        rails.append(synthesize(n, j, amp * np.exp(1j * phases[j - 1])))
+        phases = random_phases(np.random.default_rng(derive_seed(seed, name)), n_fft)
+        rails.append(synthesize(n_fft, j, amp * np.exp(1j * phases[j - 1]))[:n])
     return RailRoughness(
         distance_m=readonly_array(x),
         left_m=readonly_array(rails[0]),
@@ -491,7 +499,8 @@ def add_rail_roughness(
         contact_semi_length_m: a of the contact filter, m (0: none).
         periodic: The track is one period of a periodic sample (random-phase samples are): the
             result then covers that period (n x the track spacing) and is periodic too, for a
-            track that is repeated without a seam.
+            track that is repeated without a seam. False (default): the roughness is drawn
+            with ``rail_roughness(..., periodic=False)`` (a fast FFT length, cut).
 
     Returns:
         A new TrackIrregularity on the fine grid (the same start distance, spectrum name
@@ -515,7 +524,12 @@ def add_rail_roughness(
     rel = np.arange(m, dtype=np.float64) * dx
     grid = x0 + rel
     rough = rail_roughness(
-        spectrum, (m - 1) * dx + 1e-9 * dx, dx, seed, contact_semi_length_m=contact_semi_length_m
+        spectrum,
+        (m - 1) * dx + 1e-9 * dx,
+        dx,
+        seed,
+        contact_semi_length_m=contact_semi_length_m,
+        periodic=periodic,
     )
     xp = np.asarray(track.distance_m) - x0
     period = n * track.spacing_m if periodic else None
