@@ -93,6 +93,9 @@ demo_bag:
     rail_roughness: none
     rail_roughness_offset_db: 0.0
     rail_roughness_csv: ""
+    # Units of the CSV columns: [m|cm|mm] for csv_bands, [distance, height] among m|mm|um for
+    # csv_profile; []: m, and m with um.
+    rail_roughness_csv_units: []
     rail_roughness_band_m: [0.01, 0.4]
     rail_roughness_spacing_m: 0.001
     contact_semi_length_m: 0.0086

@@ -55,6 +55,9 @@ track_excitation:
     # csv_bands: wavelength_m,level_db (one-third octave centres, dB re 1 um); csv_profile:
     # distance_m,height_um (a measured rail profile, analysed into bands).
     rail_roughness_csv: ""
+    # Units of the CSV columns: [m|cm|mm] for csv_bands, [distance, height] among m|mm|um for
+    # csv_profile; []: m, and m with um.
+    rail_roughness_csv_units: []
     # Bands [shortest, longest] nominal centre, m: the ISO 3095 table from 0.4 m (next to the
     # long-wave 1 m, covering P2 at 70 km/h) down to 0.01 m, past the contact filter's first
     # zero (14 mm for a = 8.6 mm; D37).

@@ -268,3 +268,21 @@ def test_fast_length_synthesis_keeps_the_levels() -> None:
     got = filter_bank_levels(np.asarray(rails.left_m), DX, spec.band_index)
     err = got - np.asarray(spec.level_db)
     assert np.max(np.abs(err)) < 1.0, err
+
+
+def test_named_sources_and_csv_units(tmp_path: Path) -> None:
+    assert rg.roughness_spectrum("none") is None
+    iso = rg.roughness_spectrum("iso3095", offset_db=2.0)
+    assert iso == rg.iso3095_spectrum(2.0)
+    cm = tmp_path / "cm.csv"
+    cm.write_text("wavelength_cm,level\n10,5.0\n5,1.0\n", encoding="utf-8")
+    got = rg.roughness_spectrum("csv_bands", csv_path=cm, csv_units=("cm",), offset_db=1.0)
+    assert got is not None
+    assert got.band_index == (10, 13)
+    assert got.level_db == (6.0, 2.0)
+    with pytest.raises(InputError, match="rail_roughness_csv_units"):
+        rg.roughness_spectrum("csv_bands", csv_path=cm, csv_units=("cm", "um"))
+    with pytest.raises(InputError, match="rail_roughness_csv"):
+        rg.roughness_spectrum("csv_profile")
+    with pytest.raises(InputError, match="rail_roughness"):
+        rg.roughness_spectrum("iso")

@@ -877,6 +877,14 @@ RAIL_ROUGHNESS: tuple[ParamSpec, ...] = (
         "working directory).",
     ),
     ParamSpec(
+        "rail_roughness_csv_units",
+        "str_list",
+        [],
+        "Units of the CSV columns: [m|cm|mm] (wavelength) for csv_bands, [m|mm|um, m|mm|um] "
+        "(distance, height) for csv_profile; empty: m, and m with um.",
+        choices=("m", "cm", "mm", "um"),
+    ),
+    ParamSpec(
         "rail_roughness_band_m",
         "float_list",
         [0.01, 0.4],

@@ -141,6 +141,7 @@ class TrackExcitationNode(PolywearNode):
                 seed=p["seed"],
                 offset_db=p["rail_roughness_offset_db"],
                 csv_path=p["rail_roughness_csv"],
+                csv_units=p["rail_roughness_csv_units"],
                 wavelength_band_m=(rough_band[0], rough_band[1]),
                 spacing_m=p["rail_roughness_spacing_m"],
                 contact_semi_length_m=p["contact_semi_length_m"],

@@ -891,6 +891,15 @@ def roughness_spectrum(
     if not str(csv_path):
         raise InputError("rail_roughness_csv", csv_path, f"a CSV file for source {source!r}")
     off = finite_float("offset_db", offset_db, "an offset in dB", minimum=-40.0, maximum=60.0)
+    want = 1 if source == "csv_bands" else 2
+    if csv_units and len(csv_units) != want:
+        raise InputError(
+            "rail_roughness_csv_units",
+            list(csv_units),
+            "[wavelength unit] for csv_bands"
+            if want == 1
+            else "[distance unit, height unit] for csv_profile",
+        )
     if source == "csv_bands":
         unit = csv_units[0] if csv_units else "m"
         spec = load_band_levels_csv(csv_path, wavelength_unit=unit)  # type: ignore[arg-type]
@@ -917,6 +926,7 @@ def track_with_roughness(
     seed: Seed,
     offset_db: float = 0.0,
     csv_path: str | Path = "",
+    csv_units: Sequence[str] = (),
     wavelength_band_m: tuple[float, float] = DEFAULT_ROUGHNESS_BAND_M,
     spacing_m: float = DEFAULT_ROUGHNESS_SPACING_M,
     contact_semi_length_m: float = DEFAULT_CONTACT_SEMI_LENGTH_M,
@@ -936,6 +946,7 @@ def track_with_roughness(
         seed: Base seed of the roughness; the rails draw ``derive_seed(seed, "rail_roughness")``.
         offset_db: dB over the ISO 3095 limit (or added to a measured spectrum).
         csv_path: File of the csv sources.
+        csv_units: Units of the CSV columns (see :func:`roughness_spectrum`).
         wavelength_band_m: (shortest, longest) band centre, m.
         spacing_m: Grid of the result, m (a divisor of the track's spacing).
         contact_semi_length_m: a of the contact filter, m (0: none).
@@ -952,7 +963,11 @@ def track_with_roughness(
             that leaves no band.
     """
     spec = roughness_spectrum(
-        source, offset_db=offset_db, csv_path=csv_path, wavelength_band_m=wavelength_band_m
+        source,
+        offset_db=offset_db,
+        csv_path=csv_path,
+        wavelength_band_m=wavelength_band_m,
+        csv_units=csv_units,
     )
     if spec is None:
         return track, None

@@ -34,6 +34,7 @@ _ROUGHNESS_FIELDS = (
     "rail_roughness",
     "rail_roughness_offset_db",
     "rail_roughness_csv",
+    "rail_roughness_csv_units",
     "rail_roughness_band_m",
     "rail_roughness_spacing_m",
     "contact_semi_length_m",
@@ -65,6 +66,8 @@ class TrackSpec:
             iteration, as the long-wave track.
         rail_roughness_offset_db: dB over the limit (or added to the CSV's levels).
         rail_roughness_csv: The CSV of the csv sources.
+        rail_roughness_csv_units: Its column units (``("cm",)`` for band wavelengths in cm,
+            ``("m", "mm")`` for a profile in m and mm; empty: m, and m with um).
         rail_roughness_band_m: (shortest, longest) band centre, m.
         rail_roughness_spacing_m: Grid of the rough track, m.
         contact_semi_length_m: a of the contact filter, m (0: none).
@@ -82,6 +85,7 @@ class TrackSpec:
     rail_roughness: str = "none"
     rail_roughness_offset_db: float = 0.0
     rail_roughness_csv: str = ""
+    rail_roughness_csv_units: tuple[str, ...] = ()
     rail_roughness_band_m: tuple[float, float] = (0.01, 0.4)
     rail_roughness_spacing_m: float = 0.001
     contact_semi_length_m: float = 0.0086
@@ -220,8 +224,9 @@ def track_from_mapping(m: Mapping[str, Any], name: str) -> TrackSpec:
             f"{name}.{unknown[0]}", m[unknown[0]], f"one of the track fields {sorted(allowed)}"
         )
     values = dict(m)
-    if "include" in values:
-        values["include"] = tuple(values["include"])
+    for listed in ("include", "rail_roughness_csv_units"):
+        if listed in values:
+            values[listed] = tuple(values[listed])
     for band in ("wavelength_band_m", "rail_roughness_band_m"):
         if band in values:
             values[band] = tuple(float(v) for v in values[band])
@@ -312,6 +317,7 @@ def build_track(
         seed=iteration_seed(spec.seed, iteration),
         offset_db=spec.rail_roughness_offset_db,
         csv_path=spec.rail_roughness_csv,
+        csv_units=spec.rail_roughness_csv_units,
         wavelength_band_m=(band[0], band[1]),
         spacing_m=spec.rail_roughness_spacing_m,
         contact_semi_length_m=spec.contact_semi_length_m,

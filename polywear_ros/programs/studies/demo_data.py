@@ -344,6 +344,7 @@ class DemoBagConfig:
     rail_roughness: str = "none"
     rail_roughness_offset_db: float = 0.0
     rail_roughness_csv: str = ""
+    rail_roughness_csv_units: tuple[str, ...] = ()
     rail_roughness_band_m: tuple[float, ...] = (0.01, 0.4)
     rail_roughness_spacing_m: float = 0.001
     contact_semi_length_m: float = 0.0086
@@ -394,6 +395,7 @@ class DemoBagConfig:
         v["polygon_orders"] = tuple(float(x) for x in v["polygon_orders"])
         v["axle_radius_offsets"] = tuple(float(x) for x in v["axle_radius_offsets"])
         v["rail_roughness_band_m"] = tuple(float(x) for x in v["rail_roughness_band_m"])
+        v["rail_roughness_csv_units"] = tuple(v["rail_roughness_csv_units"])
         if len(v["rail_roughness_band_m"]) != 2:
             raise ConfigError(
                 source,
@@ -800,6 +802,7 @@ def rough_track(cfg: DemoBagConfig, track: Any) -> tuple[Any, Any]:
             seed=cfg.track_seed,
             offset_db=cfg.rail_roughness_offset_db,
             csv_path=cfg.rail_roughness_csv,
+            csv_units=cfg.rail_roughness_csv_units,
             wavelength_band_m=(cfg.rail_roughness_band_m[0], cfg.rail_roughness_band_m[1]),
             spacing_m=cfg.rail_roughness_spacing_m,
             contact_semi_length_m=cfg.contact_semi_length_m,
