@@ -286,3 +286,11 @@ def test_named_sources_and_csv_units(tmp_path: Path) -> None:
         rg.roughness_spectrum("csv_profile")
     with pytest.raises(InputError, match="rail_roughness"):
         rg.roughness_spectrum("iso")
+
+
+def test_band_range_keeps_the_centres_inside() -> None:
+    # centres 10^(-k/10): 0.316 m (k = 5) is above 0.3 m, 0.0126 m (k = 19) below 0.013 m
+    assert rg.iso3095_spectrum(0.0, (0.013, 0.3)).band_index == tuple(range(6, 19))
+    assert rg.band_range((0.01, 0.4)) == (4, 20)  # nominal centres count as their band
+    with pytest.raises(InputError, match="wavelength_band_m"):
+        rg.band_range((0.4, 0.01))

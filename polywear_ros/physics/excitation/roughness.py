@@ -90,6 +90,7 @@ __all__ = [
     "add_rail_roughness",
     "apply_contact_filter",
     "band_index",
+    "band_range",
     "contact_filter_transfer",
     "iso3095_spectrum",
     "load_band_levels_csv",
@@ -173,7 +174,7 @@ class RoughnessSpectrum:
         Raises:
             InputError: No band of the spectrum in the range.
         """
-        k_lo, k_hi = band_index(wavelength_band_m[1]), band_index(wavelength_band_m[0])
+        k_lo, k_hi = band_range(wavelength_band_m)
         keep = [i for i, k in enumerate(self.band_index) if k_lo <= k <= k_hi]
         if not keep:
             raise InputError(
@@ -240,6 +241,36 @@ def band_index(wavelength_m: float) -> int:
     return k
 
 
+def band_range(
+    wavelength_band_m: tuple[float, float], name: str = "wavelength_band_m"
+) -> tuple[int, int]:
+    """Band indices (first, last) whose centres lie in a (shortest, longest) wavelength range.
+
+    A centre within 0.1 band outside the range still counts (so nominal values such as 0.4 or
+    0.01 m give their own band).
+
+    Args:
+        wavelength_band_m: (shortest, longest) wavelength, m, 0 < shortest <= longest.
+        name: Input name used in errors.
+
+    Returns:
+        (k_first, k_last), k_first = the longest band; empty (k_first > k_last) if no centre
+        lies in the range.
+
+    Raises:
+        InputError: Not two finite wavelengths with 0 < shortest <= longest.
+    """
+    try:
+        short, long_ = (float(v) for v in wavelength_band_m)
+    except (TypeError, ValueError):
+        raise InputError(name, wavelength_band_m, "(shortest, longest) wavelength in m") from None
+    if not (math.isfinite(short) and math.isfinite(long_) and 0.0 < short <= long_):
+        raise InputError(name, wavelength_band_m, "finite 0 < shortest <= longest, in m")
+    k_first = math.ceil(-10.0 * math.log10(long_) - _NEAR_BAND)
+    k_last = math.floor(-10.0 * math.log10(short) + _NEAR_BAND)
+    return k_first, k_last
+
+
 def iso3095_spectrum(
     offset_db: float = 0.0,
     wavelength_band_m: tuple[float, float] = DEFAULT_ROUGHNESS_BAND_M,
@@ -258,8 +289,8 @@ def iso3095_spectrum(
         InputError: A non-finite offset (or outside -40..+60 dB), or a range outside the table.
     """
     off = finite_float("offset_db", offset_db, "an offset in dB", minimum=-40.0, maximum=60.0)
-    k_lo, k_hi = band_index(wavelength_band_m[1]), band_index(wavelength_band_m[0])
-    t_lo, t_hi = band_index(ISO3095_BAND_RANGE_M[1]), band_index(ISO3095_BAND_RANGE_M[0])
+    k_lo, k_hi = band_range(wavelength_band_m)
+    t_lo, t_hi = band_range(ISO3095_BAND_RANGE_M)
     if not (t_lo <= k_lo <= k_hi <= t_hi):
         raise InputError(
             "wavelength_band_m",
@@ -607,7 +638,7 @@ def profile_band_levels(
         k_lo = math.ceil(-10.0 * math.log10(0.25 * length))
         k_hi = math.floor(-10.0 * math.log10(4.0 * dx))
     else:
-        k_lo, k_hi = band_index(band_range_m[1]), band_index(band_range_m[0])
+        k_lo, k_hi = band_range(band_range_m, "band_range_m")
     k_lo = max(k_lo, BAND_INDEX_RANGE[0])
     k_hi = min(k_hi, BAND_INDEX_RANGE[1])
     if k_hi < k_lo:
