@@ -43,9 +43,11 @@ semi-ellipse,
 
 the "simple average" of Remington (J. Acoust. Soc. Am. 81 (1987) 1805-1823) as discussed by
 Thompson (Railway Noise and Vibration, Elsevier 2009, ch. 5) and Ford and Thompson (J. Sound
-Vib. 293 (2006) 807-818). It is real and changes sign beyond its first zero (k a = 3.8317); the
-filtered profile is the convolution with the pressure weighting, so the sign is applied, not
-only the magnitude.
+Vib. 293 (2006) 807-818); only their abstracts could be read here, so the attribution is as
+remembered, while the formula is checked against a quadrature of the weighted average in
+test/test_excitation_roughness.py. It is real and changes sign beyond its first zero
+(k a = 3.8317); the filtered profile is the convolution with the pressure weighting, so the
+sign is applied, not only the magnitude.
 """
 
 from __future__ import annotations
