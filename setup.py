@@ -25,8 +25,8 @@ NODES = {
 }
 
 
-def _share_files(folder: str) -> list[str]:
-    return sorted(str(p) for p in Path(folder).glob("*.yaml"))
+def _share_files(folder: str, pattern: str = "*.yaml") -> list[str]:
+    return sorted(str(p) for p in Path(folder).glob(pattern) if p.is_file())
 
 
 setup(
@@ -39,7 +39,10 @@ setup(
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/config", _share_files("config")),
-        (f"share/{PACKAGE}/launch", _share_files("launch")),
+        # ros2 launch polywear_ros <name>.launch.yaml finds them here (docs/decisions.md D28).
+        (f"share/{PACKAGE}/launch", _share_files("launch", "*.launch.yaml")),
+        # The demo bag (9 MB), the default `bag` argument of the launch files.
+        (f"share/{PACKAGE}/data/demo_bag", _share_files("data/demo_bag", "*")),
     ],
     install_requires=["setuptools"],
     zip_safe=False,

@@ -1,11 +1,11 @@
-"""Every shipped parameter file and suite validates against the one schema of its node."""
+"""Every shipped parameter file and launch file validates against the one schema of its node."""
 
 from __future__ import annotations
 
 import pytest
 from conftest import ROOT
 
-from polywear_ros.cli.launcher import load_suite
+from polywear_ros.cli.launch_file import load_launch_file
 from polywear_ros.core.errors import ConfigError
 from polywear_ros.io.config import load_parameter_file, validate_parameters
 from polywear_ros.io.schemas import SCHEMAS
@@ -25,9 +25,12 @@ def test_every_node_has_a_parameter_file() -> None:
     assert {p.stem for p in NODE_FILES} == set(SCHEMAS)
 
 
-@pytest.mark.parametrize("path", sorted((ROOT / "launch").glob("*.yaml")), ids=lambda p: p.name)
-def test_suite_files_load(path: object) -> None:
-    nodes = load_suite(path)  # type: ignore[arg-type]
+@pytest.mark.parametrize(
+    "path", sorted((ROOT / "launch").glob("*.launch.yaml")), ids=lambda p: p.name
+)
+def test_launch_files_load(path: object) -> None:
+    nodes = load_launch_file(path).nodes  # type: ignore[arg-type]
+    assert nodes
     assert all(n.executable in SCHEMAS for n in nodes)
 
 

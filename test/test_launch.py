@@ -1,4 +1,4 @@
-"""``polywear launch``: nodes as processes, stopped together, exit codes and signal forwarding."""
+"""``polywear launch`` runs launch files: processes stopped together, exit codes, signals."""
 
 from __future__ import annotations
 
@@ -9,18 +9,21 @@ from pathlib import Path
 from conftest import polywear, start_polywear, wait_for_text
 
 
-def _suite(tmp: Path, replay_bag: str, extra: str = "") -> Path:
+def _suite(tmp: Path, replay_bag: str) -> Path:
     params = tmp / "record.yaml"
     params.write_text(
         f"bag_record:\n  ros__parameters:\n    output: {tmp / 'rec'}\n"
         "    topics: [/polywear/axlebox/measured]\n"
     )
-    suite = tmp / "suite.yaml"
+    suite = tmp / "suite.launch.yaml"
     suite.write_text(
-        "nodes:\n"
-        "  - executable: bag_record\n    params_file: record.yaml\n    on_exit: ignore\n"
-        "  - executable: bag_replay\n    delay_s: 0.5\n"
-        f"    parameters: {{bag_path: {replay_bag}}}\n" + extra
+        "launch:\n"
+        "  - node:\n      pkg: polywear_ros\n      exec: bag_record\n"
+        "      param: [{from: $(dirname)/record.yaml}]\n"
+        "  - timer:\n      period: 0.5\n      children:\n"
+        "        - node:\n            pkg: polywear_ros\n            exec: bag_replay\n"
+        f"            param: [{{name: bag_path, value: {replay_bag}}}]\n"
+        "            on_exit: shutdown\n"
     )
     return suite
 
@@ -44,8 +47,11 @@ def test_sigint_is_forwarded_and_every_node_stops_cleanly(
 ) -> None:
     params = tmp_path / "record.yaml"
     params.write_text(f"bag_record:\n  ros__parameters:\n    output: {tmp_path / 'rec'}\n")
-    suite = tmp_path / "suite.yaml"
-    suite.write_text("nodes:\n  - executable: bag_record\n    params_file: record.yaml\n")
+    suite = tmp_path / "suite.launch.yaml"
+    suite.write_text(
+        "launch:\n  - node:\n      pkg: polywear_ros\n      exec: bag_record\n"
+        "      param: [{from: $(dirname)/record.yaml}]\n      on_exit: shutdown\n"
+    )
     log = tmp_path / "launch.log"
     launcher = start_polywear(["launch", str(suite)], ros_env, log)
     wait_for_text(log, "recording all topics", timeout=60)
@@ -55,9 +61,9 @@ def test_sigint_is_forwarded_and_every_node_stops_cleanly(
     assert (tmp_path / "rec" / "metadata.yaml").is_file()
 
 
-def test_bad_suite_file_is_one_line_error(tmp_path: Path) -> None:
-    suite = tmp_path / "suite.yaml"
-    suite.write_text("nodes:\n  - executable: bag_record\n    colour: red\n")
+def test_bad_launch_file_is_one_line_error(tmp_path: Path) -> None:
+    suite = tmp_path / "suite.launch.yaml"
+    suite.write_text("launch:\n  - node: {pkg: polywear_ros, exec: bag_record, colour: red}\n")
     result = polywear(["launch", str(suite)])
     assert result.returncode == 2
     assert result.stderr.strip().count("\n") == 0

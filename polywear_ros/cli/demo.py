@@ -6,11 +6,12 @@
    acceleration of the 8 axle boxes, the 2 bogie frames and the 2 cabs at 5 kHz with sensor
    noise and an anti-alias low-pass; wheels 2L and 2R carry a 0.25 mm 19th-order polygon, the
    others are healthy. ``--regenerate`` (or a missing bag) rebuilds it.
-2. The suite of launch/demo.yaml as processes on a ROS 2 graph: ``bag_replay`` (at ``rate``)
-   -> ``oor_estimator`` (measured mode, the locomotive's model FRF) -> ``monitor`` (limits,
-   alerts, alert log), and ``vehicle_dynamics`` simulating the healthy reference for the
-   monitor's measured/simulated comparison (left out, with a note, when its executable is not
-   installed).
+2. The suite of launch/demo.launch.yaml (a ROS 2 launch file, read as ``polywear launch``
+   reads it, with the launch arguments ``bag``, ``rate`` and ``alert_log``) as processes on a
+   ROS 2 graph: ``bag_replay`` (at ``rate``) -> ``oor_estimator`` (measured mode, the
+   locomotive's model FRF) -> ``monitor`` (limits, alerts, alert log), and
+   ``vehicle_dynamics`` simulating the healthy reference for the monitor's measured/simulated
+   comparison (left out, with a note, when its executable is not installed).
 3. This process subscribes /polywear/alerts, /polywear/oor/estimated and /polywear/comparison
    and prints, from what the running nodes published, a table per wheel (estimated run-out,
    dominant order and its level, alert level, distance to the limit) beside the true run-out
@@ -33,13 +34,14 @@ import shutil
 import subprocess
 import sys
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from polywear_ros.cli.launcher import NodeSpec, Suite, executable_path, load_suite
+from polywear_ros.cli.launch_file import load_launch_file
+from polywear_ros.cli.launcher import NodeSpec, Suite, executable_path
 from polywear_ros.core.errors import InputError
 from polywear_ros.core.paths import REPO_ROOT
 from polywear_ros.programs.studies.demo_data import (
@@ -56,8 +58,8 @@ _ROOT = REPO_ROOT
 DEMO_BAG = _ROOT / "data" / "demo_bag"
 #: The generator's settings.
 DEMO_CONFIG = _ROOT / "config" / "demo.yaml"
-#: The suite.
-DEMO_SUITE = _ROOT / "launch" / "demo.yaml"
+#: The suite: a ROS 2 launch file (YAML frontend), run as ``polywear launch`` runs it.
+DEMO_SUITE = _ROOT / "launch" / "demo.launch.yaml"
 #: The monitor's parameters (also the offline cross-check's ``polywear analyze --config``).
 DEMO_MONITOR_CONFIG = _ROOT / "config" / "demo_monitor.yaml"
 _LEVELS = ("OK", "WARN", "ERROR", "STALE")
@@ -151,11 +153,16 @@ class _Listener:
 
 
 def _suite_nodes(bag: Path, rate: float, out_dir: Path) -> tuple[list[NodeSpec], list[str]]:
+    """The nodes of launch/demo.launch.yaml with the demo's launch arguments."""
+    plan = load_launch_file(
+        DEMO_SUITE,
+        {"bag": str(bag), "rate": repr(float(rate)), "alert_log": str(out_dir / "alerts.jsonl")},
+    )
     notes: list[str] = []
     nodes: list[NodeSpec] = []
-    for spec in load_suite(DEMO_SUITE):
+    for spec in plan.nodes:
         try:
-            executable_path(spec.executable)
+            executable_path(spec.executable, package=spec.package)
         except InputError:
             if spec.executable != "vehicle_dynamics":
                 raise
@@ -165,14 +172,7 @@ def _suite_nodes(bag: Path, rate: float, out_dir: Path) -> tuple[list[NodeSpec],
                 "healthy reference, so there is no measured/simulated comparison"
             )
             continue
-        extra: dict[str, Any] = {}
-        if spec.executable == "bag_replay":
-            extra = {"bag_path": str(bag), "rate": float(rate)}
-        elif spec.executable == "vehicle_dynamics":
-            extra = {"realtime_factor": float(rate)}
-        elif spec.executable == "monitor":
-            extra = {"alert_log": str(out_dir / "alerts.jsonl")}
-        nodes.append(replace(spec, parameters={**spec.parameters, **extra}))
+        nodes.append(spec)
     return nodes, notes
 
 
@@ -541,7 +541,7 @@ def run_demo(out_dir: Path, rate: float = 5.0, regenerate: bool = False) -> int:
     )
     nodes, notes = _suite_nodes(DEMO_BAG, rate, out_dir)
     print(
-        "suite (launch/demo.yaml): "
+        "suite (launch/demo.launch.yaml): "
         + " | ".join(n.executable for n in nodes)
         + f"; replay at {rate:g}x"
     )
@@ -632,7 +632,7 @@ def run_demo(out_dir: Path, rate: float = 5.0, regenerate: bool = False) -> int:
         offline=offline,
         true_radius_m=_true_radii(DEMO_BAG),
         subtitle=f"{DEMO_BAG.name}: {cfg.duration_s:g} s at {cfg.speed_kmh:g} km/h, "
-        f"replayed at {rate:g}x through launch/demo.yaml",
+        f"replayed at {rate:g}x through launch/demo.launch.yaml",
     )
     print(f"report: {page}")
     if code:

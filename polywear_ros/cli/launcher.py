@@ -1,20 +1,11 @@
-"""Executables and suites: what ``ros2 run`` and a minimal ``ros2 launch`` do, without ros2cli.
+"""Executables and suites: what ``ros2 run`` and ``ros2 launch`` do, without ros2cli.
 
-:func:`executable_path` resolves ``<prefix>/lib/polywear_ros/<name>`` through the ament index
-(the ``ros2 run`` contract). :class:`Suite` starts a set of nodes as processes from a suite file
-(YAML), forwards SIGINT/SIGTERM to them, and stops all of them when one exits; its exit code is
-the first non-zero exit code of a node (0 when every node ended cleanly).
-
-Suite file (paths relative to the suite file)::
-
-    nodes:
-      - executable: bag_record          # required: an executable of polywear_ros
-        name: recorder                  # optional, for the log prefix
-        params_file: ../config/bag_record.yaml   # optional
-        parameters: {output: out/bag}   # optional -p overrides
-        args: []                        # optional extra arguments
-        delay_s: 0.0                    # optional start delay after the previous node
-        on_exit: shutdown               # shutdown (default): stop the suite; ignore: keep going
+:func:`executable_path` resolves ``<prefix>/lib/<package>/<name>`` through the ament index (the
+``ros2 run`` contract). :class:`Suite` starts a set of nodes as processes (from a launch file,
+:func:`polywear_ros.cli.launch_file.load_launch_file`, or built in code), forwards SIGINT/SIGTERM
+to them, stops all of them when one with ``on_exit: shutdown`` exits (SIGINT, then SIGTERM, then
+SIGKILL, as ``launch`` does), and ends when every node has ended. Its exit code is the first
+non-zero exit code of a node (0 when every node ended cleanly).
 """
 
 from __future__ import annotations
@@ -31,47 +22,52 @@ from typing import Any
 
 import yaml
 
-from polywear_ros.core.errors import ConfigError, InputError
+from polywear_ros.core.errors import InputError
 
-__all__ = ["NodeSpec", "Suite", "executable_path", "list_executables", "load_suite"]
+__all__ = ["NodeSpec", "Suite", "executable_path", "list_executables", "node_command"]
 
 PACKAGE = "polywear_ros"
 
 
-def _package_prefix() -> Path:
+def _package_prefix(package: str = PACKAGE) -> Path:
     from ament_index_python.packages import PackageNotFoundError, get_package_prefix
 
     try:
-        return Path(get_package_prefix(PACKAGE))
+        return Path(get_package_prefix(package))
     except PackageNotFoundError as exc:
         raise InputError(
             "package",
-            PACKAGE,
+            package,
             "a package on AMENT_PREFIX_PATH (build with colcon and source install/setup.bash)",
         ) from exc
 
 
-def list_executables() -> list[str]:
-    """Names of the executables installed under ``lib/polywear_ros``."""
-    folder = _package_prefix() / "lib" / PACKAGE
+def list_executables(package: str = PACKAGE) -> list[str]:
+    """Names of the executables installed under ``lib/<package>``."""
+    folder = _package_prefix(package) / "lib" / package
+    if not folder.is_dir():
+        return []
     return sorted(p.name for p in folder.iterdir() if p.is_file() and os.access(p, os.X_OK))
 
 
-def executable_path(name: str) -> Path:
-    """Resolve an executable of the package the way ``ros2 run`` does.
+def executable_path(name: str, *, package: str = PACKAGE) -> Path:
+    """Resolve an executable of a package the way ``ros2 run`` does.
 
     Args:
         name: Executable name (e.g. ``bag_replay``).
+        package: Its package.
 
     Returns:
-        ``<prefix>/lib/polywear_ros/<name>``.
+        ``<prefix>/lib/<package>/<name>``.
 
     Raises:
         InputError: The package is not on the ament index or has no such executable.
     """
-    path = _package_prefix() / "lib" / PACKAGE / name
+    path = _package_prefix(package) / "lib" / package / name
     if not (path.is_file() and os.access(path, os.X_OK)):
-        raise InputError("executable", name, "one of " + ", ".join(list_executables()))
+        raise InputError(
+            f"executable of {package}", name, "one of " + ", ".join(list_executables(package))
+        )
     return path
 
 
@@ -85,22 +81,53 @@ def node_command(
     params_file: str | Path | None = None,
     parameters: Mapping[str, Any] | None = None,
     args: Sequence[str] = (),
+    *,
+    package: str = PACKAGE,
+    ros_args: Sequence[str] = (),
 ) -> list[str]:
-    """The command line that runs a node with its parameter file and ``-p`` overrides."""
-    command = [str(executable_path(executable)), *args]
-    ros_args: list[str] = []
+    """The command line that runs a node.
+
+    Args:
+        executable: The node executable.
+        params_file: A ``--params-file``.
+        parameters: ``-p name:=value`` overrides (after the file).
+        args: Arguments before ``--ros-args``.
+        package: The executable's package.
+        ros_args: Further ROS arguments (a launch file's ``-r``, ``--params-file``, ``-p``),
+            first after ``--ros-args``.
+
+    Returns:
+        ``[<prefix>/lib/<package>/<executable>, *args, --ros-args, ...]``.
+
+    Raises:
+        InputError: The package or the executable is not installed.
+    """
+    command = [str(executable_path(executable, package=package)), *args]
+    extra: list[str] = list(ros_args)
     if params_file is not None:
-        ros_args += ["--params-file", str(params_file)]
+        extra += ["--params-file", str(params_file)]
     for key, value in (parameters or {}).items():
-        ros_args += ["-p", f"{key}:={_ros_value(value)}"]
-    if ros_args:
-        command += ["--ros-args", *ros_args]
+        extra += ["-p", f"{key}:={_ros_value(value)}"]
+    if extra:
+        command += ["--ros-args", *extra]
     return command
 
 
 @dataclass(frozen=True)
 class NodeSpec:
-    """One node of a suite (see the module docstring for the fields)."""
+    """One node process of a suite.
+
+    Attributes:
+        executable: The executable (``exec``).
+        name: Label of the process (log prefix, exit messages), unique in a suite.
+        params_file: A ``--params-file`` (suites built in code).
+        parameters: ``-p`` overrides (suites built in code).
+        args: Arguments before ``--ros-args``.
+        delay_s: Start time after the suite started, s (a launch file's timers).
+        on_exit: ``shutdown``: the node's exit stops the suite; ``ignore``: nothing happens.
+        package: The executable's package (``pkg``).
+        ros_args: ROS arguments of a launch file (node name, namespace, parameters, remaps).
+    """
 
     executable: str
     name: str
@@ -109,88 +136,19 @@ class NodeSpec:
     args: tuple[str, ...] = ()
     delay_s: float = 0.0
     on_exit: str = "shutdown"
+    package: str = PACKAGE
+    ros_args: tuple[str, ...] = ()
 
-
-def load_suite(path: str | Path) -> list[NodeSpec]:
-    """Read a suite file.
-
-    Args:
-        path: The suite YAML.
-
-    Returns:
-        The nodes in start order.
-
-    Raises:
-        ConfigError: A missing file, bad YAML, or a node entry with a wrong field.
-    """
-    path = Path(path)
-    source = str(path)
-    try:
-        document = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise ConfigError(source, "<file>", str(path), f"a readable file ({exc.strerror})") from exc
-    except yaml.YAMLError as exc:
-        raise ConfigError(source, "<file>", "unparsable YAML", f"valid YAML ({exc})") from exc
-    if (
-        not isinstance(document, dict)
-        or not isinstance(document.get("nodes"), list)
-        or not (document["nodes"])
-    ):
-        raise ConfigError(
-            source,
-            "nodes",
-            None if not isinstance(document, dict) else document.get("nodes"),
-            "a non-empty list of node entries",
+    def command(self) -> list[str]:
+        """The process's command line (:func:`node_command`)."""
+        return node_command(
+            self.executable,
+            self.params_file,
+            self.parameters,
+            self.args,
+            package=self.package,
+            ros_args=self.ros_args,
         )
-    specs = []
-    for index, entry in enumerate(document["nodes"]):
-        where = f"nodes[{index}]"
-        if not isinstance(entry, dict) or not isinstance(entry.get("executable"), str):
-            raise ConfigError(source, f"{where}.executable", entry, "an executable name")
-        unknown = set(entry) - {
-            "executable",
-            "name",
-            "params_file",
-            "parameters",
-            "args",
-            "delay_s",
-            "on_exit",
-        }
-        if unknown:
-            raise ConfigError(
-                source,
-                f"{where}.{sorted(unknown)[0]}",
-                entry[sorted(unknown)[0]],
-                "one of executable, name, params_file, parameters, args, delay_s, on_exit",
-            )
-        params_file = entry.get("params_file")
-        if params_file is not None:
-            params_file = (path.parent / params_file).resolve()
-            if not params_file.is_file():
-                raise ConfigError(
-                    source, f"{where}.params_file", str(params_file), "an existing parameter file"
-                )
-        on_exit = entry.get("on_exit", "shutdown")
-        if on_exit not in ("shutdown", "ignore"):
-            raise ConfigError(source, f"{where}.on_exit", on_exit, "'shutdown' or 'ignore'")
-        parameters = entry.get("parameters") or {}
-        if not isinstance(parameters, dict):
-            raise ConfigError(source, f"{where}.parameters", parameters, "a mapping")
-        delay = entry.get("delay_s", 0.0)
-        if isinstance(delay, bool) or not isinstance(delay, int | float) or delay < 0:
-            raise ConfigError(source, f"{where}.delay_s", delay, "a number >= 0")
-        specs.append(
-            NodeSpec(
-                executable=entry["executable"],
-                name=str(entry.get("name", entry["executable"])),
-                params_file=params_file,
-                parameters=dict(parameters),
-                args=tuple(str(a) for a in entry.get("args") or ()),
-                delay_s=float(delay),
-                on_exit=on_exit,
-            )
-        )
-    return specs
 
 
 class Suite:
@@ -218,11 +176,22 @@ class Suite:
         self._stopping = False
 
     def start(self) -> None:
-        """Start every node (in order, with its delay)."""
-        for spec in self.nodes:
-            if spec.delay_s:
-                time.sleep(spec.delay_s)
-            command = node_command(spec.executable, spec.params_file, spec.parameters, spec.args)
+        """Start every node at its ``delay_s`` after now (file order among equal delays).
+
+        A node whose start time comes after a node with ``on_exit: shutdown`` has already
+        ended, or after :meth:`stop` or a forwarded signal, is not started (a launch cancels
+        its timers on shutdown).
+        """
+        began = time.monotonic()
+        order = sorted(range(len(self.nodes)), key=lambda i: (self.nodes[i].delay_s, i))
+        for spec in (self.nodes[i] for i in order):
+            while not self._stopping and time.monotonic() - began < spec.delay_s:
+                if self._shutdown_node_ended():
+                    return
+                time.sleep(min(0.05, max(0.0, spec.delay_s - (time.monotonic() - began))))
+            if self._stopping or self._shutdown_node_ended():
+                return
+            command = spec.command()
             line = f"[launch] starting {spec.name}: {' '.join(command)}"
             if self.output is None:
                 print(line, file=sys.stderr)
@@ -234,6 +203,13 @@ class Suite:
                 self.processes[spec.name] = subprocess.Popen(
                     command, stdout=log, stderr=subprocess.STDOUT
                 )
+
+    def _shutdown_node_ended(self) -> bool:
+        specs = {spec.name: spec for spec in self.nodes}
+        return any(
+            specs[name].on_exit == "shutdown" and process.poll() is not None
+            for name, process in self.processes.items()
+        )
 
     def stop(self) -> None:
         """Stop every running node: SIGINT, then SIGTERM, then SIGKILL after the timeouts."""
@@ -285,6 +261,7 @@ class Suite:
         """Start, forward SIGINT/SIGTERM to the nodes, wait, and return the exit code."""
 
         def forward(signum: int, _frame: object) -> None:
+            self._stopping = True  # no further starts
             for process in self.processes.values():
                 if process.poll() is None:
                     process.send_signal(signum)

@@ -1,8 +1,9 @@
 """The ``polywear`` command (docs/architecture.md section 8).
 
-Subcommands: ``run`` (what ``ros2 run`` does), ``launch`` (start a suite of nodes), ``bag info``,
-``bag play``, ``bag record``, ``bag convert``, ``analyze`` and ``demo``. Bad input gives one line
-on stderr and exit code 2, never a traceback.
+Subcommands: ``run`` (what ``ros2 run`` does), ``launch`` (what ``ros2 launch`` does with a
+YAML launch file, docs/decisions.md D28), ``bag info``, ``bag play``, ``bag record``,
+``bag convert``, ``analyze`` and ``demo``. Bad input gives one line on stderr and exit code 2,
+never a traceback.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from polywear_ros.core.errors import PolywearError
+from polywear_ros.core.errors import InputError, PolywearError
 
 __all__ = ["main"]
 
@@ -29,9 +30,31 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_launch(args: argparse.Namespace) -> int:
-    from polywear_ros.cli.launcher import Suite, load_suite
+    from polywear_ros.cli.launch_file import (
+        declared_arguments,
+        find_launch_file,
+        load_launch_file,
+        parse_launch_arguments,
+    )
+    from polywear_ros.cli.launcher import Suite
 
-    return Suite(load_suite(args.suite)).run()
+    # As ros2 launch: <file> or <package> <file name>, then name:=value arguments.
+    targets = [item for item in args.target if ":=" not in item]
+    values = parse_launch_arguments([item for item in args.target if ":=" in item])
+    if len(targets) == 1:
+        path = Path(targets[0])
+        if not path.is_file():
+            raise InputError("launch file", targets[0], "an existing *.launch.yaml file")
+    elif len(targets) == 2:
+        path = find_launch_file(targets[0], targets[1])
+    else:
+        raise InputError("launch", " ".join(targets), "<file> or <package> <file name>")
+    if args.show_args:
+        for argument in declared_arguments(path):
+            default = "required" if argument.default is None else f"default {argument.default!r}"
+            print(f"{argument.name} ({default}): {argument.description}")
+        return 0
+    return Suite(load_launch_file(path, values).nodes).run()
 
 
 def _cmd_bag_info(args: argparse.Namespace) -> int:
@@ -212,8 +235,19 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("node_args", nargs=argparse.REMAINDER)
     run.set_defaults(func=_cmd_run)
 
-    launch = sub.add_parser("launch", help="start the nodes of a suite file together")
-    launch.add_argument("suite", help="suite YAML (see launch/)")
+    launch = sub.add_parser(
+        "launch",
+        help="run a ROS 2 launch file (YAML frontend), like ros2 launch",
+        description="Run a launch file of the ROS 2 YAML frontend (the subset of "
+        "docs/decisions.md D28): polywear launch <file> [name:=value ...] or "
+        "polywear launch <package> <file name> [name:=value ...].",
+    )
+    launch.add_argument(
+        "target", nargs="+", help="<file> or <package> <file name>, then name:=value arguments"
+    )
+    launch.add_argument(
+        "-s", "--show-args", action="store_true", help="list the file's launch arguments"
+    )
     launch.set_defaults(func=_cmd_launch)
 
     bag = sub.add_parser("bag", help="rosbag2 bags: info, play, record, convert")
