@@ -175,7 +175,9 @@ def test_the_interfaces_package_depends_on_the_packages_its_messages_use() -> No
     }
     declared = _declared(ROOT / "msg" / "package.xml", "depend", "build_depend")
     assert used <= declared, used - declared
-    assert "rosidl_default_generators" in _declared(ROOT / "msg" / "package.xml", "buildtool_depend")
+    assert "rosidl_default_generators" in _declared(
+        ROOT / "msg" / "package.xml", "buildtool_depend"
+    )
 
 
 @pytest.mark.parametrize("package_xml", ["package.xml", "msg/package.xml"])
