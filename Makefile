@@ -11,7 +11,7 @@ PIP_QUIET := --disable-pip-version-check --no-input -q
 BUILD_INPUTS := $(wildcard msg/*.msg) msg/CMakeLists.txt msg/package.xml package.xml setup.py \
 	setup.cfg $(wildcard config/*.yaml) $(wildcard launch/*.yaml) $(wildcard resource/*)
 
-.PHONY: all build check test demo bench lint clean distclean
+.PHONY: all venv build check test demo bench lint clean distclean
 all: build
 
 $(VENV_STAMP): requirements/lock.txt tools/fix_cmake_paths.py
@@ -31,6 +31,9 @@ $(BUILD_STAMP): $(VENV_STAMP) $(BUILD_INPUTS)
 	@# The polywear command on the venv's PATH (the node executables stay in lib/polywear_ros).
 	@ln -sf ../../install/polywear_ros/lib/polywear_ros/polywear $(VENV)/bin/polywear
 	@touch $@
+
+# The venv alone: the underlay of a ws/src workspace here (README, For ROS users).
+venv: $(VENV_STAMP)
 
 build: $(BUILD_STAMP)
 
