@@ -45,6 +45,10 @@ def readme_workspace_block() -> list[str]:
     return [line.split("  #")[0].rstrip() for line in match.group(1).splitlines() if line.strip()]
 
 
+# 92-122 s here (the interface package's rosidl build dominates; 2 cores, load 5-6): over the
+# ~90 s a test of the default run may take, and a colcon build on both cores would load the
+# ROS-graph tests' timing. Run it with POLYWEAR_SLOW=1.
+@pytest.mark.slow
 def test_the_readme_block_builds_a_workspace_of_both_packages(tmp_path: Path) -> None:
     lines = readme_workspace_block()
     assert any(line.startswith("colcon build") for line in lines)
