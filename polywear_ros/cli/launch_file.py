@@ -42,7 +42,7 @@ from typing import Any
 
 import yaml
 
-from polywear_ros.cli.launcher import NodeSpec
+from polywear_ros.cli.launcher import NodeSpec, ros_value
 from polywear_ros.core.errors import InputError
 from polywear_ros.core.paths import share_dir
 
@@ -414,7 +414,7 @@ def _parameters(entries: Any, where: str, context: _Context) -> list[str]:
             continue
         name = _substitute(_string(entry["name"], f"{here}.name", context), here, context)
         value = _parameter_value(entry["value"], f"{here}.value", context)
-        ros_args += ["-p", f"{name}:={_ros_value(value)}"]
+        ros_args += ["-p", f"{name}:={ros_value(value)}"]
     return ros_args
 
 
@@ -454,11 +454,6 @@ def _parameter_value(value: Any, where: str, context: _Context) -> Any:
         typed = yaml.safe_load(text) if text.strip() else text
         return text if typed is None or isinstance(typed, dict) else typed
     return value
-
-
-def _ros_value(value: Any) -> str:
-    # -p values are parsed as YAML by rcl; yaml.safe_dump of a scalar or list gives that form.
-    return yaml.safe_dump(value, default_flow_style=True).strip().removesuffix("\n...").strip()
 
 
 def _substitute(text: str, where: str, context: _Context) -> str:

@@ -24,7 +24,14 @@ import yaml
 
 from polywear_ros.core.errors import InputError
 
-__all__ = ["NodeSpec", "Suite", "executable_path", "list_executables", "node_command"]
+__all__ = [
+    "NodeSpec",
+    "Suite",
+    "executable_path",
+    "list_executables",
+    "node_command",
+    "ros_value",
+]
 
 PACKAGE = "polywear_ros"
 
@@ -71,8 +78,15 @@ def executable_path(name: str, *, package: str = PACKAGE) -> Path:
     return path
 
 
-def _ros_value(value: Any) -> str:
-    # -p values are parsed as YAML by rcl; yaml.safe_dump of a scalar or list gives that form.
+def ros_value(value: Any) -> str:
+    """A parameter value as ``-p name:=<value>`` writes it (rcl reads it as YAML).
+
+    Args:
+        value: A bool, int, float, string or a list of one of them.
+
+    Returns:
+        Its YAML flow form (a string that reads as a number is quoted: ``'4.0'``).
+    """
     return yaml.safe_dump(value, default_flow_style=True).strip().removesuffix("\n...").strip()
 
 
@@ -107,7 +121,7 @@ def node_command(
     if params_file is not None:
         extra += ["--params-file", str(params_file)]
     for key, value in (parameters or {}).items():
-        extra += ["-p", f"{key}:={_ros_value(value)}"]
+        extra += ["-p", f"{key}:={ros_value(value)}"]
     if extra:
         command += ["--ros-args", *extra]
     return command
