@@ -29,7 +29,7 @@ def test_running_node_reports_ok_on_diagnostics(ros_env: dict[str, str], tmp_pat
         wait_for_text(log, "recording", timeout=60)
         deadline = time.monotonic() + 30
         while time.monotonic() < deadline and not any(
-            s.name == "polywear/bag_record/node" for s in received
+            s.name == "/bag_record: node" for s in received
         ):
             rclpy.spin_once(node, timeout_sec=0.1)
     finally:
@@ -37,14 +37,14 @@ def test_running_node_reports_ok_on_diagnostics(ros_env: dict[str, str], tmp_pat
         rclpy.shutdown()
         recorder.send_signal(signal.SIGINT)
         recorder.wait(timeout=30)
-    statuses = [s for s in received if s.name == "polywear/bag_record/node"]
+    statuses = [s for s in received if s.name == "/bag_record: node"]
     assert statuses, [s.name for s in received]
     assert statuses[-1].level == DiagnosticStatus.OK
-    assert statuses[-1].hardware_id == "bag_record"
+    assert statuses[-1].hardware_id == "vehicle"  # the default vehicle_id
 
 
 def test_wheel_status_values_of_the_monitor() -> None:
-    """The key values of a wheel's polywear/axle<N>/<side>/oor status, from its alert.
+    """The key values of a wheel's "<node>: wheel <id>" status, from its alert.
 
     The node publishes them as they are (nodes/monitor.py); an alert without the rotation (an
     external OOR, an older log line) says "none"; a STALE alert keeps the last data's values.

@@ -110,7 +110,7 @@ class Graph:
 
     def wait_status(self, wheel: str, level: int, text: str = "", after: int = 0) -> Any:
         """The latest status of a wheel with this level, among those from index ``after`` on."""
-        name = f"polywear/contact_wear/{wheel}"
+        name = f"/contact_wear: wheel {wheel}"
 
         def match() -> Any:
             return next(

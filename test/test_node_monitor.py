@@ -139,8 +139,8 @@ def test_alerts_latched_survive_kill_and_go_stale(ros_env: dict[str, str], tmp_p
         assert a2l.runout_m == pytest.approx(ms.POLYGON_RUNOUT_M, rel=0.05)
         assert a2l.dominant_order == 19
         assert a2l.runout_limit_m == pytest.approx(0.2e-3)
-        g.spin_until(lambda: "polywear/axle2/left/oor" in g.statuses)
-        status = g.statuses["polywear/axle2/left/oor"]
+        g.spin_until(lambda: "/monitor: wheel 2L" in g.statuses)
+        status = g.statuses["/monitor: wheel 2L"]
         assert status.level[0] == ERROR
         assert {kv.key for kv in status.values} >= {
             "runout_m",
@@ -180,8 +180,8 @@ def test_alerts_latched_survive_kill_and_go_stale(ros_env: dict[str, str], tmp_p
         g.spin_until(lambda: set(g.levels().values()) == {STALE}, timeout=STALE_TIMEOUT_S + 15)
         g.spin_until(
             lambda: (
-                g.statuses.get("polywear/axle2/right/oor") is not None
-                and g.statuses["polywear/axle2/right/oor"].level[0] == STALE
+                g.statuses.get("/monitor: wheel 2R") is not None
+                and g.statuses["/monitor: wheel 2R"].level[0] == STALE
             )
         )
         assert "STALE" in log2.read_text()
@@ -254,12 +254,12 @@ def test_encoder_joint_states_reach_the_pipeline(ros_env: dict[str, str]) -> Non
             context=context,
             parameter_overrides=[Parameter("frf_kind", Parameter.Type.STRING, "analytic_sdof")],
         ),
-        "polywear/monitor/input",
+        "input",  # the task of the "/monitor: input" status
     )
 
 
 def test_channel_faults_on_diagnostics(ros_env: dict[str, str], tmp_path: Path) -> None:
-    """A frozen channel: ERROR on polywear/channel/<channel>, its wheel STALE with the reason."""
+    """A frozen channel: ERROR on "/monitor: channel <channel>", its wheel STALE with the reason."""
     cfg = ms.monitor_config(tmp_path / "monitor.yaml", stale_timeout_s=600.0)
     log = tmp_path / "monitor.log"
     node = _start(ros_env, cfg, log)
@@ -276,7 +276,7 @@ def test_channel_faults_on_diagnostics(ros_env: dict[str, str], tmp_path: Path) 
             msg.data = data[:, k * per : (k + 1) * per].astype(np.float32).ravel().tolist()
             msg.samples_per_channel = per
             g.measured.publish(msg)
-        frozen, clean = "polywear/channel/axle3_left_z", "polywear/channel/axle1_left_z"
+        frozen, clean = "/monitor: channel axle3_left_z", "/monitor: channel axle1_left_z"
         g.spin_until(lambda: frozen in g.statuses and clean in g.statuses)
         status = g.statuses[frozen]
         assert status.level[0] == ERROR
@@ -287,8 +287,8 @@ def test_channel_faults_on_diagnostics(ros_env: dict[str, str], tmp_path: Path) 
         assert int(g.alerts["3L"].level) == STALE
         assert "axle3_left_z" in g.alerts["3L"].reason
         assert "frozen" in g.alerts["3L"].reason
-        g.spin_until(lambda: "polywear/axle3/left/oor" in g.statuses)
-        assert g.statuses["polywear/axle3/left/oor"].level[0] == STALE
+        g.spin_until(lambda: "/monitor: wheel 3L" in g.statuses)
+        assert g.statuses["/monitor: wheel 3L"].level[0] == STALE
         g.spin_until(lambda: "channel axle3_left_z: frozen" in log.read_text())
     finally:
         if graph is not None:

@@ -32,7 +32,7 @@ from test_node_monitor import Graph
 
 OK, ERROR, STALE = 0, 2, 3
 READY = "subscribed to /polywear/axlebox/measured"
-INPUT_STATUS = "polywear/monitor/input"
+INPUT_STATUS = "/monitor: input"
 FIELDS = ("level", "reason", "runout_m", "runout_limit_m", "dominant_order", "source")
 
 

@@ -122,7 +122,7 @@ def test_encoder_and_no_encoder_give_the_same_alerts(
         assert 0.0 < a.effective_radius_std_m < 1e-3 * true_r
         assert a.speed_min_mps <= a.speed_mps <= a.speed_max_mps
         # /diagnostics: the wheel's status carries where the angle and the distance came from
-        name = f"polywear/axle{wid[:-1]}/{'left' if wid[-1] == 'L' else 'right'}/oor"
+        name = f"/monitor: wheel {wid}"
         for status, source, alert in ((enc_status, "encoder", a), (srch_status, "search", b)):
             values = {kv.key: kv.value for kv in status[name].values}
             # the encoder topic and the blocks arrive on two topics: under load the last

@@ -147,7 +147,7 @@ class Graph:
         values: dict[str, str] | None = None,
     ) -> Any:
         """The latest status of a wheel with this level (and these key values), from ``after``."""
-        name = f"polywear/oor_estimator/{wheel}"
+        name = f"/oor_estimator: wheel {wheel}"
         want = values or {}
 
         def match() -> Any:

@@ -146,8 +146,8 @@ def test_replayed_bag_gives_estimated_profiles(ros_env: dict[str, str], tmp_path
                 assert msg.runout_m < 0.5 * ms.POLYGON_RUNOUT_M, wheel
         iterations = [p.iteration for p in g.profiles if p.wheel_id == "2L"]
         assert iterations == list(range(1, len(iterations) + 1))
-        g.spin_until(lambda: "polywear/oor_estimator/2L" in g.statuses)
-        assert g.statuses["polywear/oor_estimator/2L"].level[0] == 0
+        g.spin_until(lambda: "/oor_estimator: wheel 2L" in g.statuses)
+        assert g.statuses["/oor_estimator: wheel 2L"].level[0] == 0
 
         # a NaN sample: the wheel's status turns ERROR, the node goes on
         t0 = 1000.0
@@ -156,11 +156,11 @@ def test_replayed_bag_gives_estimated_profiles(ros_env: dict[str, str], tmp_path
         g.blocks.publish(g.block(bad, t0, ms.SPEED_MPS))
         g.spin_until(
             lambda: (
-                g.statuses.get("polywear/oor_estimator/2L") is not None
-                and g.statuses["polywear/oor_estimator/2L"].level[0] == ERROR
+                g.statuses.get("/oor_estimator: wheel 2L") is not None
+                and g.statuses["/oor_estimator: wheel 2L"].level[0] == ERROR
             )
         )
-        assert "sample 7" in g.statuses["polywear/oor_estimator/2L"].message
+        assert "sample 7" in g.statuses["/oor_estimator: wheel 2L"].message
         # blocks without speed use /polywear/vehicle/speed: 2L is estimated again from them
         speed = g.TwistStamped()
         speed.twist.linear.x = ms.SPEED_MPS
@@ -228,5 +228,5 @@ def test_encoder_joint_states_reach_the_pipeline(ros_env: dict[str, str]) -> Non
                 Parameter("frf_kind", Parameter.Type.STRING, "analytic_sdof"),
             ],
         ),
-        "polywear/oor_estimator/input",
+        "input",  # the task of the "/oor_estimator: input" status
     )

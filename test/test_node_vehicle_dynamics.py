@@ -68,6 +68,14 @@ def _params_file(path: Path, node: str, base: Path, **overrides: Any) -> Path:
     return path
 
 
+#: A profile published once before the node starts reaches a volatile subscription only through
+#: a republication; a latching publisher like this test's needs the subscription made transient
+#: local through the QoS override (docs/decisions.md D30).
+LATCHED_OOR = {
+    "qos_overrides": {"/polywear/oor": {"subscription": {"durability": "transient_local"}}}
+}
+
+
 def _vd_file(tmp_path: Path, **overrides: Any) -> Path:
     values: dict[str, Any] = {
         "model_config": str(MODEL_CONFIG),
@@ -268,13 +276,14 @@ def test_latched_oor_profile_takes_effect(ros_env: dict[str, str], tmp_path: Pat
     msg.radius_deviation_m = profile.tolist()
     msg.runout_m = float(profile.max() - profile.min())
     msg.dominant_order = order
-    graph.oor.publish(msg)  # latched: transient local
+    graph.oor.publish(msg)  # latched: transient local (LATCHED_OOR)
     vd_file = _vd_file(
         tmp_path,
         use_irregularity_topic=False,
         realtime_factor=1.0,
         revolutions_per_iteration=1,
         oor_wait_s=10.0,
+        **LATCHED_OOR,
     )
     log = tmp_path / "vd.log"
     vd = start_polywear(
@@ -305,7 +314,7 @@ def test_latched_oor_profile_takes_effect(ros_env: dict[str, str], tmp_path: Pat
     assert _relative_error(force, expected.contact["1L"].normal_force_n) <= STITCH_TOL
 
     # Paced at real time: the achieved real-time factor reported on /diagnostics is about 1.
-    mine = [s for s in graph.statuses if s.name == "polywear/vehicle_dynamics/simulation"]
+    mine = [s for s in graph.statuses if s.name == "/vehicle_dynamics: simulation"]
     assert mine, "no health status"
     values = {kv.key: kv.value for kv in mine[-1].values}
     assert mine[-1].level[0] == 0
@@ -324,7 +333,11 @@ def test_contact_loss_is_a_warning_naming_the_wheel(
     msg.radius_deviation_m = _order_profile(20, 1e-3).tolist()
     graph.oor.publish(msg)
     vd_file = _vd_file(
-        tmp_path, use_irregularity_topic=False, length_m=0.1 * SPEED, oor_wait_s=10.0
+        tmp_path,
+        use_irregularity_topic=False,
+        length_m=0.1 * SPEED,
+        oor_wait_s=10.0,
+        **LATCHED_OOR,
     )
     log = tmp_path / "vd.log"
     vd = start_polywear(
@@ -341,15 +354,13 @@ def test_contact_loss_is_a_warning_naming_the_wheel(
     assert force.min() == 0.0
     assert np.count_nonzero(force == 0.0) > 10
     warn = [
-        s
-        for s in graph.statuses
-        if s.name == "polywear/vehicle_dynamics/simulation" and s.level[0] == 1
+        s for s in graph.statuses if s.name == "/vehicle_dynamics: simulation" and s.level[0] == 1
     ]
     assert warn, [(s.name, s.level[0], s.message) for s in graph.statuses]
     assert "contact lost" in warn[-1].message
     assert "wheel 1L" in warn[-1].message
     assert "1R" not in warn[-1].message
-    wheel = [s for s in graph.statuses if s.name == "polywear/vehicle_dynamics/1L"]
+    wheel = [s for s in graph.statuses if s.name == "/vehicle_dynamics: wheel 1L"]
     assert wheel[-1].level[0] == 1
 
 

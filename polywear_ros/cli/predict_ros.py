@@ -204,7 +204,7 @@ class _Tap:
 
     def _on_status(self, msg: Any) -> None:
         for status in msg.status:
-            if status.name == "polywear/vehicle_dynamics/simulation":
+            if status.name.endswith("vehicle_dynamics: simulation"):
                 self.vd_values = {kv.key: kv.value for kv in status.values}
 
     def complete(self, wheels: tuple[str, ...]) -> int:

@@ -58,6 +58,7 @@ __all__ = [
     "format_info",
     "iter_decoded",
     "iter_messages",
+    "offered_qos",
     "open_bag",
     "open_writer",
     "qos_profile",
@@ -100,6 +101,61 @@ def qos_profile(depth: int = 100, *, reliable: bool = True, transient_local: boo
         liveliness_lease_duration=_INFINITE,
         avoid_ros_namespace_conventions=False,
     )
+
+
+def _qos_time(ns: int) -> QosTime:
+    ns = max(0, int(ns))
+    return QosTime(sec=ns // _NS_PER_S, nsec=ns % _NS_PER_S)
+
+
+def offered_qos(  # noqa: PLR0917 - the QoS policies, in rmw's order
+    history: int,
+    depth: int,
+    reliability: int,
+    durability: int,
+    deadline_ns: int,
+    lifespan_ns: int,
+    liveliness: int,
+    liveliness_lease_ns: int,
+    avoid_ros_namespace_conventions: bool = False,
+) -> Qos:
+    """A publisher's offered QoS as rosbag2 stores it (``offered_qos_profiles`` in metadata).
+
+    The policies are rmw's enum values (those of ``rclpy.qos`` and of rosbags agree), as
+    ``get_publishers_info_by_topic`` reports them; DDS discovery does not carry the history,
+    so a remote publisher's is UNKNOWN (3) with depth 0, which rosbag2 records as is.
+
+    Args:
+        history: 0 system default, 1 KEEP_LAST, 2 KEEP_ALL, 3 unknown.
+        depth: History depth (0 when unknown).
+        reliability: 1 RELIABLE, 2 BEST_EFFORT, ...
+        durability: 1 TRANSIENT_LOCAL, 2 VOLATILE, ...
+        deadline_ns: Deadline, ns (2**63 - 1: infinite).
+        lifespan_ns: Lifespan, ns.
+        liveliness: 1 AUTOMATIC, 3 MANUAL_BY_TOPIC, ...
+        liveliness_lease_ns: Liveliness lease duration, ns.
+        avoid_ros_namespace_conventions: The rmw flag.
+
+    Returns:
+        The profile.
+
+    Raises:
+        InputError: A value that is not one of the enum's.
+    """
+    try:
+        return Qos(
+            history=QosHistory(int(history)),
+            depth=max(0, int(depth)),
+            reliability=QosReliability(int(reliability)),
+            durability=QosDurability(int(durability)),
+            deadline=_qos_time(deadline_ns),
+            lifespan=_qos_time(lifespan_ns),
+            liveliness=QosLiveliness(int(liveliness)),
+            liveliness_lease_duration=_qos_time(liveliness_lease_ns),
+            avoid_ros_namespace_conventions=bool(avoid_ros_namespace_conventions),
+        )
+    except ValueError as exc:
+        raise InputError("offered QoS", str(exc), "rmw QoS policy values") from exc
 
 
 QOS_SAMPLES = qos_profile(100)
@@ -497,12 +553,16 @@ class BagWriter:
         storage: ``mcap`` or ``sqlite3``.
     """
 
-    def __init__(self, path: str | Path, storage: Storage = "mcap") -> None:
+    def __init__(
+        self, path: str | Path, storage: Storage = "mcap", *, ros_distro: str | None = None
+    ) -> None:
         """Create a new bag.
 
         Args:
             path: Bag folder to create (must not exist; its parent is created if needed).
             storage: ``mcap`` (default) or ``sqlite3``.
+            ros_distro: The ``ros_distro`` of the metadata (None: rosbags' own "rosbags", what
+                a bag written without ROS says).
 
         Raises:
             InputError: Unknown storage.
@@ -521,6 +581,7 @@ class BagWriter:
             raise _fail(self.path, "cannot create bag", exc) from exc
         self._conns: dict[str, Connection] = {}
         self._closed = False
+        self._ros_distro = ros_distro
 
     def __enter__(self) -> BagWriter:
         return self
@@ -599,20 +660,23 @@ class BagWriter:
                 self._writer.abort()
             raise _fail(self.path, "cannot finish bag", exc) from exc
         try:
-            _normalise_metadata(self.path / "metadata.yaml")
+            _normalise_metadata(self.path / "metadata.yaml", self._ros_distro)
         except (OSError, yaml.YAMLError) as exc:
             raise _fail(self.path, "cannot rewrite metadata.yaml", exc) from exc
 
 
-def _normalise_metadata(meta: Path) -> None:
+def _normalise_metadata(meta: Path, ros_distro: str | None = None) -> None:
     """Rewrite rosbags' metadata.yaml in the form rosbag2 (yaml-cpp) reads without surprises.
 
     rosbags writes ``custom_data: null`` (rosbag2 decodes ``custom_data`` as a string map) and
     folds long scalars such as ``type_description_hash`` onto a second line; the rewrite keeps
-    every value and writes ``custom_data: {}`` and one scalar per line.
+    every value and writes ``custom_data: {}`` and one scalar per line; ``ros_distro`` replaces
+    rosbags' placeholder when given.
     """
     data = yaml.safe_load(meta.read_text("utf-8"))
     info = data["rosbag2_bagfile_information"]
+    if ros_distro:
+        info["ros_distro"] = ros_distro
     if info.get("custom_data") is None:
         info["custom_data"] = {}
     tmp = meta.with_suffix(".yaml.tmp")
@@ -620,12 +684,15 @@ def _normalise_metadata(meta: Path) -> None:
     tmp.replace(meta)
 
 
-def open_writer(path: str | Path, storage: Storage = "mcap") -> BagWriter:
+def open_writer(
+    path: str | Path, storage: Storage = "mcap", *, ros_distro: str | None = None
+) -> BagWriter:
     """Create a new rosbag2 bag (version 9 metadata) for writing (a context manager).
 
     Args:
         path: Bag folder to create (must not exist).
         storage: ``mcap`` (default) or ``sqlite3``.
+        ros_distro: The metadata's ``ros_distro`` (None: rosbags' "rosbags").
 
     Returns:
         The :class:`BagWriter`.
@@ -634,7 +701,7 @@ def open_writer(path: str | Path, storage: Storage = "mcap") -> BagWriter:
         InputError: Unknown storage.
         BagError: The path exists or cannot be created.
     """
-    return BagWriter(path, storage)
+    return BagWriter(path, storage, ros_distro=ros_distro)
 
 
 def _ensure_known(msgtype: str) -> None:

@@ -130,7 +130,7 @@ def validate_parameters(
         values: Given values by name (missing ones take the default).
         source: Where the values came from (a file path), named in errors.
         allow_unknown: Accept names that are not in the schema (ROS' own ``use_sim_time``
-            is always accepted).
+            and ``qos_overrides`` are always accepted: rclpy checks them).
 
     Returns:
         A dict from every parameter name of the schema to its checked value.
@@ -141,7 +141,7 @@ def validate_parameters(
     """
     by_name = {spec.name: spec for spec in schema}
     for name in values:
-        if name not in by_name and name != "use_sim_time" and not allow_unknown:
+        if name not in by_name and not _is_ros_parameter(name) and not allow_unknown:
             raise ConfigError(
                 source, name, values[name], "a known parameter: " + ", ".join(sorted(by_name))
             )
@@ -149,6 +149,11 @@ def validate_parameters(
     for spec in schema:
         checked[spec.name] = _check_value(spec, values.get(spec.name, spec.default), source)
     return checked
+
+
+def _is_ros_parameter(name: str) -> bool:
+    """ROS' own parameters of every node: ``use_sim_time`` and the QoS overrides (D30)."""
+    return name in ("use_sim_time", "qos_overrides") or name.startswith("qos_overrides.")
 
 
 def load_parameter_file(path: str | Path, node_name: str) -> dict[str, Any]:

@@ -18,7 +18,19 @@ __all__ = [
     "SCHEMAS",
     "TRACK_EXCITATION",
     "VEHICLE_DYNAMICS",
+    "VEHICLE_ID",
 ]
+
+#: Every node's vehicle: the hardware_id of its /diagnostics statuses (``<vehicle_id>`` or
+#: ``<vehicle_id>/<wheel or channel>``), so that two vehicles' suites on one graph stay apart.
+#: "vehicle" is a placeholder for a single-vehicle graph; a fleet gives each suite its own.
+VEHICLE_ID = ParamSpec(
+    "vehicle_id",
+    "str",
+    "vehicle",
+    "The vehicle the node serves: hardware_id of its /diagnostics statuses "
+    "(vehicle, or vehicle/wheel, vehicle/channel).",
+)
 
 BAG_REPLAY: tuple[ParamSpec, ...] = (
     ParamSpec(
@@ -79,6 +91,7 @@ BAG_REPLAY: tuple[ParamSpec, ...] = (
         "If set, write a CSV of scheduled and actual publish times "
         "(bag_time_ns, scheduled_wall_s, publish_wall_s) for timing benchmarks.",
     ),
+    VEHICLE_ID,
 )
 
 BAG_RECORD: tuple[ParamSpec, ...] = (
@@ -105,6 +118,7 @@ BAG_RECORD: tuple[ParamSpec, ...] = (
         "max_duration_s", "float", 0.0, "Stop after this long, s (0: until SIGINT).", minimum=0.0
     ),
     ParamSpec("max_messages", "int", 0, "Stop after this many messages (0: no limit).", minimum=0),
+    VEHICLE_ID,
 )
 
 CONTACT_WEAR: tuple[ParamSpec, ...] = (
@@ -216,6 +230,7 @@ CONTACT_WEAR: tuple[ParamSpec, ...] = (
         "model constants (config/wear_models.yaml); empty: the library's Table 4-1 "
         "defaults.",
     ),
+    VEHICLE_ID,
 )
 
 OOR_ESTIMATOR: tuple[ParamSpec, ...] = (
@@ -337,6 +352,16 @@ OOR_ESTIMATOR: tuple[ParamSpec, ...] = (
         "iteration with it (each iteration is its own run, as in polywear predict and "
         "vehicle_dynamics iteration_mode).",
     ),
+    ParamSpec(
+        "profile_period_s",
+        "float",
+        1.0,
+        "Simulation mode: republish every wheel's latest OorProfile this often, s (0: only on "
+        "a change), so that a subscriber that joins late on a volatile subscription gets it.",
+        minimum=0.0,
+        maximum=3600.0,
+    ),
+    VEHICLE_ID,
 )
 
 MONITOR: tuple[ParamSpec, ...] = (
@@ -699,6 +724,7 @@ MONITOR: tuple[ParamSpec, ...] = (
         maximum=1.0e6,
     ),
     ParamSpec("frame_id", "str", "wheel", "header.frame_id of the published alerts."),
+    VEHICLE_ID,
 )
 
 #: Parameters of the measured mode, the same as the monitor's estimation parameters (one
@@ -844,6 +870,7 @@ TRACK_EXCITATION: tuple[ParamSpec, ...] = (
         "every block is acknowledged; false: keep running idle.",
     ),
     ParamSpec("frame_id", "str", "track", "header.frame_id of the published blocks."),
+    VEHICLE_ID,
 )
 
 VEHICLE_DYNAMICS: tuple[ParamSpec, ...] = (
@@ -1015,6 +1042,7 @@ VEHICLE_DYNAMICS: tuple[ParamSpec, ...] = (
         minimum=0,
         maximum=1000000,
     ),
+    VEHICLE_ID,
 )
 
 #: Every node's schema by executable name.

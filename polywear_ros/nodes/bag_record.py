@@ -1,25 +1,30 @@
 """Node ``bag_record``: record topics into a rosbag2 bag like ``ros2 bag record``.
 
 Subscriptions take the serialized bytes (``raw=True``) and write them unchanged with the receive
-time as log time; every connection stores its message definition, so the bag reads back with
-rosbags and with ROS 2's own tools. Topics are discovered periodically, so a publisher that
-appears late is recorded from its first message after discovery. The subscription QoS adapts to
-the publishers' (reliable when all offer reliable, transient local when all offer it), as
-rosbag2 does. The bag is closed (metadata written) on SIGINT, after ``max_duration_s`` or
-``max_messages``.
+time on the node's clock as log time (sim time under ``use_sim_time``: a message received
+before the first /clock is not recorded, and counted in the log); every connection stores its
+message definition, so the bag reads back with rosbags and with ROS 2's own tools. Topics are
+discovered periodically, so a publisher that appears late is recorded from its first message
+after discovery. The subscription QoS adapts to the publishers' (reliable when all offer
+reliable, transient local when all offer it), and the metadata stores every publisher's offered
+QoS as ``get_publishers_info_by_topic`` reports it, as rosbag2 does; ``ros_distro`` is
+``$ROS_DISTRO`` (else "jazzy"). The bag is closed (metadata written) on SIGINT, after
+``max_duration_s`` or ``max_messages`` (D32).
 """
 
 from __future__ import annotations
 
 import functools
+import os
 import time
 from pathlib import Path
+from typing import Any
 
 import rclpy
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from polywear_ros.core.errors import ConfigError, MessageTypeError
-from polywear_ros.io.bags import BagWriter, open_writer, qos_profile
+from polywear_ros.io.bags import BagWriter, offered_qos, open_writer, qos_profile
 from polywear_ros.io.schemas import BAG_RECORD
 from polywear_ros.io.typestore import msgdef
 from polywear_ros.nodes.base import SAMPLE_QOS, PolywearNode, run_node
@@ -30,16 +35,62 @@ NODE_NAME = "bag_record"
 _SKIPPED = ("/rosout", "/parameter_events")
 
 
+def ros_distro() -> str:
+    """The distribution written into the metadata: ``$ROS_DISTRO``, else "jazzy" (the target)."""
+    return os.environ.get("ROS_DISTRO") or "jazzy"
+
+
+def offered_profiles(infos: list[Any], fallback: QoSProfile) -> list[Any]:
+    """The publishers' offered QoS (rclpy endpoint infos) as rosbag2 stores them.
+
+    Args:
+        infos: ``get_publishers_info_by_topic`` of the topic.
+        fallback: The subscription's QoS, stored when no publisher is known (a topic seen
+            without its endpoint info).
+
+    Returns:
+        One rosbags ``Qos`` per publisher.
+    """
+    if not infos:
+        return [
+            qos_profile(
+                fallback.depth,
+                reliable=fallback.reliability == ReliabilityPolicy.RELIABLE,
+                transient_local=fallback.durability == DurabilityPolicy.TRANSIENT_LOCAL,
+            )
+        ]
+    return [
+        offered_qos(
+            q.history.value,
+            q.depth,
+            q.reliability.value,
+            q.durability.value,
+            q.deadline.nanoseconds,
+            q.lifespan.nanoseconds,
+            q.liveliness.value,
+            q.liveliness_lease_duration.nanoseconds,
+            q.avoid_ros_namespace_conventions,
+        )
+        for q in (i.qos_profile for i in infos)
+    ]
+
+
 class BagRecordNode(PolywearNode):
     """Records topics into a bag (see the module docstring)."""
 
-    def __init__(self) -> None:
-        super().__init__(NODE_NAME, BAG_RECORD)
+    #: Read where used: the stop conditions (D31).
+    LIVE_PARAMETERS = frozenset({"max_duration_s", "max_messages"})
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(NODE_NAME, BAG_RECORD, **kwargs)
         params = self.params
         if not params["output"]:
             raise ConfigError("<ros parameters>", "output", "", "the folder of the bag to write")
         self.output = Path(params["output"])
-        self.writer: BagWriter | None = open_writer(self.output, params["storage"])
+        self.writer: BagWriter | None = open_writer(
+            self.output, params["storage"], ros_distro=ros_distro()
+        )
+        self.before_clock = 0  # messages received before the first /clock (sim time)
         self.wanted = set(params["topics"])
         self.recorded = 0
         self.stop_requested = False
@@ -53,8 +104,7 @@ class BagRecordNode(PolywearNode):
             f"into {self.output} ({params['storage']})"
         )
 
-    def _qos_for(self, topic: str) -> QoSProfile:
-        infos = self.get_publishers_info_by_topic(topic)
+    def _qos_for(self, infos: list[Any]) -> QoSProfile:
         qos = QoSProfile(depth=SAMPLE_QOS.depth, history=SAMPLE_QOS.history)
         reliable = all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
         latched = bool(infos) and all(
@@ -87,16 +137,9 @@ class BagRecordNode(PolywearNode):
                     self._warned.add(topic)
                     self.get_logger().warning(f"not recording {topic}: {exc}")
                 continue
-            qos = self._qos_for(topic)
-            self.writer.add_topic(
-                topic,
-                msgtype,
-                qos_profile(
-                    qos.depth,
-                    reliable=qos.reliability == ReliabilityPolicy.RELIABLE,
-                    transient_local=qos.durability == DurabilityPolicy.TRANSIENT_LOCAL,
-                ),
-            )
+            infos = self.get_publishers_info_by_topic(topic)
+            qos = self._qos_for(infos)
+            self.writer.add_topic(topic, msgtype, offered_profiles(infos, qos))
             self._recorded_subscriptions[topic] = self.create_subscription(
                 cls, topic, functools.partial(self._on_message, topic), qos, raw=True
             )
@@ -105,7 +148,10 @@ class BagRecordNode(PolywearNode):
     def _on_message(self, topic: str, data: bytes) -> None:
         if self.writer is None:
             return
-        self.writer.write(topic, time.time_ns(), data)
+        if not self.clock_ready():
+            self.before_clock += 1
+            return
+        self.writer.write(topic, self.get_clock().now().nanoseconds, data)
         self.recorded += 1
         if self.params["max_messages"] and self.recorded >= self.params["max_messages"]:
             self.stop_requested = True
@@ -115,7 +161,14 @@ class BagRecordNode(PolywearNode):
         if self.writer is not None:
             self.writer.close()
             self.writer = None
-            self.get_logger().info(f"wrote {self.recorded} messages to {self.output}")
+            self.get_logger().info(
+                f"wrote {self.recorded} messages to {self.output}"
+                + (
+                    f" ({self.before_clock} received before the first /clock not recorded)"
+                    if self.before_clock
+                    else ""
+                )
+            )
 
 
 def _spin_until_stopped(node: PolywearNode) -> None:

@@ -4,7 +4,10 @@ Scheduling follows the bag's receive timestamps: a message recorded at bag time 
 wall time ``wall_start + (t - bag_start) / rate``, on a monotonic clock. The serialized bytes are
 published as they are (no deserialization). Before the first message the node waits until every
 replayed topic has subscribers; at the end it waits for reliable subscribers to acknowledge
-everything, then exits (0), or starts again with ``loop``.
+everything, then exits (0), or starts again with ``loop``. The bag's topic names are published
+as recorded (absolute, like ``ros2 bag play``); ``remap`` places them elsewhere (e.g. under a
+vehicle's namespace). bag_replay is the clock source with ``publish_clock`` and does not wait
+for /clock itself.
 """
 
 from __future__ import annotations
@@ -53,8 +56,8 @@ def parse_remaps(rules: list[str], source: str = "<ros parameters>") -> dict[str
 class BagReplayNode(PolywearNode):
     """Replays a bag onto ROS topics (see the module docstring)."""
 
-    def __init__(self) -> None:
-        super().__init__(NODE_NAME, BAG_REPLAY)
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(NODE_NAME, BAG_REPLAY, **kwargs)
         params = self.params
         if not params["bag_path"]:
             raise ConfigError("<ros parameters>", "bag_path", "", "the path of a rosbag2 bag")
@@ -167,10 +170,10 @@ class BagReplayNode(PolywearNode):
                 if not publisher.wait_for_all_acked(ack):
                     self.get_logger().warning(f"not every message on {topic} was acknowledged")
             self.get_logger().info(f"replayed {self.published} messages from {self.bag_path}")
-            self.health.update(f"polywear/{NODE_NAME}/node", 0, "finished", messages=self.published)
+            self.health.update("node", 0, "finished", messages=self.published)
         except PolywearError as exc:
             self.get_logger().error(str(exc))
-            self.health.update(f"polywear/{NODE_NAME}/node", 2, str(exc))
+            self.health.update("node", 2, str(exc))
             self.exit_code = 2
         finally:
             if timing is not None:

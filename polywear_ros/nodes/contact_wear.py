@@ -11,9 +11,10 @@ sample with N = 0 (wheel lifted) has zero wear.
 
 A bad block (array lengths that differ, NaN/inf, negative normal force, a zero semi-axis, Kalker
 coefficient or speed under load; :func:`polywear_ros.physics.wear.block.check_contact_block`) is
-rejected: nothing is published for it, the wheel's status ``polywear/contact_wear/<wheel_id>`` on
+rejected: nothing is published for it, the wheel's status ``<node>: wheel <wheel_id>`` on
 /diagnostics turns ERROR and the log names the wheel, the field and the first bad sample. The
-next good block turns the status OK again.
+next good block turns the status OK again. Topic names are relative to the node's namespace;
+a WearIncrement carries its ContactState's header (the stamp of the data).
 """
 
 from __future__ import annotations
@@ -30,8 +31,9 @@ from polywear_ros.physics.wear.block import BadBlockError, BlockWearOptions, blo
 from polywear_ros.physics.wear.parameters import WearParameters, load_wear_parameters
 
 NODE_NAME = "contact_wear"
-CONTACT_TOPIC = "/polywear/contact"
-WEAR_TOPIC = "/polywear/wear"
+#: Relative to the node's namespace (D32).
+CONTACT_TOPIC = "polywear/contact"
+WEAR_TOPIC = "polywear/wear"
 
 #: The node's parameters that are wear options of the same name.
 _OPTION_PARAMS = (
@@ -90,8 +92,8 @@ def _warm_up_message() -> Any:
 class ContactWearNode(PolywearNode):
     """ContactState -> WearIncrement (see the module docstring)."""
 
-    def __init__(self) -> None:
-        super().__init__(NODE_NAME, CONTACT_WEAR)
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(NODE_NAME, CONTACT_WEAR, **kwargs)
         self.options = wear_options(self.params)
         block_wear_depth(contact_block(_warm_up_message()), self.options)  # numba before ready
         self.blocks: dict[str, int] = {}
@@ -104,12 +106,12 @@ class ContactWearNode(PolywearNode):
         p = self.params
         self.get_logger().info(
             f"wear model {self.options.label} (nx={p['nx']}, ny={p['ny']}, "
-            f"mu={p['friction']:g}, bound={p['bound']}); subscribed to {CONTACT_TOPIC}, "
-            f"publishing {WEAR_TOPIC}"
+            f"mu={p['friction']:g}, bound={p['bound']}); subscribed to "
+            f"{self.subscription.topic_name}, publishing {self.publisher.topic_name}"
         )
 
     def _status(self, wheel: str) -> str:
-        return f"polywear/{NODE_NAME}/{wheel}"
+        return f"wheel {wheel}"
 
     def _on_contact(self, msg: Any) -> None:
         wheel = str(msg.wheel_id) or "<no wheel_id>"
@@ -130,6 +132,7 @@ class ContactWearNode(PolywearNode):
             self._status(wheel),
             0,
             "blocks processed",
+            part=wheel,
             blocks_processed=self.blocks[wheel],
             samples=self.samples[wheel],
             blocks_rejected=self.rejected.get(wheel, 0),
@@ -150,6 +153,7 @@ class ContactWearNode(PolywearNode):
             self._status(wheel),
             2,
             text,
+            part=wheel,
             blocks_processed=self.blocks.get(wheel, 0),
             samples=self.samples.get(wheel, 0),
             blocks_rejected=self.rejected[wheel],

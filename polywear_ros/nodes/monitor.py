@@ -1,5 +1,11 @@
 """Node ``monitor``: re-profiling alerts, diagnostics and measured/simulated comparison.
 
+Topic names are relative to the node's namespace (``__ns:=/train1`` places the whole suite
+under ``/train1/polywear/...``); the defaults below are those without a namespace. Sensor
+inputs (measured blocks, speed, encoders) are subscribed best effort, so SensorDataQoS drivers
+and reliable publishers both connect; every endpoint offers the ``qos_overrides.*`` parameters
+(docs/decisions.md D30).
+
 Subscribes:
 
 - ``/polywear/axlebox/measured`` (AxleBoxAcceleration): with ``estimate_in_monitor`` every
@@ -15,23 +21,28 @@ Subscribes:
   one joint per axle (``encoder_joint_map``), handed to
   :meth:`~polywear_ros.programs.monitoring.pipeline.MonitorPipeline.process_encoder` (stamps on
   the blocks' clock); a message whose names and positions differ in length is an ERROR on
-  ``polywear/monitor/input``.
+  ``<node>: input``.
 
 Publishes ``/polywear/alerts`` (ReprofilingAlert, reliable + transient local: a late subscriber
 gets every wheel's latest alert; one per wheel on every update and every ``alert_period_s``),
-``/polywear/comparison`` (AccelerationComparison per channel) and ``/diagnostics``
-(``polywear/axle<N>/<side>/oor``: OK/WARN/ERROR/STALE with runout_m, dominant_order,
-distance_to_limit_m, effective_radius_m, effective_radius_std_m, rotation_source,
+``/polywear/comparison`` (AccelerationComparison per channel) and ``/diagnostics`` (status
+names ``<node>: <task>`` with the fully qualified node name, hardware_id
+``<vehicle_id>/<wheel or channel>``; ``wheel <id>``: OK/WARN/ERROR/STALE with runout_m,
+dominant_order, distance_to_limit_m, effective_radius_m, effective_radius_std_m, rotation_source,
 distance_source, speed_min_mps, speed_max_mps of the wheel's alert, built by
 :func:`~polywear_ros.programs.monitoring.summary.wheel_status_values`;
-``polywear/monitor/input``: ERROR naming the channel or field of a rejected block or channel
+``input``: ERROR naming the channel or field of a rejected block or channel
 (NaN/inf samples, a speed not > 0, a sample-rate change of a channel, a channel
 outside an explicit ``channel_map``); the other channels of the block go on;
-``polywear/channel/<channel>``: the sensor faults of every monitored channel in its last block,
+``channel <channel>``: the sensor faults of every monitored channel in its last block,
 OK / WARN (spikes, clipping, dropout: handled) / ERROR (frozen, dead, gain, polarity), the
 fault and the action in the message, the details as values; the action is logged with its
 reason when a channel's faults change; a frozen or dead channel's wheel is published STALE at
-once). Times are the node's clock. Every alert goes to ``alert_log`` (JSONL, fsync per line); at
+once). Stamps are the data's: an alert or comparison carries the end of the last block that
+produced it (a STALE alert, made by the absence of data, the node's clock); under
+``use_sim_time`` nothing is published before the first /clock. Parameters that change live
+(``LIVE_PARAMETERS``: limits, hysteresis, window length, ...) are applied at once; the rest are
+read-only (D31). Every alert goes to ``alert_log`` (JSONL, fsync per line); at
 start the last state of every wheel is reloaded and published at once.
 """
 
@@ -54,30 +65,57 @@ from polywear_ros.core.errors import ConfigError, InputError
 from polywear_ros.core.paths import share_dir
 from polywear_ros.io.schemas import MONITOR
 from polywear_ros.io.typestore import ENCODER_TOPIC
-from polywear_ros.nodes.base import ALERT_QOS, SAMPLE_QOS, PolywearNode, run_node
+from polywear_ros.nodes.base import (
+    ALERT_QOS,
+    LATCHED_INPUT_QOS,
+    SAMPLE_QOS,
+    SENSOR_QOS,
+    PolywearNode,
+    run_node,
+)
 from polywear_ros.nodes.messages import (
     acceleration_comparison_message,
     axlebox_samples,
     joint_state_positions,
     reprofiling_alert_message,
+    stamp_from_s,
     stamp_s,
 )
 from polywear_ros.programs.monitoring.alerts import Alert, AlertLevel
-from polywear_ros.programs.monitoring.channels import diagnostic_name
 from polywear_ros.programs.monitoring.compare import AccelerationComparisonResult, ComparisonBuffer
 from polywear_ros.programs.monitoring.config import MonitorConfig
-from polywear_ros.programs.monitoring.faults import channel_diagnostic_name, channel_status
+from polywear_ros.programs.monitoring.faults import channel_status
 from polywear_ros.programs.monitoring.pipeline import MonitorPipeline
 from polywear_ros.programs.monitoring.summary import wheel_status_values
 from polywear_ros.programs.monitoring.window import BlockRejectedError
 
 NODE_NAME = "monitor"
-MEASURED_TOPIC = "/polywear/axlebox/measured"
-SIMULATED_TOPIC = "/polywear/axlebox/simulated"
-ESTIMATED_TOPIC = "/polywear/oor/estimated"
-SPEED_TOPIC = "/polywear/vehicle/speed"
-ALERTS_TOPIC = "/polywear/alerts"
-COMPARISON_TOPIC = "/polywear/comparison"
+#: Relative to the node's namespace (D32).
+MEASURED_TOPIC = "polywear/axlebox/measured"
+SIMULATED_TOPIC = "polywear/axlebox/simulated"
+ESTIMATED_TOPIC = "polywear/oor/estimated"
+SPEED_TOPIC = "polywear/vehicle/speed"
+JOINT_STATES_TOPIC = ENCODER_TOPIC.lstrip("/")
+ALERTS_TOPIC = "polywear/alerts"
+COMPARISON_TOPIC = "polywear/comparison"
+#: Limits, hysteresis, the window's length and the forecast: set live through the parameter
+#: services (a window length restarts the windows); everything else is read-only (D31).
+LIVE_PARAMETERS = frozenset(
+    {
+        "depot_runout_limit_m",
+        "warn_fraction",
+        "hysteresis",
+        "limits_file",
+        "limits_interpolation",
+        "window_revolutions",
+        "hop_revolutions",
+        "forecast_model",
+        "forecast_min_points",
+        "reprofile_drop_fraction",
+        "oor_topic_timeout_s",
+        "frame_id",
+    }
+)
 
 
 class MonitorNode(PolywearNode):
@@ -87,6 +125,8 @@ class MonitorNode(PolywearNode):
         **kwargs: Passed to :class:`rclpy.node.Node` (e.g. ``context``,
             ``parameter_overrides`` in tests).
     """
+
+    LIVE_PARAMETERS = LIVE_PARAMETERS
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(NODE_NAME, MONITOR, **kwargs)
@@ -101,20 +141,29 @@ class MonitorNode(PolywearNode):
         self.external_time: dict[str, float] = {}
         self._reported: set[str] = set()
         self._channel_faults: dict[str, tuple[str, ...]] = {}
+        # wheel -> the stamp of the data its last alert came from, s
+        self._data_stamp: dict[str, float] = {}
         self.alert_pub = self.create_publisher(ReprofilingAlert, ALERTS_TOPIC, ALERT_QOS)
         self.comparison_pub = self.create_publisher(
             AccelerationComparison, COMPARISON_TOPIC, SAMPLE_QOS
         )
         restored = self.pipeline.states()
-        for alert in restored.values():
-            self._publish(alert)
-        self.create_subscription(AxleBoxAcceleration, MEASURED_TOPIC, self._on_measured, SAMPLE_QOS)
+        # a restored alert keeps the time it was raised at
+        self._data_stamp.update({w: a.time_s for w, a in restored.items()})
+        self.after_clock(self._republish)
+        measured = self.create_subscription(
+            AxleBoxAcceleration, MEASURED_TOPIC, self._on_measured, SENSOR_QOS
+        )
         self.create_subscription(
             AxleBoxAcceleration, SIMULATED_TOPIC, self._on_simulated, SAMPLE_QOS
         )
-        self.create_subscription(OorProfile, ESTIMATED_TOPIC, self._on_estimated, SAMPLE_QOS)
-        self.create_subscription(TwistStamped, SPEED_TOPIC, self._on_speed, SAMPLE_QOS)
-        self.create_subscription(JointState, ENCODER_TOPIC, self._on_encoder, SAMPLE_QOS)
+        estimated = self.create_subscription(
+            OorProfile, ESTIMATED_TOPIC, self._on_estimated, LATCHED_INPUT_QOS
+        )
+        self.create_subscription(TwistStamped, SPEED_TOPIC, self._on_speed, SENSOR_QOS)
+        encoder = self.create_subscription(
+            JointState, JOINT_STATES_TOPIC, self._on_encoder, SENSOR_QOS
+        )
         self.create_timer(p["alert_period_s"], self._republish)
         # STALE is published at most 0.25 s after the timeout (the acceptance allows 1 s)
         self.create_timer(min(0.25, p["stale_timeout_s"] / 4.0), self._check_stale)
@@ -123,9 +172,34 @@ class MonitorNode(PolywearNode):
             + (f" ({p['model_config']})" if p["frf_kind"] == "model" else "")
             + f", depot limit {p['depot_runout_limit_m'] * 1e3:g} mm, "
             f"{len(restored)} wheel state(s) restored from "
-            f"{p['alert_log'] or '<no alert log>'}; subscribed to {MEASURED_TOPIC}, "
-            f"{ESTIMATED_TOPIC}, {SIMULATED_TOPIC}, {ENCODER_TOPIC}; publishing {ALERTS_TOPIC}"
+            f"{p['alert_log'] or '<no alert log>'}; subscribed to {measured.topic_name}, "
+            f"{estimated.topic_name}, {self.resolve_topic_name(SIMULATED_TOPIC)}, "
+            f"{encoder.topic_name}; publishing {self.alert_pub.topic_name}"
         )
+
+    def apply_live(self, params: dict[str, Any], changed: frozenset[str]) -> None:
+        """Limits, hysteresis, forecast and window length from the new parameters (D31).
+
+        Raises:
+            ConfigError: A limits file that cannot be read, or a bad combination.
+        """
+        config = MonitorConfig.from_params(params)
+        limits = config.limits(share_dir())  # reads a new limits file; raises before a change
+        pipeline = self.pipeline
+        pipeline.config = config
+        pipeline.limits = limits
+        tracker = pipeline.tracker
+        tracker.hysteresis = config.hysteresis
+        for wheel in tracker.states():
+            tracker.machine(wheel).hysteresis = config.hysteresis
+        if changed & {"window_revolutions", "hop_revolutions"}:
+            # the windows restart with the new length (new windows take it from the config)
+            # (the pipeline has no public accessor of its windows; its file is not ours to edit)
+            for window in pipeline._windows.values():
+                window.window_revolutions = config.window_revolutions
+                window.hop_revolutions = config.hop_revolutions
+                window.reset("window length changed")
+        self.oor_timeout_s = params["oor_topic_timeout_s"] or params["stale_timeout_s"]
 
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
@@ -139,7 +213,9 @@ class MonitorNode(PolywearNode):
         try:
             self.pipeline.process_encoder(*joint_state_positions(msg))
         except InputError as exc:
-            self._input_error(f"JointState on {ENCODER_TOPIC} rejected: {exc}")
+            self._input_error(
+                f"JointState on {self.resolve_topic_name(JOINT_STATES_TOPIC)} rejected: {exc}"
+            )
 
     def _block_speed(self, msg: Any) -> float:
         v = float(msg.speed_mps)
@@ -152,13 +228,16 @@ class MonitorNode(PolywearNode):
             self._input_error(f"measured block rejected: {exc}")
             return
         speed = self._block_speed(msg)
-        for res in self.comparison.add(
-            "measured", list(msg.channels), data, float(msg.sample_rate_hz), speed
-        ):
-            self._publish_comparison(res)
+        fs = float(msg.sample_rate_hz)
+        # the stamp of the outputs this block produces: the end of the block, s
+        end_s = stamp_s(msg) + (data.shape[1] / fs if fs > 0 else 0.0)
+        for res in self.comparison.add("measured", list(msg.channels), data, fs, speed):
+            self._publish_comparison(res, end_s)
         if not self.params["estimate_in_monitor"]:
             return
-        now = self._now()
+        # the node's clock for the STALE bookkeeping; before the first /clock (sim time) the
+        # block's own end
+        now = self._now() if self.clock_ready() else end_s
         try:
             result = self.pipeline.process_block(
                 list(msg.channels),
@@ -197,11 +276,12 @@ class MonitorNode(PolywearNode):
             t_ext = self.external_time.get(upd.wheel_id)
             if t_ext is not None and now - t_ext < self.oor_timeout_s:
                 continue  # the oor_estimator's profile decides for this wheel
+            self._data_stamp[upd.wheel_id] = end_s
             self._publish(upd.alert)
 
     def _on_estimated(self, msg: Any) -> None:
         wheel = str(msg.wheel_id)
-        now = self._now()
+        now = self._now() if self.clock_ready() else stamp_s(msg)
         try:
             upd = self.pipeline.process_oor(
                 wheel,
@@ -217,6 +297,7 @@ class MonitorNode(PolywearNode):
             self._input_error(f"OorProfile of {wheel} rejected: {exc}")
             return
         self.external_time[wheel] = now
+        self._data_stamp[wheel] = stamp_s(msg)
         self._publish(upd.alert)
 
     def _on_simulated(self, msg: Any) -> None:
@@ -225,16 +306,18 @@ class MonitorNode(PolywearNode):
         except InputError as exc:
             self._input_error(f"simulated block rejected: {exc}")
             return
+        fs = float(msg.sample_rate_hz)
+        end_s = stamp_s(msg) + (data.shape[1] / fs if fs > 0 else 0.0)
         for res in self.comparison.add(
-            "simulated", list(msg.channels), data, float(msg.sample_rate_hz), self._block_speed(msg)
+            "simulated", list(msg.channels), data, fs, self._block_speed(msg)
         ):
-            self._publish_comparison(res)
+            self._publish_comparison(res, end_s)
 
     def _channel_health(self, channels: list[str], result: Any) -> None:
-        """``polywear/channel/<channel>`` per checked channel; log the actions on a change."""
+        """``channel <channel>`` per checked channel; log the actions on a change."""
         for channel in channels:
             level, message, values = channel_status(channel, result.faults)
-            self.health.update(channel_diagnostic_name(channel), level, message, **values)
+            self.health.update(f"channel {channel}", level, message, part=channel, **values)
             own = [f for f in result.faults if f.channel == channel]
             kinds = tuple(f.kind for f in own)
             if kinds != self._channel_faults.get(channel, ()):
@@ -246,38 +329,47 @@ class MonitorNode(PolywearNode):
                     self.get_logger().info(f"channel {channel}: no sensor fault any more")
 
     def _input_error(self, text: str, once_key: str | None = None) -> None:
-        """ERROR on ``polywear/monitor/input`` (logged once per ``once_key`` when given)."""
+        """ERROR on ``input`` (logged once per ``once_key`` when given)."""
         if once_key is None or once_key not in self._reported:
             self.get_logger().error(text)
             if once_key is not None:
                 self._reported.add(once_key)
-        self.health.update(f"polywear/{NODE_NAME}/input", 2, text)
+        self.health.update("input", 2, text)
 
     # -- outputs -----------------------------------------------------------------------------
 
     def _publish(self, alert: Alert) -> None:
+        """Publish an alert stamped with its data (a STALE one with the node's clock)."""
+        data_stamp = self._data_stamp.get(alert.wheel_id)
+        if alert.level == AlertLevel.STALE or data_stamp is None:
+            stamp = self.get_clock().now().to_msg()
+        else:
+            stamp = stamp_from_s(data_stamp)
         self.alert_pub.publish(
-            reprofiling_alert_message(
-                alert, stamp=self.get_clock().now().to_msg(), frame_id=self.params["frame_id"]
-            )
+            reprofiling_alert_message(alert, stamp=stamp, frame_id=self.params["frame_id"])
         )
         self.health.update(
-            diagnostic_name(alert.wheel_id),
+            f"wheel {alert.wheel_id}",
             int(alert.level),
             f"{AlertLevel(alert.level).name}: {alert.reason}",
+            part=alert.wheel_id,
             **wheel_status_values(alert),
         )
 
-    def _publish_comparison(self, res: AccelerationComparisonResult) -> None:
+    def _publish_comparison(self, res: AccelerationComparisonResult, stamp_end_s: float) -> None:
         self.comparison_pub.publish(
-            acceleration_comparison_message(res, stamp=self.get_clock().now().to_msg())
+            acceleration_comparison_message(res, stamp=stamp_from_s(stamp_end_s))
         )
 
     def _republish(self) -> None:
+        if not self.clock_ready():
+            return
         for alert in self.pipeline.states().values():
             self._publish(alert)
 
     def _check_stale(self) -> None:
+        if not self.clock_ready():
+            return
         for alert in self.pipeline.check_stale(self._now()):
             self.get_logger().warning(f"wheel {alert.wheel_id}: STALE ({alert.reason})")
             self._publish(alert)

@@ -20,19 +20,24 @@ wheel's accumulator reset), as :func:`polywear_ros.programs.prediction.predict.r
 does: with ``vehicle_dynamics`` in ``iteration_mode`` every iteration is its own run (``polywear
 predict --over-ros``, docs/decisions.md). A bad block (NaN/inf, a negative or implausibly large
 depth, lengths that differ, a decreasing angle inside the block) is rejected: nothing of it is
-accumulated, the wheel's status ``polywear/oor_estimator/<wheel_id>`` on /diagnostics turns
+accumulated, the wheel's status ``<node>: wheel <wheel_id>`` on /diagnostics turns
 ERROR naming the array and the first bad sample, the log says the same, and the next good block
 is processed again.
 
 QoS: WearIncrement is subscribed with SAMPLE_QOS (reliable, deep, no block lost); OorProfile is
-published RELIABLE + TRANSIENT_LOCAL (KEEP_LAST 100), so that a vehicle_dynamics that starts (or
-restarts) later still receives the latest profile of every wheel.
+published RELIABLE + TRANSIENT_LOCAL (KEEP_LAST 100) and republished every ``profile_period_s``
+(same stamp and iteration), so that a vehicle_dynamics that starts (or restarts) later receives
+the latest profile of every wheel on a transient-local and on a volatile subscription (D30).
+A profile is stamped with the WearIncrement block that completed its iteration (at start, and
+for a resumed state, the node's clock after the first /clock under sim time). Topic names are
+relative to the node's namespace; /diagnostics statuses are ``<node>: wheel <id>``,
+``<node>: input``, ``<node>: state``.
 
 Measured mode (``mode: measured``): the node subscribes ``polywear_msgs/AxleBoxAcceleration`` on
 ``/polywear/axlebox/measured`` (and ``geometry_msgs/TwistStamped`` on ``/polywear/vehicle/speed``,
 whose ``twist.linear.x`` is the speed of a block whose ``speed_mps`` is NaN, and the axle
 encoders' ``sensor_msgs/JointState`` on ``/polywear/vehicle/joint_states``, handed to the
-pipeline's ``process_encoder``; a malformed one is an ERROR on ``polywear/oor_estimator/input``),
+pipeline's ``process_encoder``; a malformed one is an ERROR on ``<node>: input``),
 maps the channels to wheels (``channel_map``, else ``axle<N>_<left|right>_z`` ->
 ``<N>L``/``<N>R``) and runs the
 per-wheel chain of :class:`polywear_ros.programs.monitoring.pipeline.MonitorPipeline` (the same
@@ -44,7 +49,7 @@ Every estimate is published as an ``OorProfile`` (source ``estimated``) on
 ``order_level_db`` (orders 1..max_order, NaN where the FRF is below its floor), run-out, dominant
 order, ``iteration`` = the wheel's estimate count, ``distance_m`` = the running distance at the
 window centre, stamp = the end of the last block. A rejected block (NaN/inf, no speed, a bad
-shape) turns ``polywear/oor_estimator/<wheel>`` (or ``.../input``) ERROR on /diagnostics and
+shape) turns ``<node>: wheel <id>`` (or ``<node>: input``) ERROR on /diagnostics and
 empties the windows it touches; the node goes on.
 """
 
@@ -65,7 +70,7 @@ from polywear_ros.core.errors import ConfigError, InputError, PolywearError
 from polywear_ros.core.paths import share_dir
 from polywear_ros.io.schemas import OOR_ESTIMATOR
 from polywear_ros.io.typestore import ENCODER_TOPIC
-from polywear_ros.nodes.base import OOR_QOS, SAMPLE_QOS, PolywearNode, run_node
+from polywear_ros.nodes.base import OOR_QOS, SAMPLE_QOS, SENSOR_QOS, PolywearNode, run_node
 from polywear_ros.nodes.messages import (
     as_float64,
     axlebox_samples,
@@ -83,12 +88,14 @@ from polywear_ros.programs.prediction.accumulate import accumulate_wear
 from polywear_ros.programs.prediction.loop import PredictionLoop
 
 NODE_NAME = "oor_estimator"
-WEAR_TOPIC = "/polywear/wear"
-OOR_TOPIC = "/polywear/oor"
+#: Relative to the node's namespace (D32).
+WEAR_TOPIC = "polywear/wear"
+OOR_TOPIC = "polywear/oor"
 SOURCE = "simulated"
-MEASURED_TOPIC = "/polywear/axlebox/measured"
-SPEED_TOPIC = "/polywear/vehicle/speed"
-ESTIMATED_TOPIC = "/polywear/oor/estimated"
+MEASURED_TOPIC = "polywear/axlebox/measured"
+SPEED_TOPIC = "polywear/vehicle/speed"
+JOINT_STATES_TOPIC = ENCODER_TOPIC.lstrip("/")
+ESTIMATED_TOPIC = "polywear/oor/estimated"
 ESTIMATED_SOURCE = "estimated"
 
 _PARAMS = "<ros parameters>"
@@ -217,7 +224,7 @@ class OorEstimatorNode(PolywearNode):
         super().__init__(NODE_NAME, OOR_ESTIMATOR, **kwargs)
 
     def _status(self, wheel: str) -> str:
-        return f"polywear/{NODE_NAME}/{wheel}"
+        return f"wheel {wheel}"
 
 
 class MeasuredOorEstimatorNode(OorEstimatorNode):
@@ -230,6 +237,9 @@ class MeasuredOorEstimatorNode(OorEstimatorNode):
             ``parameter_overrides`` in tests).
     """
 
+    #: The window's length (the windows restart) and the frame; the rest is read-only (D31).
+    LIVE_PARAMETERS = frozenset({"window_revolutions", "hop_revolutions", "frame_id"})
+
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         p = self.params
@@ -237,9 +247,13 @@ class MeasuredOorEstimatorNode(OorEstimatorNode):
         self.speed_mps = math.nan
         self.estimates: dict[str, int] = {}
         self.publisher = self.create_publisher(OorProfile, ESTIMATED_TOPIC, OOR_QOS)
-        self.create_subscription(AxleBoxAcceleration, MEASURED_TOPIC, self._on_measured, SAMPLE_QOS)
-        self.create_subscription(TwistStamped, SPEED_TOPIC, self._on_speed, SAMPLE_QOS)
-        self.create_subscription(JointState, ENCODER_TOPIC, self._on_encoder, SAMPLE_QOS)
+        measured = self.create_subscription(
+            AxleBoxAcceleration, MEASURED_TOPIC, self._on_measured, SENSOR_QOS
+        )
+        speed = self.create_subscription(TwistStamped, SPEED_TOPIC, self._on_speed, SENSOR_QOS)
+        encoder = self.create_subscription(
+            JointState, JOINT_STATES_TOPIC, self._on_encoder, SENSOR_QOS
+        )
         self.get_logger().info(
             f"mode measured: FRF {p['frf_kind']}"
             + (
@@ -248,31 +262,45 @@ class MeasuredOorEstimatorNode(OorEstimatorNode):
                 else ""
             )
             + f", window {p['window_revolutions']} revolutions, hop {p['hop_revolutions']}, "
-            f"max order {p['max_order']}; subscribed to {MEASURED_TOPIC}, {SPEED_TOPIC}, "
-            f"{ENCODER_TOPIC}, "
-            f"publishing {ESTIMATED_TOPIC}"
+            f"max order {p['max_order']}; subscribed to {measured.topic_name}, "
+            f"{speed.topic_name}, {encoder.topic_name}, "
+            f"publishing {self.publisher.topic_name}"
         )
+
+    def apply_live(self, params: dict[str, Any], changed: frozenset[str]) -> None:
+        """A new window length: the windows restart with it (D31)."""
+        pipeline = self.pipeline
+        pipeline.config = MonitorConfig.from_params(
+            {**params, "source": ESTIMATED_SOURCE, "alert_log": "", "limits_file": ""}
+        )
+        if changed & {"window_revolutions", "hop_revolutions"}:
+            # (the pipeline has no public accessor of its windows; its file is not ours to edit)
+            for window in pipeline._windows.values():
+                window.window_revolutions = params["window_revolutions"]
+                window.hop_revolutions = params["hop_revolutions"]
+                window.reset("window length changed")
 
     def _on_speed(self, msg: Any) -> None:
         self.speed_mps = float(msg.twist.linear.x)
 
-    def _input_error(self, name: str, text: str) -> None:
+    def _input_error(self, name: str, text: str, part: str = "") -> None:
         self.get_logger().error(text)
-        self.health.update(name, 2, text)
+        self.health.update(name, 2, text, part=part)
 
     def _on_encoder(self, msg: Any) -> None:
         try:
             self.pipeline.process_encoder(*joint_state_positions(msg))
         except InputError as exc:
             self._input_error(
-                f"polywear/{NODE_NAME}/input", f"JointState on {ENCODER_TOPIC} rejected: {exc}"
+                "input",
+                f"JointState on {self.resolve_topic_name(JOINT_STATES_TOPIC)} rejected: {exc}",
             )
 
     def _on_measured(self, msg: Any) -> None:
         try:
             data = axlebox_samples(msg)
         except InputError as exc:
-            self._input_error(f"polywear/{NODE_NAME}/input", f"block rejected: {exc}")
+            self._input_error("input", f"block rejected: {exc}")
             return
         v = float(msg.speed_mps)
         speed = v if math.isfinite(v) else self.speed_mps
@@ -283,13 +311,15 @@ class MeasuredOorEstimatorNode(OorEstimatorNode):
                 list(msg.channels), data, fs, t0, speed, float(msg.distance_m)
             )
         except BlockRejectedError as exc:
-            self._input_error(f"polywear/{NODE_NAME}/input", f"block rejected: {exc}")
+            self._input_error("input", f"block rejected: {exc}")
             return
-        self.health.update(f"polywear/{NODE_NAME}/input", 0, "receiving")
+        self.health.update("input", 0, "receiving")
         for channel, reason in result.rejected:
             spec = self.pipeline.channel_map.spec(channel)
             wheel = spec.wheel_id if spec is not None else channel
-            self._input_error(self._status(wheel), f"channel {channel} rejected: {reason}")
+            self._input_error(
+                self._status(wheel), f"channel {channel} rejected: {reason}", part=wheel
+            )
         for channel, reason in result.splits:
             self.get_logger().info(f"channel {channel}: window restarted ({reason})")
         end_s = t0 + data.shape[1] / fs if fs > 0 else t0
@@ -321,6 +351,7 @@ class MeasuredOorEstimatorNode(OorEstimatorNode):
             self._status(wheel),
             0,
             "estimating",
+            part=wheel,
             channel=upd.channel,
             estimates=count,
             runout_m=f"{est.runout_m:.6g}",
@@ -342,8 +373,11 @@ class MeasuredOorEstimatorNode(OorEstimatorNode):
 class SimulationOorEstimatorNode(OorEstimatorNode):
     """Simulation mode: WearIncrement -> the prediction loop -> OorProfile (module docstring)."""
 
-    def __init__(self) -> None:
-        super().__init__()
+    #: Read where used: the frame, dropping the rest of a completing block (D31).
+    LIVE_PARAMETERS = frozenset({"frame_id", "reset_after_iteration"})
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
         p = self.params
         self.loop = build_loop(p)
         self.state_file = Path(p["state_file"]) if p["state_file"] else None
@@ -363,17 +397,32 @@ class SimulationOorEstimatorNode(OorEstimatorNode):
         self.blocks: dict[str, int] = {}
         self.rejected: dict[str, int] = {}
         self.publisher = self.create_publisher(OorProfile, OOR_TOPIC, OOR_QOS)
-        for wheel in sorted(set(self.loop.wheels) | set(p["wheels"])):
-            self._publish(wheel)
+        # wheel -> the stamp of its latest profile (republished unchanged), builtin Time
+        self._profile_stamp: dict[str, Any] = {}
+        self.after_clock(self._publish_initial)
+        if p["profile_period_s"] > 0:
+            self.create_timer(p["profile_period_s"], self._republish)
         self.subscription = self.create_subscription(
             WearIncrement, WEAR_TOPIC, self._on_wear, SAMPLE_QOS
         )
         self.get_logger().info(
             f"mode {p['mode']}: {p['revolutions_per_iteration']} revolutions per iteration, "
             f"k = {p['amplification']:g}, max order {p['max_order']}, grid {p['grid_size']}, "
-            f"state file {self.state_file or '<none>'}; subscribed to {WEAR_TOPIC}, "
-            f"publishing {OOR_TOPIC}"
+            f"state file {self.state_file or '<none>'}; subscribed to "
+            f"{self.subscription.topic_name}, publishing {self.publisher.topic_name}"
         )
+
+    def _publish_initial(self) -> None:
+        stamp = self.get_clock().now().to_msg()
+        for wheel in sorted(set(self.loop.wheels) | set(self.params["wheels"])):
+            self._profile_stamp.setdefault(wheel, stamp)
+            self._publish(wheel)
+
+    def _republish(self) -> None:
+        if not self.clock_ready():
+            return
+        for wheel in sorted(self._profile_stamp):
+            self._publish(wheel)
 
     def _values(self, wheel: str) -> dict[str, Any]:
         return {
@@ -385,11 +434,12 @@ class SimulationOorEstimatorNode(OorEstimatorNode):
         }
 
     def _publish(self, wheel: str) -> None:
+        """Publish a wheel's current profile with the stamp of the data that made it."""
         profile = self.loop.profile(wheel)
         m = self.loop.max_order
         self.publisher.publish(
             oor_profile_message(
-                stamp=self.get_clock().now().to_msg(),
+                stamp=self._profile_stamp[wheel],
                 frame_id=self.params["frame_id"],
                 wheel_id=wheel,
                 source=SOURCE,
@@ -418,6 +468,7 @@ class SimulationOorEstimatorNode(OorEstimatorNode):
         for result in done:
             if self.state_file is not None:
                 self._save_state()
+            self._profile_stamp[wheel] = msg.header.stamp  # the block that completed it
             self._publish(wheel)
             self.get_logger().info(
                 f"wheel {wheel}: iteration {result.iteration}: run-out "
@@ -425,7 +476,9 @@ class SimulationOorEstimatorNode(OorEstimatorNode):
                 f"{dominant_order(result.profile_m, self.loop.max_order)}, distance "
                 f"{result.distance_m:.4g} m"
             )
-        self.health.update(self._status(wheel), 0, "accumulating", **self._values(wheel))
+        self.health.update(
+            self._status(wheel), 0, "accumulating", part=wheel, **self._values(wheel)
+        )
 
     def _save_state(self) -> None:
         assert self.state_file is not None
@@ -434,10 +487,10 @@ class SimulationOorEstimatorNode(OorEstimatorNode):
             self.loop.save(self.state_file)
         except PolywearError as exc:
             self.get_logger().error(f"state not saved: {exc}")
-            self.health.update(f"polywear/{NODE_NAME}/state", 2, f"not saved: {exc}")
+            self.health.update("state", 2, f"not saved: {exc}")
         else:
             self.health.update(
-                f"polywear/{NODE_NAME}/state",
+                "state",
                 0,
                 "saved",
                 file=self.state_file,
@@ -448,14 +501,21 @@ class SimulationOorEstimatorNode(OorEstimatorNode):
         self.rejected[wheel] = self.rejected.get(wheel, 0) + 1
         text = f"block rejected: {exc.input_name}: {exc.value}, expected {exc.expected}"
         self.get_logger().error(f"wheel {wheel}: {text}")
-        self.health.update(self._status(wheel), 2, text, **self._values(wheel))
+        self.health.update(self._status(wheel), 2, text, part=wheel, **self._values(wheel))
 
 
-def create_node() -> OorEstimatorNode:
-    """The node class of the requested ``mode`` (:func:`requested_mode`), built."""
-    if requested_mode() == "measured":
-        return MeasuredOorEstimatorNode()
-    return SimulationOorEstimatorNode()
+def create_node(**kwargs: Any) -> OorEstimatorNode:
+    """The node class of the requested ``mode`` (:func:`requested_mode`), built.
+
+    Args:
+        **kwargs: Passed to the node (tests: ``context``, ``parameter_overrides``, ...); the
+            mode is then read from ``parameter_overrides``.
+    """
+    overrides = {p.name: p.value for p in kwargs.get("parameter_overrides", [])}
+    mode = str(overrides["mode"]) if "mode" in overrides else requested_mode()
+    if mode == "measured":
+        return MeasuredOorEstimatorNode(**kwargs)
+    return SimulationOorEstimatorNode(**kwargs)
 
 
 def main(argv: list[str] | None = None) -> int:

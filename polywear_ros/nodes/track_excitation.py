@@ -16,7 +16,10 @@ messages' header stamps (trapezoid rule). Nothing is paced beyond that: a large 
 publishes as fast as the subscribers acknowledge (the node waits for every reliable subscriber
 to acknowledge after ``max_unacked_blocks`` blocks, so no block is dropped from the history).
 The node waits for ``wait_for_subscribers`` subscribers before the first block and, with
-``exit_when_done``, exits (0) once ``length_m`` is covered and acknowledged.
+``exit_when_done``, exits (0) once ``length_m`` is covered and acknowledged. Under
+``use_sim_time`` nothing is published before the first /clock (the blocks are stamped with the
+node's clock). Topic names are relative to the node's namespace; the speed input is best
+effort (D30); the /diagnostics status is ``<node>: track`` (D32).
 """
 
 from __future__ import annotations
@@ -31,23 +34,21 @@ import rclpy
 from geometry_msgs.msg import TwistStamped
 from polywear_msgs.msg import TrackIrregularity
 from rclpy.duration import Duration
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from polywear_ros.core.errors import ConfigError, InputError
 from polywear_ros.io.schemas import TRACK_EXCITATION
-from polywear_ros.nodes.base import SAMPLE_QOS, PolywearNode, run_node
+from polywear_ros.nodes.base import SAMPLE_QOS, SENSOR_QOS, PolywearNode, run_node
 from polywear_ros.nodes.messages import track_irregularity_message
 from polywear_ros.physics.excitation.track import RAILS, track_irregularity
 
 NODE_NAME = "track_excitation"
-TRACK_TOPIC = "/polywear/track/irregularity"
-SPEED_TOPIC = "/polywear/vehicle/speed"
+#: Relative to the node's namespace (D32).
+TRACK_TOPIC = "polywear/track/irregularity"
+SPEED_TOPIC = "polywear/vehicle/speed"
 #: Speed input: best effort matches reliable and best-effort speed sources; a lost speed message
 #: only lengthens one integration step.
-SPEED_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.BEST_EFFORT
-)
-_STATUS = f"polywear/{NODE_NAME}/track"
+SPEED_QOS = SENSOR_QOS
+_STATUS = "track"
 
 
 class SpeedIntegrator:
@@ -98,8 +99,11 @@ class SpeedIntegrator:
 class TrackExcitationNode(PolywearNode):
     """Publishes a seeded track irregularity in blocks (see the module docstring)."""
 
-    def __init__(self) -> None:
-        super().__init__(NODE_NAME, TRACK_EXCITATION)
+    #: Read where used; the rest is read-only (D31).
+    LIVE_PARAMETERS = frozenset({"frame_id", "lookahead_m"})
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(NODE_NAME, TRACK_EXCITATION, **kwargs)
         p = self.params
         band = p["band_m"]
         if len(band) != 2:
@@ -138,7 +142,7 @@ class TrackExcitationNode(PolywearNode):
         self._warning: str | None = None
         self._state = "waiting for subscribers"
         source = (
-            f"the speed on {SPEED_TOPIC}"
+            f"the speed on {self.resolve_topic_name(SPEED_TOPIC)}"
             if self.integrator is not None
             else f"{p['speed_mps']:g} m/s"
         )
@@ -148,7 +152,8 @@ class TrackExcitationNode(PolywearNode):
         self.get_logger().info(
             f"track {p['spectrum']} channels {', '.join(self.track.include)} seed {p['seed']}, "
             f"{self.n} points at {self.spacing_m:g} m, {extent}; blocks of {self.block_points} "
-            f"points on {TRACK_TOPIC}, {p['lookahead_m']:g} m ahead, position from {source}"
+            f"points on {self.publisher.topic_name}, {p['lookahead_m']:g} m ahead, "
+            f"position from {source}"
         )
         self._thread = threading.Thread(target=self._run, name=NODE_NAME, daemon=True)
         self._thread.start()
@@ -192,7 +197,9 @@ class TrackExcitationNode(PolywearNode):
             if self.publisher.get_subscription_count() >= needed:
                 return True
             if not logged:
-                self.get_logger().info(f"waiting for {needed} subscriber(s) on {TRACK_TOPIC}")
+                self.get_logger().info(
+                    f"waiting for {needed} subscriber(s) on {self.resolve_topic_name(TRACK_TOPIC)}"
+                )
                 logged = True
             time.sleep(0.02)
         return False
@@ -203,7 +210,7 @@ class TrackExcitationNode(PolywearNode):
 
     def _run(self) -> None:
         p = self.params
-        if not self._wait_for_subscribers():
+        if not self._wait_for_subscribers() or not self.wait_for_clock(rclpy.ok):
             return
         self._start_ns = self.get_clock().now().nanoseconds
         self._state = "publishing"

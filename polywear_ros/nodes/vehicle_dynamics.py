@@ -23,11 +23,14 @@ Inputs:
   when the buffered track covers its contact positions plus ``irregularity_margin_m`` ahead
   (and behind, where the track exists); the covered part is stitched into one
   :class:`polywear_ros.physics.excitation.track.TrackIrregularity` for the call.
-* ``/polywear/oor`` (``polywear_msgs/OorProfile``, reliable + transient local, so a profile
-  published before the start arrives latched): the newest profile of a wheel takes effect at the
-  wheel's next iteration boundary, i.e. the first sample at which its rolling angle reaches the
-  next multiple of ``2 pi revolutions_per_iteration`` (profiles there at the first block apply
-  from the start; ``revolutions_per_iteration: 0`` applies them at the next block); a block that
+* ``/polywear/oor`` (``polywear_msgs/OorProfile``, reliable + volatile, which matches volatile
+  and transient-local publishers; a profile published before the start arrives with the
+  oor_estimator's next periodic republication, ``profile_period_s``, and a republished profile
+  equal to the last one received (wheel, source, iteration, stamp) is ignored; D30): the newest
+  profile of a wheel takes effect at the wheel's next iteration boundary, i.e. the first sample
+  at which its rolling angle reaches the next multiple of ``2 pi revolutions_per_iteration``
+  (profiles there at the first block apply from the start; ``revolutions_per_iteration: 0``
+  applies them at the next block); a block that
   crosses a boundary where a profile is waiting is cut there. ``radius_deviation_m`` is passed
   to the dynamics unchanged: N points, value k for the cell [2 pi k/N, 2 pi (k+1)/N) (the grid of
   :func:`polywear_ros.physics.oor.profile.theta_grid` that the oor_estimator publishes).
@@ -53,10 +56,12 @@ has an OorProfile of the same, higher ``iteration`` (the oor_estimator's update,
 the node finishes once that iteration has come back for every wheel. Stamps keep increasing
 over the runs.
 
-Health on ``/diagnostics``: ``polywear/vehicle_dynamics/simulation`` OK with the simulated
+Health on ``/diagnostics`` (``<node>: <task>``, D32): ``simulation`` OK with the simulated
 distance and the achieved real-time factor, WARN while the last block lost contact (naming the
-wheels), ERROR for a rejected input or a failed integration; ``polywear/vehicle_dynamics/<wheel>``
-per wheel with its contact-loss count. With ``exit_when_done`` the node exits (0) once
+wheels), ERROR for a rejected input or a failed integration; ``wheel <id>`` per wheel with its
+contact-loss count; ``track``, ``oor`` for the inputs. Topic names are relative to the node's
+namespace. Under ``use_sim_time`` the run starts after the first /clock (its stamps come
+from the clock with ``stamp_origin: ros_time``). With ``exit_when_done`` the node exits (0) once
 ``length_m`` is simulated and every block is acknowledged; SIGINT stops it cleanly (0).
 """
 
@@ -80,7 +85,7 @@ from rclpy.time import Time
 from polywear_ros.core.errors import ConfigError, InputError, PolywearError
 from polywear_ros.core.paths import resolve_share_file
 from polywear_ros.io.schemas import VEHICLE_DYNAMICS
-from polywear_ros.nodes.base import OOR_QOS, SAMPLE_QOS, PolywearNode, run_node
+from polywear_ros.nodes.base import LATCHED_INPUT_QOS, SAMPLE_QOS, PolywearNode, run_node
 from polywear_ros.nodes.messages import (
     as_float64,
     axlebox_channels,
@@ -101,17 +106,18 @@ from polywear_ros.programs.prediction.wear_run import iteration_distance_m, run_
 __all__ = ["VehicleDynamicsNode", "main", "resolve_config", "speed_profile"]
 
 NODE_NAME = "vehicle_dynamics"
-TRACK_TOPIC = "/polywear/track/irregularity"
-OOR_TOPIC = "/polywear/oor"
-CONTACT_TOPIC = "/polywear/contact"
-AXLEBOX_TOPIC = "/polywear/axlebox/simulated"
+#: Relative to the node's namespace (D32).
+TRACK_TOPIC = "polywear/track/irregularity"
+OOR_TOPIC = "polywear/oor"
+CONTACT_TOPIC = "polywear/contact"
+AXLEBOX_TOPIC = "polywear/axlebox/simulated"
 #: Flow control: wait for every reliable subscriber's acknowledgement after this many blocks
 #: (the sample QoS keeps 1000 messages; a block is one message per wheel and one axle-box one).
 MAX_UNACKED_BLOCKS = 50
 _PARAMS = "<ros parameters>"
 #: After the run, keep the node up this long so that the final /diagnostics is delivered, s.
 _LINGER_S = 0.3
-_STATUS = f"polywear/{NODE_NAME}/simulation"
+_STATUS = "simulation"
 _TWO_PI = 2.0 * math.pi
 
 FloatArray = npt.NDArray[np.float64]
@@ -167,8 +173,11 @@ def resolve_config(value: str) -> Path:
 class VehicleDynamicsNode(PolywearNode):
     """Dynamics blocks on topics (see the module docstring)."""
 
-    def __init__(self) -> None:
-        super().__init__(NODE_NAME, VEHICLE_DYNAMICS)
+    #: Read where used; the rest is read-only (D31).
+    LIVE_PARAMETERS = frozenset({"frame_id"})
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(NODE_NAME, VEHICLE_DYNAMICS, **kwargs)
         p = self.params
         self.config_path = resolve_config(p["model_config"])
         self.model = load_model(self.config_path)
@@ -215,7 +224,7 @@ class VehicleDynamicsNode(PolywearNode):
         self._run_offset = 0  # samples of the earlier runs (iteration_mode), for the stamps
         self._warm_up()
         self.track = (
-            TrackBuffer(source=TRACK_TOPIC)
+            TrackBuffer(source=self.resolve_topic_name(TRACK_TOPIC))
             if p["use_irregularity_topic"] and not self.iteration_mode
             else None
         )
@@ -225,7 +234,9 @@ class VehicleDynamicsNode(PolywearNode):
         )
         if self.track is not None:
             self.create_subscription(TrackIrregularity, TRACK_TOPIC, self._on_track, SAMPLE_QOS)
-        self.create_subscription(OorProfile, OOR_TOPIC, self._on_oor, OOR_QOS)
+        self.create_subscription(OorProfile, OOR_TOPIC, self._on_oor, LATCHED_INPUT_QOS)
+        # wheel -> (source, iteration, stamp) of the last profile taken: republications skipped
+        self._last_profile: dict[str, tuple[str, int, int, int]] = {}
         self.blocks = 0
         self.oor_received = 0
         self.finished = threading.Event()
@@ -237,7 +248,11 @@ class VehicleDynamicsNode(PolywearNode):
         self._stamp_origin_ns = 0
         self._state = "waiting for subscribers"
         extent = f"{p['length_m']:g} m" if self.total_samples else "until stopped"
-        track = f"the track of {TRACK_TOPIC}" if self.track is not None else "a perfect track"
+        track = (
+            f"the track of {self.resolve_topic_name(TRACK_TOPIC)}"
+            if self.track is not None
+            else "a perfect track"
+        )
         pace = (
             f"paced at {p['realtime_factor']:g} x real time"
             if p["realtime_factor"] > 0
@@ -263,7 +278,8 @@ class VehicleDynamicsNode(PolywearNode):
             f"model {self.model.name} ({self.config_path}), wheels "
             f"{', '.join(self.model.wheel_ids)}, {speed_text}, {extent} on {track}; "
             f"blocks of {self.block_samples} samples at {p['output_rate_hz']:g} Hz on "
-            f"{CONTACT_TOPIC} and {AXLEBOX_TOPIC}, {pace}; OOR from {OOR_TOPIC} every "
+            f"{self.contact_publisher.topic_name} and {self.axlebox_publisher.topic_name}, "
+            f"{pace}; OOR from {self.resolve_topic_name(OOR_TOPIC)} every "
             f"{p['revolutions_per_iteration']} revolution(s)"
         )
         self._thread = threading.Thread(target=self._run, name=NODE_NAME, daemon=True)
@@ -299,7 +315,7 @@ class VehicleDynamicsNode(PolywearNode):
             return
         extent = self.track.extent()
         self.health.update(
-            f"polywear/{NODE_NAME}/track",
+            "track",
             0,
             "track blocks accepted",
             track_to_m=f"{extent[1]:.6g}" if extent else "nan",
@@ -307,6 +323,9 @@ class VehicleDynamicsNode(PolywearNode):
 
     def _on_oor(self, msg: Any) -> None:
         wheel = str(msg.wheel_id)
+        key = (str(msg.source), int(msg.iteration), msg.header.stamp.sec, msg.header.stamp.nanosec)
+        if self._last_profile.get(wheel) == key:
+            return  # a periodic republication of the profile already taken
         try:
             if self.iteration_mode:
                 values = self.simulator.check_profile(wheel, as_float64(msg.radius_deviation_m))
@@ -317,10 +336,9 @@ class VehicleDynamicsNode(PolywearNode):
         except InputError as exc:
             self._reject("oor", f"OorProfile of wheel {wheel or '<no wheel_id>'} rejected: {exc}")
             return
+        self._last_profile[wheel] = key
         self.oor_received += 1
-        self.health.update(
-            f"polywear/{NODE_NAME}/oor", 0, "profiles accepted", profiles_received=self.oor_received
-        )
+        self.health.update("oor", 0, "profiles accepted", profiles_received=self.oor_received)
         self.get_logger().info(
             f"wheel {wheel}: OorProfile (source {msg.source or '?'}, iteration {msg.iteration}, "
             f"{len(msg.radius_deviation_m)} points, run-out {msg.runout_m * 1e6:.3g} um) received; "
@@ -332,9 +350,9 @@ class VehicleDynamicsNode(PolywearNode):
         )
 
     def _reject(self, kind: str, text: str) -> None:
-        """A rejected input: an ERROR log line and status ``polywear/vehicle_dynamics/<kind>``."""
+        """A rejected input: an ERROR log line and status ``<node>: <kind>``."""
         self.get_logger().error(text)
-        self.health.update(f"polywear/{NODE_NAME}/{kind}", 2, text)
+        self.health.update(kind, 2, text)
 
     # --- the simulation (worker thread) ------------------------------------------------------
 
@@ -358,7 +376,9 @@ class VehicleDynamicsNode(PolywearNode):
         p = self.params
         needed = p["wait_for_subscribers"]
         if needed:
-            self.get_logger().info(f"waiting for {needed} subscriber(s) on {CONTACT_TOPIC}")
+            self.get_logger().info(
+                f"waiting for {needed} subscriber(s) on {self.resolve_topic_name(CONTACT_TOPIC)}"
+            )
         while self._running() and self.contact_publisher.get_subscription_count() < needed:
             time.sleep(0.02)
         deadline = time.monotonic() + p["oor_wait_s"]
@@ -369,7 +389,7 @@ class VehicleDynamicsNode(PolywearNode):
             and self.count_publishers(OOR_TOPIC) > 0
         ):
             time.sleep(0.02)
-        if not self._running():
+        if not self._running() or not self.wait_for_clock(self._running):
             return False
         self._wall_start = time.monotonic()
         self._stamp_origin_ns = (
@@ -461,7 +481,7 @@ class VehicleDynamicsNode(PolywearNode):
             if not waiting:
                 self._state = (
                     f"waiting for the OorProfile of iteration > {used} of every "
-                    f"wheel on {OOR_TOPIC}"
+                    f"wheel on {self.resolve_topic_name(OOR_TOPIC)}"
                 )
                 self._report()
                 waiting = True
@@ -600,7 +620,7 @@ class VehicleDynamicsNode(PolywearNode):
             if self._wall_start is not None and self._wall_last is not None
             else 0.0
         )
-        values = {
+        values: dict[str, Any] = {
             "simulated_distance_m": f"{sim.distance_m():.6g}",
             "simulated_time_s": f"{sim.time_s():.6g}",
             "realtime_factor": f"{sim.time_s() / elapsed:.4g}" if elapsed > 0 else "nan",
@@ -617,9 +637,10 @@ class VehicleDynamicsNode(PolywearNode):
             lost = {w: k for w, k in block.lost.items() if k}
             for wheel, count in block.lost.items():
                 self.health.update(
-                    f"polywear/{NODE_NAME}/{wheel}",
+                    f"wheel {wheel}",
                     1 if count else 0,
                     f"contact lost in {count} of {block.count} samples" if count else "in contact",
+                    part=wheel,
                     contact_lost_samples=count,
                     block_samples=block.count,
                 )

@@ -20,7 +20,13 @@ from polywear_ros.programs.monitoring.limits import RunoutLimits, load_order_spe
 
 __all__ = ["NODE_ONLY_PARAMETERS", "MonitorConfig", "resolve_path"]
 
-NODE_ONLY_PARAMETERS = ("estimate_in_monitor", "alert_period_s", "oor_topic_timeout_s", "frame_id")
+NODE_ONLY_PARAMETERS = (
+    "estimate_in_monitor",
+    "alert_period_s",
+    "oor_topic_timeout_s",
+    "frame_id",
+    "vehicle_id",
+)
 """MONITOR parameters read by the node only (no :class:`MonitorConfig` field)."""
 
 # parameter name -> default; lists as tuples (the config is frozen and hashable)
