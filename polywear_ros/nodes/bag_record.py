@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 import rclpy
+from rclpy.clock import Clock, ClockType
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from polywear_ros.core.errors import ConfigError, MessageTypeError
@@ -97,7 +98,12 @@ class BagRecordNode(PolywearNode):
         self._recorded_subscriptions: dict[str, object] = {}
         self._warned: set[str] = set()
         self._started = time.monotonic()
-        self.create_timer(params["discovery_period_s"], self._discover)
+        # discovery on the steady clock: under sim time a ROS-clock timer stands still with /clock
+        self.create_timer(
+            params["discovery_period_s"],
+            self._discover,
+            clock=Clock(clock_type=ClockType.STEADY_TIME),
+        )
         self._discover()
         self.get_logger().info(
             f"recording {'all topics' if not self.wanted else ', '.join(sorted(self.wanted))} "
