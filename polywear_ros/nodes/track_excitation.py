@@ -193,7 +193,7 @@ class TrackExcitationNode(PolywearNode):
     def _wait_for_subscribers(self) -> bool:
         needed = self.params["wait_for_subscribers"]
         logged = False
-        while rclpy.ok():
+        while self.context.ok():
             if self.publisher.get_subscription_count() >= needed:
                 return True
             if not logged:
@@ -205,20 +205,20 @@ class TrackExcitationNode(PolywearNode):
         return False
 
     def _wait_acked(self) -> None:
-        while rclpy.ok() and not self.publisher.wait_for_all_acked(Duration(seconds=1.0)):
+        while self.context.ok() and not self.publisher.wait_for_all_acked(Duration(seconds=1.0)):
             pass
 
     def _run(self) -> None:
         p = self.params
-        if not self._wait_for_subscribers() or not self.wait_for_clock(rclpy.ok):
+        if not self._wait_for_subscribers() or not self.wait_for_clock(self.context.ok):
             return
         self._start_ns = self.get_clock().now().nanoseconds
         self._state = "publishing"
         unacked = 0
-        while rclpy.ok():
+        while self.context.ok():
             limit = self.position_m() + p["lookahead_m"]
             while (
-                rclpy.ok()
+                self.context.ok()
                 and (not self.finite or self.next_index < self.n)
                 and (self.next_index * self.spacing_m <= limit)
             ):

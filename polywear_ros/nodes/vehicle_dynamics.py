@@ -366,11 +366,11 @@ class VehicleDynamicsNode(PolywearNode):
             self.get_logger().error(text)
             self._report(level=2, message=text)
         except Exception as exc:  # reported to the main thread, which re-raises it
-            if not self._stop.is_set() and rclpy.ok():
+            if not self._stop.is_set() and self.context.ok():
                 self.failure = exc
 
     def _running(self) -> bool:
-        return not self._stop.is_set() and rclpy.ok()
+        return not self._stop.is_set() and self.context.ok()
 
     def _wait_for_start(self) -> bool:
         p = self.params
