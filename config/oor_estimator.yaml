@@ -52,6 +52,12 @@ oor_estimator:
     # --over-ros with vehicle_dynamics iteration_mode). false: a continuous run's wear after
     # the boundary starts the next iteration.
     reset_after_iteration: false
+    # Republish every wheel's latest OorProfile (same stamp and iteration) this often, s:
+    # vehicle_dynamics subscribes /polywear/oor VOLATILE (it matches volatile and latching
+    # publishers), so a late vehicle_dynamics gets the profiles within one period
+    # (docs/decisions.md D30). 1 s is under vehicle_dynamics' oor_wait_s (2 s). 0: only on a
+    # change.
+    profile_period_s: 1.0
     # ---- measured mode only (same meaning and defaults as in config/monitor.yaml; the
     # ---- simulation mode ignores them). max_order and nominal_radius_m above apply too.
     # Channel -> wheel[:radius_m]; empty: axle<N>_<left|right>_z -> <N>L / <N>R.
