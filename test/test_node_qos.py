@@ -127,6 +127,7 @@ def test_late_volatile_subscriber_gets_the_republished_profiles(graph: Graph) ->
 def test_qos_override_given_at_start_changes_the_endpoints(graph: Graph) -> None:
     from rclpy.parameter import Parameter
 
+    from polywear_ros.nodes.base import SAMPLE_QOS, SENSOR_QOS
     from polywear_ros.nodes.monitor import MonitorNode
 
     default = graph.add(MonitorNode, "-r", "__ns:=/a", **ANALYTIC_FRF)
@@ -147,6 +148,8 @@ def test_qos_override_given_at_start_changes_the_endpoints(graph: Graph) -> None
     pub_b = overridden.get_publishers_info_by_topic("/b/polywear/comparison")
     assert (_reliability(sub_a), _reliability(sub_b)) == ({"BEST_EFFORT"}, {"RELIABLE"})
     assert (_reliability(pub_a), _reliability(pub_b)) == ({"RELIABLE"}, {"BEST_EFFORT"})
+    # rclpy writes the overrides into the profile it is given: the shared ones stay as they are
+    assert (SENSOR_QOS.reliability.name, SAMPLE_QOS.reliability.name) == ("BEST_EFFORT", "RELIABLE")
     # the override parameters are read-only once the node runs (rclpy's rule)
     result = overridden.set_parameters(
         [

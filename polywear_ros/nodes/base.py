@@ -25,6 +25,7 @@ What every node gets here (docs/decisions.md D30-D32):
 
 from __future__ import annotations
 
+import copy
 import signal
 import sys
 import threading
@@ -317,15 +318,31 @@ class PolywearNode(Node):
 
     def create_publisher(self, *args: Any, **kwargs: Any) -> Any:
         """The ``create_publisher`` of rclpy, with the QoS overriding parameters by default."""
-        if self._qos_overridable and _topic_arg(args, kwargs, 1) not in _INTERNAL_TOPICS:
-            kwargs.setdefault("qos_overriding_options", QoSOverridingOptions(_OVERRIDABLE))
+        args, kwargs = self._overridable(args, kwargs, qos_index=2)
         return super().create_publisher(*args, **kwargs)
 
     def create_subscription(self, *args: Any, **kwargs: Any) -> Any:
         """The ``create_subscription`` of rclpy, with the QoS overriding parameters by default."""
-        if self._qos_overridable and _topic_arg(args, kwargs, 1) not in _INTERNAL_TOPICS:
-            kwargs.setdefault("qos_overriding_options", QoSOverridingOptions(_OVERRIDABLE))
+        args, kwargs = self._overridable(args, kwargs, qos_index=3)
         return super().create_subscription(*args, **kwargs)
+
+    def _overridable(
+        self, args: tuple[Any, ...], kwargs: dict[str, Any], *, qos_index: int
+    ) -> tuple[tuple[Any, ...], dict[str, Any]]:
+        """Add the overriding options, and give rclpy a copy of the profile.
+
+        rclpy writes the overrides into the profile it is given, which would change the shared
+        module profiles (SENSOR_QOS, ...) for every later endpoint of the process.
+        """
+        if not self._qos_overridable or _topic_arg(args, kwargs, 1) in _INTERNAL_TOPICS:
+            return args, kwargs
+        kwargs = dict(kwargs)
+        kwargs.setdefault("qos_overriding_options", QoSOverridingOptions(_OVERRIDABLE))
+        if "qos_profile" in kwargs and isinstance(kwargs["qos_profile"], QoSProfile):
+            kwargs["qos_profile"] = copy.copy(kwargs["qos_profile"])
+        elif len(args) > qos_index and isinstance(args[qos_index], QoSProfile):
+            args = (*args[:qos_index], copy.copy(args[qos_index]), *args[qos_index + 1 :])
+        return args, kwargs
 
     # -- parameters set while running ---------------------------------------------------------
 
