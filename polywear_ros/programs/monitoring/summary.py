@@ -6,7 +6,7 @@ Pure Python, no ROS. Two views of one wheel's last result:
   rolling radius (distance / angle) with its 1-sigma and the window's speed range, from a
   :class:`~polywear_ros.programs.monitoring.pipeline.WheelUpdate` (JSON-ready: unknown numbers
   are None; ``polywear analyze --json``, the demo's HTML report);
-- :func:`wheel_status_values`: the key-value entries of the wheel's ``polywear/axle<N>/<side>/oor``
+- :func:`wheel_status_values`: the key-value entries of the wheel's ``<node>: wheel <id>``
   status on /diagnostics, from its :class:`~polywear_ros.programs.monitoring.alerts.Alert` (the
   node publishes them as they are; numbers as ``%.6g`` text, ``nan`` when unknown).
 
