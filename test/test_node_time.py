@@ -5,9 +5,10 @@
 - bag_record stamps with the node's clock (sim time: the log time is exactly the /clock value),
   drops what came before the first /clock, stores the publishers' offered QoS, and writes the
   real distro (``$ROS_DISTRO``, else "jazzy").
-- The monitor's alerts carry the end of the last block of their window: at 70 km/h on 0.625 m
-  wheels 16 revolutions take 3.23 s, so the first estimate comes with the block that ends at
-  3.3 s after the record's start, and every stamp lies on the block grid.
+- The monitor's alerts and the measured oor_estimator's profiles carry the end of the last block
+  of their window: at 70 km/h on 0.625 m wheels 16 revolutions take 3.23 s, so the first
+  estimate comes with the block that ends at 3.3 s after the record's start, and every stamp
+  lies on the block grid.
 - The oor_estimator's profile carries the stamp of the WearIncrement block that completed the
   iteration.
 """
@@ -146,15 +147,26 @@ def test_bag_record_distro_defaults_to_jazzy(
     assert meta["rosbag2_bagfile_information"]["ros_distro"] == "jazzy"
 
 
-def test_monitor_alerts_carry_the_stamp_of_their_last_block(graph: Graph) -> None:
-    from polywear_msgs.msg import AxleBoxAcceleration, ReprofilingAlert
+@pytest.mark.parametrize("node_kind", ["monitor", "oor_estimator"])
+def test_outputs_carry_the_stamp_of_their_last_block(graph: Graph, node_kind: str) -> None:
+    """The monitor's alerts and the measured oor_estimator's OorProfiles."""
+    from polywear_msgs.msg import AxleBoxAcceleration, OorProfile, ReprofilingAlert
 
     from polywear_ros.nodes.base import ALERT_QOS, SAMPLE_QOS
     from polywear_ros.nodes.monitor import MonitorNode
+    from polywear_ros.nodes.oor_estimator import create_node
 
-    graph.add(MonitorNode, **ANALYTIC_FRF)
-    alerts: list[Any] = []
-    graph.tap.create_subscription(ReprofilingAlert, "/polywear/alerts", alerts.append, ALERT_QOS)
+    outputs: list[Any] = []
+    if node_kind == "monitor":
+        graph.add(MonitorNode, **ANALYTIC_FRF)
+        graph.tap.create_subscription(
+            ReprofilingAlert, "/polywear/alerts", outputs.append, ALERT_QOS
+        )
+    else:
+        graph.add(create_node, mode="measured", **ANALYTIC_FRF)
+        graph.tap.create_subscription(
+            OorProfile, "/polywear/oor/estimated", outputs.append, ALERT_QOS
+        )
     measured = graph.tap.create_publisher(
         AxleBoxAcceleration, "/polywear/axlebox/measured", SAMPLE_QOS
     )
@@ -170,11 +182,11 @@ def test_monitor_alerts_carry_the_stamp_of_their_last_block(graph: Graph) -> Non
     ):
         measured.publish(msg)
         graph.spin_for(0.002)
-    graph.spin_until(lambda: {a.wheel_id for a in alerts} == set(ms.WHEELS), what="alerts")
+    graph.spin_until(lambda: {a.wheel_id for a in outputs} == set(ms.WHEELS), what="outputs")
     revolution_s = 2.0 * math.pi * ms.RADIUS_M / ms.SPEED_MPS
     first_end = math.ceil(16 * revolution_s / ms.BLOCK_S) * ms.BLOCK_S  # 3.3 s
     first = {}
-    for a in alerts:
+    for a in outputs:
         first.setdefault(a.wheel_id, a)
         blocks_after_start = (_ns(a.header.stamp) * 1e-9 - start_s) / ms.BLOCK_S
         assert blocks_after_start == pytest.approx(round(blocks_after_start), abs=1e-6)
