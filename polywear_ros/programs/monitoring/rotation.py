@@ -340,6 +340,8 @@ def _revolution_coefficients(
     ``signal`` (n_ch, n) on the grid, ``theta`` (n,) increasing, ``orders`` integer multiples
     of ``scale`` (n_o,). Returns coefficients of shape (n_ch, n_seg, n_o) (kernel
     :func:`_segment_kernel`) and the segments' centre positions u in [-1/2, 1/2] of theta.
+    The tracking itself (:func:`_track_kernel`) computes the same segments inside its kernel
+    (:func:`_segments_of`); this form serves the segment tests.
     """
     rel = np.ascontiguousarray(theta - theta[0])
     span = float(rel[-1])
@@ -385,6 +387,222 @@ class _Tracked:
         return span * (self.k * (u + 0.5) + self.g * u**2 + self.h * u**3)
 
 
+@numba.njit(cache=True)
+def _segments_of(  # noqa: PLR0917 - a numba kernel's flat signature
+    signal: FloatArray,
+    rel: FloatArray,
+    weight: FloatArray,
+    lo: npt.NDArray[np.int64],
+    hi: npt.NDArray[np.int64],
+    starts: FloatArray,
+    orders: npt.NDArray[np.int64],
+    length: float,
+) -> ComplexArray:
+    """The segment coefficients of :func:`_segment_kernel`, shape ``(n_seg, n_ch * n_o)`` (numba).
+
+    Column ``c * n_o + i`` is channel c, order ``orders[i]`` (any order of the orders). The
+    same sums as :func:`_segment_kernel`, in loops that vectorize: exp(-i O theta) is
+    advanced for all samples at once, one order after the other (the same repeated products),
+    and each wanted order is summed over each segment's samples.
+    """
+    n_ch = signal.shape[0]
+    n_seg = lo.size
+    n_o = orders.size
+    first = lo[0]
+    last = hi[n_seg - 1]
+    n = last - first
+    max_o = 0
+    for o in orders:
+        max_o = max(max_o, o)
+    base_re = np.empty(n)
+    base_im = np.empty(n)
+    for j in range(n):
+        base_re[j] = math.cos(rel[first + j])
+        base_im[j] = -math.sin(rel[first + j])
+    xw = np.empty((n_ch, n))
+    for c in range(n_ch):
+        for j in range(n):
+            xw[c, j] = signal[c, first + j] * weight[first + j]
+    # Hann taper of each segment over its samples, and the segments' norms
+    taper = np.zeros((n_seg, n))
+    norm = np.zeros(n_seg)
+    for s in range(n_seg):
+        acc = 0.0
+        for j in range(lo[s], hi[s]):
+            t = math.sin(math.pi * ((rel[j] - starts[s]) / length)) ** 2
+            taper[s, j - first] = t
+            acc += t * weight[j]
+        norm[s] = acc
+    cur_re = np.ones(n)
+    cur_im = np.zeros(n)
+    out = np.zeros((n_seg, n_ch * n_o), dtype=np.complex128)
+    for o in range(1, max_o + 1):
+        for j in range(n):
+            re = cur_re[j] * base_re[j] - cur_im[j] * base_im[j]
+            cur_im[j] = cur_re[j] * base_im[j] + cur_im[j] * base_re[j]
+            cur_re[j] = re
+        for i in range(n_o):
+            if orders[i] != o:
+                continue
+            for s in range(n_seg):
+                scale = 0.5 * norm[s] if norm[s] > 0.0 else 1.0
+                for c in range(n_ch):
+                    sr = 0.0
+                    si = 0.0
+                    for j in range(lo[s] - first, hi[s] - first):
+                        tx = taper[s, j] * xw[c, j]
+                        sr += tx * cur_re[j]
+                        si += tx * cur_im[j]
+                    out[s, c * n_o + i] = complex(sr / scale, si / scale)
+    return out
+
+
+@numba.njit(cache=True)
+def _track_kernel(  # noqa: PLR0917 - one numba kernel, flat
+    signal: FloatArray,
+    u_grid: FloatArray,
+    span: float,
+    k: float,
+    orders: npt.NDArray[np.int64],
+    first_weights: FloatArray,
+    segment_turns: float,
+) -> tuple[FloatArray, FloatArray, float, FloatArray]:
+    """All passes of the phase tracking of :func:`_track` in one kernel (numba).
+
+    Per pass: the angle theta(u) on the grid, the Hann segments of ``segment_turns`` turns
+    half a segment apart (as :func:`_segment_kernel`, without its per-sample buffer: a sample
+    is added to the one or two segments that hold it, in the same order of operations), the
+    coherence of every (channel, order) series, the unwrapped phases (``numpy.unwrap``'s
+    rule) and the weighted least-squares fit of O (e1 u + e2 u^2 + e3 u^3) with one intercept
+    per series (LAPACK ``lstsq`` and ``pinv``, as the numpy version). The plain numpy version is
+    the reference of test/test_monitoring_track_kernel.py.
+
+    Returns:
+        ``(k g h, covariance (3, 3) of their steps, lock_db, order_snr_db)``.
+    """
+    n_ch, n = signal.shape
+    n_o = orders.size
+    n_col = n_ch * n_o
+    coef_shape = np.array([k, 0.0, 0.0])
+    cov = np.full((3, 3), np.inf)
+    lock_db = -np.inf
+    order_snr_db = np.full(n_o, -np.inf)
+    length = _TWO_PI * segment_turns
+    hop = 0.5 * length
+    max_o = 0
+    for o in orders:
+        max_o = max(max_o, o)
+    rel = np.empty(n)
+    weight = np.empty(n)
+    for n_pass in range(_PASSES):
+        for j in range(n):
+            uu = u_grid[j]
+            rel[j] = span * (
+                coef_shape[0] * (uu + 0.5) + coef_shape[1] * uu**2 + coef_shape[2] * uu**3
+            )
+        first_theta = rel[0]
+        for j in range(n):
+            rel[j] -= first_theta
+        span_theta = rel[n - 1]
+        n_seg = math.floor((span_theta - length) / hop) + 1
+        if n_seg < 6:
+            break
+        # np.gradient
+        weight[0] = rel[1] - rel[0]
+        weight[n - 1] = rel[n - 1] - rel[n - 2]
+        for j in range(1, n - 1):
+            weight[j] = (rel[j + 1] - rel[j - 1]) / 2.0
+        starts = hop * np.arange(n_seg).astype(np.float64)
+        lo = np.searchsorted(rel, starts)
+        hi = np.searchsorted(rel, starts + length)
+        coef = _segments_of(signal, rel, weight, lo, hi, starts, orders, length)
+        u = (starts + hop) / span_theta - 0.5
+        # coherence of every (channel, order) series
+        mean = np.zeros(n_col, dtype=np.complex128)
+        for s in range(n_seg):
+            for col in range(n_col):
+                mean[col] += coef[s, col]
+        mean /= n_seg
+        var = np.zeros(n_col)
+        for s in range(n_seg):
+            for col in range(n_col):
+                var[col] += abs(coef[s, col] - mean[col]) ** 2
+        var /= n_seg - 1
+        snr = np.empty(n_col)
+        rev_snr = np.empty(n_col)
+        for col in range(n_col):
+            m2 = abs(mean[col]) ** 2
+            snr[col] = m2 / max(1.5 * var[col] / n_seg, 1e-300)
+            rev_snr[col] = m2 / max(var[col], 1e-300)
+        lock_db = 10.0 * math.log10(max(snr.max(), 1e-30))
+        for i in range(n_o):
+            best = -np.inf
+            for c in range(n_ch):
+                best = max(best, 10.0 * math.log10(max(snr[c * n_o + i], 1e-30)))
+            order_snr_db[i] = best
+        use = np.empty(n_col, dtype=np.bool_)
+        w_all = np.empty(n_col)
+        for col in range(n_col):
+            if n_pass == 0:
+                w_all[col] = first_weights[col % n_o]
+                use[col] = True
+            else:
+                w_all[col] = 2.0 * rev_snr[col]
+                use[col] = rev_snr[col] >= _MIN_REVOLUTION_SNR
+        cols = np.nonzero(use)[0]
+        n_use = cols.size
+        if n_use == 0:
+            break
+        # unwrapped phases against the mean, each series less its own mean (the intercept)
+        ph = np.empty((n_seg, n_use))
+        for jj in range(n_use):
+            col = cols[jj]
+            z = mean[col].conjugate()
+            prev = 0.0
+            correction = 0.0
+            for s in range(n_seg):
+                zc = coef[s, col] * z
+                value = math.atan2(zc.imag, zc.real)
+                if s > 0:
+                    dd = value - prev
+                    ddmod = (dd + math.pi) % _TWO_PI - math.pi
+                    if ddmod == -math.pi and dd > 0.0:
+                        ddmod = math.pi
+                    if abs(dd) >= math.pi:
+                        correction += ddmod - dd
+                prev = value
+                ph[s, jj] = value + correction
+            ph[:, jj] -= np.mean(ph[:, jj])
+        n_rows = n_seg * n_use
+        design = np.empty((n_rows, 3))
+        rhs = np.empty(n_rows)
+        u_mean = np.array([np.mean(u), np.mean(u**2), np.mean(u**3)])
+        for s in range(n_seg):
+            for jj in range(n_use):
+                col = cols[jj]
+                o = float(orders[col % n_o])
+                sw = math.sqrt(w_all[col])
+                row = s * n_use + jj
+                design[row, 0] = o * (u[s] - u_mean[0]) * sw
+                design[row, 1] = o * (u[s] ** 2 - u_mean[1]) * sw
+                design[row, 2] = o * (u[s] ** 3 - u_mean[2]) * sw
+                rhs[row] = ph[s, jj] * sw
+        sol = np.linalg.lstsq(design, rhs, rcond=np.finfo(np.float64).eps * max(n_rows, 3))[0]
+        resid = rhs - design @ sol
+        dof = max(1, n_rows - 3 - n_use)
+        chi2 = (resid @ resid) / dof
+        cov = np.linalg.pinv(design.T @ design) * max(chi2, 1.0) / span**2
+        step = sol / span
+        coef_shape = coef_shape + step
+        converged = n_pass > 0
+        for p in range(3):
+            if not abs(step[p]) < 0.3 * math.sqrt(max(cov[p, p], 0.0)):
+                converged = False
+        if converged:
+            break
+    return coef_shape, cov, lock_db, order_snr_db
+
+
 def _track(  # noqa: PLR0917 - private, positional like the kernels
     spec: _PriorSpectrum,
     phi_grid: FloatArray,
@@ -393,7 +611,7 @@ def _track(  # noqa: PLR0917 - private, positional like the kernels
     first_weights: FloatArray,
     segment_turns: float = 2.0,
 ) -> _Tracked:
-    """Phase tracking passes (module docstring, step 5).
+    """Phase tracking passes (module docstring, step 5; kernel :func:`_track_kernel`).
 
     The angle model is theta(u) = span (k (u + 1/2) + g u^2 + h u^3) with u = phi_p / span -
     1/2: the linear term is the rate, the quadratic one a rate change over the window, the
@@ -401,78 +619,39 @@ def _track(  # noqa: PLR0917 - private, positional like the kernels
     noise: without the cubic term a braking window's mean rate was off by up to 1e-3). The
     reported mean rate is the total angle over the span, k + h / 4.
 
-    The first pass weights the orders by ``first_weights`` (their whitened level at the comb's
-    peak: k may still be off by a bin there, which drifts a high order's phase by a radian or
-    two over the window and hides its coherence); later passes by each order's per-turn
-    coherence.
+    Each pass cuts the window into Hann segments of ``segment_turns`` turns of the current
+    theta (as :func:`_revolution_coefficients`), takes every (channel, order) series'
+    coefficients, unwraps their phases and fits them (weighted least squares, one intercept
+    per series: the two wheels of an axle need not be in phase) by O (e1 u + e2 u^2 + e3 u^3).
+    Segments half a segment apart share half their samples: the variance of the mean is about
+    1.5x that of independent segments (Hann, 50 % overlap). The first pass weights the orders
+    by ``first_weights`` (their whitened level at the comb's peak: k may still be off by a bin
+    there, which drifts a high order's phase by a radian or two over the window and hides its
+    coherence); later passes by each series' per-segment phase SNR (|mean|^2 / var; phase
+    variance ~ 1 / (2 SNR)), leaving out those under _MIN_REVOLUTION_SNR. Converged: the last
+    step is within a third of a sigma (the next pass would only re-read the same phases).
 
     Returns:
         :class:`_Tracked` (``mean_rate_std`` inf when no pass could fit).
     """
     span = float(phi_grid[-1] - phi_grid[0])
     u_grid = (phi_grid - phi_grid[0]) / span - 0.5
-    coef_shape = np.array([k, 0.0, 0.0])  # k, g, h
-    cov = np.full((3, 3), np.inf)
-    lock_db = -math.inf
-    order_snr_db = np.full(orders.size, -np.inf)
-    for n_pass in range(_PASSES):
-        theta = span * (
-            coef_shape[0] * (u_grid + 0.5) + coef_shape[1] * u_grid**2 + coef_shape[2] * u_grid**3
-        )
-        coef, u = _revolution_coefficients(
-            spec.angle_signal, theta, orders, segment_turns=segment_turns
-        )
-        # every (channel, order) pair is its own phase series with its own intercept: the two
-        # wheels of an axle need not be in phase (nor add)
-        n_ch = coef.shape[0]
-        c = np.moveaxis(coef, 0, 1).reshape(coef.shape[1], n_ch * orders.size)
-        o_all = np.tile(orders, n_ch)
-        q = c.shape[0]
-        if q < 6:
-            break
-        # segments half a segment apart share half their samples: the variance of the mean is
-        # about 1.5x that of independent segments (Hann, 50 % overlap)
-        mean = c.mean(axis=0)
-        var = np.sum(np.abs(c - mean) ** 2, axis=0) / (q - 1)
-        snr = np.abs(mean) ** 2 / np.maximum(1.5 * var / q, 1e-300)
-        lock_db = float(10.0 * np.log10(max(float(snr.max()), 1e-30)))
-        order_snr_db = 10.0 * np.log10(np.maximum(snr, 1e-30)).reshape(n_ch, orders.size).max(0)
-        # per-segment phase SNR of each order: |mean|^2 / var; phase variance ~ 1 / (2 SNR)
-        rev_snr = np.abs(mean) ** 2 / np.maximum(var, 1e-300)
-        if n_pass == 0:
-            w_all = np.tile(np.asarray(first_weights, dtype=np.float64), n_ch)
-            use = np.ones(w_all.size, dtype=np.bool_)
-        else:
-            w_all = 2.0 * rev_snr  # 1 / phase variance
-            use = rev_snr >= _MIN_REVOLUTION_SNR
-        if not use.any():
-            break
-        ph = np.unwrap(np.angle(c[:, use] * np.conj(mean[use])), axis=0)  # (q, n_use)
-        o = o_all[use]
-        w = w_all[use]
-        # ph[q, j] = a_j + o_j (e1 u_q + e2 u_q^2 + e3 u_q^3): the per-order intercept removed
-        cols = [o[None, :] * (u[:, None] ** p - np.mean(u**p)) for p in (1, 2, 3)]
-        y = ph - ph.mean(axis=0)
-        sw = np.sqrt(np.broadcast_to(w, y.shape)).ravel()
-        design = np.stack([col.ravel() for col in cols], axis=1) * sw[:, None]
-        rhs = y.ravel() * sw
-        sol, *_ = np.linalg.lstsq(design, rhs, rcond=None)
-        resid = rhs - design @ sol
-        dof = max(1, rhs.size - 3 - o.size)
-        chi2 = float(resid @ resid) / dof
-        cov = np.linalg.pinv(design.T @ design) * max(chi2, 1.0) / span**2
-        step = np.asarray(sol, dtype=np.float64) / span
-        coef_shape = coef_shape + step
-        std = np.sqrt(np.maximum(np.diag(cov), 0.0))
-        # converged: the last step is well inside the uncertainty (a third of a sigma; the
-        # next pass would only re-read the same phases)
-        if n_pass > 0 and np.all(np.abs(step) < 0.3 * std):
-            break
+    coef_shape, cov, lock_db, order_snr_db = _track_kernel(
+        np.ascontiguousarray(spec.angle_signal, dtype=np.float64),
+        np.ascontiguousarray(u_grid, dtype=np.float64),
+        span,
+        float(k),
+        np.ascontiguousarray(np.rint(np.asarray(orders, dtype=np.float64)).astype(np.int64)),
+        np.ascontiguousarray(first_weights, dtype=np.float64),
+        float(segment_turns),
+    )
     k_, g_, h_ = (float(x) for x in coef_shape)
     # the mean rate k + h / 4 and its variance through the covariance
     j = np.array([1.0, 0.0, 0.25])
     var_mean = float(j @ cov @ j) if np.all(np.isfinite(cov)) else math.inf
-    return _Tracked(k_, g_, h_, k_ + h_ / 4.0, math.sqrt(max(var_mean, 0.0)), lock_db, order_snr_db)
+    return _Tracked(
+        k_, g_, h_, k_ + h_ / 4.0, math.sqrt(max(var_mean, 0.0)), float(lock_db), order_snr_db
+    )
 
 
 def _notch(nu: FloatArray, lines: tuple[float, ...]) -> npt.NDArray[np.bool_]:
