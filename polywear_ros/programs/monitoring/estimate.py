@@ -38,6 +38,7 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 import numpy.typing as npt
 from scipy import signal as sps
@@ -215,6 +216,100 @@ def _antialias_sos(wn: float) -> FloatArray:
     return np.asarray(sps.butter(_ANTIALIAS_FILTER_ORDER, wn, output="sos"), dtype=np.float64)
 
 
+@functools.lru_cache(maxsize=64)
+def _antialias_zi(wn: float) -> FloatArray:
+    """The step-response initial state of :func:`_antialias_sos` (``scipy.signal.sosfilt_zi``)."""
+    return np.asarray(sps.sosfilt_zi(_antialias_sos(wn)), dtype=np.float64)
+
+
+_FILTER_CHUNK = 256  # samples of all channels filtered at a time (a buffer that stays in cache)
+
+
+@numba.njit(cache=True)
+def _sosfiltfilt_kernel(sos: FloatArray, zi: FloatArray, x: FloatArray, edge: int) -> FloatArray:
+    """``scipy.signal.sosfiltfilt(sos, x, axis=-1)`` of every row of ``x`` (numba).
+
+    The same steps and the same arithmetic as scipy's (1.17): an odd extension of ``edge``
+    samples at both ends, the sections run forward from ``zi`` times the first extended sample
+    (direct form II transposed, as scipy's ``_sosfilt``), then backward from ``zi`` times the
+    last output, the extension cut off. The channels are filtered side by side, a chunk of
+    samples at a time copied to a small [sample, channel] buffer (the innermost loop runs over
+    the channels and vectorizes; no array of the whole extended signal is made), the reason it
+    is 3-4x faster than scipy's row-by-row loop on a vehicle's 26 channels.
+    test/test_monitoring_antialias.py compares it with scipy.
+    """
+    n_ch, n = x.shape
+    n_sec = sos.shape[0]
+    n_ext = n + 2 * edge
+    out = np.empty((n_ch, n))
+    left = np.empty((edge, n_ch))  # the extensions, later their filtered values
+    right = np.empty((edge, n_ch))
+    for c in range(n_ch):
+        for j in range(edge):
+            left[j, c] = 2.0 * x[c, 0] - x[c, edge - j]
+            right[j, c] = 2.0 * x[c, n - 1] - x[c, n - 2 - j]
+    buf = np.empty((_FILTER_CHUNK, n_ch))
+    z0 = np.empty((n_sec, n_ch))
+    z1 = np.empty((n_sec, n_ch))
+    cur = np.empty(n_ch)
+    for direction in range(2):
+        for c in range(n_ch):
+            start = left[0, c] if direction == 0 else right[edge - 1, c]
+            for s in range(n_sec):
+                z0[s, c] = zi[s, 0] * start
+                z1[s, c] = zi[s, 1] * start
+        source = x if direction == 0 else out
+        for first in range(0, n_ext, _FILTER_CHUNK):
+            m = min(_FILTER_CHUNK, n_ext - first)
+            for c in range(n_ch):
+                for t in range(m):
+                    j = first + t if direction == 0 else n_ext - 1 - first - t
+                    if j < edge:
+                        buf[t, c] = left[j, c]
+                    elif j < edge + n:
+                        buf[t, c] = source[c, j - edge]
+                    else:
+                        buf[t, c] = right[j - edge - n, c]
+            for t in range(m):
+                for c in range(n_ch):
+                    cur[c] = buf[t, c]
+                for s in range(n_sec):
+                    b0, b1, b2, a1, a2 = sos[s, 0], sos[s, 1], sos[s, 2], sos[s, 4], sos[s, 5]
+                    for c in range(n_ch):
+                        xc = cur[c]
+                        xn = b0 * xc + z0[s, c]
+                        z0[s, c] = b1 * xc - a1 * xn + z1[s, c]
+                        z1[s, c] = b2 * xc - a2 * xn
+                        cur[c] = xn
+                for c in range(n_ch):
+                    buf[t, c] = cur[c]
+            for c in range(n_ch):
+                for t in range(m):
+                    j = first + t if direction == 0 else n_ext - 1 - first - t
+                    if j < edge:
+                        left[j, c] = buf[t, c]
+                    elif j < edge + n:
+                        out[c, j - edge] = buf[t, c]
+                    else:
+                        right[j - edge - n, c] = buf[t, c]
+    return out
+
+
+def _antialias_filter(x: FloatArray, wn: float) -> FloatArray:
+    """Zero-phase anti-alias low-pass of ``x`` along its last axis (``sosfiltfilt``'s result).
+
+    Through :func:`_sosfiltfilt_kernel`; a signal no longer than scipy's default pad (3 x the
+    filter's taps) goes to ``scipy.signal.sosfiltfilt`` itself (its error message).
+    """
+    sos = _antialias_sos(wn)
+    taps = 2 * sos.shape[0] + 1 - min(int(np.sum(sos[:, 2] == 0)), int(np.sum(sos[:, 5] == 0)))
+    edge = 3 * taps
+    if x.shape[-1] <= edge:
+        return np.asarray(sps.sosfiltfilt(sos, x, axis=-1), dtype=np.float64)
+    rows = np.ascontiguousarray(x.reshape(-1, x.shape[-1]), dtype=np.float64)
+    return _sosfiltfilt_kernel(sos, _antialias_zi(wn), rows, edge).reshape(x.shape)
+
+
 def angle_domain_resample(
     signal: npt.ArrayLike,
     rolling_angle_rad: npt.ArrayLike,
@@ -275,7 +370,7 @@ def angle_domain_resample(
         )
     wn = _ANTIALIAS_FRACTION * (m / 2) * float(dphi.min()) / math.pi
     if antialias and wn < 1.0:
-        x = sps.sosfiltfilt(_antialias_sos(float(f"{wn:.5g}")), x, axis=-1)
+        x = _antialias_filter(x, float(f"{wn:.5g}"))
     grid = _TWO_PI * (q0 + (np.arange(n_rev * m, dtype=np.float64) + 0.5) / m)
     idx = np.clip(np.searchsorted(phi, grid, side="right") - 1, 0, phi.size - 2)
     w = (grid - phi[idx]) / dphi[idx]
