@@ -64,6 +64,7 @@ from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 import numpy.typing as npt
 import scipy.signal as sps
@@ -435,6 +436,85 @@ def _peak_xcorr(a: FloatArray, b: FloatArray, max_lag: int) -> float:
     return float(r[int(np.argmax(np.abs(r)))] / den)
 
 
+@numba.njit(cache=True)
+def _block_statistics(
+    x: FloatArray, clip_tolerance: float, min_run: int, range_level: float
+) -> tuple[
+    FloatArray,
+    FloatArray,
+    npt.NDArray[np.int64],
+    npt.NDArray[np.int64],
+    npt.NDArray[np.int64],
+    FloatArray,
+    npt.NDArray[np.int64],
+    FloatArray,
+    FloatArray,
+]:
+    """The block-local statistics of every row (numba; the numpy forms in the comments).
+
+    Returns:
+        ``(hi, lo, n_hi, n_lo, run_len, run_val, in_range, mad, dev_max)``: the row's maximum and
+        minimum; the samples within ``clip_tolerance`` x its peak magnitude of them; the
+        longest run of identical consecutive samples and its value as :func:`_longest_runs`
+        (1 and the first sample for a row with fewer than ``min_run - 1`` equal neighbours);
+        the samples at or above ``range_level`` in magnitude (0 when ``range_level`` <= 0);
+        the median and the maximum of the second difference's magnitude (NaN under 3
+        samples).
+    """
+    n_rows, n = x.shape
+    hi = np.empty(n_rows)
+    lo = np.empty(n_rows)
+    n_hi = np.zeros(n_rows, dtype=np.int64)
+    n_lo = np.zeros(n_rows, dtype=np.int64)
+    run_len = np.ones(n_rows, dtype=np.int64)
+    run_val = np.empty(n_rows)
+    in_range = np.zeros(n_rows, dtype=np.int64)
+    mad = np.full(n_rows, np.nan)
+    dev_max = np.full(n_rows, np.nan)
+    dev = np.empty(max(n - 2, 0))
+    for i in range(n_rows):
+        row = x[i]
+        top = row[0]
+        bottom = row[0]
+        for j in range(1, n):
+            top = max(top, row[j])
+            bottom = min(bottom, row[j])
+        hi[i] = top
+        lo[i] = bottom
+        tol = clip_tolerance * max(abs(top), abs(bottom))
+        for j in range(n):
+            if row[j] >= top - tol:  # x >= (hi - tol)
+                n_hi[i] += 1
+            if row[j] <= bottom + tol:  # x <= (lo + tol)
+                n_lo[i] += 1
+            if range_level > 0.0 and abs(row[j]) >= range_level:
+                in_range[i] += 1
+        # runs of equal neighbours (np.diff(x) == 0), the first longest one
+        equal = 0
+        best = 0
+        best_start = 0
+        length = 0
+        for j in range(n - 1):
+            if row[j + 1] - row[j] == 0.0:
+                equal += 1
+                length += 1
+                if length > best:
+                    best = length
+                    best_start = j + 1 - length
+            else:
+                length = 0
+        run_val[i] = row[0]
+        if n >= 2 and equal >= min_run - 1 and best > 0:
+            run_len[i] = best + 1
+            run_val[i] = row[best_start]
+        if n >= 3:
+            for j in range(n - 2):
+                dev[j] = abs(row[j] - 2.0 * row[j + 1] + row[j + 2])  # |x[:-2] - 2 x[1:-1] + x[2:]|
+            mad[i] = np.median(dev)
+            dev_max[i] = dev.max()
+    return hi, lo, n_hi, n_lo, run_len, run_val, in_range, mad, dev_max
+
+
 class SensorFaultDetector:
     """Per-block sensor-fault tests of the monitored channels (module docstring).
 
@@ -449,6 +529,13 @@ class SensorFaultDetector:
         self._block = 0
         self._rate = math.nan
         self._window: FloatArray = np.zeros(0)
+        self._band_key: tuple[int, float] | None = None
+        self._band_masks: tuple[
+            npt.NDArray[np.bool_], npt.NDArray[np.bool_], npt.NDArray[np.bool_]
+        ] = (np.zeros(0, dtype=bool),) * 3
+        self._layouts: dict[
+            tuple[tuple[str, ...], tuple[str, ...]], list[tuple[int, int, str]]
+        ] = {}
 
     def health(self, channel: str) -> ChannelHealth:
         """The state of a channel (created on first use).
@@ -493,6 +580,8 @@ class SensorFaultDetector:
             raise InputError(
                 "data", f"array of shape {x.shape}", f"shape ({len(channels)}, n), one per name"
             )
+        if x.shape[1] < 1:
+            raise InputError("data", "0 samples per row", "at least 1 sample per row")
         if not np.isfinite(x).all():
             raise InputError("data", "non-finite samples", "finite samples (m/s^2)")
         fs = float(sample_rate_hz)
@@ -510,38 +599,39 @@ class SensorFaultDetector:
         names = [str(c) for c in channels]
         reports: list[FaultReport] = []
         usable = np.ones(n_rows, dtype=bool)
-        stats: list[dict[str, float]] = [{} for _ in range(n_rows)]
+        # the statistics, per row (NaN / 0: not computed)
+        st_spike = np.full(n_rows, math.nan)
+        st_dead = np.full(n_rows, math.nan)
+        st_peer = np.full(n_rows, math.nan)
+        st_gain = [math.nan] * n_rows
+        st_cos = [math.nan] * n_rows
 
         def report(i: int, kind: str, detail: str, action: str) -> None:
             reports.append(FaultReport(names[i], kind, detail, action, _LEVEL[kind]))
 
         # -- block-local tests: frozen, dropout, clipping, spikes ------------------------------
-        hi, lo = x.max(axis=1), x.min(axis=1)
-        peak = np.maximum(np.abs(hi), np.abs(lo))
-        tol = th.clip_tolerance * peak
-        n_hi = np.sum(x >= (hi - tol)[:, None], axis=1)
-        n_lo = np.sum(x <= (lo + tol)[:, None], axis=1)
-        at_extreme = np.maximum(n_hi, n_lo)
-        run_len, run_val = _longest_runs(x, th.dropout_min_run)
-        in_range = (
-            np.sum(np.abs(x) >= th.range_fraction * th.sensor_range_mps2, axis=1)
-            if th.sensor_range_mps2 > 0.0
-            else np.zeros(n_rows, dtype=np.int64)
+        # every statistic for all rows at once; only the rows with a finding are visited
+        hi, lo, n_hi, n_lo, run_len, run_val, in_range, mad, dev_max = _block_statistics(
+            x,
+            th.clip_tolerance,
+            th.dropout_min_run,
+            th.range_fraction * th.sensor_range_mps2 if th.sensor_range_mps2 > 0.0 else 0.0,
         )
+        tol = th.clip_tolerance * np.maximum(np.abs(hi), np.abs(lo))
+        at_extreme = np.maximum(n_hi, n_lo)
+        constant = hi == lo
+        run_at_extreme = (np.abs(run_val - hi) <= tol) | (np.abs(run_val - lo) <= tol)
+        long_run = run_len >= th.dropout_min_run
+        flat_top = (at_extreme >= th.clip_min_samples) | (long_run & run_at_extreme)
         left = f"{ACTION_LEFT_OUT}: the block is not the vibration; the window restarts"
-        for i in range(n_rows):
-            stats[i]["at_extreme"] = float(at_extreme[i])
-            stats[i]["longest_run"] = float(run_len[i])
-            if hi[i] == lo[i]:
-                usable[i] = False
+        for i in np.flatnonzero(constant | (in_range > 0) | flat_top | long_run).tolist():
+            usable[i] = False
+            if constant[i]:
                 if hi[i] == 0.0:
                     report(i, "dropout", f"all {n} samples are 0 m/s^2", left)
                 else:
                     report(i, "frozen", f"all {n} samples are {hi[i]:.6g} m/s^2", left)
-                continue
-            run_at_extreme = abs(run_val[i] - hi[i]) <= tol[i] or abs(run_val[i] - lo[i]) <= tol[i]
-            if in_range[i] > 0:
-                usable[i] = False
+            elif in_range[i] > 0:
                 report(
                     i,
                     "clipping",
@@ -549,10 +639,7 @@ class SensorFaultDetector:
                     f"{th.sensor_range_mps2:g} m/s^2",
                     left,
                 )
-            elif at_extreme[i] >= th.clip_min_samples or (
-                run_len[i] >= th.dropout_min_run and run_at_extreme
-            ):
-                usable[i] = False
+            elif flat_top[i]:
                 side = "maximum" if n_hi[i] >= n_lo[i] else "minimum"
                 value = hi[i] if n_hi[i] >= n_lo[i] else lo[i]
                 report(
@@ -562,8 +649,7 @@ class SensorFaultDetector:
                     f"(flat top)",
                     left,
                 )
-            elif run_len[i] >= th.dropout_min_run:
-                usable[i] = False
+            else:
                 report(
                     i,
                     "dropout",
@@ -574,15 +660,12 @@ class SensorFaultDetector:
         if n >= 3:
             # the second difference of the vibration has a median of ~0 (a high-pass): its
             # median absolute value is the MAD (one median per row instead of two)
-            d2 = x[:, :-2] - 2.0 * x[:, 1:-1] + x[:, 2:]
-            dev = np.abs(d2)
-            scale = _MAD_TO_SIGMA * np.median(dev, axis=1)
+            scale = _MAD_TO_SIGMA * mad
             with np.errstate(divide="ignore", invalid="ignore"):
-                worst = np.where(scale > 0.0, dev.max(axis=1) / scale, math.nan)
-            for i in np.flatnonzero(usable & (scale > 0.0)).tolist():
-                stats[i]["spike_sigma"] = float(worst[i])
+                worst = np.where(scale > 0.0, dev_max / scale, math.nan)
+            st_spike = np.where(usable & (scale > 0.0), worst, math.nan)
             for i in np.flatnonzero(usable & (worst > th.spike_mad)).tolist():
-                sigma = dev[i] / scale[i]
+                sigma = np.abs(x[i, :-2] - 2.0 * x[i, 1:-1] + x[i, 2:]) / scale[i]
                 bad = np.zeros(n, dtype=bool)
                 bad[1:-1] = sigma > th.spike_mad
                 if not bad.any():
@@ -616,92 +699,102 @@ class SensorFaultDetector:
                         f"than {th.spike_max_width} samples (a repair would invent data)",
                     )
         # -- spectral tests against the peers: dead, gain ---------------------------------------
-        freqs = np.fft.rfftfreq(n, 1.0 / fs)
-        sel = (freqs >= th.band_hz[0]) & (freqs <= th.band_hz[1])
-        psel = (freqs >= th.polarity_band_hz[0]) & (freqs <= th.polarity_band_hz[1])
-        if self._window.size != n:
-            self._window = np.hanning(n)
+        sel, psel, dsel = self._bands(n, fs)
         spectra = np.fft.rfft((x - x.mean(axis=1, keepdims=True)) * self._window, axis=1)
         power = np.abs(spectra) ** 2
-        dsel = (freqs >= th.dead_band_hz[0]) & (freqs <= th.dead_band_hz[1])
         ok = np.flatnonzero(usable)
         dead = _peer_ratio(power[:, dsel], ok, th.min_peers)
-        for i in ok.tolist():
-            stats[i]["dead_ratio"] = float(dead[i])
-            if math.isfinite(dead[i]) and dead[i] < th.dead_ratio:
-                usable[i] = False
-                report(
-                    i,
-                    "dead",
-                    f"spectral amplitude {dead[i]:.3g} of the other axle boxes' median at "
-                    f"{th.dead_band_hz[0]:g}-{th.dead_band_hz[1]:g} Hz (threshold "
-                    f"{th.dead_ratio:g}): noise without vibration",
-                    f"{ACTION_LEFT_OUT}: no vibration to estimate from",
-                )
+        st_dead[ok] = dead[ok]
+        for i in np.flatnonzero(usable & (dead < th.dead_ratio)).tolist():
+            usable[i] = False
+            report(
+                i,
+                "dead",
+                f"spectral amplitude {dead[i]:.3g} of the other axle boxes' median at "
+                f"{th.dead_band_hz[0]:g}-{th.dead_band_hz[1]:g} Hz (threshold "
+                f"{th.dead_ratio:g}): noise without vibration",
+                f"{ACTION_LEFT_OUT}: no vibration to estimate from",
+            )
         ratio = _peer_ratio(power[:, sel], np.flatnonzero(usable), th.min_peers)
-        for i in np.flatnonzero(usable).tolist():
-            stats[i]["peer_ratio"] = float(ratio[i])
+        st_peer[usable] = ratio[usable]
         bound = math.log(th.gain_factor)
+        a = th.ewma_alpha
+        keep = th.polarity_history_s * fs
+        usable_list = usable.tolist()
+        ratio_list = ratio.tolist()
         for i in range(n_rows):
             h = self.health(names[i])
-            if usable[i] and math.isfinite(ratio[i]) and ratio[i] > 0.0:
-                lg = math.log(ratio[i])
-                a = th.ewma_alpha
+            r = ratio_list[i]
+            if usable_list[i] and math.isfinite(r) and r > 0.0:
+                lg = math.log(r)
                 h.log_gain = lg if h.blocks == 0 else (1.0 - a) * h.log_gain + a * lg
                 h.blocks += 1
                 if h.blocks >= th.warmup_blocks:
                     h.gain_flag = abs(h.log_gain) > bound
             if math.isfinite(h.log_gain):
-                stats[i]["gain_ewma"] = math.exp(h.log_gain)
-            if usable[i]:
+                st_gain[i] = math.exp(h.log_gain)
+            if usable_list[i]:
                 h.history.append((self._block, x[i].copy()))
                 h.history_samples += n
-            keep = th.polarity_history_s * fs
             while h.history and h.history_samples - h.history[0][1].size >= keep:
                 h.history_samples -= h.history.popleft()[1].size
         # -- polarity of the axles' pairs --------------------------------------------------------
-        # first every pair's averaged spectra, then one median over all pairs (a median per
-        # pair was most of this check's time on a 26-channel vehicle), then the decisions
-        row_of = {w: i for i, w in enumerate(str(w) for w in wheel_ids)}
-        pending: list[tuple[int, int, str, _PairState, bool]] = []
-        cos_rows: list[FloatArray] = []
-        for i, wid in enumerate(str(w) for w in wheel_ids):
-            parsed = parse_wheel_id(wid)
-            partner = axle_partner(wid)
-            if parsed is None or parsed[1] != "L" or partner not in row_of:
-                continue
-            j = row_of[str(partner)]
-            key = (names[i], names[j])
-            pair = self._pairs.setdefault(key, _PairState())
-            updated = bool(usable[i] and usable[j] and psel.sum() >= 1)
-            if updated:
-                xc = spectra[i, psel] * np.conj(spectra[j, psel])
-                pp = np.stack([power[i, psel], power[j, psel]])
-                a = th.polarity_alpha
-                if pair.cross is None or pair.power is None or pair.cross.shape != xc.shape:
-                    pair.cross, pair.power, pair.blocks = xc, pp, 0
+        # every pair's averaged spectra (the block's cross-spectra of all pairs at once), then
+        # one median over all pairs (a median per pair was most of this check's time on a
+        # 26-channel vehicle), then the decisions
+        wheels = [str(w) for w in wheel_ids]
+        layout = self._pair_layout(names, wheels)
+        pairs = [self._pairs.setdefault((names[i], names[j]), _PairState()) for i, j, _ in layout]
+        in_band = int(psel.sum())
+        is_updated = [
+            in_band >= 1 and bool(usable_list[i] and usable_list[j]) for i, j, _ in layout
+        ]
+        cos_all: list[float] = []
+        upd = [k for k, u in enumerate(is_updated) if u]
+        if upd:
+            band = np.flatnonzero(psel)
+            li = np.array([layout[k][0] for k in upd], dtype=np.int64)
+            ri = np.array([layout[k][1] for k in upd], dtype=np.int64)
+            xc = spectra[li][:, band] * np.conj(spectra[ri][:, band])  # (pairs, bins)
+            pp = np.stack([power[li][:, band], power[ri][:, band]], axis=1)  # (pairs, 2, bins)
+            a_p = th.polarity_alpha
+            going: list[int] = []  # rows of upd whose EWMA goes on
+            old_cross: list[npt.NDArray[np.complex128]] = []
+            old_power: list[FloatArray] = []
+            for r, k in enumerate(upd):
+                pc, pw = pairs[k].cross, pairs[k].power
+                if pc is None or pw is None or pc.shape != xc[r].shape:
+                    # a new pair, or the band changed: the EWMA restarts
+                    pairs[k].cross, pairs[k].power, pairs[k].blocks = xc[r], pp[r], 0
                 else:
-                    pair.cross = (1.0 - a) * pair.cross + a * xc
-                    pair.power = (1.0 - a) * pair.power + a * pp
-                pair.blocks += 1
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    cos_rows.append(pair.cross.real / np.sqrt(pair.power[0] * pair.power[1]))
-            pending.append((i, j, wid, pair, updated))
-        medians = iter(
-            np.median(np.stack(cos_rows), axis=1).tolist()
-            if cos_rows and len({r.size for r in cos_rows}) == 1
-            else [float(np.median(r)) for r in cos_rows]
-        )
+                    going.append(r)
+                    old_cross.append(pc)
+                    old_power.append(pw)
+            if going:
+                new_cross = (1.0 - a_p) * np.stack(old_cross) + a_p * xc[going]
+                new_power = (1.0 - a_p) * np.stack(old_power) + a_p * pp[going]
+                for q, r in enumerate(going):
+                    pairs[upd[r]].cross, pairs[upd[r]].power = new_cross[q], new_power[q]
+            # every updated pair holds its EWMA now
+            cross_now = np.stack([np.asarray(pairs[k].cross) for k in upd])
+            power_now = np.stack([np.asarray(pairs[k].power) for k in upd])
+            for k in upd:
+                pairs[k].blocks += 1
+            with np.errstate(divide="ignore", invalid="ignore"):
+                cos_rows = cross_now.real / np.sqrt(power_now[:, 0] * power_now[:, 1])
+            cos_all = np.median(cos_rows, axis=1).tolist()
+        medians = iter(cos_all)
+        pending = [(i, j, wid, pairs[k], is_updated[k]) for k, (i, j, wid) in enumerate(layout)]
         for i, j, wid, pair, updated in pending:
             if updated:
                 cos = float(next(medians))
-                stats[i]["pair_cos"] = stats[j]["pair_cos"] = cos
+                st_cos[i] = st_cos[j] = cos
                 if pair.blocks >= th.warmup_blocks and math.isfinite(cos):
                     if cos < th.polarity_cos and (not pair.flagged or all(pair.verdict)):
                         # (re)vote until one channel is found (the history fills meanwhile)
                         pair.flagged = True
                         pair.verdict, pair.detail = self._vote(
-                            names[i], names[j], wid, names, [str(w) for w in wheel_ids]
+                            names[i], names[j], wid, names, wheels
                         )
                         pair.detail = (
                             f"left/right median cosine {cos:.3g} at "
@@ -739,22 +832,58 @@ class SensorFaultDetector:
                 )
         return BlockHealth(
             x,
-            tuple(bool(u) for u in usable),
-            tuple(bool(t) for t in trusted),
+            tuple(usable.tolist()),
+            tuple(trusted.tolist()),
             tuple(reports),
             tuple(
-                ChannelStats(
-                    s.get("spike_sigma", math.nan),
-                    int(s.get("at_extreme", 0)),
-                    int(s.get("longest_run", 0)),
-                    s.get("dead_ratio", math.nan),
-                    s.get("peer_ratio", math.nan),
-                    s.get("gain_ewma", math.nan),
-                    s.get("pair_cos", math.nan),
+                ChannelStats(*row)
+                for row in zip(
+                    st_spike.tolist(),
+                    at_extreme.tolist(),
+                    run_len.tolist(),
+                    st_dead.tolist(),
+                    st_peer.tolist(),
+                    st_gain,
+                    st_cos,
+                    strict=True,
                 )
-                for s in stats
             ),
         )
+
+    def _bands(
+        self, n: int, fs: float
+    ) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
+        """The bins of the gain, polarity and dead bands for blocks of ``n`` samples (cached)."""
+        key = (n, fs)
+        if self._band_key != key:
+            th = self.thresholds
+            freqs = np.fft.rfftfreq(n, 1.0 / fs)
+            self._band_masks = (
+                (freqs >= th.band_hz[0]) & (freqs <= th.band_hz[1]),
+                (freqs >= th.polarity_band_hz[0]) & (freqs <= th.polarity_band_hz[1]),
+                (freqs >= th.dead_band_hz[0]) & (freqs <= th.dead_band_hz[1]),
+            )
+            self._window = np.hanning(n)
+            self._band_key = key
+        return self._band_masks
+
+    def _pair_layout(self, names: list[str], wheels: list[str]) -> list[tuple[int, int, str]]:
+        """``(row of the left box, row of the right box, left wheel id)`` of each axle (cached)."""
+        key = (tuple(names), tuple(wheels))
+        found = self._layouts.get(key)
+        if found is None:
+            row_of = {w: i for i, w in enumerate(wheels)}
+            found = []
+            for i, wid in enumerate(wheels):
+                parsed = parse_wheel_id(wid)
+                partner = axle_partner(wid)
+                if parsed is None or parsed[1] != "L" or partner not in row_of:
+                    continue
+                found.append((i, row_of[str(partner)], wid))
+            if len(self._layouts) > 64:
+                self._layouts.clear()
+            self._layouts[key] = found
+        return found
 
     def _contiguous(self, a: str, b: str) -> tuple[FloatArray, FloatArray] | None:
         """The latest common consecutive blocks of two channels' histories."""
