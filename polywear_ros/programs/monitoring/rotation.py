@@ -747,6 +747,19 @@ class RotationSearch:
         self._nu_max = self.max_order * (1.0 + self.tolerance)
         self.spectrum = _prior_spectrum(acc, phi, self._nu_max)
         self._grid = self.spectrum.grid_rad - self.spectrum.grid_rad[0]
+        self._mean_powers: dict[tuple[int, ...], FloatArray] = {}
+
+    def _mean_power(self, power: FloatArray, channels: npt.NDArray[np.int64]) -> FloatArray:
+        """The power averaged over ``channels``, (m/s^2)^2, once per channel set.
+
+        Every axle's search needs every other axle's (a vehicle of 13 axles: 13, not 169).
+        """
+        key = tuple(int(c) for c in channels)
+        found = self._mean_powers.get(key)
+        if found is None:
+            found = power[channels].mean(axis=0)
+            self._mean_powers[key] = found
+        return found
 
     def track_speed(
         self,
@@ -881,9 +894,9 @@ class RotationSearch:
         if other_axles and spec.power is not None:
             # the power itself (m/s^2)^2, not the whitened level: each channel is whitened
             # by its own background, which a polygon raises
-            own = spec.power[idx].mean(axis=0)
+            own = self._mean_power(spec.power, idx)
             elsewhere = np.max(
-                [spec.power[np.atleast_1d(np.asarray(o, dtype=np.int64))].mean(axis=0)
+                [self._mean_power(spec.power, np.atleast_1d(np.asarray(o, dtype=np.int64)))
                  for o in other_axles],
                 axis=0,
             )  # fmt: skip
