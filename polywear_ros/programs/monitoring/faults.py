@@ -363,27 +363,6 @@ def channel_status(channel: str, reports: Sequence[FaultReport]) -> tuple[int, s
     return level, message, values
 
 
-def _longest_runs(x: FloatArray, min_run: int) -> tuple[npt.NDArray[np.int64], FloatArray]:
-    """Longest run of identical consecutive samples per row, and the run's value.
-
-    Rows that cannot hold a run of ``min_run`` report 1 (or less than ``min_run``).
-    """
-    n_rows, n = x.shape
-    lengths = np.ones(n_rows, dtype=np.int64)
-    values = x[:, 0].copy() if n else np.zeros(n_rows)
-    if n < 2:
-        return lengths, values
-    same = np.diff(x, axis=1) == 0.0
-    # a row needs min_run - 1 equal neighbours somewhere to hold a run of min_run
-    for i in np.flatnonzero(same.sum(axis=1) >= min_run - 1).tolist():
-        edges = np.flatnonzero(np.diff(np.concatenate(([0], same[i].astype(np.int8), [0]))))
-        starts, stops = edges[::2], edges[1::2]
-        k = int(np.argmax(stops - starts))
-        lengths[i] = int(stops[k] - starts[k]) + 1
-        values[i] = x[i, starts[k]]
-    return lengths, values
-
-
 def _runs(mask: npt.NDArray[np.bool_]) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
     """Starts and stops (exclusive) of the True runs of a 1-D mask."""
     edges = np.flatnonzero(np.diff(np.concatenate(([0], mask.astype(np.int8), [0]))))
@@ -455,8 +434,8 @@ def _block_statistics(
     Returns:
         ``(hi, lo, n_hi, n_lo, run_len, run_val, in_range, mad, dev_max)``: the row's maximum and
         minimum; the samples within ``clip_tolerance`` x its peak magnitude of them; the
-        longest run of identical consecutive samples and its value as :func:`_longest_runs`
-        (1 and the first sample for a row with fewer than ``min_run - 1`` equal neighbours);
+        longest run of identical consecutive samples and its value (the first of the longest; 1
+        and the first sample for a row with fewer than ``min_run - 1`` equal neighbours);
         the samples at or above ``range_level`` in magnitude (0 when ``range_level`` <= 0);
         the median and the maximum of the second difference's magnitude (NaN under 3
         samples).
