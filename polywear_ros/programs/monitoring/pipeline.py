@@ -384,8 +384,41 @@ class MonitorPipeline:
                 splits.append((spec.channel, window.last_split_reason))
             if due_now:
                 due.append(window)
-        updates.extend(self._estimate_due(due, now))
+        updates.extend(self._estimate_due(self._realign(due), now))
         return BlockResult(tuple(updates), tuple(rejected), tuple(splits), ignored, faults, stale)
+
+    def _realign(self, due: list[WheelWindow]) -> list[WheelWindow]:
+        """The due windows, less those that just refilled out of step with the vehicle.
+
+        A window that restarted (a sensor fault left a block out, a gap) is full again a
+        window's length later and would then be due on its own schedule, a fraction of a hop
+        away from the other windows over the same blocks: each of those blocks would start a
+        rotation search and an estimate of the whole vehicle, two per hop. Such a window takes
+        the hop count of a window over the same blocks that went on, and is due with it (its
+        first estimate after the restart comes up to one hop later). A window with no such
+        peer, or whose peers are due in this block too, stays due.
+        """
+        refilled = [w for w in due if w.just_filled]
+        if not refilled:
+            return due
+        due_now = {id(w) for w in due}
+        layouts: dict[int, tuple[Any, ...]] = {}
+        keep: list[WheelWindow] = []
+        for w in due:
+            if not w.just_filled:
+                keep.append(w)
+                continue
+            lay = layouts.setdefault(id(w), w.layout())
+            peers = [
+                o
+                for o in self._windows.values()
+                if o is not w and o.full and not o.just_filled and o.layout() == lay
+            ]
+            if not peers or any(id(o) in due_now for o in peers):
+                keep.append(w)
+                continue
+            w.align_hop(peers[0])
+        return keep
 
     def _check_faults(
         self,

@@ -67,6 +67,8 @@ class WheelWindow:
         self._rate = math.nan
         self._next_t = math.nan
         self._new_revs = 0.0
+        self._was_full = False
+        self.just_filled = False
         self.odometer_m = 0.0
         self.splits = 0
         self.last_split_reason = ""
@@ -85,6 +87,24 @@ class WheelWindow:
         self._revs.clear()
         self._new_revs = 0.0
         self._next_t = math.nan
+        self._was_full = False
+        self.just_filled = False
+
+    @property
+    def full(self) -> bool:
+        """The window holds ``window_revolutions``."""
+        return sum(self._revs) >= self.window_revolutions
+
+    def align_hop(self, other: WheelWindow) -> None:
+        """Count the revolutions towards the next estimate from where ``other`` counts.
+
+        A window that restarted (a fault, a gap) refills on its own schedule; aligned to a
+        window that went on, it is due in the same block as that one from then on.
+
+        Args:
+            other: A window over the same blocks.
+        """
+        self._new_revs = other._new_revs
 
     def add(
         self,
@@ -129,6 +149,9 @@ class WheelWindow:
             self._segments.popleft()
             self._revs.popleft()
         full = sum(self._revs) >= self.window_revolutions
+        # full for the first time since the last restart (the pipeline may realign its hop)
+        self.just_filled = full and not self._was_full
+        self._was_full = full
         if full and self._new_revs >= self.hop_revolutions:
             self._new_revs = 0.0
             return True
