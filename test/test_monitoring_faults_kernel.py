@@ -1,10 +1,12 @@
-"""The block statistics kernel of the fault detection (faults._block_statistics, D27).
+"""The kernels of the fault detection (faults._block_statistics, _peer_ratio, D27).
 
-Independent reference: the numpy statistics the detector computed before the kernel (row
+Independent references: the numpy statistics the detector computed before the kernels (row
 maxima and minima, counts at the extremes, the longest run of identical samples from the runs
 of ``np.diff(x) == 0``, samples at the range, the median and maximum of the second
 difference's magnitude), on random rows with the features planted: flat tops, held values,
-a constant row, exact zeros, spikes, and rows of 1 and 2 samples.
+a constant row, exact zeros, spikes, and rows of 1 and 2 samples; and the numpy
+leave-one-out peer median (``argsort``/``take_along_axis``, ``np.median``) on random spectra
+with ties, zero bins (0 / 0) and a dead row, odd and even row and bin counts.
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from polywear_ros.programs.monitoring.faults import _block_statistics
+from polywear_ros.programs.monitoring.faults import _block_statistics, _peer_ratio
 
 
 def _reference(x: np.ndarray, tol_rel: float, min_run: int, level: float) -> tuple:
@@ -68,3 +70,44 @@ def test_kernel_matches_numpy(n: int, level: float) -> None:
         strict=True,
     ):
         np.testing.assert_array_equal(a, b, err_msg=name)
+
+
+def _reference_peer_ratio(power: np.ndarray, rows: np.ndarray, min_peers: int) -> np.ndarray:
+    out = np.full(power.shape[0], np.nan)
+    m = rows.size
+    if power.shape[1] < 3 or m < min_peers + 1:
+        return out
+    own = power[rows]
+    order = np.argsort(own, axis=0)
+    ranked = np.take_along_axis(own, order, axis=0)
+    rank = np.empty_like(order)
+    np.put_along_axis(rank, order, np.arange(m)[:, None], axis=0)
+    lo_j, hi_j = (m - 2) // 2, (m - 1) // 2
+    lo = np.where(lo_j < rank, lo_j, lo_j + 1)
+    hi = np.where(hi_j < rank, hi_j, hi_j + 1)
+    peers = 0.5 * (np.take_along_axis(ranked, lo, axis=0) + np.take_along_axis(ranked, hi, axis=0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = np.median(own / peers, axis=1)
+    out[rows] = np.where(np.isfinite(r), np.sqrt(np.abs(r)), np.nan)
+    return out
+
+
+@pytest.mark.parametrize(("n_rows", "n_bins"), [(26, 40), (25, 6), (8, 7), (4, 3), (3, 40)])
+def test_peer_ratio_matches_numpy(n_rows: int, n_bins: int) -> None:
+    rng = np.random.default_rng(n_rows * 100 + n_bins)
+    power = rng.lognormal(0.0, 1.0, (n_rows, n_bins))
+    power[1] = power[0]  # ties
+    if n_rows > 4:
+        power[:, 1] = 0.0  # 0 / 0 in one bin: NaN medians
+        power[2] *= 1e-4  # a dead row
+    rows = np.arange(n_rows) if n_rows < 8 else np.delete(np.arange(n_rows), [3, 5])
+    got = _peer_ratio(power, rows, 3)
+    ref = _reference_peer_ratio(power, rows, 3)
+    np.testing.assert_array_equal(got, ref)
+    if n_rows > 4:
+        assert np.isnan(got[rows]).all()  # every row has the 0 / 0 bin
+        power[:, 1] = 1.0
+        np.testing.assert_array_equal(
+            _peer_ratio(power, rows, 3), _reference_peer_ratio(power, rows, 3)
+        )
+        assert _peer_ratio(power, rows, 3)[2] < 0.05  # the dead row reads dead

@@ -377,6 +377,43 @@ def _bogie_mate(wheel: str, other: str, axles_per_bogie: int) -> bool:
     return (a[0] - 1) // axles_per_bogie == (b[0] - 1) // axles_per_bogie
 
 
+@numba.njit(cache=True, error_model="numpy")
+def _peer_ratio_kernel(own: FloatArray) -> FloatArray:
+    """Per row: the median over bins of its power over the median of the other rows' (numba).
+
+    Per bin one sort: leaving out the row of rank r, the remaining element j is the sorted
+    element j (j < r) or j + 1, and the peers' median is the mean of the two middle ones of
+    those (the middle one twice for an odd count). A ratio 0 / 0 is NaN, and a row with a NaN
+    ratio has a NaN median (as ``numpy.median``). test/test_monitoring_faults_kernel.py has the
+    numpy form.
+    """
+    m, n_bins = own.shape
+    n_others = m - 1
+    lo_j, hi_j = (n_others - 1) // 2, n_others // 2
+    ratio = np.empty((m, n_bins))
+    rank = np.empty(m, dtype=np.int64)
+    for b in range(n_bins):
+        col = own[:, b].copy()
+        order = np.argsort(col)
+        ranked = col[order]
+        for k in range(m):
+            rank[order[k]] = k
+        for i in range(m):
+            lo = lo_j if lo_j < rank[i] else lo_j + 1
+            hi = hi_j if hi_j < rank[i] else hi_j + 1
+            ratio[i, b] = own[i, b] / (0.5 * (ranked[lo] + ranked[hi]))
+    out = np.empty(m)
+    for i in range(m):
+        row = ratio[i]
+        if np.isnan(row).any():
+            out[i] = np.nan
+            continue
+        srt = np.sort(row)
+        half = n_bins // 2
+        out[i] = srt[half] if n_bins % 2 else (srt[half - 1] + srt[half]) / 2.0
+    return out
+
+
 def _peer_ratio(power: FloatArray, rows: npt.NDArray[np.int64], min_peers: int) -> FloatArray:
     """Per row of ``rows``: sqrt of the median over bins of its power / its peers' median power.
 
@@ -386,20 +423,7 @@ def _peer_ratio(power: FloatArray, rows: npt.NDArray[np.int64], min_peers: int) 
     m = rows.size
     if power.shape[1] < 3 or m < min_peers + 1:
         return out
-    # the median of the other m - 1 rows per bin, from one sort: leaving out the row of rank r,
-    # the remaining element j is the sorted element j (j < r) or j + 1
-    own = power[rows]
-    order = np.argsort(own, axis=0)
-    ranked = np.take_along_axis(own, order, axis=0)
-    rank = np.empty_like(order)
-    np.put_along_axis(rank, order, np.arange(m)[:, None], axis=0)
-    n_others = m - 1
-    lo_j, hi_j = (n_others - 1) // 2, n_others // 2
-    lo = np.where(lo_j < rank, lo_j, lo_j + 1)
-    hi = np.where(hi_j < rank, hi_j, hi_j + 1)
-    peers = 0.5 * (np.take_along_axis(ranked, lo, axis=0) + np.take_along_axis(ranked, hi, axis=0))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        r = np.median(own / peers, axis=1)
+    r = _peer_ratio_kernel(np.ascontiguousarray(power[rows], dtype=np.float64))
     out[rows] = np.where(np.isfinite(r), np.sqrt(np.abs(r)), math.nan)
     return out
 
