@@ -384,7 +384,23 @@ class _Tracked:
     order_snr_db: FloatArray  # per order (the best channel), at the last pass
 
     def theta(self, span: float, u: FloatArray) -> FloatArray:
-        return span * (self.k * (u + 0.5) + self.g * u**2 + self.h * u**3)
+        """The angle at ``u``, rad (:func:`_cubic_angle`)."""
+        return _cubic_angle(np.ascontiguousarray(u, dtype=np.float64), span, self.k, self.g, self.h)
+
+
+@numba.njit(cache=True)
+def _cubic_angle(u: FloatArray, span: float, k: float, g: float, h: float) -> FloatArray:
+    """The angle theta = span (k (u + 1/2) + g u^2 + h u^3) at every u, rad (numba).
+
+    u^3 as u u u (numpy's power calls ``pow``, which was a third of the phase tracking's time
+    at the window's samples): the same angle to the last bit or two.
+    """
+    out = np.empty(u.size)
+    for j in range(u.size):
+        x = u[j]
+        x2 = x * x
+        out[j] = span * (k * (x + 0.5) + g * x2 + h * (x2 * x))
+    return out
 
 
 @numba.njit(cache=True)
@@ -688,16 +704,17 @@ def _mask_sidebands(
     out = w.copy()
     half = max(1, round(_NOTCH_ORDERS * per_order))
     offsets = np.arange(-half, half + 1)
-    for line in lines:
-        for h in (1, 2):
-            for sign in (-1.0, 1.0):
-                centre = np.rint(peaks + sign * h * line * per_order).astype(np.int64)
-                idx = centre[:, None] + offsets[None, :]
-                ok = (idx >= 0) & (idx < w.size)
-                parent = np.broadcast_to(w[peaks][:, None], idx.shape)
-                idx_c = np.clip(idx, 0, w.size - 1)
-                weaker = ok & (w[idx_c] * 4.0 < parent)
-                out[idx_c[weaker]] = 1.0
+    # every (line, harmonic, side) at once: each sets bins to the background, in any order
+    shifts = np.array(
+        [sign * h * line * per_order for line in lines for h in (1, 2) for sign in (-1.0, 1.0)]
+    )
+    centre = np.rint(peaks[None, :] + shifts[:, None]).astype(np.int64)  # (shift, peak)
+    idx = centre[:, :, None] + offsets[None, None, :]
+    ok = (idx >= 0) & (idx < w.size)
+    parent = w[peaks][None, :, None]
+    idx_c = np.clip(idx, 0, w.size - 1)
+    weaker = ok & (w[idx_c] * 4.0 < parent)
+    out[idx_c[weaker]] = 1.0
     return out
 
 
