@@ -258,6 +258,7 @@ class MonitorPipeline:
             config.hysteresis, config.stale_timeout_s, log, config.log_changes_only
         )
         self._windows: dict[str, WheelWindow] = {}
+        self._specs: dict[tuple[str, ...], list[ChannelSpec | None]] = {}
         self._frfs: dict[str, FrfFunction] = {}
         self._axle_frfs: dict[tuple[str, ...], FrfFunction | None] = {}
         self._history: dict[str, list[tuple[float, float]]] = {}
@@ -328,7 +329,13 @@ class MonitorPipeline:
                 ``faults``.
         """
         arr = np.asarray(data, dtype=np.float64)
-        specs = [self.channel_map.spec(str(c)) for c in channels]
+        names = tuple(str(c) for c in channels)
+        specs = self._specs.get(names)
+        if specs is None:  # a block's channels are looked up once per channel list
+            specs = [self.channel_map.spec(c) for c in names]
+            if len(self._specs) > 16:
+                self._specs.clear()
+            self._specs[names] = specs
         ignored = tuple(str(c) for c, s in zip(channels, specs, strict=True) if s is None)
         used = [(i, s) for i, s in enumerate(specs) if s is not None]
 
@@ -360,13 +367,13 @@ class MonitorPipeline:
         rejected: list[tuple[str, str]] = []
         splits: list[tuple[str, str]] = []
         due: list[WheelWindow] = []
-        repaired, excluded, faults, stale = self._check_faults(used, arr, fs, now)
+        finite: list[bool] = np.isfinite(arr).all(axis=1).tolist()  # type: ignore[assignment]
+        repaired, excluded, faults, stale = self._check_faults(used, arr, fs, now, finite)
         for i, spec in used:
             row = arr[i]
             window = self._window(spec)
-            bad = ~np.isfinite(row)
-            if bad.any():
-                k = int(np.flatnonzero(bad)[0])
+            if not finite[i]:
+                k = int(np.flatnonzero(~np.isfinite(row))[0])
                 reason = f"sample {k} is {float(row[k])!r} (finite values expected)"
                 window.reset(f"block rejected: {reason}")
                 rejected.append((spec.channel, reason))
@@ -426,6 +433,7 @@ class MonitorPipeline:
         arr: FloatArray,
         fs: float,
         now_s: float,
+        finite: Sequence[bool],
     ) -> tuple[dict[int, FloatArray], dict[int, str], tuple[FaultReport, ...], tuple[Alert, ...]]:
         """Sensor faults of the block's finite mapped rows (module faults).
 
@@ -438,7 +446,7 @@ class MonitorPipeline:
         """
         if self.faults is None:
             return {}, {}, (), ()
-        rows = [(i, s) for i, s in used if np.isfinite(arr[i]).all()]
+        rows = [(i, s) for i, s in used if finite[i]]
         if not rows:
             return {}, {}, (), ()
         health = self.faults.check(
@@ -450,10 +458,11 @@ class MonitorPipeline:
         repaired: dict[int, FloatArray] = {}
         excluded: dict[int, str] = {}
         stale: list[Alert] = []
+        with_reports = {r.channel for r in health.reports}
         for k, (i, spec) in enumerate(rows):
-            own = [r for r in health.reports if r.channel == spec.channel]
-            if not own:
+            if spec.channel not in with_reports:
                 continue
+            own = [r for r in health.reports if r.channel == spec.channel]
             what = "; ".join(f"{r.kind}: {r.detail}" for r in own)
             if health.usable[k] and health.trusted[k]:
                 repaired[i] = health.data[k]
