@@ -6,9 +6,13 @@ Plain script (``source tools/env.sh && python bench/bench_monitor.py [--skip-rep
    generator, its 8 axle-box channels tiled to 26) through
    :class:`~polywear_ros.programs.monitoring.pipeline.MonitorPipeline` with an explicit channel map
    of
-   26 wheels (monitor defaults: model FRF, 16-revolution windows, hop 8), 0.1 s blocks; and
-   one ``estimate_oor_batch`` call over the 40 s of the 26 channels. Real-time factor =
-   data seconds / wall seconds (target >= 50).
+   26 wheels (monitor defaults: model FRF, 16-revolution windows, hop 8), 0.1 s blocks, three
+   ways: the defaults (rotation search and fault detection), without the fault detection, and
+   with ``rotation_source: speed`` without it; and one ``estimate_oor_batch`` call over the 40
+   s of the 26 channels. Real-time factor = data seconds / wall seconds (target >= 50), and
+   the same on the process's CPU time (``time.process_time``: what other jobs on the machine
+   do not inflate as much), with the CPU time of the fault detection, the rotation search and
+   the estimation per second of data.
 2. Replay lag: a 60 s bag of the demo generator (2L/2R polygon) replayed at rate 1.0
    (``polywear bag play``) into the monitor node (estimating, model FRF). This process
    receives the blocks and the alerts; the block that triggered each alert is known from an
@@ -21,12 +25,14 @@ Plain script (``source tools/env.sh && python bench/bench_monitor.py [--skip-rep
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import signal
 import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Iterator
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -50,6 +56,37 @@ from polywear_ros.programs.studies.demo_data import (  # noqa: E402
 )
 
 
+@contextlib.contextmanager
+def _timed(split: dict[str, float]) -> Iterator[None]:
+    """CPU seconds (``time.process_time``) of the pipeline's parts, summed into ``split``."""
+    from polywear_ros.programs.monitoring import faults, pipeline
+
+    parts = (
+        (faults.SensorFaultDetector, "check", "fault detection"),
+        (pipeline.MonitorPipeline, "_rotations", "rotation search"),
+        (pipeline, "estimate_oor_groups", "estimation"),
+    )
+    saved = [(owner, name, getattr(owner, name)) for owner, name, _ in parts]
+
+    def wrap(f: Any, label: str) -> Any:
+        def timed(*args: Any, **kwargs: Any) -> Any:
+            t = time.process_time()
+            try:
+                return f(*args, **kwargs)
+            finally:
+                split[label] = split.get(label, 0.0) + time.process_time() - t
+
+        return timed
+
+    for owner, name, label in parts:
+        setattr(owner, name, wrap(getattr(owner, name), label))
+    try:
+        yield
+    finally:
+        for owner, name, f in saved:
+            setattr(owner, name, f)
+
+
 def throughput(duration_s: float = 40.0) -> None:
     """Part 1 (module docstring)."""
     from polywear_ros.physics.dynamics import load_model
@@ -69,38 +106,53 @@ def throughput(duration_s: float = 40.0) -> None:
     data = np.concatenate([boxes, boxes, boxes, boxes[:2]]).astype(np.float64)
     channels = [f"ch{i:02d}" for i in range(26)]
     mapping = tuple(f"{c}={i // 2 + 1}{'LR'[i % 2]}" for i, c in enumerate(channels))
-    mcfg = MonitorConfig(channel_map=mapping)
-    provider = build_frf_provider(mcfg, ROOT)
     fs, v = cfg.sample_rate_hz, cfg.speed_mps
     per = round(0.1 * fs)
-    # warm the FRF cache (one linearization per speed bin, a one-off cost per bin)
-    warm = MonitorPipeline(mcfg, frf_provider=provider)
-    for k in range(60):
-        warm.process_block(channels, data[:, k * per : (k + 1) * per], fs, k * 0.1, v)
-    pipe = MonitorPipeline(mcfg, frf_provider=provider)
     n_blocks = data.shape[1] // per
     duration_s = n_blocks * per / fs  # the data fed (the transient cut off)
-    updates = 0
-    t0 = time.perf_counter()
-    for k in range(n_blocks):
-        res = pipe.process_block(
-            channels, data[:, k * per : (k + 1) * per], fs, k * 0.1, v, v * k * 0.1
+    print(f"machine: {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f} before")
+    variants: tuple[tuple[str, dict[str, Any]], ...] = (
+        ("defaults (rotation search, fault detection)", {}),
+        ("rotation search, no fault detection", {"fault_detection": False}),
+        ("rotation_source speed, no fault detection", {"rotation_source": "speed",
+                                                       "fault_detection": False}),
+    )  # fmt: skip
+    provider = None
+    for label, overrides in variants:
+        mcfg = MonitorConfig(channel_map=mapping, **overrides)
+        provider = provider or build_frf_provider(mcfg, ROOT)
+        # warm the FRF cache and the kernels (one linearization per speed bin, once)
+        warm = MonitorPipeline(mcfg, frf_provider=provider)
+        for k in range(60):
+            warm.process_block(channels, data[:, k * per : (k + 1) * per], fs, k * 0.1, v)
+        pipe = MonitorPipeline(mcfg, frf_provider=provider)
+        updates = 0
+        split: dict[str, float] = {}
+        with _timed(split):
+            t0, c0 = time.perf_counter(), time.process_time()
+            for k in range(n_blocks):
+                res = pipe.process_block(
+                    channels, data[:, k * per : (k + 1) * per], fs, k * 0.1, v, v * k * 0.1
+                )
+                updates += len(res.updates)
+            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        rest = cpu - sum(split.values())
+        parts = ", ".join(f"{k} {t / duration_s * 1e3:.1f}" for k, t in split.items())
+        print(
+            f"pipeline, 26 channels x {fs:g} Hz, {duration_s:g} s, 0.1 s blocks, {label}: "
+            f"{wall:.2f} s wall ({duration_s / wall:.0f}x real time), {cpu:.2f} s CPU "
+            f"({duration_s / cpu:.0f}x), {updates} estimates; CPU ms per s of data: {parts}, "
+            f"the rest {rest / duration_s * 1e3:.1f}; load average {os.getloadavg()[0]:.2f}"
         )
-        updates += len(res.updates)
-    wall = time.perf_counter() - t0
-    print(f"machine: {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}")
-    print(
-        f"pipeline, 26 channels x {fs:g} Hz, {duration_s:g} s, 0.1 s blocks: {wall:.2f} s "
-        f"wall, {duration_s / wall:.0f}x real time ({updates} estimates)"
-    )
+    assert provider is not None
     t = np.arange(data.shape[1]) / fs
-    frf = provider(pipe.channel_map.entries[0])
-    t1 = time.perf_counter()
+    frf = provider(MonitorPipeline(MonitorConfig(channel_map=mapping)).channel_map.entries[0])
+    t1, c1 = time.perf_counter(), time.process_time()
     estimate_oor_batch(t, data, v, 0.625, frf, 40)
-    wall_b = time.perf_counter() - t1
+    wall_b, cpu_b = time.perf_counter() - t1, time.process_time() - c1
     print(
         f"estimate_oor_batch, 26 channels, {duration_s:g} s in one window: {wall_b:.2f} s "
-        f"wall, {duration_s / wall_b:.0f}x real time"
+        f"wall, {duration_s / wall_b:.0f}x real time ({duration_s / cpu_b:.0f}x on CPU time)"
     )
 
 
