@@ -258,6 +258,7 @@ class MonitorPipeline:
             config.hysteresis, config.stale_timeout_s, log, config.log_changes_only
         )
         self._windows: dict[str, WheelWindow] = {}
+        self._specs: dict[tuple[str, ...], list[ChannelSpec | None]] = {}
         self._frfs: dict[str, FrfFunction] = {}
         self._axle_frfs: dict[tuple[str, ...], FrfFunction | None] = {}
         self._history: dict[str, list[tuple[float, float]]] = {}
@@ -328,7 +329,13 @@ class MonitorPipeline:
                 ``faults``.
         """
         arr = np.asarray(data, dtype=np.float64)
-        specs = [self.channel_map.spec(str(c)) for c in channels]
+        names = tuple(str(c) for c in channels)
+        specs = self._specs.get(names)
+        if specs is None:  # a block's channels are looked up once per channel list
+            specs = [self.channel_map.spec(c) for c in names]
+            if len(self._specs) > 16:
+                self._specs.clear()
+            self._specs[names] = specs
         ignored = tuple(str(c) for c, s in zip(channels, specs, strict=True) if s is None)
         used = [(i, s) for i, s in enumerate(specs) if s is not None]
 
@@ -360,13 +367,13 @@ class MonitorPipeline:
         rejected: list[tuple[str, str]] = []
         splits: list[tuple[str, str]] = []
         due: list[WheelWindow] = []
-        repaired, excluded, faults, stale = self._check_faults(used, arr, fs, now)
+        finite: list[bool] = np.isfinite(arr).all(axis=1).tolist()  # type: ignore[assignment]
+        repaired, excluded, faults, stale = self._check_faults(used, arr, fs, now, finite)
         for i, spec in used:
             row = arr[i]
             window = self._window(spec)
-            bad = ~np.isfinite(row)
-            if bad.any():
-                k = int(np.flatnonzero(bad)[0])
+            if not finite[i]:
+                k = int(np.flatnonzero(~np.isfinite(row))[0])
                 reason = f"sample {k} is {float(row[k])!r} (finite values expected)"
                 window.reset(f"block rejected: {reason}")
                 rejected.append((spec.channel, reason))
@@ -384,8 +391,41 @@ class MonitorPipeline:
                 splits.append((spec.channel, window.last_split_reason))
             if due_now:
                 due.append(window)
-        updates.extend(self._estimate_due(due, now))
+        updates.extend(self._estimate_due(self._realign(due), now))
         return BlockResult(tuple(updates), tuple(rejected), tuple(splits), ignored, faults, stale)
+
+    def _realign(self, due: list[WheelWindow]) -> list[WheelWindow]:
+        """The due windows, less those that just refilled out of step with the vehicle.
+
+        A window that restarted (a sensor fault left a block out, a gap) is full again a
+        window's length later and would then be due on its own schedule, a fraction of a hop
+        away from the other windows over the same blocks: each of those blocks would start a
+        rotation search and an estimate of the whole vehicle, two per hop. Such a window takes
+        the hop count of a window over the same blocks that went on, and is due with it (its
+        first estimate after the restart comes up to one hop later). A window with no such
+        peer, or whose peers are due in this block too, stays due.
+        """
+        refilled = [w for w in due if w.just_filled]
+        if not refilled:
+            return due
+        due_now = {id(w) for w in due}
+        layouts: dict[int, tuple[Any, ...]] = {}
+        keep: list[WheelWindow] = []
+        for w in due:
+            if not w.just_filled:
+                keep.append(w)
+                continue
+            lay = layouts.setdefault(id(w), w.layout())
+            peers = [
+                o
+                for o in self._windows.values()
+                if o is not w and o.full and not o.just_filled and o.layout() == lay
+            ]
+            if not peers or any(id(o) in due_now for o in peers):
+                keep.append(w)
+                continue
+            w.align_hop(peers[0])
+        return keep
 
     def _check_faults(
         self,
@@ -393,6 +433,7 @@ class MonitorPipeline:
         arr: FloatArray,
         fs: float,
         now_s: float,
+        finite: Sequence[bool],
     ) -> tuple[dict[int, FloatArray], dict[int, str], tuple[FaultReport, ...], tuple[Alert, ...]]:
         """Sensor faults of the block's finite mapped rows (module faults).
 
@@ -405,7 +446,7 @@ class MonitorPipeline:
         """
         if self.faults is None:
             return {}, {}, (), ()
-        rows = [(i, s) for i, s in used if np.isfinite(arr[i]).all()]
+        rows = [(i, s) for i, s in used if finite[i]]
         if not rows:
             return {}, {}, (), ()
         health = self.faults.check(
@@ -417,10 +458,11 @@ class MonitorPipeline:
         repaired: dict[int, FloatArray] = {}
         excluded: dict[int, str] = {}
         stale: list[Alert] = []
+        with_reports = {r.channel for r in health.reports}
         for k, (i, spec) in enumerate(rows):
-            own = [r for r in health.reports if r.channel == spec.channel]
-            if not own:
+            if spec.channel not in with_reports:
                 continue
+            own = [r for r in health.reports if r.channel == spec.channel]
             what = "; ".join(f"{r.kind}: {r.detail}" for r in own)
             if health.usable[k] and health.trusted[k]:
                 repaired[i] = health.data[k]
