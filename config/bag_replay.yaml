@@ -11,5 +11,6 @@ bag_replay:
     clock_rate_hz: 100.0          # Hz
     wait_for_subscribers: 1
     wait_timeout_s: 30.0          # s
+    subscriber_settle_s: 0.5      # s: lets the subscriptions' side of DDS discovery catch up
     ack_timeout_s: 10.0           # s
     timing_log: ""

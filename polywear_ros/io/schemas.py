@@ -80,6 +80,17 @@ BAG_REPLAY: tuple[ParamSpec, ...] = (
         minimum=0.0,
     ),
     ParamSpec(
+        "subscriber_settle_s",
+        "float",
+        0.5,
+        "After the subscribers are seen, wait this long before the first message, s. DDS "
+        "discovery is two-sided: a publisher can count a subscription before that subscription "
+        "has matched the publisher, and a best-effort subscriber (the sensor inputs) loses "
+        "what is sent in that gap.",
+        minimum=0.0,
+        maximum=60.0,
+    ),
+    ParamSpec(
         "ack_timeout_s",
         "float",
         10.0,

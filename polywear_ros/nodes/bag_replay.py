@@ -121,7 +121,10 @@ class BagReplayNode(PolywearNode):
                 if pub.get_subscription_count() < needed
             ]
             if not waiting:
-                return True
+                # the subscriptions' side of discovery may still be behind (best effort loses
+                # what it has not matched yet)
+                time.sleep(self.params["subscriber_settle_s"])
+                return rclpy.ok()
             if time.monotonic() > deadline:
                 self.get_logger().error(
                     f"no subscriber on {', '.join(waiting)} after "
