@@ -1,0 +1,479 @@
+"""FRF calibration from the measured axle-box acceleration (issue 12 item 2, docs D39/D40).
+
+Output-only identification: the track-induced part of the axle-box response is the rail
+roughness filtered by the vehicle-track FRF, so the measured power spectral density (PSD) of
+each axle-box channel is fitted by the model's prediction
+
+    S_i(f; theta) = g S_r(f / V) / V |C(f / V)|^2 sum_rho |sum_a H_{i,a rho} e^(-i 2 pi f x_a/V)|^2
+
+- H_{i, a rho}: axle box i's vertical acceleration per radius deviation of wheel (a, rho)
+  alone (``frequency_response(model, V, f, "oor_<aρ>", ["axlebox_acceleration"])``; a radius
+  deviation and a rail height under that wheel enter the contact alike, and the sum with the
+  axles' delays x_a / V is exactly the model's ``rail_vertical`` FRF for one rail);
+- the two rails independent (as generated, D37), every axle on the same rail;
+- S_r: the roughness wavenumber PSD of a one-third octave spectrum (flat in wavenumber within
+  each band, the band's mean square; the ISO 3095 limit by default), C the contact filter
+  2 J1(ka)/(ka) (D37), g = 10^(L_off / 10) the unknown roughness level over that spectrum;
+- theta: the identified model parameters (log of their ratio to the nominal values) and L_off.
+
+The fit minimises sum over channels and frequencies of ((10 log10 S_meas - 10 log10 S_i) /
+sigma)^2 (scipy.optimize.least_squares), sigma = 4.34 / sqrt(K) dB the standard deviation of a
+Welch estimate's level from K averaged segments (chi-square with 2K degrees of freedom); bins
+where a periodic line (an OOR order, the sleeper passing) stands more than ``line_mask_db`` over
+the running median are left out, so a polygonal wheel does not bias the fit. The covariance is
+s^2 (J^T J)^-1 with s^2 the reduced chi-square (the model's misfit widens the interval, not only
+the Welch variance). The level spectrum is thus fitted on its shape: the offset absorbs the
+unknown roughness level. Method: a parametric-spectrum (Whittle-type) output-only model
+updating; the use of axle-box acceleration to assess track stiffness follows Hoelzl et al.,
+"Vold-Kalman filter order tracking of axle box accelerations for railway stiffness assessment"
+(arXiv 2209.12899, J. Sound Vib.; only the abstract and introduction were read). D39.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from polywear_ros.core.errors import InputError
+from polywear_ros.physics.dynamics.registry import DynamicsModel
+from polywear_ros.physics.excitation.roughness import RoughnessSpectrum, contact_filter_transfer
+from polywear_ros.physics.oor.spectrum import third_octave_band_edges_per_m
+
+__all__ = [
+    "CALIBRATED_PARAMETERS",
+    "CalibrationResult",
+    "IdentifiedParameter",
+    "calibrate_frf",
+    "calibrated_model",
+    "measured_psd",
+    "predicted_psd",
+    "write_calibrated_model",
+]
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+
+#: Parameters identified by default (the sensitivity study, D39).
+CALIBRATED_PARAMETERS: tuple[str, ...] = ("track.kz_npm", "track.cz_nspm")
+_DB = 10.0 / math.log(10.0)
+
+
+@dataclass(frozen=True)
+class IdentifiedParameter:
+    """One identified value with its 1-sigma.
+
+    Attributes:
+        name: Dotted key of the model file (``track.kz_npm``), or ``roughness_offset_db``.
+        value: Identified value (SI unit of the name).
+        std: 1-sigma of the value (same unit).
+        nominal: The value of the model the fit started from.
+    """
+
+    name: str
+    value: float
+    std: float
+    nominal: float
+
+
+@dataclass(frozen=True)
+class CalibrationResult:
+    """Result of :func:`calibrate_frf`.
+
+    Attributes:
+        parameters: Identified model parameters (in the order fitted).
+        roughness_offset: Roughness level over the assumed spectrum, dB (value, 1-sigma).
+        covariance: Covariance of (log of each parameter's ratio..., offset in dB).
+        speed_mps: Speed the PSD was taken at, m/s.
+        band_hz: Fitted band (lowest, highest), Hz.
+        channels: The wheel ids of the channels fitted.
+        n_segments: Welch segments averaged.
+        rms_misfit_db: RMS level misfit over the fitted bins, before and after (dB).
+        frequencies_hz: The PSD's frequencies.
+        psd_measured: Measured PSD, (m/s^2)^2/Hz, shape (channels, nf).
+        psd_before: Nominal model's prediction (best offset), same shape.
+        psd_after: Calibrated prediction, same shape.
+        fitted: Bins used, same shape.
+        seconds: Wall time of the fit, s.
+    """
+
+    parameters: tuple[IdentifiedParameter, ...]
+    roughness_offset: IdentifiedParameter
+    covariance: FloatArray
+    speed_mps: float
+    band_hz: tuple[float, float]
+    channels: tuple[str, ...]
+    n_segments: int
+    rms_misfit_db: tuple[float, float]
+    frequencies_hz: FloatArray = field(repr=False)
+    psd_measured: FloatArray = field(repr=False)
+    psd_before: FloatArray = field(repr=False)
+    psd_after: FloatArray = field(repr=False)
+    fitted: BoolArray = field(repr=False)
+    seconds: float = 0.0
+
+    def value(self, name: str) -> float:
+        """The identified value of a parameter (its dotted key)."""
+        for p in self.parameters:
+            if p.name == name:
+                return p.value
+        raise InputError("name", name, "one of " + ", ".join(p.name for p in self.parameters))
+
+    @property
+    def model_id(self) -> str:
+        """A short text of the identified values (stored with the estimates)."""
+        return "calibrated " + " ".join(
+            f"{p.name}={p.value:.4g}+-{p.std:.2g}" for p in self.parameters
+        )
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-able record of the values, intervals and evidence."""
+        return {
+            "parameters": {
+                p.name: {"value": p.value, "std": p.std, "nominal": p.nominal}
+                for p in self.parameters
+            },
+            "roughness_offset_db": {
+                "value": self.roughness_offset.value,
+                "std": self.roughness_offset.std,
+            },
+            "covariance_log_params_and_offset_db": self.covariance.tolist(),
+            "speed_mps": self.speed_mps,
+            "band_hz": list(self.band_hz),
+            "channels": list(self.channels),
+            "welch_segments": self.n_segments,
+            "rms_misfit_db_before_after": list(self.rms_misfit_db),
+            "fitted_bins": int(self.fitted.sum()),
+            "seconds": self.seconds,
+        }
+
+
+def measured_psd(
+    data: npt.ArrayLike, sample_rate_hz: float, *, segment_s: float = 0.5
+) -> tuple[FloatArray, FloatArray, int]:
+    """One-sided Welch PSD of each channel (Hann, 50 % overlap, linear detrend).
+
+    Args:
+        data: Acceleration, m/s^2, shape (channels, samples).
+        sample_rate_hz: Sampling rate, Hz.
+        segment_s: Segment length, s (resolution 1 / segment_s).
+
+    Returns:
+        (frequencies Hz, PSD (m/s^2)^2/Hz of shape (channels, nf), number of segments).
+
+    Raises:
+        InputError: Not 2-D, non-finite, or shorter than two segments.
+    """
+    from scipy.signal import welch  # noqa: PLC0415
+
+    x = np.asarray(data, dtype=np.float64)
+    nper = round(segment_s * sample_rate_hz)
+    if x.ndim != 2 or not np.all(np.isfinite(x)):
+        raise InputError("data", x.shape, "finite samples of shape (channels, samples)")
+    if nper < 16 or x.shape[1] < 2 * nper:
+        raise InputError(
+            "data",
+            f"{x.shape[1] / sample_rate_hz:.3g} s",
+            f"at least two segments of {segment_s} s (2 x {nper} samples)",
+        )
+    f, p = welch(x, fs=sample_rate_hz, nperseg=nper, noverlap=nper // 2, detrend="linear")
+    n_seg = 1 + (x.shape[1] - nper) // (nper // 2)
+    return np.asarray(f), np.asarray(p), int(n_seg)
+
+
+def _roughness_psd_per_hz(spectrum: RoughnessSpectrum, f: FloatArray, speed: float) -> FloatArray:
+    """S_r(f / V) / V, m^2/Hz (zero outside the spectrum's bands)."""
+    lo, hi = third_octave_band_edges_per_m(np.asarray(spectrum.band_index))
+    density = spectrum.band_power_m2 / (hi - lo)  # m^2 per (1/m)
+    kappa = f / speed
+    out = np.zeros_like(f)
+    for d, a, b in zip(density, lo, hi, strict=True):
+        out[(kappa >= a) & (kappa < b)] = d
+    return out / speed
+
+
+def predicted_psd(
+    model: DynamicsModel,
+    speed_mps: float,
+    frequencies_hz: FloatArray,
+    wheel_ids: Sequence[str],
+    spectrum: RoughnessSpectrum,
+    *,
+    contact_semi_length_m: float = 0.0086,
+    offset_db: float = 0.0,
+) -> FloatArray:
+    """Model axle-box PSD under independent rough rails (module docstring), (m/s^2)^2/Hz.
+
+    Args:
+        model: The dynamics model.
+        speed_mps: Speed, m/s.
+        frequencies_hz: Frequencies, Hz (> 0).
+        wheel_ids: The boxes (model wheel ids) to predict.
+        spectrum: The roughness spectrum.
+        contact_semi_length_m: Contact patch semi-length a of the filter, m.
+        offset_db: Level over the spectrum, dB.
+
+    Returns:
+        PSD of shape (len(wheel_ids), nf).
+    """
+    from polywear_ros.physics.dynamics import frequency_response  # noqa: PLC0415 - numba
+
+    f = np.asarray(frequencies_hz, dtype=np.float64)
+    ends = model.axle_end_ids()
+    rows = [ends.index(w) for w in wheel_ids]
+    delay = {f"{i + 1}": x / speed_mps for i, (_, _, x) in enumerate(model.rail_inputs())}
+    rails: dict[str, npt.NDArray[np.complex128]] = {}
+    for w in model.wheel_ids:
+        h = frequency_response(model, speed_mps, f, f"oor_{w}", ["axlebox_acceleration"])
+        hw = h["axlebox_acceleration"][rows] * np.exp(-2j * math.pi * f * delay.get(w[:-1], 0.0))
+        side = w[-1]
+        rails[side] = rails[side] + hw if side in rails else hw
+    power = sum(np.abs(h) ** 2 for h in rails.values())
+    wavelength = speed_mps / np.maximum(f, 1e-9)
+    filt = contact_filter_transfer(wavelength, contact_semi_length_m) ** 2
+    s_r = _roughness_psd_per_hz(spectrum, f, speed_mps) * 10.0 ** (offset_db / 10.0)
+    return np.asarray(power * (s_r * filt)[None, :], dtype=np.float64)
+
+
+def _line_keep(psd: FloatArray, f: FloatArray, width_hz: float, threshold_db: float) -> BoolArray:
+    """Bins not on a periodic line: level <= running median (width_hz) + threshold."""
+    from scipy.ndimage import median_filter  # noqa: PLC0415
+
+    df = float(f[1] - f[0])
+    size = max(3, round(width_hz / df) | 1)
+    level = 10.0 * np.log10(np.maximum(psd, 1e-300))
+    med = median_filter(level, size=(1, size), mode="nearest")
+    keep = level <= med + threshold_db
+    # a line's neighbours carry its Hann leakage
+    bad = ~keep
+    bad[:, 1:] |= ~keep[:, :-1]
+    bad[:, :-1] |= ~keep[:, 1:]
+    return np.asarray(~bad)
+
+
+def calibrate_frf(
+    data: npt.ArrayLike,
+    sample_rate_hz: float,
+    speed_mps: float,
+    wheel_ids: Sequence[str],
+    model: DynamicsModel,
+    *,
+    spectrum: RoughnessSpectrum,
+    parameters: Sequence[str] = CALIBRATED_PARAMETERS,
+    band_hz: tuple[float, float] | None = None,
+    highest_hz: float = 300.0,
+    segment_s: float = 0.5,
+    line_mask_db: float = 3.0,
+    line_mask_width_hz: float = 12.0,
+    contact_semi_length_m: float = 0.0086,
+) -> CalibrationResult:
+    """Identify model parameters and the roughness level from axle-box PSDs (module docstring).
+
+    Args:
+        data: Axle-box vertical acceleration, m/s^2, shape (channels, samples), constant speed.
+        sample_rate_hz: Sampling rate, Hz.
+        speed_mps: The (mean) speed, m/s.
+        wheel_ids: The model wheel of each channel (``1L`` ...).
+        model: The nominal model (start of the fit).
+        spectrum: Assumed roughness spectrum shape (e.g. ``iso3095_spectrum(0)``); its level
+            is identified.
+        parameters: Dotted keys to identify (positive values).
+        band_hz: Fitted band; default from the spectrum's longest band edge at V (x 1.05)
+            to ``highest_hz``.
+        highest_hz: Top of the default band, Hz.
+        segment_s: Welch segment, s.
+        line_mask_db: Bins this far over the running median are left out, dB.
+        line_mask_width_hz: Width of the running median, Hz.
+        contact_semi_length_m: Contact patch semi-length, m.
+
+    Returns:
+        The identified values with their 1-sigma, and the evidence.
+
+    Raises:
+        InputError: Bad speed, wheel ids, parameters, band, or too short data.
+    """
+    from scipy.optimize import least_squares  # noqa: PLC0415
+
+    t0 = time.perf_counter()
+    if not (math.isfinite(speed_mps) and speed_mps > 0.5):
+        raise InputError("speed_mps", speed_mps, "a speed > 0.5 m/s")
+    ends = model.axle_end_ids()
+    for w in wheel_ids:
+        if w not in ends:
+            raise InputError("wheel_ids", w, "model wheels among " + ", ".join(ends))
+    items = model.rebuild_items()
+    nominal = []
+    for key in parameters:
+        if key not in items or not float(items[key]) > 0.0:
+            raise InputError("parameters", key, "dotted keys of positive model parameters")
+        nominal.append(float(items[key]))
+    f, psd, n_seg = measured_psd(data, sample_rate_hz, segment_s=segment_s)
+    if psd.shape[0] != len(wheel_ids):
+        raise InputError("wheel_ids", list(wheel_ids), f"one per channel ({psd.shape[0]})")
+    if band_hz is None:
+        lo_k, _ = third_octave_band_edges_per_m(np.asarray(spectrum.band_index[:1]))
+        band_hz = (1.05 * float(lo_k[0]) * speed_mps, float(highest_hz))
+    if not (0.0 < band_hz[0] < band_hz[1] <= sample_rate_hz / 2):
+        raise InputError("band_hz", band_hz, f"0 < low < high <= {sample_rate_hz / 2:g} Hz")
+    in_band = (f >= band_hz[0]) & (f <= band_hz[1])
+    if np.count_nonzero(in_band) < 4 * (len(parameters) + 1):
+        raise InputError("band_hz", band_hz, "a band with enough PSD bins for the fit")
+    keep = _line_keep(psd, f, line_mask_width_hz, line_mask_db) & in_band[None, :]
+    fb = f[in_band]
+    keep_b = keep[:, in_band]
+    meas_db = 10.0 * np.log10(np.maximum(psd[:, in_band], 1e-300))
+    sigma_db = _DB / math.sqrt(n_seg)
+
+    def model_at(x: FloatArray) -> DynamicsModel:
+        changes = {
+            k.replace(".", "__"): v0 * math.exp(float(xi))
+            for k, v0, xi in zip(parameters, nominal, x, strict=True)
+        }
+        return model.with_parameters(**changes) if changes else model
+
+    def shape_db(m: DynamicsModel) -> FloatArray:
+        s = predicted_psd(m, speed_mps, fb, wheel_ids, spectrum,
+                          contact_semi_length_m=contact_semi_length_m)  # fmt: skip
+        return 10.0 * np.log10(np.maximum(s, 1e-300))
+
+    def residual(x: FloatArray) -> FloatArray:
+        d = meas_db - shape_db(model_at(x[:-1])) - x[-1]
+        return np.asarray(d[keep_b] / sigma_db)
+
+    base = shape_db(model)
+    off0 = float(np.mean((meas_db - base)[keep_b]))
+    x0 = np.zeros(len(parameters) + 1)
+    x0[-1] = off0
+    lower = np.r_[np.full(len(parameters), math.log(0.3)), -60.0]
+    upper = np.r_[np.full(len(parameters), math.log(3.0)), 60.0]
+    sol = least_squares(
+        residual,
+        x0,
+        bounds=(lower, upper),
+        diff_step=1e-3,
+        x_scale=np.r_[np.full(len(parameters), 0.1), 1.0],
+    )
+    n_res = sol.fun.size
+    dof = max(n_res - sol.x.size, 1)
+    s2 = float(sol.fun @ sol.fun) / dof
+    jtj = sol.jac.T @ sol.jac
+    try:
+        cov = np.linalg.inv(jtj) * s2
+    except np.linalg.LinAlgError:
+        cov = np.full((sol.x.size, sol.x.size), np.nan)
+    ident = tuple(
+        IdentifiedParameter(
+            k, v0 * math.exp(sol.x[i]), v0 * math.exp(sol.x[i]) * math.sqrt(max(cov[i, i], 0.0)), v0
+        )
+        for i, (k, v0) in enumerate(zip(parameters, nominal, strict=True))
+    )
+    offset = IdentifiedParameter(
+        "roughness_offset_db", float(sol.x[-1]), math.sqrt(max(cov[-1, -1], 0.0)), 0.0
+    )
+    after_db = shape_db(model_at(sol.x[:-1])) + sol.x[-1]
+    before_db = base + off0
+
+    def full(level_db: FloatArray) -> FloatArray:
+        out = np.full(psd.shape, np.nan)
+        out[:, in_band] = 10.0 ** (level_db / 10.0)
+        return out
+
+    rms_before = float(np.sqrt(np.mean(((meas_db - before_db)[keep_b]) ** 2)))
+    rms_after = float(np.sqrt(np.mean(((meas_db - after_db)[keep_b]) ** 2)))
+    return CalibrationResult(
+        parameters=ident,
+        roughness_offset=offset,
+        covariance=np.asarray(cov),
+        speed_mps=float(speed_mps),
+        band_hz=(float(band_hz[0]), float(band_hz[1])),
+        channels=tuple(wheel_ids),
+        n_segments=n_seg,
+        rms_misfit_db=(rms_before, rms_after),
+        frequencies_hz=f,
+        psd_measured=psd,
+        psd_before=full(before_db),
+        psd_after=full(after_db),
+        fitted=keep,
+        seconds=time.perf_counter() - t0,
+    )
+
+
+def calibrated_model(model: DynamicsModel, result: CalibrationResult) -> DynamicsModel:
+    """The model with the identified values."""
+    return model.with_parameters(**{p.name.replace(".", "__"): p.value for p in result.parameters})
+
+
+def write_calibrated_model(
+    path: str | Path,
+    base_document: Mapping[str, Any],
+    result: CalibrationResult,
+    *,
+    source: str = "",
+) -> Path:
+    """Write a calibrated model file (the format of config/locomotive.yaml) and its evidence.
+
+    The document is ``base_document`` (the loaded YAML of the nominal model) with the identified
+    values set; a comment header lists them with their 1-sigma, the roughness level, the band and
+    the misfit; ``<path>.calibration.json`` holds :meth:`CalibrationResult.summary`.
+
+    Args:
+        path: YAML to write.
+        base_document: The nominal model file's content (``/**: ros__parameters: dynamics``).
+        result: The calibration.
+        source: The nominal model's path (named in the header).
+
+    Returns:
+        The path written.
+
+    Raises:
+        InputError: The document has no ``dynamics`` section with the parameters.
+    """
+    import copy  # noqa: PLC0415
+    import json  # noqa: PLC0415
+
+    import yaml  # noqa: PLC0415
+
+    doc = copy.deepcopy(dict(base_document))
+    try:
+        section = next(iter(doc.values()))["ros__parameters"]["dynamics"]
+    except (StopIteration, KeyError, TypeError) as exc:
+        raise InputError(
+            "model", source, "a parameter file /**: ros__parameters: dynamics"
+        ) from exc
+    for p in result.parameters:
+        group, key = p.name.split(".", 1)
+        if group not in section or key not in section[group]:
+            raise InputError("model", source, f"a dynamics section with {p.name}")
+        section[group][key] = float(p.value)
+    r = result
+    lines = [
+        f"# Calibrated model: {source or 'nominal model'} with values identified from measured",
+        "# axle-box acceleration (polywear calibrate, docs/decisions.md D39/D40).",
+        (
+            f"# Speed {r.speed_mps * 3.6:.1f} km/h, band {r.band_hz[0]:.1f}-{r.band_hz[1]:.1f} "
+            f"Hz, {r.n_segments} Welch segments, channels {' '.join(r.channels)}."
+        ),
+    ]
+    lines.extend(
+        f"# {p.name}: {p.value:.5g} +- {p.std:.3g} (1-sigma; nominal {p.nominal:.5g})"
+        for p in r.parameters
+    )
+    lines.append(
+        f"# rail roughness over the assumed spectrum: {r.roughness_offset.value:+.2f} +- "
+        f"{r.roughness_offset.std:.2f} dB"
+    )
+    lines.append(
+        f"# RMS level misfit {r.rms_misfit_db[0]:.2f} dB before, {r.rms_misfit_db[1]:.2f} dB after"
+    )
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text("\n".join(lines) + "\n" + yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    side = {"model": str(source), "calibrated_model": str(out), **result.summary()}
+    Path(f"{out}.calibration.json").write_text(json.dumps(side, indent=1) + "\n", encoding="utf-8")
+    return out
