@@ -30,7 +30,7 @@ from __future__ import annotations
 import json
 import math
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -258,6 +258,7 @@ def run(
     as_json: bool,
     config: str | None,
     limits: str | None,
+    model: str | None = None,
     out: TextIO | None = None,
     err: TextIO | None = None,
 ) -> int:
@@ -268,6 +269,7 @@ def run(
         as_json: Print the JSON object instead of the table.
         config: ``monitor`` parameter file, or None.
         limits: Order/speed limits file, or None.
+        model: Model file of the FRF (e.g. a calibrated one), overriding ``model_config``.
         out: Output stream (stdout).
         err: Stream for notes on rejected blocks (stderr).
 
@@ -276,7 +278,12 @@ def run(
     """
     out = out or sys.stdout
     err = err or sys.stderr
-    result = analyze_bag(bag, load_monitor_config(config, limits))
+    cfg = load_monitor_config(config, limits)
+    if model is not None:
+        if not Path(model).is_file():
+            raise InputError("--model", model, "an existing model parameter file")
+        cfg = replace(cfg, model_config=str(Path(model).resolve()))
+    result = analyze_bag(bag, cfg)
     if result.rejected:
         stamp, what = result.rejected[0]
         print(

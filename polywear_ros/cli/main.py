@@ -1,7 +1,8 @@
 """The ``polywear`` command (docs/architecture.md section 8).
 
 Subcommands: ``run`` (what ``ros2 run`` does), ``launch`` (start a suite of nodes), ``bag info``,
-``bag play``, ``bag record``, ``bag convert``, ``analyze`` and ``demo``. Bad input gives one line
+``bag play``, ``bag record``, ``bag convert``, ``analyze``, ``calibrate`` and
+``demo``. Bad input gives one line
 on stderr and exit code 2, never a traceback.
 """
 
@@ -107,7 +108,15 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 def _cmd_analyze(args: argparse.Namespace) -> int:
     from polywear_ros.cli.analyze import run
 
-    return run(args.bag, as_json=args.json, config=args.config, limits=args.limits)
+    return run(
+        args.bag, as_json=args.json, config=args.config, limits=args.limits, model=args.model
+    )
+
+
+def _cmd_calibrate(args: argparse.Namespace) -> int:
+    from polywear_ros.cli.calibrate import run
+
+    return run(args.bag, model=args.model, output=args.output, figure=args.figure)
 
 
 def _cmd_effects(args: argparse.Namespace) -> int:
@@ -270,7 +279,23 @@ def build_parser() -> argparse.ArgumentParser:
         help="monitor parameter file (default: the defaults of config/monitor.yaml)",
     )
     analyze.add_argument("--limits", default=None, help="order/speed limits file (CSV/YAML)")
+    analyze.add_argument(
+        "--model",
+        default=None,
+        help="model file of the FRF (e.g. from polywear calibrate; overrides model_config)",
+    )
     analyze.set_defaults(func=_cmd_analyze)
+
+    calibrate = sub.add_parser(
+        "calibrate",
+        help="identify track stiffness/damping and the roughness level from a bag's "
+        "axle-box PSD; write a calibrated model file",
+    )
+    calibrate.add_argument("bag")
+    calibrate.add_argument("--model", default="config/locomotive.yaml", help="nominal model")
+    calibrate.add_argument("-o", "--output", required=True, help="calibrated model YAML")
+    calibrate.add_argument("--figure", default=None, help="fit figure PNG (default: output .png)")
+    calibrate.set_defaults(func=_cmd_calibrate)
 
     effects = sub.add_parser(
         "effects",

@@ -53,6 +53,7 @@ __all__ = [
     "calibrate_frf",
     "calibrated_model",
     "measured_psd",
+    "plot_calibration",
     "predicted_psd",
     "write_calibrated_model",
 ]
@@ -476,4 +477,57 @@ def write_calibrated_model(
     out.write_text("\n".join(lines) + "\n" + yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
     side = {"model": str(source), "calibrated_model": str(out), **result.summary()}
     Path(f"{out}.calibration.json").write_text(json.dumps(side, indent=1) + "\n", encoding="utf-8")
+    return out
+
+
+def plot_calibration(result: CalibrationResult, path: str | Path) -> Path:
+    """Fit figure: measured PSD and the model before/after, per channel (PNG).
+
+    Args:
+        result: From :func:`calibrate_frf`.
+        path: PNG to write.
+
+    Returns:
+        The path.
+    """
+    import matplotlib  # noqa: PLC0415 - optional, only for figures
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt  # noqa: PLC0415
+
+    n = len(result.channels)
+    ncol = min(n, 4)
+    nrow = math.ceil(n / ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(3.6 * ncol, 2.8 * nrow), squeeze=False)
+    f = result.frequencies_hz
+    band = (f >= result.band_hz[0] / 1.5) & (f <= result.band_hz[1] * 1.2)
+    for i, wheel in enumerate(result.channels):
+        ax = axes.flat[i]
+        ax.semilogy(f[band], result.psd_measured[i, band], color="0.5", lw=0.8, label="measured")
+        masked = np.where(result.fitted[i], result.psd_measured[i], np.nan)
+        ax.semilogy(f[band], masked[band], color="k", lw=0.8, label="fitted bins")
+        ax.semilogy(f[band], result.psd_before[i, band], "C0--", lw=1.0, label="nominal model")
+        ax.semilogy(f[band], result.psd_after[i, band], "C3-", lw=1.0, label="calibrated")
+        ax.set_title(f"axle box {wheel}", fontsize=9)
+        ax.set_xlabel("frequency, Hz")
+        ax.set_ylabel("PSD, (m/s^2)^2/Hz")
+        ax.grid(alpha=0.3)
+    axes.flat[0].legend(fontsize=6)
+    for extra in list(axes.flat)[n:]:
+        extra.set_visible(False)
+    vals = ", ".join(
+        f"{p.name} {p.value:.3g} +- {p.std:.2g} ({p.value / p.nominal - 1:+.0%})"
+        for p in result.parameters
+    )
+    fig.suptitle(
+        f"FRF calibration at {result.speed_mps * 3.6:.1f} km/h: {vals}; roughness "
+        f"{result.roughness_offset.value:+.1f} dB; misfit {result.rms_misfit_db[0]:.2f} -> "
+        f"{result.rms_misfit_db[1]:.2f} dB",
+        fontsize=8,
+    )
+    fig.tight_layout()
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
     return out
