@@ -96,6 +96,14 @@ monitor:
     # from the effects study (seed 5.4.4); empty: the depot limit alone.
     limits_file: ""
     limits_interpolation: linear
+    # Online re-calibration of the model FRF (docs/decisions.md D40): after
+    # online_calibration_first_s of steady-speed data, then every online_calibration_interval_s,
+    # the track's vertical stiffness and damping are fitted to the axle-box PSD (rail roughness
+    # of the ISO 3095 shape, level identified) and the FRF is swapped when the fit is
+    # informative (1-sigma < 5 %, misfit < 3 dB); a smooth track leaves the model as it is.
+    online_calibration: true
+    online_calibration_first_s: 10.0
+    online_calibration_interval_s: 600.0
     # Sensor faults of the channels (docs/decisions.md D24): clipped, dropped-out, frozen and
     # dead blocks are left out (the window restarts), few spikes are interpolated, a channel
     # with a wrong gain or polarity gives no alert until it recovers; a frozen or dead

@@ -600,6 +600,31 @@ MONITOR: tuple[ParamSpec, ...] = (
         choices=("linear", "nearest"),
     ),
     ParamSpec(
+        "online_calibration",
+        "bool",
+        True,
+        "Re-calibrate the model FRF (track vertical stiffness and damping) from the monitor's "
+        "own steady-speed blocks and swap it in when the fit is informative "
+        "(polywear_ros.programs.monitoring.calibrate.OnlineCalibration, docs/decisions.md D40); "
+        "frf_kind model only.",
+    ),
+    ParamSpec(
+        "online_calibration_first_s",
+        "float",
+        10.0,
+        "Seconds of steady-speed data before the first online fit.",
+        minimum=1.0,
+        maximum=3600.0,
+    ),
+    ParamSpec(
+        "online_calibration_interval_s",
+        "float",
+        600.0,
+        "Seconds of data between two online fits (each costs a few seconds of CPU).",
+        minimum=1.0,
+        maximum=1.0e6,
+    ),
+    ParamSpec(
         "fault_detection",
         "bool",
         True,

@@ -50,6 +50,7 @@ __all__ = [
     "CALIBRATED_PARAMETERS",
     "CalibrationResult",
     "IdentifiedParameter",
+    "OnlineCalibration",
     "calibrate_frf",
     "calibrated_model",
     "measured_psd",
@@ -531,3 +532,119 @@ def plot_calibration(result: CalibrationResult, path: str | Path) -> Path:
     fig.savefig(out, dpi=100)
     plt.close(fig)
     return out
+
+
+class OnlineCalibration:
+    """Re-calibration from the monitor's own blocks (the pipeline's ``online_calibration``).
+
+    Blocks at a steady speed (each block's speed within ``speed_tolerance`` of the buffer's
+    first) are buffered per model axle box; after ``first_s`` seconds of them, and then every
+    ``interval_s`` seconds of data, :func:`calibrate_frf` is run on the buffer (the orders of
+    polygonal wheels are left out of the fit as lines, so every window serves) starting from
+    the nominal model. A fit is accepted only when it is informative and consistent: every
+    identified parameter's 1-sigma under ``max_relative_std`` of its value, the values off the
+    bounds (0.35..2.9 x nominal) and the RMS level misfit under ``max_misfit_db``; a smooth
+    track without short-wave roughness (nothing but sensor noise and lines in the band) fails
+    these, and the model stays as it was.
+
+    Args:
+        model: The nominal model.
+        spectrum: Assumed roughness spectrum shape (its level is identified).
+        parameters: Dotted keys to identify.
+        first_s: Data before the first fit, s.
+        interval_s: Data between fits, s.
+        speed_tolerance: Relative speed change that restarts the buffer.
+        max_relative_std: Largest accepted relative 1-sigma.
+        max_misfit_db: Largest accepted RMS level misfit, dB.
+    """
+
+    def __init__(
+        self,
+        model: DynamicsModel,
+        spectrum: RoughnessSpectrum,
+        *,
+        parameters: Sequence[str] = CALIBRATED_PARAMETERS,
+        first_s: float = 10.0,
+        interval_s: float = 600.0,
+        speed_tolerance: float = 0.02,
+        max_relative_std: float = 0.05,
+        max_misfit_db: float = 3.0,
+    ) -> None:
+        self.model = model
+        self.spectrum = spectrum
+        self.parameters = tuple(parameters)
+        self.first_s = float(first_s)
+        self.interval_s = float(interval_s)
+        self.speed_tolerance = float(speed_tolerance)
+        self.max_relative_std = float(max_relative_std)
+        self.max_misfit_db = float(max_misfit_db)
+        self.result: CalibrationResult | None = None
+        self.rejected: list[str] = []
+        self._buffer: list[FloatArray] = []
+        self._key: tuple[tuple[str, ...], float] | None = None
+        self._speeds: list[float] = []
+        self._samples = 0
+        self._since_fit_s = 0.0
+        self._fits = 0
+
+    def add(
+        self, wheel_ids: Sequence[str], data: FloatArray, sample_rate_hz: float, speed_mps: float
+    ) -> DynamicsModel | None:
+        """Buffer a block of axle-box rows; the calibrated model when a fit was accepted.
+
+        Args:
+            wheel_ids: Model wheel of each row (rows of wheels the model has no box for, or
+                repeated ones, must be left out by the caller).
+            data: Rows, m/s^2, shape (len(wheel_ids), n).
+            sample_rate_hz: Hz.
+            speed_mps: Block speed, m/s.
+
+        Returns:
+            The new model, or None.
+        """
+        key = (tuple(wheel_ids), float(sample_rate_hz))
+        n = data.shape[1]
+        self._since_fit_s += n / sample_rate_hz
+        steady = bool(self._speeds) and abs(speed_mps / self._speeds[0] - 1.0) <= (
+            self.speed_tolerance
+        )
+        if key != self._key or not steady or not np.all(np.isfinite(data)):
+            self._buffer, self._speeds, self._samples, self._key = [], [], 0, key
+            if not np.all(np.isfinite(data)):
+                return None
+        self._buffer.append(np.array(data, dtype=np.float64))
+        self._speeds.append(float(speed_mps))
+        self._samples += n
+        due = self.first_s if self._fits == 0 else self.interval_s
+        if self._samples / sample_rate_hz < self.first_s or self._since_fit_s < due:
+            return None
+        block = np.concatenate(self._buffer, axis=1)
+        speed = float(np.mean(self._speeds))
+        self._buffer, self._speeds, self._samples = [], [], 0
+        self._since_fit_s = 0.0
+        self._fits += 1
+        try:
+            res = calibrate_frf(
+                block, sample_rate_hz, speed, list(wheel_ids), self.model,
+                spectrum=self.spectrum, parameters=self.parameters,
+            )  # fmt: skip
+        except InputError as exc:
+            self.rejected.append(str(exc))
+            return None
+        reason = self._implausible(res)
+        if reason:
+            self.rejected.append(reason)
+            return None
+        self.result = res
+        return calibrated_model(self.model, res)
+
+    def _implausible(self, res: CalibrationResult) -> str:
+        for p in res.parameters:
+            ratio = p.value / p.nominal
+            if not (math.isfinite(p.std) and p.std <= self.max_relative_std * p.value):
+                return f"{p.name}: 1-sigma {p.std:.3g} over {self.max_relative_std:.0%}"
+            if not 0.35 <= ratio <= 2.9:
+                return f"{p.name}: {ratio:.2f} x nominal, at the bound of the fit"
+        if res.rms_misfit_db[1] > self.max_misfit_db:
+            return f"RMS misfit {res.rms_misfit_db[1]:.2f} dB over {self.max_misfit_db} dB"
+        return ""

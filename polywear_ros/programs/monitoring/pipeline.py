@@ -71,6 +71,7 @@ import numpy.typing as npt
 from polywear_ros.core.errors import ConfigError, InputError, PolywearError
 from polywear_ros.core.validation import positive_float
 from polywear_ros.programs.monitoring.alerts import Alert, AlertLog, AlertTracker
+from polywear_ros.programs.monitoring.calibrate import OnlineCalibration
 from polywear_ros.programs.monitoring.channels import (
     ChannelMap,
     ChannelSpec,
@@ -182,6 +183,8 @@ class WheelUpdate:
             for an external OOR).
         speed_min_mps: Lowest speed of the window, m/s.
         speed_max_mps: Highest speed of the window, m/s.
+        model_id: The FRF model's identified values when it was calibrated online
+            (``CalibrationResult.model_id``), "" for the configured model.
     """
 
     wheel_id: str
@@ -200,6 +203,7 @@ class WheelUpdate:
     rotation: AxleRotation | None = None
     speed_min_mps: float = math.nan
     speed_max_mps: float = math.nan
+    model_id: str = ""
 
 
 @dataclass(frozen=True)
@@ -282,6 +286,8 @@ class MonitorPipeline:
                     "<monitor parameters>", exc.input_name, exc.value, exc.expected
                 ) from exc
             self.faults = SensorFaultDetector(thresholds)
+        self.model_id = ""
+        self.online: OnlineCalibration | None = self._online_calibration()
 
     # -- windows ------------------------------------------------------------------------------
 
@@ -354,6 +360,8 @@ class MonitorPipeline:
                 speed_mps,
                 "a finite speed > 0 m/s (from the block or /polywear/vehicle/speed)",
             )
+        if self.online is not None:
+            self._online_block(used, arr, fs, v)
         n = arr.shape[1]
         now = t0 + n / fs if now_s is None else float(now_s)
         updates: list[WheelUpdate] = []
@@ -469,6 +477,47 @@ class MonitorPipeline:
                 self.encoders.add(axle, float(stamp_s), float(phi))
                 done.append(axle)
         return tuple(done)
+
+    # -- online re-calibration (calibrate.OnlineCalibration; docs/decisions.md D40) ----------
+
+    def _online_calibration(self) -> OnlineCalibration | None:
+        model = self._model_frf()
+        if not self.config.online_calibration or model is None:
+            return None
+        from polywear_ros.physics.excitation.roughness import iso3095_spectrum  # noqa: PLC0415
+
+        return OnlineCalibration(
+            model.model,
+            iso3095_spectrum(0.0),
+            first_s=self.config.online_calibration_first_s,
+            interval_s=self.config.online_calibration_interval_s,
+        )
+
+    def _online_block(
+        self, used: Sequence[tuple[int, ChannelSpec]], arr: FloatArray, fs: float, v: float
+    ) -> None:
+        """Feed the block's axle-box rows; swap the FRF when a fit is accepted."""
+        model = self._model_frf()
+        if self.online is None or model is None:
+            return
+        rows: list[int] = []
+        wheels: list[str] = []
+        for i, spec in used:
+            mw = model.model_wheel(spec.wheel_id)
+            if mw in model.axle_ends and mw not in wheels:
+                rows.append(i)
+                wheels.append(mw)
+        if not rows:
+            return
+        new = self.online.add(wheels, arr[rows], fs, v)
+        if new is None or self.online.result is None:
+            return
+        self.frf_provider = ModelFrf(
+            new, model.excitation, model.speed_bin_mps, model.df_hz, self.config.model_wheels
+        ).for_channel
+        self._frfs.clear()
+        self._axle_frfs.clear()
+        self.model_id = self.online.result.model_id
 
     def _frf(self, spec: ChannelSpec) -> FrfFunction:
         f = self._frfs.get(spec.channel)
@@ -916,6 +965,7 @@ class MonitorPipeline:
             rotation,
             speed_range[0],
             speed_range[1],
+            self.model_id,
         )
         self.latest[wheel] = upd
         return upd

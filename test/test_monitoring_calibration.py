@@ -1,0 +1,209 @@
+"""FRF calibration (issue 12 item 2, docs/decisions.md D39/D40).
+
+The data come from the time-domain simulation of the demo generator (nonlinear Hertz contact,
+sleeper passing, the fixed-step integrator, the acquisition chain with noise and low-pass) on
+a model whose track and primary suspension differ from the monitor's by up to +-30 %, with
+rail roughness ISO 3095 + 0..10 dB that the calibration is not told; the calibration predicts
+the PSD from the linearized model in the frequency domain (a second, independent path).
+
+Scenarios: :func:`~polywear_ros.programs.studies.calibration_study.draw_scenarios` of
+``ACCEPTANCE_SEED`` (drawn once, never used while developing); the scenarios used while
+developing came from ``DEVELOPMENT_SEED`` (777) and fixed cases in a scratch script. The
+default suite runs the first ``FAST_COUNT`` of the 20; the full 20 are ``slow``
+(bench/bench_calibration.py prints the same table). Run with ``-s`` to see the table.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from conftest import ROOT
+
+from polywear_ros.cli.main import main
+from polywear_ros.core.errors import InputError
+from polywear_ros.physics.excitation.roughness import iso3095_spectrum
+from polywear_ros.physics.oor.spectrum import third_octave_band_edges_per_m
+from polywear_ros.programs.monitoring.calibrate import (
+    _roughness_psd_per_hz,
+    calibrate_frf,
+    measured_psd,
+)
+from polywear_ros.programs.studies.calibration_study import (
+    ScenarioOutcome,
+    draw_scenarios,
+    format_outcomes,
+    run_scenario,
+)
+
+MODEL = ROOT / "config" / "locomotive.yaml"
+ACCEPTANCE_SEED = 20261218
+DEVELOPMENT_SEED = 777
+FAST_COUNT = 3
+SCENARIOS = draw_scenarios(20, ACCEPTANCE_SEED, prefix="a")
+RUNOUT_TOL = 0.20
+LEVEL_TOL_DB = 3.0
+KZ_TOL = 0.10
+
+
+def test_scenarios_span_the_requested_ranges() -> None:
+    s = SCENARIOS
+    assert len(s) == 20
+    assert all(0.7 <= x.track_kz_factor <= 1.3 and 0.7 <= x.track_cz_factor <= 1.3 for x in s)
+    assert all(0.7 <= x.primary_kz_factor <= 1.3 and 0.7 <= x.primary_cz_factor <= 1.3 for x in s)
+    assert all(0 <= x.roughness_offset_db <= 10 and 50 <= x.speed_kmh <= 120 for x in s)
+    assert all(8 <= x.dominant_order <= 30 and 1e-4 <= x.runout_m <= 4e-4 for x in s)
+    dev = {(x.track_kz_factor, x.seed) for x in draw_scenarios(3, DEVELOPMENT_SEED)}
+    assert not dev & {(x.track_kz_factor, x.seed) for x in s}
+
+
+def test_roughness_psd_integrates_to_the_band_mean_squares() -> None:
+    """Parseval: the frequency PSD over a band's frequency range holds the band's r_k^2."""
+    spec = iso3095_spectrum(4.0)
+    speed = 25.0
+    lo, hi = third_octave_band_edges_per_m(np.asarray(spec.band_index))
+    f = np.linspace(0.5 * lo[0] * speed, 1.1 * hi[-1] * speed, 2_000_001)
+    s = _roughness_psd_per_hz(spec, f, speed)
+    for k in (0, 5, len(lo) - 1):
+        band = (f >= lo[k] * speed) & (f < hi[k] * speed)
+        power = np.trapezoid(np.where(band, s, 0.0), f)
+        assert power == pytest.approx(spec.band_power_m2[k], rel=2e-3)
+    assert np.all(s[f < lo[0] * speed] == 0.0)
+
+
+def test_welch_psd_of_a_sine_and_white_noise() -> None:
+    """Mean of the PSD = variance / (fs/2) for white noise; a sine's power A^2/2 in its line."""
+    fs, n = 2000.0, 40000
+    rng = np.random.default_rng(3)
+    noise = rng.normal(0.0, 0.3, n)
+    t = np.arange(n) / fs
+    x = np.stack([noise, 2.0 * np.sin(2 * np.pi * 101.0 * t)])
+    f, p, k = measured_psd(x, fs, segment_s=0.5)
+    assert k == 79
+    assert np.mean(p[0, 5:-5]) == pytest.approx(0.09 / (fs / 2), rel=0.03)
+    line = (f > 95) & (f < 107)
+    assert np.sum(p[1, line]) * (f[1] - f[0]) == pytest.approx(2.0, rel=0.02)
+
+
+def test_bad_input_is_named() -> None:
+    from polywear_ros.physics.dynamics import load_model
+
+    model = load_model(MODEL)
+    x = np.zeros((2, 5000))
+    spec = iso3095_spectrum(0.0)
+    with pytest.raises(InputError, match="wheel_ids"):
+        calibrate_frf(x, 5000.0, 20.0, ["1L", "9L"], model, spectrum=spec)
+    with pytest.raises(InputError, match="two segments"):
+        calibrate_frf(x[:, :3000], 5000.0, 20.0, ["1L", "1R"], model, spectrum=spec)
+    with pytest.raises(InputError, match="parameters"):
+        calibrate_frf(x, 5000.0, 20.0, ["1L", "1R"], model, spectrum=spec, parameters=("a.b",))
+    with pytest.raises(InputError, match="speed_mps"):
+        calibrate_frf(x, 5000.0, -1.0, ["1L", "1R"], model, spectrum=spec)
+
+
+@pytest.fixture(scope="module")
+def fast_outcomes(tmp_path_factory: pytest.TempPathFactory) -> list[ScenarioOutcome]:
+    work = tmp_path_factory.mktemp("calibration")
+    return [run_scenario(sc, model_path=MODEL, workdir=work) for sc in SCENARIOS[:FAST_COUNT]]
+
+
+def _check(outcomes: list[ScenarioOutcome]) -> None:
+    print("\n" + format_outcomes(outcomes))
+    for o in outcomes:
+        c = o.calibrated
+        name = o.scenario.name
+        assert c.runout_error <= RUNOUT_TOL, (name, c.runout_error)
+        assert c.level_error_db <= LEVEL_TOL_DB, (name, c.level_error_db)
+        assert c.dominant_exact, name
+        assert not c.healthy_alarm, name
+        assert abs(o.kz_error) <= KZ_TOL, (name, o.kz_error)
+        assert math.isfinite(o.kz_sigma)
+        assert o.kz_sigma > 0.0
+
+
+def test_calibrated_monitor_meets_the_bounds_fast_subset(
+    fast_outcomes: list[ScenarioOutcome],
+) -> None:
+    _check(fast_outcomes)
+
+
+@pytest.mark.slow
+def test_calibrated_monitor_meets_the_bounds_all_20(tmp_path: Path) -> None:
+    outcomes = [run_scenario(sc, model_path=MODEL, workdir=tmp_path) for sc in SCENARIOS]
+    _check(outcomes)
+
+
+# --- the CLI --------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def stiff_track_bag(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, float]:
+    """A bag of a vehicle on a 25 % stiffer, 20 % less damped track, ISO 3095 + 6 dB, 100 km/h."""
+    from polywear_ros.programs.studies.demo_data import DemoBagConfig, write_demo_bag
+
+    work = tmp_path_factory.mktemp("calibrate_cli")
+    doc = yaml.safe_load(MODEL.read_text(encoding="utf-8"))
+    track = doc["/**"]["ros__parameters"]["dynamics"]["track"]
+    track["kz_npm"] = 1.25 * float(track["kz_npm"])
+    track["cz_nspm"] = 0.8 * float(track["cz_nspm"])
+    gen = work / "generator.yaml"
+    gen.write_text(yaml.safe_dump(doc), encoding="utf-8")
+    cfg = replace(
+        DemoBagConfig(),
+        model_config=str(gen),
+        duration_s=2.5,
+        speed_kmh=100.0,
+        rail_roughness="iso3095",
+        rail_roughness_offset_db=6.0,
+        seed=41,
+        track_seed=42,
+    )
+    write_demo_bag(work / "bag", cfg, progress=False)
+    return work / "bag", float(track["kz_npm"])
+
+
+def test_cli_calibrate_writes_a_loadable_model(
+    stiff_track_bag: tuple[Path, float], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import json
+
+    from polywear_ros.physics.dynamics import load_model
+
+    bag, kz_true = stiff_track_bag
+    out = tmp_path / "calibrated.yaml"
+    assert main(["calibrate", str(bag), "--model", str(MODEL), "-o", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "track.kz_npm" in text
+    model = load_model(out)
+    kz = float(model.rebuild_items()["track.kz_npm"])
+    assert abs(kz / kz_true - 1.0) <= KZ_TOL
+    side = json.loads(Path(f"{out}.calibration.json").read_text(encoding="utf-8"))
+    assert side["parameters"]["track.kz_npm"]["value"] == pytest.approx(kz)
+    assert side["parameters"]["track.kz_npm"]["std"] > 0.0
+    assert (tmp_path / "calibrated.png").stat().st_size > 10_000
+    assert out.read_text(encoding="utf-8").startswith("# Calibrated model")
+    # analyze takes it
+    assert main(["analyze", str(bag), "--model", str(out), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["wheels"]
+
+
+def test_cli_calibrate_bad_input_exits_2(
+    stiff_track_bag: tuple[Path, float], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bag, _ = stiff_track_bag
+    assert main(["calibrate", str(tmp_path / "nope"), "-o", str(tmp_path / "c.yaml")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("polywear: error:")
+    assert err.count("\n") == 1
+    assert (
+        main(["calibrate", str(bag), "--model", "nope.yaml", "-o", str(tmp_path / "c.yaml")]) == 2
+    )
+    err = capsys.readouterr().err
+    assert "nope.yaml" in err
+    assert err.count("\n") == 1
+    assert main(["analyze", str(bag), "--model", str(tmp_path / "none.yaml")]) == 2
+    assert "--model" in capsys.readouterr().err
