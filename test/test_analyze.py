@@ -44,6 +44,7 @@ KEYS = {
     "speed_min_mps",
     "speed_max_mps",
     "rotation_reason",
+    "model_id",
 }
 
 

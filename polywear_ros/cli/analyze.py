@@ -12,11 +12,13 @@ parameters (``--config``, default the schema's defaults, i.e. config/monitor.yam
 every wheel's last state: a table, or with ``--json`` exactly one JSON object
 ``{"wheels": [{"wheel_id", "runout_m", "dominant_order", "dominant_order_level_db", "level",
 "distance_to_limit_m", "effective_radius_m", "effective_radius_std_m", "rotation_source",
-"distance_source", "speed_mps", "speed_min_mps", "speed_max_mps", "rotation_reason"}]}`` (NaN
-as null). Per wheel, of its last window (:func:`~polywear_ros.programs.monitoring.summary.
-rotation_record`): the effective rolling radius of its axle (distance / angle) and its 1-sigma,
-m (null when unknown); ``rotation_source`` where the rolling angle came from (``encoder``,
-``search``, ``speed``, ``prior`` or ``none``); ``distance_source`` where the distance came from
+"distance_source", "speed_mps", "speed_min_mps", "speed_max_mps", "rotation_reason",
+"model_id"}]}`` (NaN as null; ``model_id`` the identified values of an online re-calibrated
+FRF, "" for the configured model, docs/decisions.md D40). Per wheel, of its last window
+(:func:`~polywear_ros.programs.monitoring.summary.rotation_record`): the effective rolling
+radius of its axle (distance / angle) and its 1-sigma, m (null when unknown);
+``rotation_source`` where the rolling angle came from (``encoder``, ``search``, ``speed``,
+``prior`` or ``none``); ``distance_source`` where the distance came from
 (``sleeper passing``, ``sleeper passing (calibrated before)``, ``sleeper passing (speed
 changing)`` or ``speed signal``); the window's mean, lowest and highest speed, m/s; and
 ``rotation_reason``, why the effective radius is unknown (null when it is known). The table
@@ -201,6 +203,7 @@ def to_json(result: AnalyzeResult) -> str:
             "level": _level_name(u.alert.level),
             "distance_to_limit_m": _num(u.distance_to_limit_m),
             **rotation_record(u),
+            "model_id": u.model_id,
         }
         for u in result.wheels
     ]

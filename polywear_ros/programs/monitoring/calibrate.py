@@ -541,11 +541,13 @@ class OnlineCalibration:
     first) are buffered per model axle box; after ``first_s`` seconds of them, and then every
     ``interval_s`` seconds of data, :func:`calibrate_frf` is run on the buffer (the orders of
     polygonal wheels are left out of the fit as lines, so every window serves) starting from
-    the nominal model. A fit is accepted only when it is informative and consistent: every
-    identified parameter's 1-sigma under ``max_relative_std`` of its value, the values off the
-    bounds (0.35..2.9 x nominal) and the RMS level misfit under ``max_misfit_db``; a smooth
-    track without short-wave roughness (nothing but sensor noise and lines in the band) fails
-    these, and the model stays as it was.
+    the nominal model. A level-only fit of the nominal model comes first (a few FRF
+    evaluations); when it misses by more than ``max_prefit_misfit_db`` there is no
+    roughness-excited response to fit and nothing more is done. A fit is accepted only when it
+    is informative and consistent: every identified parameter's 1-sigma under
+    ``max_relative_std`` of its value, the values off the bounds (0.35..2.9 x nominal) and the
+    RMS level misfit under ``max_misfit_db``; otherwise the model stays as it was and the
+    reason goes on ``rejected``.
 
     Args:
         model: The nominal model.
@@ -556,6 +558,9 @@ class OnlineCalibration:
         speed_tolerance: Relative speed change that restarts the buffer.
         max_relative_std: Largest accepted relative 1-sigma.
         max_misfit_db: Largest accepted RMS level misfit, dB.
+        max_prefit_misfit_db: Largest RMS misfit of the nominal model (level only) for a fit
+            to be tried at all, dB: a smooth track's axle-box PSD (sensor noise and lines)
+            misses the roughness-shaped prediction by 8-9 dB, a rough one by 2-3.5 dB (D40).
     """
 
     def __init__(
@@ -569,6 +574,7 @@ class OnlineCalibration:
         speed_tolerance: float = 0.02,
         max_relative_std: float = 0.05,
         max_misfit_db: float = 3.0,
+        max_prefit_misfit_db: float = 6.0,
     ) -> None:
         self.model = model
         self.spectrum = spectrum
@@ -578,6 +584,7 @@ class OnlineCalibration:
         self.speed_tolerance = float(speed_tolerance)
         self.max_relative_std = float(max_relative_std)
         self.max_misfit_db = float(max_misfit_db)
+        self.max_prefit_misfit_db = float(max_prefit_misfit_db)
         self.result: CalibrationResult | None = None
         self.rejected: list[str] = []
         self._buffer: list[FloatArray] = []
@@ -624,6 +631,17 @@ class OnlineCalibration:
         self._since_fit_s = 0.0
         self._fits += 1
         try:
+            pre = calibrate_frf(
+                block, sample_rate_hz, speed, list(wheel_ids), self.model,
+                spectrum=self.spectrum, parameters=(),
+            )  # fmt: skip
+            if pre.rms_misfit_db[1] > self.max_prefit_misfit_db:
+                self.rejected.append(
+                    f"no track-induced broadband response: RMS misfit "
+                    f"{pre.rms_misfit_db[1]:.1f} dB with the nominal model (smooth track or "
+                    "sensor noise)"
+                )
+                return None
             res = calibrate_frf(
                 block, sample_rate_hz, speed, list(wheel_ids), self.model,
                 spectrum=self.spectrum, parameters=self.parameters,
