@@ -12,11 +12,13 @@ parameters (``--config``, default the schema's defaults, i.e. config/monitor.yam
 every wheel's last state: a table, or with ``--json`` exactly one JSON object
 ``{"wheels": [{"wheel_id", "runout_m", "dominant_order", "dominant_order_level_db", "level",
 "distance_to_limit_m", "effective_radius_m", "effective_radius_std_m", "rotation_source",
-"distance_source", "speed_mps", "speed_min_mps", "speed_max_mps", "rotation_reason"}]}`` (NaN
-as null). Per wheel, of its last window (:func:`~polywear_ros.programs.monitoring.summary.
-rotation_record`): the effective rolling radius of its axle (distance / angle) and its 1-sigma,
-m (null when unknown); ``rotation_source`` where the rolling angle came from (``encoder``,
-``search``, ``speed``, ``prior`` or ``none``); ``distance_source`` where the distance came from
+"distance_source", "speed_mps", "speed_min_mps", "speed_max_mps", "rotation_reason",
+"model_id"}]}`` (NaN as null; ``model_id`` the identified values of an online re-calibrated
+FRF, "" for the configured model, docs/decisions.md D40). Per wheel, of its last window
+(:func:`~polywear_ros.programs.monitoring.summary.rotation_record`): the effective rolling
+radius of its axle (distance / angle) and its 1-sigma, m (null when unknown);
+``rotation_source`` where the rolling angle came from (``encoder``, ``search``, ``speed``,
+``prior`` or ``none``); ``distance_source`` where the distance came from
 (``sleeper passing``, ``sleeper passing (calibrated before)``, ``sleeper passing (speed
 changing)`` or ``speed signal``); the window's mean, lowest and highest speed, m/s; and
 ``rotation_reason``, why the effective radius is unknown (null when it is known). The table
@@ -30,7 +32,7 @@ from __future__ import annotations
 import json
 import math
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -201,6 +203,7 @@ def to_json(result: AnalyzeResult) -> str:
             "level": _level_name(u.alert.level),
             "distance_to_limit_m": _num(u.distance_to_limit_m),
             **rotation_record(u),
+            "model_id": u.model_id,
         }
         for u in result.wheels
     ]
@@ -258,6 +261,7 @@ def run(
     as_json: bool,
     config: str | None,
     limits: str | None,
+    model: str | None = None,
     out: TextIO | None = None,
     err: TextIO | None = None,
 ) -> int:
@@ -268,6 +272,7 @@ def run(
         as_json: Print the JSON object instead of the table.
         config: ``monitor`` parameter file, or None.
         limits: Order/speed limits file, or None.
+        model: Model file of the FRF (e.g. a calibrated one), overriding ``model_config``.
         out: Output stream (stdout).
         err: Stream for notes on rejected blocks (stderr).
 
@@ -276,7 +281,12 @@ def run(
     """
     out = out or sys.stdout
     err = err or sys.stderr
-    result = analyze_bag(bag, load_monitor_config(config, limits))
+    cfg = load_monitor_config(config, limits)
+    if model is not None:
+        if not Path(model).is_file():
+            raise InputError("--model", model, "an existing model parameter file")
+        cfg = replace(cfg, model_config=str(Path(model).resolve()))
+    result = analyze_bag(bag, cfg)
     if result.rejected:
         stamp, what = result.rejected[0]
         print(
