@@ -1,0 +1,165 @@
+"""Tests of monitoring.reference: bands, window levels, the reference spread, the excess, the cache.
+
+The band levels are checked against the mean square of a sine (A^2 / 2) and of white noise
+(sigma^2 times the band's share of the Nyquist band); z and the excess against their
+definitions computed by hand from plain numpy. The acceptance over random perturbed scenarios is
+test/test_monitoring_reference_acceptance.py.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from polywear_ros.core.errors import InputError
+from polywear_ros.programs.monitoring.compare import third_octave_bands_hz
+from polywear_ros.programs.monitoring.reference import (
+    PERTURBED_PARAMETERS,
+    ReferenceCache,
+    ReferenceTrackClass,
+    compare_with_reference,
+    comparison_bands,
+    reference_from_records,
+    window_band_levels,
+)
+
+FS = 5000.0
+V = 70.0 / 3.6
+R0 = 0.625
+F_ROT = V / (2 * math.pi * R0)
+
+
+def test_bands_are_the_third_octaves_and_the_order_bands() -> None:
+    b = comparison_bands(V, R0, FS, f_min_hz=5.0, max_order=40)
+    k, _, lo, _ = third_octave_bands_hz(5.0, 2500.0)
+    third = np.array([x == "third_octave" for x in b.kind])
+    np.testing.assert_array_equal(b.number[third], k)
+    np.testing.assert_allclose(b.lower_hz[third], lo)
+    orders = b.number[~third]
+    np.testing.assert_array_equal(orders, np.arange(1, 41))
+    np.testing.assert_allclose(b.centre_hz[~third], orders * F_ROT)
+    np.testing.assert_allclose(b.upper_hz[~third] - b.lower_hz[~third], F_ROT)
+    assert b.label[int(np.flatnonzero(~third)[18])] == "order 19"
+    # at a low rate the orders above Nyquist are left out
+    low = comparison_bands(V, R0, 200.0, max_order=40)
+    assert max(n for kind, n in zip(low.kind, low.number, strict=True) if kind == "order") == 19
+
+
+def test_sine_level_in_its_order_band_and_third_octave() -> None:
+    amp, order = 2.0, 19
+    t = np.arange(int(8 * FS)) / FS
+    x = amp * np.sin(2 * np.pi * order * F_ROT * t)
+    b = comparison_bands(V, R0, FS)
+    lv = window_band_levels(x[None, :], FS, 2.0, b)
+    assert lv.shape == (1, 7, b.size)  # 8 s in half-overlapping 2 s windows
+    i_order = b.label.index("order 19")
+    f = order * F_ROT  # 94.1 Hz: the 100 Hz one-third octave band (89.1-112.2 Hz)
+    i_third = next(
+        i
+        for i in range(b.size)
+        if b.kind[i] == "third_octave" and b.lower_hz[i] <= f < b.upper_hz[i]
+    )
+    expected = 10 * math.log10(amp**2 / 2)
+    np.testing.assert_allclose(lv[0, :, i_order], expected, atol=0.1)
+    np.testing.assert_allclose(lv[0, :, i_third], expected, atol=0.1)
+    assert b.number[i_third] == 20
+
+
+def test_white_noise_mean_level_and_spread() -> None:
+    rng = np.random.default_rng(3)
+    sigma = 0.5
+    records = [rng.normal(0, sigma, (2, int(6 * FS))) for _ in range(4)]
+    ref = reference_from_records(records, ("a", "b"), FS, V, radius_m=R0)
+    share = (ref.bands.upper_hz - ref.bands.lower_hz) / (FS / 2)
+    expected = 10 * np.log10(sigma**2 * share)
+    # bands of >= 20 Welch lines (1 Hz apart): the mean of the dB level sits a little under the
+    # level of the mean (Jensen) and scatters by a few tenths of a dB
+    wide = (ref.bands.upper_hz - ref.bands.lower_hz) >= 20.0
+    assert wide.sum() >= 14  # the one-third octaves from 100 Hz up
+    np.testing.assert_allclose(
+        ref.mean_db[:, wide], np.broadcast_to(expected[wide], (2, wide.sum())), atol=0.6
+    )
+    assert ref.n_windows == 4 * 5
+    assert np.all(ref.spread_db >= ReferenceTrackClass().min_spread_db)
+    np.testing.assert_allclose(ref.upper_db, ref.mean_db + ref.k_sigma * ref.spread_db)
+
+
+def test_z_and_excess_by_hand_and_a_polygon_line_is_above() -> None:
+    rng = np.random.default_rng(5)
+    sigma = 0.3
+    records = [rng.normal(0, sigma, (1, int(8 * FS))) for _ in range(3)]
+    ref = reference_from_records(records, ("axle2_left_z",), FS, V, radius_m=R0)
+    t = np.arange(int(2 * FS)) / FS
+    healthy = rng.normal(0, sigma, t.size)
+    c = compare_with_reference(healthy, FS, V, "axle2_left_z", ref, radius_m=R0)
+    levels = window_band_levels(healthy[None, :], FS, 2.0, c.bands)[0, 0]
+    z = (levels - ref.mean_db[0]) / ref.spread_db[0]
+    np.testing.assert_allclose(c.z, z)
+    np.testing.assert_allclose(
+        c.excess_db, levels - ref.mean_db[0] - ref.k_sigma * ref.spread_db[0]
+    )
+    assert not c.any_above
+    polygon = healthy + 1.0 * np.sin(2 * np.pi * 19 * F_ROT * t)
+    p = compare_with_reference(polygon, FS, V, "axle2_left_z", ref, radius_m=R0)
+    assert p.above[p.bands.label.index("order 19")]
+    assert not p.above[p.bands.label.index("order 5")]
+    doc = p.to_dict()
+    assert doc["any_above"] is True
+    assert {"kind", "label", "centre_hz", "z", "excess_db", "above"} <= set(doc["bands"][0])
+
+
+def test_order_bands_follow_the_measured_speed() -> None:
+    """A line at order 19 of a 3 % faster run is still in the order-19 band (reference at V)."""
+    rng = np.random.default_rng(8)
+    records = [rng.normal(0, 0.3, (1, int(8 * FS))) for _ in range(3)]
+    ref = reference_from_records(records, ("x",), FS, V, radius_m=R0)
+    v = 1.03 * V
+    t = np.arange(int(2 * FS)) / FS
+    x = 0.01 * rng.normal(size=t.size) + np.sin(2 * np.pi * 19 * v / (2 * math.pi * R0) * t)
+    c = compare_with_reference(x, FS, v, "x", ref, radius_m=R0)
+    i = int(np.argmax(np.where(np.array(c.bands.kind) == "order", c.measured_db, -np.inf)))
+    assert c.bands.label[i] == "order 19"
+
+
+def test_track_class_offsets_and_latin_hypercube() -> None:
+    tc = ReferenceTrackClass(roughness_offset_db=5.0, roughness_range_db=10.0, seeds=8)
+    np.testing.assert_allclose(tc.roughness_offsets_db(), 0.625 + 1.25 * np.arange(8))
+    factors = tc.parameter_factors()
+    strata = 0.7 + (np.arange(8) + 0.5) * 0.6 / 8
+    for name in PERTURBED_PARAMETERS:
+        np.testing.assert_allclose(sorted(f[name] for f in factors), strata)
+
+
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [("seeds", 1), ("roughness_range_db", -1.0), ("parameter_spread", 1.0), ("bin_width", 0.0)],
+)
+def test_track_class_rejects_bad_values(field: str, value: float) -> None:
+    with pytest.raises(InputError, match=field.replace("bin_width", "bin_width")):
+        ReferenceTrackClass(**{field: value})
+
+
+def test_cache_bins_are_geometric() -> None:
+    cache = ReferenceCache(None, ReferenceTrackClass(bin_width=0.04))
+    for v in (13.9, 19.44, 25.0, 33.3):
+        c = cache.bin_speed_mps(v)
+        assert abs(c / v - 1) <= 0.0201
+    # neighbouring speeds inside one bin share it; the bins are 4 % apart
+    assert cache.bin_speed_mps(19.44) == cache.bin_speed_mps(19.44 * 1.001)
+    a, b = cache.bin_speed_mps(19.44), cache.bin_speed_mps(19.44 * 1.05)
+    assert b / a == pytest.approx(1.04, rel=1e-9) or b / a == pytest.approx(1.04**2, rel=1e-9)
+
+
+def test_bad_inputs_are_named() -> None:
+    rng = np.random.default_rng(1)
+    ref = reference_from_records([rng.normal(size=(1, int(6 * FS)))], ("x",), FS, V, radius_m=R0)
+    with pytest.raises(InputError, match="channel"):
+        compare_with_reference(rng.normal(size=int(2 * FS)), FS, V, "y", ref, radius_m=R0)
+    with pytest.raises(InputError, match="measured_mps2"):
+        compare_with_reference(rng.normal(size=100), FS, V, "x", ref, radius_m=R0)
+    with pytest.raises(InputError, match="records"):
+        reference_from_records([rng.normal(size=(1, 100))], ("x",), FS, V, radius_m=R0)
+    with pytest.raises(InputError, match="speed_mps"):
+        comparison_bands(-1.0, R0, FS)
