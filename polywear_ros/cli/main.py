@@ -1,8 +1,8 @@
 """The ``polywear`` command (docs/architecture.md section 8).
 
 Subcommands: ``run`` (what ``ros2 run`` does), ``launch`` (start a suite of nodes), ``bag info``,
-``bag play``, ``bag record``, ``bag convert``, ``analyze`` and ``demo``. Bad input gives one line
-on stderr and exit code 2, never a traceback.
+``bag play``, ``bag record``, ``bag convert``, ``analyze``, ``compare`` and ``demo``. Bad input
+gives one line on stderr and exit code 2, never a traceback.
 """
 
 from __future__ import annotations
@@ -108,6 +108,12 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     from polywear_ros.cli.analyze import run
 
     return run(args.bag, as_json=args.json, config=args.config, limits=args.limits)
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from polywear_ros.cli.compare import run
+
+    return run(args.measured_bag, args.simulated_bag, as_json=args.json, out_dir=args.out)
 
 
 def _cmd_effects(args: argparse.Namespace) -> int:
@@ -271,6 +277,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     analyze.add_argument("--limits", default=None, help="order/speed limits file (CSV/YAML)")
     analyze.set_defaults(func=_cmd_analyze)
+
+    compare = sub.add_parser(
+        "compare",
+        help="band levels of a measured bag against a recorded simulated bag's spread (offline)",
+    )
+    compare.add_argument("measured_bag")
+    compare.add_argument("simulated_bag")
+    compare.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    compare.add_argument("--out", default=None, help="folder for compare.json and index.html")
+    compare.set_defaults(func=_cmd_compare)
 
     effects = sub.add_parser(
         "effects",
