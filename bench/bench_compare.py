@@ -57,38 +57,37 @@ def main() -> int:
     )
     print(
         f"{'seed':>5} {'km/h':>6} {'dB>ISO':>6} {'poly':>5} {'O':>3} {'mm':>5} "
-        f"{'healthy max z (band)':>26} {'poly min z':>10} {'excess dB':>9} "
-        f"{'1/3 oct z':>9} {'orders z':>8} {'gen s':>6} {'ref s':>6}"
+        f"{'healthy max z (band)':>30} {'rel':>5} {'poly z':>6} {'rel':>5} "
+        f"{'dom z':>6} {'dom exc dB':>10} {'1/3 oct z':>9} {'gen s':>6} {'ref s':>6}"
     )
-    healthy_z, poly_z, poly_x, poly_best = [], [], [], []
+    evs = []
     with tempfile.TemporaryDirectory() as tmp:
         for seed in SCENARIO_SEEDS[: args.scenarios]:
             ev = evaluate(seed, Path(tmp), cache, model, timings=True)
+            evs.append(ev)
             scn = ev.scenario
-            healthy_z.append(ev.healthy_max_z)
-            poly_z.append(ev.polygon_min_z)
-            poly_x.append(ev.polygon_min_excess_db)
-            poly_best.append(ev.polygon_orders_min_best_z)
             print(
                 f"{seed:>5} {scn.speed_kmh:6.1f} {scn.roughness_offset_db:6.1f} "
                 f"{'+'.join(scn.polygon_wheels):>5} {scn.polygon_order:3d} "
                 f"{scn.polygon_runout_m * 1e3:5.2f} "
-                f"{ev.healthy_max_z:8.2f} ({ev.healthy_max_band:>15}) "
-                f"{ev.polygon_min_z:10.2f} {ev.polygon_min_excess_db:9.1f} "
-                f"{ev.polygon_third_octave_min_z:9.2f} {ev.polygon_orders_min_best_z:8.2f} "
-                f"{ev.generate_s:6.1f} {ev.reference_s:6.1f}" + ("" if ev.passed else "  FAIL")
+                f"{ev.healthy_max_z:6.2f} ({ev.healthy_max_band:>21}) {ev.healthy_max_rel_z:5.2f} "
+                f"{ev.polygon_orders_min_best_z:6.2f} {ev.polygon_orders_min_best_rel_z:5.2f} "
+                f"{ev.polygon_dominant_min_z:6.2f} {ev.polygon_dominant_min_abs_excess_db:10.1f} "
+                f"{ev.polygon_third_octave_min_z:9.2f} {ev.generate_s:6.1f} {ev.reference_s:6.1f}"
+                + ("" if ev.passed else "  FAIL")
             )
     k = tc.k_sigma
-    dominant_ok = sum(p > k for p in poly_z)
+    healthy = max(e.healthy_max_z for e in evs)
+    poly = min(e.polygon_orders_min_best_z for e in evs)
     print(
-        f"healthy channels: largest z {max(healthy_z):.2f} (limit {k}); polygon channels, best "
-        f"of the polygon's order bands: smallest z {min(poly_best):.2f}; dominant order band "
-        f"alone: smallest z {min(poly_z):.2f}, smallest excess {min(poly_x):.1f} dB, above in "
-        f"{dominant_ok}/{len(poly_z)}; passed "
-        f"{sum(h <= k < p for h, p in zip(healthy_z, poly_best, strict=True))}/{len(healthy_z)}; "
-        f"reference bins simulated: {len(cache)}"
+        f"k = {k}: healthy channels, largest z {healthy:.2f} (cross-channel z "
+        f"{max(e.healthy_max_rel_z for e in evs):.2f}); polygon channels, best of the polygon's "
+        f"order bands: smallest z {poly:.2f} (cross-channel z "
+        f"{min(e.polygon_orders_min_best_rel_z for e in evs):.2f}); dominant order band above in "
+        f"{sum(e.polygon_dominant_min_z > k for e in evs)}/{len(evs)}; passed "
+        f"{sum(e.passed for e in evs)}/{len(evs)}; reference bins simulated: {len(cache)}"
     )
-    return 0 if max(healthy_z) <= k < min(poly_best) else 1
+    return 0 if healthy <= k < poly else 1
 
 
 if __name__ == "__main__":

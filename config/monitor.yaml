@@ -125,6 +125,29 @@ monitor:
     comparison_window_s: 2.0
     comparison_speed_tolerance: 0.05
     comparison_f_min_hz: 5.0
+    # Reference of the comparison (docs/decisions.md D41): track_class simulates round wheels
+    # (with a healthy wheel's 0.03 mm OOR) on 8 random tracks of the class below at the
+    # measured speed, once per 4 % speed bin, and compares each band with the mean +- 3.5
+    # standard deviations of those tracks' windows; simulated_topic uses vehicle_dynamics'
+    # /polywear/axlebox/simulated blocks (one healthy run on a perfect track) as before.
+    comparison_reference: track_class
+    reference_track_spectrum: fra5
+    # # assumption: the rail's roughness is not known to the monitor: a ground rail is near the
+    # ISO 3095 limit, a rail with corrugation onset about 10 dB over it; 0-10 dB covers both.
+    reference_roughness_offset_db: 5.0
+    reference_roughness_range_db: 10.0
+    # # assumption: track stiffness and damping vary by site and season and the primary
+    # suspension drifts; known to about +-30 % (issue 12).
+    reference_parameter_spread: 0.3
+    # # assumption: a freshly turned wheel measures 0.01-0.03 mm run-out (config/demo.yaml).
+    reference_healthy_runout_m: 3.0e-5
+    reference_seeds: 8
+    reference_duration_s: 4.0
+    # # assumption: the demo generator's sensor noise (config/demo.yaml).
+    reference_noise_rms_mps2: 0.05
+    # 3.5 sigma one-sided: about 1 % chance that any of ~50 bands of a healthy window flags.
+    reference_k_sigma: 3.5
+    reference_speed_bin_width: 0.04
     # Use /polywear/oor/estimated for a wheel while its last profile is younger than this, s
     # (0: stale_timeout_s).
     oor_topic_timeout_s: 0.0

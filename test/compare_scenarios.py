@@ -152,15 +152,21 @@ def polygon_band_columns(bands: Any, scn: Scenario, speed_mps: float, radius_m: 
 
 @dataclass(frozen=True)
 class Evaluation:
-    """One scenario's comparison against the reference (module docstring of bench_compare)."""
+    """One scenario's comparison against the reference (bench/bench_compare.py prints them).
+
+    ``*_z`` values are the absolute z (what ``above`` uses); ``*_rel_z`` the cross-channel z
+    (a diagnostic, reported only).
+    """
 
     scenario: Scenario
     healthy_max_z: float
     healthy_max_band: str
-    polygon_min_z: float
-    polygon_min_excess_db: float
-    polygon_third_octave_min_z: float
+    healthy_max_rel_z: float
     polygon_orders_min_best_z: float
+    polygon_orders_min_best_rel_z: float
+    polygon_dominant_min_z: float
+    polygon_dominant_min_abs_excess_db: float
+    polygon_third_octave_min_z: float
     k_sigma: float
     generate_s: float = 0.0
     reference_s: float = 0.0
@@ -169,6 +175,11 @@ class Evaluation:
     def passed(self) -> bool:
         """Healthy channels inside the spread, the polygon's channels above it."""
         return self.healthy_max_z <= self.k_sigma < self.polygon_orders_min_best_z
+
+
+def _finite(z: np.ndarray) -> np.ndarray:
+    """The z values with NaN as -inf."""
+    return np.where(np.isfinite(z), z, -np.inf)
 
 
 def evaluate(
@@ -184,7 +195,9 @@ def evaluate(
     """
     import time
 
-    from polywear_ros.programs.monitoring.reference import compare_with_reference
+    from polywear_ros.programs.monitoring.reference import (
+        compare_channels_with_reference,
+    )
 
     scn = draw(seed)
     t0 = time.perf_counter()
@@ -196,39 +209,46 @@ def evaluate(
     r0 = float(model.parameters["wheelset.radius_m"])
     poly = {channel_of(w) for w in scn.polygon_wheels}
     poly_axles = {w[:-1] for w in scn.polygon_wheels}
-    h_best, h_band = -math.inf, ""
-    p_z, p_x, p_t, p_best = math.inf, math.inf, math.inf, math.inf
-    for i, ch in enumerate(channels):
+    h_best, h_band, h_abs = -math.inf, "", -math.inf
+    p_best, p_best_abs, p_dom, p_dom_x, p_third = (math.inf,) * 5
+    for c in compare_channels_with_reference(
+        data, channels, cfg.sample_rate_hz, v, ref, radius_m=r0
+    ):
+        ch = c.channel
         if not ch.startswith("axle"):
             continue
-        c = compare_with_reference(data[i], cfg.sample_rate_hz, v, ch, ref, radius_m=r0)
+        both = _finite(c.z)
+        rel = _finite(c.z_relative)
         if ch in poly:
             own = [
-                float(c.z[j])
+                j
                 for j in range(c.bands.size)
                 if c.bands.kind[j] == "order"
                 and abs(int(c.bands.number[j]) - scn.polygon_order) <= 3
-                and math.isfinite(float(c.z[j]))
             ]
-            p_best = min(p_best, max(own, default=-math.inf))
+            p_best = min(p_best, float(np.max(both[own])))
+            p_best_abs = min(p_best_abs, float(np.max(rel[own])))
             for j in polygon_band_columns(c.bands, scn, v, r0):
                 if c.bands.kind[j] == "order":
-                    p_z = min(p_z, float(c.z[j]))
-                    p_x = min(p_x, float(c.excess_db[j]))
+                    p_dom = min(p_dom, float(both[j]))
+                    p_dom_x = min(p_dom_x, float(c.excess_db[j]))
                 else:
-                    p_t = min(p_t, float(c.z[j]))
+                    p_third = min(p_third, float(both[j]))
         elif ch[4:].split("_")[0] not in poly_axles:
-            j = int(np.nanargmax(c.z))
-            if float(c.z[j]) > h_best:
-                h_best, h_band = float(c.z[j]), f"{ch[:5]} {c.bands.label[j]}"
+            j = int(np.argmax(both))
+            h_abs = max(h_abs, float(np.max(rel)))
+            if float(both[j]) > h_best:
+                h_best, h_band = float(both[j]), f"{ch[:5]} {c.bands.label[j]}"
     return Evaluation(
         scn,
         h_best,
         h_band,
-        p_z,
-        p_x,
-        p_t,
+        h_abs,
         p_best,
+        p_best_abs,
+        p_dom,
+        p_dom_x,
+        p_third,
         ref.k_sigma,
         t1 - t0 if timings else 0.0,
         t2 - t1 if timings else 0.0,

@@ -690,6 +690,91 @@ MONITOR: tuple[ParamSpec, ...] = (
         minimum=0.1,
         maximum=10000.0,
     ),
+    # the reference of the comparison (docs/decisions.md D41)
+    ParamSpec(
+        "comparison_reference",
+        "str",
+        "track_class",
+        "Reference of the comparison: track_class (round/healthy wheels simulated by the monitor "
+        "on the track class below, mean and spread over random tracks, cached per speed bin) or "
+        "simulated_topic (the blocks on /polywear/axlebox/simulated, e.g. vehicle_dynamics).",
+        choices=("track_class", "simulated_topic"),
+    ),
+    ParamSpec(
+        "reference_track_spectrum",
+        "str",
+        "fra5",
+        "Long-wave vertical irregularity spectrum of the reference's tracks.",
+        choices=SPECTRA,
+    ),
+    ParamSpec(
+        "reference_roughness_offset_db",
+        "float",
+        5.0,
+        "Centre of the reference's rail roughness range, dB over the ISO 3095 limit.",
+        minimum=-20.0,
+        maximum=40.0,
+    ),
+    ParamSpec(
+        "reference_roughness_range_db",
+        "float",
+        10.0,
+        "Full width of the reference's roughness range, dB (the seeds spread evenly over it).",
+        minimum=0.0,
+        maximum=40.0,
+    ),
+    ParamSpec(
+        "reference_parameter_spread",
+        "float",
+        0.3,
+        "Relative range of the track's and the primary suspension's vertical stiffness and "
+        "damping over the reference's seeds (Latin hypercube; 0: the nominal model).",
+        minimum=0.0,
+        maximum=0.9,
+    ),
+    ParamSpec(
+        "reference_healthy_runout_m",
+        "float",
+        3.0e-5,
+        "Radius run-out of the reference's healthy wheels, m (orders 1-40 as 1/O; 0: round).",
+        minimum=0.0,
+        maximum=1.0e-3,
+    ),
+    ParamSpec(
+        "reference_seeds", "int", 8, "Random tracks of the reference.", minimum=2, maximum=1000
+    ),
+    ParamSpec(
+        "reference_duration_s",
+        "float",
+        4.0,
+        "Simulated seconds per reference track, s (at least comparison_window_s).",
+        minimum=0.1,
+        maximum=600.0,
+    ),
+    ParamSpec(
+        "reference_noise_rms_mps2",
+        "float",
+        0.05,
+        "RMS of the band-limited sensor noise added to the reference, m/s^2.",
+        minimum=0.0,
+        maximum=100.0,
+    ),
+    ParamSpec(
+        "reference_k_sigma",
+        "float",
+        3.5,
+        "Upper edge of the reference spread in standard deviations (z above it: flagged).",
+        minimum=0.1,
+        maximum=100.0,
+    ),
+    ParamSpec(
+        "reference_speed_bin_width",
+        "float",
+        0.04,
+        "Relative width of the reference's speed bins (one simulation per bin).",
+        minimum=0.001,
+        maximum=0.45,
+    ),
     ParamSpec(
         "oor_topic_timeout_s",
         "float",

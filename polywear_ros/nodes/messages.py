@@ -39,6 +39,7 @@ if TYPE_CHECKING:
     from polywear_ros.physics.wear.block import ContactBlock
     from polywear_ros.programs.monitoring.alerts import Alert
     from polywear_ros.programs.monitoring.compare import AccelerationComparisonResult
+    from polywear_ros.programs.monitoring.reference import ReferenceComparison
 
 __all__ = [
     "acceleration_comparison_message",
@@ -51,6 +52,7 @@ __all__ = [
     "float32_as_float64",
     "joint_state_positions",
     "oor_profile_message",
+    "reference_comparison_message",
     "reprofiling_alert_message",
     "stamp_from_s",
     "stamp_s",
@@ -492,6 +494,53 @@ def reprofiling_alert_message(alert: Alert, *, stamp: Any, frame_id: str) -> Any
     msg.source = alert.source
     msg.effective_radius_m = float(alert.effective_radius_m)
     msg.effective_radius_std_m = float(alert.effective_radius_std_m)
+    return msg
+
+
+def reference_comparison_message(result: ReferenceComparison, *, stamp: Any) -> Any:
+    """The AccelerationComparison of one channel against the track-class reference (D41).
+
+    The simulated fields carry the reference: ``simulated_band_db`` its mean, ``correlation``
+    the Pearson correlation of the measured and the mean band levels; the per-band z, excess
+    and flags are in the reference fields.
+
+    Args:
+        result: The comparison.
+        stamp: Header stamp.
+
+    Returns:
+        The message.
+    """
+    msg = AccelerationComparison()
+    msg.header.stamp = stamp
+    msg.channel = result.channel
+    msg.speed_mps = float(result.speed_mps)
+    msg.measured_rms_mps2 = math.nan
+    msg.simulated_rms_mps2 = math.nan
+    msg.band_center_hz = [float(x) for x in result.bands.centre_hz]
+    msg.measured_band_db = [float(x) for x in result.measured_db]
+    msg.simulated_band_db = [float(x) for x in result.reference_mean_db]
+    both = np.isfinite(result.measured_db) & np.isfinite(result.reference_mean_db)
+    a, b = result.measured_db[both], result.reference_mean_db[both]
+    msg.correlation = (
+        float(np.corrcoef(a, b)[0, 1])
+        if a.size >= 2 and np.std(a) > 0 and np.std(b) > 0
+        else math.nan
+    )
+    msg.reference_source = result.source
+    msg.reference_speed_mps = float(result.reference_speed_mps)
+    msg.k_sigma = float(result.k_sigma)
+    msg.band_kind = list(result.bands.kind)
+    msg.band_label = list(result.bands.label)
+    msg.reference_spread_db = [float(x) for x in result.reference_spread_db]
+    msg.band_z = [float(x) for x in result.z]
+    msg.band_excess_db = [float(x) for x in result.excess_db]
+    msg.band_z_relative = (
+        [float(x) for x in result.z_relative]
+        if result.z_relative.size
+        else [math.nan] * result.bands.size
+    )
+    msg.band_above = [bool(x) for x in result.above]
     return msg
 
 

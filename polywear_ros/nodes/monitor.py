@@ -59,15 +59,22 @@ from polywear_ros.nodes.messages import (
     acceleration_comparison_message,
     axlebox_samples,
     joint_state_positions,
+    reference_comparison_message,
     reprofiling_alert_message,
     stamp_s,
 )
 from polywear_ros.programs.monitoring.alerts import Alert, AlertLevel
 from polywear_ros.programs.monitoring.channels import diagnostic_name
 from polywear_ros.programs.monitoring.compare import AccelerationComparisonResult, ComparisonBuffer
-from polywear_ros.programs.monitoring.config import MonitorConfig
+from polywear_ros.programs.monitoring.config import MonitorConfig, resolve_path
 from polywear_ros.programs.monitoring.faults import channel_diagnostic_name, channel_status
 from polywear_ros.programs.monitoring.pipeline import MonitorPipeline
+from polywear_ros.programs.monitoring.reference import (
+    ReferenceCache,
+    ReferenceComparator,
+    ReferenceComparison,
+    track_class_from_params,
+)
 from polywear_ros.programs.monitoring.summary import wheel_status_values
 from polywear_ros.programs.monitoring.window import BlockRejectedError
 
@@ -96,6 +103,20 @@ class MonitorNode(PolywearNode):
         self.comparison = ComparisonBuffer(
             p["comparison_window_s"], p["comparison_speed_tolerance"], p["comparison_f_min_hz"]
         )
+        self.reference: ReferenceComparator | None = None
+        if p["comparison_reference"] == "track_class":
+            from polywear_ros.physics.dynamics import load_model  # noqa: PLC0415 - numba
+
+            try:
+                tc = track_class_from_params(p, max_order=self.config.max_order)
+            except InputError as exc:
+                raise ConfigError(NODE_NAME, exc.input_name, exc.value, exc.expected) from exc
+            path = resolve_path(p["model_config"], share_dir())
+            # the model is loaded by the reference's worker thread on the first window
+            self.reference = ReferenceComparator(
+                ReferenceCache(lambda: load_model(path), tc), radius_m=self.config.nominal_radius_m
+            )
+        self._reference_error = ""
         self.oor_timeout_s = p["oor_topic_timeout_s"] or p["stale_timeout_s"]
         self.speed_mps = math.nan
         self.external_time: dict[str, float] = {}
@@ -152,10 +173,19 @@ class MonitorNode(PolywearNode):
             self._input_error(f"measured block rejected: {exc}")
             return
         speed = self._block_speed(msg)
-        for res in self.comparison.add(
-            "measured", list(msg.channels), data, float(msg.sample_rate_hz), speed
-        ):
-            self._publish_comparison(res)
+        if self.reference is not None:
+            for ref in self.reference.add(
+                list(msg.channels), data, float(msg.sample_rate_hz), speed
+            ):
+                self._publish_reference_comparison(ref)
+            if self.reference.error and self.reference.error != self._reference_error:
+                self._reference_error = self.reference.error
+                self.get_logger().error(f"comparison reference: {self.reference.error}")
+        else:
+            for res in self.comparison.add(
+                "measured", list(msg.channels), data, float(msg.sample_rate_hz), speed
+            ):
+                self._publish_comparison(res)
         if not self.params["estimate_in_monitor"]:
             return
         now = self._now()
@@ -220,6 +250,8 @@ class MonitorNode(PolywearNode):
         self._publish(upd.alert)
 
     def _on_simulated(self, msg: Any) -> None:
+        if self.reference is not None:
+            return  # the monitor's own track-class reference is used
         try:
             data = axlebox_samples(msg)
         except InputError as exc:
@@ -271,6 +303,11 @@ class MonitorNode(PolywearNode):
     def _publish_comparison(self, res: AccelerationComparisonResult) -> None:
         self.comparison_pub.publish(
             acceleration_comparison_message(res, stamp=self.get_clock().now().to_msg())
+        )
+
+    def _publish_reference_comparison(self, res: ReferenceComparison) -> None:
+        self.comparison_pub.publish(
+            reference_comparison_message(res, stamp=self.get_clock().now().to_msg())
         )
 
     def _republish(self) -> None:

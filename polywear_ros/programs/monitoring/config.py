@@ -20,7 +20,24 @@ from polywear_ros.programs.monitoring.limits import RunoutLimits, load_order_spe
 
 __all__ = ["NODE_ONLY_PARAMETERS", "MonitorConfig", "resolve_path"]
 
-NODE_ONLY_PARAMETERS = ("estimate_in_monitor", "alert_period_s", "oor_topic_timeout_s", "frame_id")
+NODE_ONLY_PARAMETERS = (
+    "estimate_in_monitor",
+    "alert_period_s",
+    "oor_topic_timeout_s",
+    "frame_id",
+    # the comparison's reference (docs/decisions.md D41): read by the node
+    "comparison_reference",
+    "reference_track_spectrum",
+    "reference_roughness_offset_db",
+    "reference_roughness_range_db",
+    "reference_parameter_spread",
+    "reference_healthy_runout_m",
+    "reference_seeds",
+    "reference_duration_s",
+    "reference_noise_rms_mps2",
+    "reference_k_sigma",
+    "reference_speed_bin_width",
+)
 """MONITOR parameters read by the node only (no :class:`MonitorConfig` field)."""
 
 # parameter name -> default; lists as tuples (the config is frozen and hashable)

@@ -40,8 +40,10 @@ offline ``polywear compare``).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass
+import re
+import warnings
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -57,12 +59,16 @@ __all__ = [
     "BandSet",
     "ReferenceBands",
     "ReferenceCache",
+    "ReferenceComparator",
     "ReferenceComparison",
     "ReferenceTrackClass",
+    "compare_channels_with_reference",
     "compare_with_reference",
     "comparison_bands",
     "reference_from_records",
+    "relative_levels",
     "simulate_reference",
+    "track_class_from_params",
     "window_band_levels",
 ]
 
@@ -70,6 +76,8 @@ FloatArray = npt.NDArray[np.float64]
 
 #: Model parameters the reference samples within ``parameter_spread`` (dotted keys).
 PERTURBED_PARAMETERS = ("track.kz_npm", "track.cz_nspm", "primary.kz_npm", "primary.cz_nspm")
+#: Channels of the cross-channel statistic: the axle boxes (vertical).
+AXLEBOX_CHANNEL = re.compile(r"^axle\d+_(left|right)_z$")
 THIRD_OCTAVE = "third_octave"
 ORDER = "order"
 
@@ -92,7 +100,7 @@ class ReferenceTrackClass:
         duration_s: Simulated seconds per seed.
         window_s: Seconds of one compared window (the measured windows' length).
         noise_rms_mps2: RMS of the band-limited sensor noise added to the reference, m/s^2.
-        lowpass_hz: -3 dB frequency of the anti-alias low-pass, Hz.
+        lowpass_hz: -3 dB frequency of the anti-alias low-pass, Hz (at most 0.4 x the rate).
         f_min_hz: Lowest one-third octave band edge, Hz.
         max_order: Highest OOR order band.
         k_sigma: Upper edge of the spread in standard deviations.
@@ -286,6 +294,10 @@ class ReferenceBands:
         k_sigma: Upper edge of the spread in spreads.
         source: What made the reference (``"simulated track class"``, the bag path).
         roughness_offsets_db: The seeds' roughness offsets over ISO 3095, dB (empty for a bag).
+        relative_mean_db: Mean of the cross-channel level (a channel's band level minus the
+            median over the axle-box channels in the same window), dB, shape
+            ``(channels, bands)``; NaN for the other channels or with fewer than 3 axle boxes.
+        relative_spread_db: Its standard deviation (floored), dB.
     """
 
     speed_mps: float
@@ -297,6 +309,8 @@ class ReferenceBands:
     k_sigma: float
     source: str
     roughness_offsets_db: FloatArray
+    relative_mean_db: FloatArray = field(default_factory=lambda: np.zeros((0, 0)))
+    relative_spread_db: FloatArray = field(default_factory=lambda: np.zeros((0, 0)))
 
     @property
     def upper_db(self) -> FloatArray:
@@ -322,10 +336,42 @@ class ReferenceBands:
             ) from None
 
 
+def _group_rows(channels: Sequence[str]) -> npt.NDArray[np.int64]:
+    """Rows of the axle-box channels (:data:`AXLEBOX_CHANNEL`)."""
+    return np.array(
+        [i for i, c in enumerate(channels) if AXLEBOX_CHANNEL.match(str(c))], dtype=np.int64
+    )
+
+
+def relative_levels(levels: FloatArray, channels: Sequence[str]) -> FloatArray:
+    """Cross-channel levels: each axle box's level minus the median over the axle boxes.
+
+    The median is taken per window and band over the axle-box channels; what all axles share
+    (the rail roughness level, the track's stiffness and damping, the speed) cancels, a polygon
+    on one axle does not (it moves the median of 8 channels little).
+
+    Args:
+        levels: Band levels, shape ``(channels, windows, bands)``, dB.
+        channels: Channel names of the rows.
+
+    Returns:
+        Same shape, dB; NaN for the rows that are not axle boxes, and everywhere with fewer than
+        3 axle-box channels.
+    """
+    out = np.full(levels.shape, np.nan)
+    rows = _group_rows(channels)
+    if rows.size >= 3:
+        finite = np.where(np.isfinite(levels[rows]), levels[rows], np.nan)
+        med = np.nanmedian(finite, axis=0)
+        out[rows] = finite - med[None]
+    return out
+
+
 def _statistic(levels: FloatArray, min_spread_db: float) -> tuple[FloatArray, FloatArray]:
     """Mean and floored standard deviation over axis 1 of (channels, windows, bands) dB."""
     finite = np.where(np.isfinite(levels), levels, np.nan)
-    with np.errstate(invalid="ignore"):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN rows: NaN, as wanted
         mean = np.nanmean(finite, axis=1)
         std = np.nanstd(finite, axis=1, ddof=1) if levels.shape[1] > 1 else np.zeros_like(mean)
     return mean, np.maximum(np.nan_to_num(std, nan=0.0), min_spread_db)
@@ -378,6 +424,8 @@ def reference_from_records(
             "records", f"{levels.shape[1]} window(s)", f"at least 2 windows of {tc.window_s} s"
         )
     mean, spread = _statistic(levels, tc.min_spread_db)
+    rel_mean, rel_spread = _statistic(relative_levels(levels, channels), tc.min_spread_db)
+    rel_spread = np.where(np.isfinite(rel_mean), rel_spread, np.nan)
     return ReferenceBands(
         speed_mps=float(speed_mps),
         channels=tuple(str(c) for c in channels),
@@ -388,6 +436,8 @@ def reference_from_records(
         k_sigma=tc.k_sigma,
         source=source,
         roughness_offsets_db=np.asarray(roughness_offsets_db, dtype=np.float64),
+        relative_mean_db=rel_mean,
+        relative_spread_db=rel_spread,
     )
 
 
@@ -445,7 +495,7 @@ def simulate_reference(
                     "duration_s": tc.duration_s,
                     "speed_kmh": v * 3.6,
                     "sample_rate_hz": fs,
-                    "lowpass_hz": tc.lowpass_hz,
+                    "lowpass_hz": min(tc.lowpass_hz, 0.4 * fs),
                     "noise_rms_mps2": tc.noise_rms_mps2,
                     "track_spectrum": tc.track_spectrum,
                     "track_seed": tc.base_seed + j,
@@ -495,7 +545,8 @@ class ReferenceCache:
     ``(1 + w)^i`` m/s (w = ``bin_width``); the reference is simulated at the centre.
 
     Args:
-        model: The monitor's dynamics model.
+        model: The monitor's dynamics model, or a callable without arguments that loads it
+            (called on the first simulation, so that a node starts without the model).
         track_class: The class and statistic.
         sample_rate_hz: Rate of the measured data, Hz.
     """
@@ -503,10 +554,17 @@ class ReferenceCache:
     def __init__(
         self, model: Any, track_class: ReferenceTrackClass, *, sample_rate_hz: float = 5000.0
     ) -> None:
-        self.model = model
+        self._model = model
         self.track_class = track_class
         self.sample_rate_hz = float(sample_rate_hz)
         self._cache: dict[tuple[int, float], ReferenceBands] = {}
+
+    @property
+    def model(self) -> Any:
+        """The dynamics model (loaded on first use when a loader was given)."""
+        if callable(self._model) and not hasattr(self._model, "wheel_ids"):
+            self._model = self._model()
+        return self._model
 
     def bin_speed_mps(self, speed_mps: float) -> float:
         """The centre speed of the bin holding ``speed_mps``, m/s."""
@@ -526,12 +584,21 @@ class ReferenceCache:
         """
         fs = self.sample_rate_hz if sample_rate_hz is None else float(sample_rate_hz)
         centre = self.bin_speed_mps(speed_mps)
-        key = (round(math.log(centre) / math.log1p(self.track_class.bin_width)), fs)
+        key = self._key(speed_mps, fs)
         if key not in self._cache:
             self._cache[key] = simulate_reference(
                 self.model, centre, self.track_class, sample_rate_hz=fs
             )
         return self._cache[key]
+
+    def _key(self, speed_mps: float, sample_rate_hz: float) -> tuple[int, float]:
+        centre = self.bin_speed_mps(speed_mps)
+        return (round(math.log(centre) / math.log1p(self.track_class.bin_width)), sample_rate_hz)
+
+    def has(self, speed_mps: float, sample_rate_hz: float | None = None) -> bool:
+        """True if the bin of ``speed_mps`` is simulated."""
+        fs = self.sample_rate_hz if sample_rate_hz is None else float(sample_rate_hz)
+        return self._key(speed_mps, fs) in self._cache
 
     def __len__(self) -> int:
         return len(self._cache)
@@ -556,6 +623,9 @@ class ReferenceComparison:
         k_sigma: The k of the upper edge.
         n_windows: Measured windows averaged.
         source: The reference's source.
+        z_relative: z of the cross-channel level (:func:`relative_levels`) against the
+            reference's, per band (NaN: not an axle box, or compared alone).
+        relative_excess_db: The cross-channel level over its spread's upper edge, dB.
     """
 
     channel: str
@@ -571,6 +641,8 @@ class ReferenceComparison:
     k_sigma: float
     n_windows: int
     source: str
+    z_relative: FloatArray = field(default_factory=lambda: np.zeros(0))
+    relative_excess_db: FloatArray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def any_above(self) -> bool:
@@ -597,6 +669,10 @@ class ReferenceComparison:
                     "reference_spread_db": _num(self.reference_spread_db[i]),
                     "z": _num(self.z[i]),
                     "excess_db": _num(self.excess_db[i]),
+                    "z_relative": _num(self.z_relative[i]) if self.z_relative.size else None,
+                    "relative_excess_db": _num(self.relative_excess_db[i])
+                    if self.relative_excess_db.size
+                    else None,
                     "above": bool(self.above[i]),
                 }
                 for i in range(self.bands.size)
@@ -676,6 +752,96 @@ def compare_with_reference(
     )
 
 
+def _worst(z_all: FloatArray) -> npt.NDArray[np.int64]:
+    """Window of the largest finite z per band (first window where none is finite)."""
+    return np.asarray(np.argmax(np.where(np.isfinite(z_all), z_all, -np.inf), axis=0))
+
+
+def compare_channels_with_reference(
+    data_mps2: npt.ArrayLike,
+    channels: Sequence[str],
+    sample_rate_hz: float,
+    speed_mps: float,
+    reference: ReferenceBands,
+    *,
+    radius_m: float,
+    window_s: float = 2.0,
+) -> list[ReferenceComparison]:
+    """All channels of a record against the reference: absolute and cross-channel z.
+
+    Like :func:`compare_with_reference` per channel, plus the cross-channel statistic: every
+    axle box's level minus the median over the axle boxes in the same window
+    (:func:`relative_levels`) against the reference's same statistic, reported as
+    ``z_relative``. A band is above when the absolute z exceeds k; the cross-channel z is a
+    diagnostic only (docs/decisions.md D41: in the acceptance scenarios healthy channels reach a
+    cross-channel z of 4.7, from a polygon's vibration reaching the other axle of its bogie and
+    from axle-position differences the reference's spread does not hold).
+
+    Args:
+        data_mps2: Accelerations, shape ``(channels, n)``, m/s^2.
+        channels: Channel names (each a channel of the reference).
+        sample_rate_hz: Rate, Hz.
+        speed_mps: Measured speed, m/s.
+        reference: The reference.
+        radius_m: Wheel rolling radius, m.
+        window_s: Window length, s.
+
+    Returns:
+        One :class:`ReferenceComparison` per channel, in order.
+
+    Raises:
+        InputError: As :func:`compare_with_reference`.
+    """
+    x = np.asarray(data_mps2, dtype=np.float64)
+    if x.ndim != 2 or x.shape[0] != len(channels):
+        raise InputError("data_mps2", f"shape {x.shape}", f"({len(channels)} channels, n)")
+    rows = [reference.row(str(c)) for c in channels]
+    bands, cols = _at_speed(reference.bands, speed_mps, radius_m, sample_rate_hz)
+    levels = window_band_levels(x, sample_rate_hz, window_s, bands)
+    if levels.shape[1] == 0:
+        raise InputError("data_mps2", f"{x.shape[1]} samples", f"a window of {window_s} s")
+    rel = relative_levels(levels, channels)
+    k = reference.k_sigma
+    nb = np.arange(bands.size)
+    out = []
+    for i, ch in enumerate(channels):
+        r = rows[i]
+        mean, spread = reference.mean_db[r, cols], reference.spread_db[r, cols]
+        z_all = (levels[i] - mean[None, :]) / spread[None, :]
+        w = _worst(z_all)
+        z = z_all[w, nb]
+        excess = levels[i][w, nb] - (mean + k * spread)
+        if reference.relative_mean_db.size:
+            rm, rs = reference.relative_mean_db[r, cols], reference.relative_spread_db[r, cols]
+            zr_all = (rel[i] - rm[None, :]) / rs[None, :]
+            wr = _worst(zr_all)
+            zr = zr_all[wr, nb]
+            xr = rel[i][wr, nb] - (rm + k * rs)
+        else:
+            zr = xr = np.full(bands.size, np.nan)
+        above = np.isfinite(z) & (z > k)
+        out.append(
+            ReferenceComparison(
+                channel=str(ch),
+                speed_mps=float(speed_mps),
+                reference_speed_mps=reference.speed_mps,
+                bands=bands,
+                measured_db=np.mean(levels[i], axis=0),
+                reference_mean_db=mean,
+                reference_spread_db=spread,
+                z=z,
+                excess_db=excess,
+                above=np.asarray(above),
+                k_sigma=k,
+                n_windows=int(levels.shape[1]),
+                source=reference.source,
+                z_relative=zr,
+                relative_excess_db=xr,
+            )
+        )
+    return out
+
+
 def _at_speed(
     ref_bands: BandSet, speed_mps: float, radius_m: float, sample_rate_hz: float
 ) -> tuple[BandSet, npt.NDArray[np.int64]]:
@@ -699,3 +865,143 @@ def _at_speed(
         centre_hz=centre[cols],
     )
     return bands, cols
+
+
+class ReferenceComparator:
+    """The monitor's comparison: measured blocks of all channels against the cached reference.
+
+    Blocks are joined per channel set until ``window_s`` is complete; the window is then compared
+    (:func:`compare_channels_with_reference`) with the reference of its speed bin. A bin's
+    reference is simulated once (:class:`ReferenceCache`), in a background thread when
+    ``background`` is set (the node's callbacks go on; the windows that complete while it runs
+    are skipped and counted in :attr:`skipped`).
+
+    Args:
+        cache: The reference cache.
+        radius_m: Wheel rolling radius, m.
+        background: Simulate a missing reference in a thread.
+    """
+
+    def __init__(self, cache: ReferenceCache, *, radius_m: float, background: bool = True) -> None:
+        import threading  # noqa: PLC0415
+
+        self.cache = cache
+        self.radius_m = positive_float("nominal_radius_m", radius_m)
+        self.background = bool(background)
+        self.skipped = 0
+        self._blocks: list[FloatArray] = []
+        self._speeds: list[float] = []
+        self._key: tuple[tuple[str, ...], float] | None = None
+        self._lock = threading.Lock()
+        self._pending: set[float] = set()
+        self._threading = threading
+        self.error: str = ""
+
+    def add(
+        self,
+        channels: Sequence[str],
+        data: npt.ArrayLike,
+        sample_rate_hz: float,
+        speed_mps: float,
+    ) -> list[ReferenceComparison]:
+        """Add a measured block; the comparisons now due (one per channel of the reference).
+
+        Args:
+            channels: Channel names.
+            data: Samples, shape ``(channels, n)``, m/s^2.
+            sample_rate_hz: Rate, Hz.
+            speed_mps: Block speed, m/s (a block without a finite speed > 0 is dropped).
+
+        Returns:
+            The comparisons of a completed window (empty while collecting or waiting).
+        """
+        arr = np.asarray(data, dtype=np.float64)
+        fs, v = float(sample_rate_hz), float(speed_mps)
+        ok = math.isfinite(v) and v > 0 and math.isfinite(fs) and fs > 0
+        if not ok or arr.ndim != 2 or arr.shape[0] != len(channels) or not np.isfinite(arr).all():
+            return []
+        key = (tuple(str(c) for c in channels), fs)
+        if key != self._key:
+            self._key, self._blocks, self._speeds = key, [], []
+        self._blocks.append(arr.copy())
+        self._speeds.append(v)
+        n = sum(b.shape[1] for b in self._blocks)
+        need = round(self.cache.track_class.window_s * fs)
+        if n < need:
+            return []
+        x = np.concatenate(self._blocks, axis=1)[:, -need:]
+        speed = float(np.mean(self._speeds))
+        self._blocks, self._speeds = [], []
+        ref = self._reference(speed, fs)
+        if ref is None:
+            self.skipped += 1
+            return []
+        known = [i for i, c in enumerate(key[0]) if c in ref.channels]
+        if not known:
+            return []
+        try:
+            return compare_channels_with_reference(
+                x[known],
+                [key[0][i] for i in known],
+                fs,
+                speed,
+                ref,
+                radius_m=self.radius_m,
+                window_s=self.cache.track_class.window_s,
+            )
+        except InputError as exc:
+            self.error = str(exc)
+            return []
+
+    def _reference(self, speed: float, fs: float) -> ReferenceBands | None:
+        centre = self.cache.bin_speed_mps(speed)
+        if not self.background:
+            return self.cache.get(speed, fs)
+        with self._lock:
+            if self.cache.has(centre, fs):
+                return self.cache.get(centre, fs)
+            if centre in self._pending:
+                return None
+            self._pending.add(centre)
+
+        def work() -> None:
+            try:
+                self.cache.get(centre, fs)
+            except Exception as exc:  # reported on the node, which goes on
+                self.error = f"reference at {centre * 3.6:.1f} km/h failed: {exc}"
+            finally:
+                with self._lock:
+                    self._pending.discard(centre)
+
+        self._threading.Thread(target=work, daemon=True, name="polywear-reference").start()
+        return None
+
+
+def track_class_from_params(params: Mapping[str, Any], *, max_order: int) -> ReferenceTrackClass:
+    """The reference settings of the monitor's parameters (``reference_*``, ``comparison_*``).
+
+    Args:
+        params: Validated monitor parameters (:data:`polywear_ros.io.schemas.MONITOR`).
+        max_order: Highest OOR order band (the monitor's ``max_order``).
+
+    Returns:
+        :class:`ReferenceTrackClass`.
+
+    Raises:
+        InputError: A combination the class rejects (e.g. a duration under the window).
+    """
+    return ReferenceTrackClass(
+        track_spectrum=str(params["reference_track_spectrum"]),
+        roughness_offset_db=float(params["reference_roughness_offset_db"]),
+        roughness_range_db=float(params["reference_roughness_range_db"]),
+        seeds=int(params["reference_seeds"]),
+        parameter_spread=float(params["reference_parameter_spread"]),
+        healthy_runout_m=float(params["reference_healthy_runout_m"]),
+        duration_s=float(params["reference_duration_s"]),
+        window_s=float(params["comparison_window_s"]),
+        noise_rms_mps2=float(params["reference_noise_rms_mps2"]),
+        f_min_hz=float(params["comparison_f_min_hz"]),
+        max_order=int(max_order),
+        k_sigma=float(params["reference_k_sigma"]),
+        bin_width=float(params["reference_speed_bin_width"]),
+    )
