@@ -26,3 +26,8 @@ monitor:
     comparison_window_s: 2.0
     comparison_speed_tolerance: 0.05
     comparison_f_min_hz: 5.0
+    # The comparison's reference (docs/decisions.md D41): the monitor's track-class reference,
+    # its 70 km/h bin simulated at start (about 5-10 s in a background thread) so that the 8 s
+    # replay of the demo bag is compared from its first windows on.
+    comparison_reference: track_class
+    reference_warm_speeds_kmh: [70.0]

@@ -148,6 +148,9 @@ monitor:
     # 3.5 sigma one-sided: about 1 % chance that any of ~50 bands of a healthy window flags.
     reference_k_sigma: 3.5
     reference_speed_bin_width: 0.04
+    # Reference bins simulated at start (km/h), e.g. the line speed; empty: on the first window.
+    reference_warm_speeds_kmh: []
+    reference_warm_sample_rate_hz: 5000.0
     # Use /polywear/oor/estimated for a wheel while its last profile is younger than this, s
     # (0: stale_timeout_s).
     oor_topic_timeout_s: 0.0

@@ -108,6 +108,9 @@ def monitor_config(path: Path, **extra: object) -> Path:
         f"    frf_f0_hz: {F0_HZ}",
         f"    frf_zeta: {ZETA}",
     ]
+    # the synthetic bags are not the locomotive's: compare with the simulated topic, not with
+    # the model's track-class reference (docs/decisions.md D41)
+    extra = {"comparison_reference": "simulated_topic", **extra}
     for k, v in extra.items():
         text = (
             ("true" if v else "false")

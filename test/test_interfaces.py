@@ -41,6 +41,8 @@ def _fill(msg: Any, seed: int) -> Any:
             setattr(msg, name, f"{name}-{seed}")
         elif kind.startswith("sequence<string"):
             setattr(msg, name, [f"{name}{i}" for i in range(3)])
+        elif kind == "sequence<boolean>":
+            setattr(msg, name, [True, False, True])
         elif kind.startswith(("sequence<double", "sequence<float")):
             setattr(msg, name, rng.normal(size=7).astype(np.float32).tolist())
         elif kind.startswith(("double[", "float[")):

@@ -458,7 +458,31 @@ def _report(
             "(dB re 1 um) of the estimated and the true OOR; ISO 3095 limit as a "
             "reference line",
         )
-    if taps.comparisons:
+    spread = {ch: c for ch, c in taps.comparisons.items() if len(c.band_kind)}
+    if spread:
+        from polywear_ros.programs.monitoring.reference_report import (
+            REFERENCE_HEADER,
+            reference_figure,
+            reference_rows,
+        )
+
+        comps = [reference_comparison_of_message(spread[ch]) for ch in sorted(spread)]
+        report.section("Measured against the simulated track-class reference")
+        report.text(
+            "The monitor's /polywear/comparison (docs/decisions.md D41): each channel's last "
+            f"2 s window against {comps[0].source}. Spread: the standard deviation of the "
+            "reference windows' band levels (dB); a band is above when "
+            f"z = (measured - mean) / spread > {comps[0].k_sigma:g}."
+        )
+        report.table(list(REFERENCE_HEADER), reference_rows(comps))
+        axle = [c for c in comps if c.channel.startswith("axle")]
+        report.figure(
+            reference_figure(axle or comps),
+            "comparison",
+            "Measured band levels (dB re 1 m/s^2) against the reference mean and its spread "
+            "(shaded: mean +- k spread), one-third octave and order bands; red: above",
+        )
+    elif taps.comparisons:
         report.section("Measured against the simulated healthy reference")
         report.text(
             "The monitor's /polywear/comparison: measured axle-box acceleration against "
@@ -495,6 +519,42 @@ def _report(
         )
     report.links(["results.json", "alerts.jsonl"])
     return report.write()
+
+
+def reference_comparison_of_message(msg: Any) -> Any:
+    """The ReferenceComparison of an AccelerationComparison with the reference fields (D41)."""
+    from polywear_ros.programs.monitoring.reference import (
+        BandSet,
+        ReferenceComparison,
+    )
+
+    kind = tuple(str(k) for k in msg.band_kind)
+    label = tuple(str(x) for x in msg.band_label)
+    centre = np.asarray(msg.band_center_hz, dtype=np.float64)
+    number = np.array(
+        [
+            int(lab.split()[-1]) if k == "order" else round(10 * math.log10(f))
+            for k, lab, f in zip(kind, label, centre, strict=True)
+        ],
+        dtype=np.int64,
+    )
+    nan = np.full(centre.size, np.nan)
+    return ReferenceComparison(
+        channel=str(msg.channel),
+        speed_mps=float(msg.speed_mps),
+        reference_speed_mps=float(msg.reference_speed_mps),
+        bands=BandSet(kind, label, number, nan, nan, centre),
+        measured_db=np.asarray(msg.measured_band_db, dtype=np.float64),
+        reference_mean_db=np.asarray(msg.simulated_band_db, dtype=np.float64),
+        reference_spread_db=np.asarray(msg.reference_spread_db, dtype=np.float64),
+        z=np.asarray(msg.band_z, dtype=np.float64),
+        excess_db=np.asarray(msg.band_excess_db, dtype=np.float64),
+        above=np.asarray(msg.band_above, dtype=bool),
+        k_sigma=float(msg.k_sigma),
+        n_windows=1,
+        source=str(msg.reference_source),
+        z_relative=np.asarray(msg.band_z_relative, dtype=np.float64),
+    )
 
 
 def run_demo(out_dir: Path, rate: float = 5.0, regenerate: bool = False) -> int:
@@ -553,7 +613,7 @@ def run_demo(out_dir: Path, rate: float = 5.0, regenerate: bool = False) -> int:
     print(
         f"\nsuite ran {seconds:.1f} s; {sum(len(v) for v in taps.profiles.values())} "
         f"estimated profiles, {len(taps.alerts)} wheels alerted, "
-        f"{len(taps.comparisons)} channels compared with the healthy reference"
+        f"{len(taps.comparisons)} channels compared with the reference"
     )
     if any(n.executable == "vehicle_dynamics" for n in nodes):
         print(
@@ -582,7 +642,21 @@ def run_demo(out_dir: Path, rate: float = 5.0, regenerate: bool = False) -> int:
         "(amplitude 1/O), whose axle-box response is buried in the track-induced vibration "
         f"(SNR < {10:g} dB, not resolved): the estimate holds the resolved orders only"
     )
-    if taps.comparisons:
+    with_spread = {ch: c for ch, c in taps.comparisons.items() if len(c.band_kind)}
+    if with_spread:
+        label = f"order {cfg.polygon_dominant_order}"
+        parts = []
+        for ch in ("axle2_left_z", "axle1_left_z"):
+            c = with_spread.get(ch)
+            if c is None or label not in list(c.band_label):
+                continue
+            k = list(c.band_label).index(label)
+            parts.append(
+                f"{ch} z {c.band_z[k]:+.1f}, {c.band_excess_db[k]:+.1f} dB over the spread"
+                + (" (above)" if c.band_above[k] else " (inside)")
+            )
+        print(f"track-class reference, {label} band: " + ", ".join(parts))
+    elif taps.comparisons:
         f_dom = cfg.speed_mps * cfg.polygon_dominant_order / (2 * math.pi * 0.625)
         parts = []
         for ch in ("axle2_left_z", "axle1_left_z"):

@@ -768,6 +768,22 @@ MONITOR: tuple[ParamSpec, ...] = (
         maximum=100.0,
     ),
     ParamSpec(
+        "reference_warm_speeds_kmh",
+        "float_list",
+        [],
+        "Speeds whose reference bins the monitor simulates at start, km/h (e.g. the line speed).",
+        minimum=1.0,
+        maximum=400.0,
+    ),
+    ParamSpec(
+        "reference_warm_sample_rate_hz",
+        "float",
+        5000.0,
+        "Sample rate of the warmed references, Hz (the measured channels').",
+        minimum=100.0,
+        maximum=1.0e5,
+    ),
+    ParamSpec(
         "reference_speed_bin_width",
         "float",
         0.04,

@@ -739,6 +739,16 @@ def make_acceleration_comparison(
     simulated_band_db: ArrayLike,
     correlation: float,
     frame_id: str = "",
+    reference_source: str = "",
+    reference_speed_mps: float = float("nan"),
+    k_sigma: float = float("nan"),
+    band_kind: Sequence[str] = (),
+    band_label: Sequence[str] = (),
+    reference_spread_db: ArrayLike = (),
+    band_z: ArrayLike = (),
+    band_excess_db: ArrayLike = (),
+    band_z_relative: ArrayLike = (),
+    band_above: Sequence[bool] = (),
 ) -> Any:
     """Build a polywear_msgs/AccelerationComparison.
 
@@ -753,6 +763,16 @@ def make_acceleration_comparison(
         simulated_band_db: Simulated band levels, dB re 1 m/s^2.
         correlation: Correlation coefficient.
         frame_id: Header frame id.
+        reference_source: What made the reference spread (docs/decisions.md D41; empty: none).
+        reference_speed_mps: Speed of the reference, m/s.
+        k_sigma: Upper edge of the spread, in spreads.
+        band_kind: Per band ``third_octave`` / ``order`` (empty: no reference spread).
+        band_label: Per band label.
+        reference_spread_db: Per band reference spread, dB.
+        band_z: Per band z.
+        band_excess_db: Per band excess over the spread's upper edge, dB.
+        band_z_relative: Per band cross-channel z.
+        band_above: Per band flag.
 
     Returns:
         The message object.
@@ -775,4 +795,19 @@ def make_acceleration_comparison(
         float(simulated_rms_mps2),
         *arrs,
         float(correlation),
+        str(reference_source),
+        float(reference_speed_mps),
+        float(k_sigma),
+        [str(x) for x in band_kind],
+        [str(x) for x in band_label],
+        *(
+            _vec(n, v, np.float64)
+            for n, v in (
+                ("reference_spread_db", reference_spread_db),
+                ("band_z", band_z),
+                ("band_excess_db", band_excess_db),
+                ("band_z_relative", band_z_relative),
+            )
+        ),
+        np.asarray([bool(x) for x in band_above], dtype=np.bool_),
     )

@@ -116,6 +116,10 @@ class MonitorNode(PolywearNode):
             self.reference = ReferenceComparator(
                 ReferenceCache(lambda: load_model(path), tc), radius_m=self.config.nominal_radius_m
             )
+            self.reference.warm(
+                [v / 3.6 for v in p["reference_warm_speeds_kmh"]],
+                p["reference_warm_sample_rate_hz"],
+            )
         self._reference_error = ""
         self.oor_timeout_s = p["oor_topic_timeout_s"] or p["stale_timeout_s"]
         self.speed_mps = math.nan
@@ -137,6 +141,8 @@ class MonitorNode(PolywearNode):
         self.create_subscription(TwistStamped, SPEED_TOPIC, self._on_speed, SAMPLE_QOS)
         self.create_subscription(JointState, ENCODER_TOPIC, self._on_encoder, SAMPLE_QOS)
         self.create_timer(p["alert_period_s"], self._republish)
+        if self.reference is not None:
+            self.create_timer(0.5, self._flush_reference)
         # STALE is published at most 0.25 s after the timeout (the acceptance allows 1 s)
         self.create_timer(min(0.25, p["stale_timeout_s"] / 4.0), self._check_stale)
         self.get_logger().info(
@@ -304,6 +310,16 @@ class MonitorNode(PolywearNode):
         self.comparison_pub.publish(
             acceleration_comparison_message(res, stamp=self.get_clock().now().to_msg())
         )
+
+    def _flush_reference(self) -> None:
+        assert self.reference is not None
+        while self.reference.ready:
+            self.get_logger().info(f"comparison {self.reference.ready.pop(0)}")
+        for ref in self.reference.flush():
+            self._publish_reference_comparison(ref)
+        if self.reference.error and self.reference.error != self._reference_error:
+            self._reference_error = self.reference.error
+            self.get_logger().error(f"comparison reference: {self.reference.error}")
 
     def _publish_reference_comparison(self, res: ReferenceComparison) -> None:
         self.comparison_pub.publish(

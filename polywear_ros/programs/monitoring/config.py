@@ -37,6 +37,8 @@ NODE_ONLY_PARAMETERS = (
     "reference_noise_rms_mps2",
     "reference_k_sigma",
     "reference_speed_bin_width",
+    "reference_warm_speeds_kmh",
+    "reference_warm_sample_rate_hz",
 )
 """MONITOR parameters read by the node only (no :class:`MonitorConfig` field)."""
 

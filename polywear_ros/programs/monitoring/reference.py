@@ -873,8 +873,9 @@ class ReferenceComparator:
     Blocks are joined per channel set until ``window_s`` is complete; the window is then compared
     (:func:`compare_channels_with_reference`) with the reference of its speed bin. A bin's
     reference is simulated once (:class:`ReferenceCache`), in a background thread when
-    ``background`` is set (the node's callbacks go on; the windows that complete while it runs
-    are skipped and counted in :attr:`skipped`).
+    ``background`` is set (the node's callbacks go on): the windows that complete while it runs
+    wait (the newest ``max_waiting``; older ones are dropped and counted in :attr:`skipped`) and
+    are compared with the first block after it is ready. :meth:`warm` starts bins ahead.
 
     Args:
         cache: The reference cache.
@@ -895,7 +896,15 @@ class ReferenceComparator:
         self._lock = threading.Lock()
         self._pending: set[float] = set()
         self._threading = threading
+        self._waiting: list[tuple[FloatArray, tuple[str, ...], float, float]] = []
+        self.ready: list[str] = []  # log lines of the bins simulated (the node logs them)
+        self.max_waiting = 8
         self.error: str = ""
+
+    def warm(self, speeds_mps: Sequence[float], sample_rate_hz: float) -> None:
+        """Start simulating the bins of ``speeds_mps`` (in the background thread when set)."""
+        for v in speeds_mps:
+            self._reference(float(v), float(sample_rate_hz))
 
     def add(
         self,
@@ -932,17 +941,36 @@ class ReferenceComparator:
         x = np.concatenate(self._blocks, axis=1)[:, -need:]
         speed = float(np.mean(self._speeds))
         self._blocks, self._speeds = [], []
-        ref = self._reference(speed, fs)
-        if ref is None:
+        self._waiting.append((x, key[0], fs, speed))
+        if len(self._waiting) > self.max_waiting:
+            self._waiting.pop(0)
             self.skipped += 1
-            return []
-        known = [i for i, c in enumerate(key[0]) if c in ref.channels]
+        return self.flush()
+
+    def flush(self) -> list[ReferenceComparison]:
+        """Compare the waiting windows whose reference is ready (call it from a timer too)."""
+        out: list[ReferenceComparison] = []
+        still = []
+        for item in self._waiting:
+            ref = self._reference(item[3], item[2])
+            if ref is None:
+                still.append(item)
+            else:
+                out += self._compare(item, ref)
+        self._waiting = still
+        return out
+
+    def _compare(
+        self, item: tuple[FloatArray, tuple[str, ...], float, float], ref: ReferenceBands
+    ) -> list[ReferenceComparison]:
+        x, names, fs, speed = item
+        known = [i for i, c in enumerate(names) if c in ref.channels]
         if not known:
             return []
         try:
             return compare_channels_with_reference(
                 x[known],
-                [key[0][i] for i in known],
+                [names[i] for i in known],
                 fs,
                 speed,
                 ref,
@@ -965,8 +993,14 @@ class ReferenceComparator:
             self._pending.add(centre)
 
         def work() -> None:
+            import time  # noqa: PLC0415
+
+            t0 = time.perf_counter()
             try:
                 self.cache.get(centre, fs)
+                self.ready.append(
+                    f"reference at {centre * 3.6:.1f} km/h ready ({time.perf_counter() - t0:.1f} s)"
+                )
             except Exception as exc:  # reported on the node, which goes on
                 self.error = f"reference at {centre * 3.6:.1f} km/h failed: {exc}"
             finally:
