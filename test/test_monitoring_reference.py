@@ -9,6 +9,8 @@ test/test_monitoring_reference_acceptance.py.
 from __future__ import annotations
 
 import math
+import threading
+from typing import Any
 
 import numpy as np
 import pytest
@@ -18,6 +20,7 @@ from polywear_ros.programs.monitoring.compare import third_octave_bands_hz
 from polywear_ros.programs.monitoring.reference import (
     PERTURBED_PARAMETERS,
     ReferenceCache,
+    ReferenceComparator,
     ReferenceTrackClass,
     compare_with_reference,
     comparison_bands,
@@ -163,3 +166,52 @@ def test_bad_inputs_are_named() -> None:
         reference_from_records([rng.normal(size=(1, 100))], ("x",), FS, V, radius_m=R0)
     with pytest.raises(InputError, match="speed_mps"):
         comparison_bands(-1.0, R0, FS)
+
+
+class _NoiseCache(ReferenceCache):
+    """A cache of white-noise references: the comparator's buffering, not the physics.
+
+    The simulated reference itself is the acceptance test's.
+    """
+
+    def __init__(self) -> None:
+        super().__init__(None, ReferenceTrackClass())
+        self.calls = 0
+
+    def get(self, speed_mps: float, sample_rate_hz: float | None = None) -> Any:
+        key = self._key(speed_mps, FS if sample_rate_hz is None else sample_rate_hz)
+        if key not in self._cache:
+            self.calls += 1
+            rng = np.random.default_rng(self.calls)
+            recs = [rng.normal(0, 0.3, (3, int(6 * FS))) for _ in range(2)]
+            self._cache[key] = reference_from_records(
+                recs, CHANNELS, FS, self.bin_speed_mps(speed_mps), radius_m=R0
+            )
+        return self._cache[key]
+
+
+CHANNELS = ("axle1_left_z", "axle1_right_z", "axle2_left_z")
+
+
+@pytest.mark.parametrize("background", [False, True])
+def test_comparator_joins_blocks_into_windows_and_waits_for_the_reference(
+    background: bool,
+) -> None:
+    cache = _NoiseCache()
+    comp = ReferenceComparator(cache, radius_m=R0, background=background)
+    rng = np.random.default_rng(2)
+    out = []
+    for _ in range(40):  # 4 s of 0.1 s blocks: two 2 s windows
+        out += comp.add(CHANNELS, rng.normal(0, 0.3, (3, 500)), FS, V)
+    if background:
+        for _ in range(200):  # the thread builds the bin; poll until it is there
+            if cache.has(V):
+                break
+            threading.Event().wait(0.05)
+        out += comp.flush()
+    assert cache.calls == 1  # one bin for both windows
+    assert [c.channel for c in out] == list(CHANNELS) * 2
+    assert all(c.n_windows == 1 and not c.any_above for c in out)
+    # blocks of another speed bin start a new reference; bad blocks are dropped
+    assert comp.add(CHANNELS, np.full((3, 500), np.nan), FS, V) == []
+    assert comp.add(CHANNELS, rng.normal(size=(3, 500)), FS, -1.0) == []
