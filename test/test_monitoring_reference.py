@@ -141,7 +141,8 @@ def test_track_class_offsets_and_latin_hypercube() -> None:
 )
 def test_track_class_rejects_bad_values(field: str, value: float) -> None:
     with pytest.raises(InputError, match=field.replace("bin_width", "bin_width")):
-        ReferenceTrackClass(**{field: value})
+        kwargs: dict[str, Any] = {field: value}
+        ReferenceTrackClass(**kwargs)
 
 
 def test_cache_bins_are_geometric() -> None:
