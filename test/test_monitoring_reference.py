@@ -140,8 +140,8 @@ def test_track_class_offsets_and_latin_hypercube() -> None:
     [("seeds", 1), ("roughness_range_db", -1.0), ("parameter_spread", 1.0), ("bin_width", 0.0)],
 )
 def test_track_class_rejects_bad_values(field: str, value: float) -> None:
-    with pytest.raises(InputError, match=field.replace("bin_width", "bin_width")):
-        kwargs: dict[str, Any] = {field: value}
+    kwargs: dict[str, Any] = {field: value}
+    with pytest.raises(InputError, match=field):
         ReferenceTrackClass(**kwargs)
 
 
