@@ -4,6 +4,9 @@
   resampling, synchronous averaging, order spectrum, FRF inversion, per-order confidence).
 - :mod:`.compare`: measured against simulated acceleration (RMS, one-third octave bands,
   correlation).
+- :mod:`.reference`: the simulated reference on the track class (mean and spread over random
+  tracks per speed bin), each band's z and excess over the spread (docs/decisions.md D41);
+  :mod:`.reference_report` its figure and table.
 - :mod:`.limits`: depot run-out limit and order/speed limits from a limits file.
 - :mod:`.alerts`: per-wheel alert state machine (hysteresis, STALE) and the persisted log.
 - :mod:`.forecast`: running distance left until the limit from the run-out trend.
