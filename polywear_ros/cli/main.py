@@ -2,8 +2,8 @@
 
 Subcommands: ``run`` (what ``ros2 run`` does), ``launch`` (what ``ros2 launch`` does with a
 YAML launch file, docs/decisions.md D28), ``bag info``, ``bag play``, ``bag record``,
-``bag convert``, ``analyze``, ``calibrate`` and ``demo``. Bad input gives one line on stderr and
-exit code 2, never a traceback.
+``bag convert``, ``analyze``, ``calibrate``, ``compare`` and ``demo``. Bad input gives one line on
+stderr and exit code 2, never a traceback.
 """
 
 from __future__ import annotations
@@ -139,6 +139,12 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
     from polywear_ros.cli.calibrate import run
 
     return run(args.bag, model=args.model, output=args.output, figure=args.figure)
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from polywear_ros.cli.compare import run
+
+    return run(args.measured_bag, args.simulated_bag, as_json=args.json, out_dir=args.out)
 
 
 def _cmd_effects(args: argparse.Namespace) -> int:
@@ -329,6 +335,16 @@ def build_parser() -> argparse.ArgumentParser:
     calibrate.add_argument("-o", "--output", required=True, help="calibrated model YAML")
     calibrate.add_argument("--figure", default=None, help="fit figure PNG (default: output .png)")
     calibrate.set_defaults(func=_cmd_calibrate)
+
+    compare = sub.add_parser(
+        "compare",
+        help="band levels of a measured bag against a recorded simulated bag's spread (offline)",
+    )
+    compare.add_argument("measured_bag")
+    compare.add_argument("simulated_bag")
+    compare.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    compare.add_argument("--out", default=None, help="folder for compare.json and index.html")
+    compare.set_defaults(func=_cmd_compare)
 
     effects = sub.add_parser(
         "effects",

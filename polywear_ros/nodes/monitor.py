@@ -77,15 +77,22 @@ from polywear_ros.nodes.messages import (
     acceleration_comparison_message,
     axlebox_samples,
     joint_state_positions,
+    reference_comparison_message,
     reprofiling_alert_message,
     stamp_from_s,
     stamp_s,
 )
 from polywear_ros.programs.monitoring.alerts import Alert, AlertLevel
 from polywear_ros.programs.monitoring.compare import AccelerationComparisonResult, ComparisonBuffer
-from polywear_ros.programs.monitoring.config import MonitorConfig
+from polywear_ros.programs.monitoring.config import MonitorConfig, resolve_path
 from polywear_ros.programs.monitoring.faults import channel_status
 from polywear_ros.programs.monitoring.pipeline import MonitorPipeline
+from polywear_ros.programs.monitoring.reference import (
+    ReferenceCache,
+    ReferenceComparator,
+    ReferenceComparison,
+    track_class_from_params,
+)
 from polywear_ros.programs.monitoring.summary import wheel_status_values
 from polywear_ros.programs.monitoring.window import BlockRejectedError
 
@@ -136,6 +143,24 @@ class MonitorNode(PolywearNode):
         self.comparison = ComparisonBuffer(
             p["comparison_window_s"], p["comparison_speed_tolerance"], p["comparison_f_min_hz"]
         )
+        self.reference: ReferenceComparator | None = None
+        if p["comparison_reference"] == "track_class":
+            from polywear_ros.physics.dynamics import load_model  # noqa: PLC0415 - numba
+
+            try:
+                tc = track_class_from_params(p, max_order=self.config.max_order)
+            except InputError as exc:
+                raise ConfigError(NODE_NAME, exc.input_name, exc.value, exc.expected) from exc
+            path = resolve_path(p["model_config"], share_dir())
+            # the model is loaded by the reference's worker thread on the first window
+            self.reference = ReferenceComparator(
+                ReferenceCache(lambda: load_model(path), tc), radius_m=self.config.nominal_radius_m
+            )
+            self.reference.warm(
+                [v / 3.6 for v in p["reference_warm_speeds_kmh"]],
+                p["reference_warm_sample_rate_hz"],
+            )
+        self._reference_error = ""
         self.oor_timeout_s = p["oor_topic_timeout_s"] or p["stale_timeout_s"]
         self.speed_mps = math.nan
         self.external_time: dict[str, float] = {}
@@ -165,6 +190,8 @@ class MonitorNode(PolywearNode):
             JointState, JOINT_STATES_TOPIC, self._on_encoder, SENSOR_QOS
         )
         self.create_timer(p["alert_period_s"], self._republish)
+        if self.reference is not None:
+            self.create_timer(0.5, self._flush_reference)
         # STALE is published at most 0.25 s after the timeout (the acceptance allows 1 s)
         self.create_timer(min(0.25, p["stale_timeout_s"] / 4.0), self._check_stale)
         self.get_logger().info(
@@ -231,8 +258,15 @@ class MonitorNode(PolywearNode):
         fs = float(msg.sample_rate_hz)
         # the stamp of the outputs this block produces: the end of the block, s
         end_s = stamp_s(msg) + (data.shape[1] / fs if fs > 0 else 0.0)
-        for res in self.comparison.add("measured", list(msg.channels), data, fs, speed):
-            self._publish_comparison(res, end_s)
+        if self.reference is not None:
+            for ref in self.reference.add(list(msg.channels), data, fs, speed, end_time_s=end_s):
+                self._publish_reference_comparison(ref)
+            if self.reference.error and self.reference.error != self._reference_error:
+                self._reference_error = self.reference.error
+                self.get_logger().error(f"comparison reference: {self.reference.error}")
+        else:
+            for res in self.comparison.add("measured", list(msg.channels), data, fs, speed):
+                self._publish_comparison(res, end_s)
         if not self.params["estimate_in_monitor"]:
             return
         # the node's clock for the STALE bookkeeping; before the first /clock (sim time) the
@@ -301,6 +335,8 @@ class MonitorNode(PolywearNode):
         self._publish(upd.alert)
 
     def _on_simulated(self, msg: Any) -> None:
+        if self.reference is not None:
+            return  # the monitor's own track-class reference is used
         try:
             data = axlebox_samples(msg)
         except InputError as exc:
@@ -359,6 +395,28 @@ class MonitorNode(PolywearNode):
     def _publish_comparison(self, res: AccelerationComparisonResult, stamp_end_s: float) -> None:
         self.comparison_pub.publish(
             acceleration_comparison_message(res, stamp=stamp_from_s(stamp_end_s))
+        )
+
+    def _flush_reference(self) -> None:
+        assert self.reference is not None
+        while self.reference.ready:
+            self.get_logger().info(f"comparison {self.reference.ready.pop(0)}")
+        for ref in self.reference.flush():
+            self._publish_reference_comparison(ref)
+        if self.reference.error and self.reference.error != self._reference_error:
+            self._reference_error = self.reference.error
+            self.get_logger().error(f"comparison reference: {self.reference.error}")
+
+    def _publish_reference_comparison(self, res: ReferenceComparison) -> None:
+        self.comparison_pub.publish(
+            reference_comparison_message(
+                res,
+                stamp=(
+                    stamp_from_s(res.end_time_s)
+                    if math.isfinite(res.end_time_s)
+                    else self.get_clock().now().to_msg()
+                ),
+            )
         )
 
     def _republish(self) -> None:

@@ -26,6 +26,20 @@ NODE_ONLY_PARAMETERS = (
     "oor_topic_timeout_s",
     "frame_id",
     "vehicle_id",
+    # the comparison's reference (docs/decisions.md D41): read by the node
+    "comparison_reference",
+    "reference_track_spectrum",
+    "reference_roughness_offset_db",
+    "reference_roughness_range_db",
+    "reference_parameter_spread",
+    "reference_healthy_runout_m",
+    "reference_seeds",
+    "reference_duration_s",
+    "reference_noise_rms_mps2",
+    "reference_k_sigma",
+    "reference_speed_bin_width",
+    "reference_warm_speeds_kmh",
+    "reference_warm_sample_rate_hz",
 )
 """MONITOR parameters read by the node only (no :class:`MonitorConfig` field)."""
 
