@@ -40,7 +40,6 @@ offline ``polywear compare``).
 from __future__ import annotations
 
 import dataclasses
-
 import math
 import re
 import warnings
