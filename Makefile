@@ -34,8 +34,11 @@ $(BUILD_STAMP): $(VENV_STAMP) $(BUILD_INPUTS)
 
 build: $(BUILD_STAMP)
 
+# tools/test_services.sh installs (apt-get, when missing) and starts what the tests need: a
+# throw-away PostgreSQL server on loopback (POLYWEAR_TEST_PG_URL) and Debian's chromium.
 test: $(BUILD_STAMP)
-	@$(ENV) POLYWEAR_REQUIRE_ROS=1 python -m pytest -n 2 --dist loadgroup
+	@$(ENV) POLYWEAR_REQUIRE_ROS=1 POLYWEAR_REQUIRE_PG=1 tools/test_services.sh \
+		python -m pytest -n 2 --dist loadgroup
 
 demo: $(BUILD_STAMP)
 	@$(ENV) polywear demo

@@ -33,7 +33,7 @@ setup(
     name=PACKAGE,
     version=VERSION,
     packages=find_packages(include=[PACKAGE, f"{PACKAGE}.*"]),
-    package_data={PACKAGE: ["py.typed", "**/data/*.csv", "**/data/*.yaml"]},
+    package_data={PACKAGE: ["py.typed", "**/data/*.csv", "**/data/*.yaml", "**/*.mako"]},
     include_package_data=True,
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),

@@ -17,6 +17,7 @@ __all__ = [
     "MessageTypeError",
     "ModelError",
     "PolywearError",
+    "StoreError",
     "SweepError",
 ]
 
@@ -63,6 +64,10 @@ class BagError(PolywearError):
 
 class MessageTypeError(BagError):
     """A message type is unknown to the project's type store."""
+
+
+class StoreError(PolywearError):
+    """The condition store cannot be reached, opened, migrated or written (io/store)."""
 
 
 class ModelError(PolywearError):
