@@ -92,6 +92,8 @@ class AnalyzeResult:
         rejected: Rejected blocks, channels or JointStates (a non-finite stamp or angle), as
             ``(stamp_ns, what)``.
         splits: Window splits (gaps, rate changes), as ``(stamp_ns, channel, reason)``.
+        updates: Every update of every wheel, in the order they were made (``polywear
+            ingest`` stores them all).
     """
 
     wheels: tuple[WheelUpdate, ...]
@@ -99,6 +101,7 @@ class AnalyzeResult:
     rejected: tuple[tuple[int, str], ...]
     splits: tuple[tuple[int, str, str], ...]
     encoder_messages: int = 0
+    updates: tuple[WheelUpdate, ...] = ()
 
 
 def analyze_bag(
@@ -124,6 +127,7 @@ def analyze_bag(
     pipe = pipeline or MonitorPipeline(config, base_dir=share_dir())
     rejected: list[tuple[int, str]] = []
     splits: list[tuple[int, str, str]] = []
+    updates: list[WheelUpdate] = []
     blocks = 0
     encoder_messages = 0
     try:
@@ -165,6 +169,7 @@ def analyze_bag(
                 except BlockRejectedError as exc:
                     rejected.append((block.stamp_ns, str(exc)))
                     continue
+                updates.extend(res.updates)
                 rejected.extend((block.stamp_ns, f"{c}: {r}") for c, r in res.rejected)
                 splits.extend((block.stamp_ns, c, r) for c, r in res.splits)
     finally:
@@ -179,7 +184,9 @@ def analyze_bag(
             "(axle<N>_<left|right>_z or channel_map)",
         )
     wheels = tuple(pipe.latest[w] for w in sorted(pipe.latest))
-    return AnalyzeResult(wheels, blocks, tuple(rejected), tuple(splits), encoder_messages)
+    return AnalyzeResult(
+        wheels, blocks, tuple(rejected), tuple(splits), encoder_messages, tuple(updates)
+    )
 
 
 def _num(x: float) -> float | None:

@@ -1,7 +1,8 @@
 """The ``polywear`` command (docs/architecture.md section 8).
 
 Subcommands: ``run`` (what ``ros2 run`` does), ``launch`` (start a suite of nodes), ``bag info``,
-``bag play``, ``bag record``, ``bag convert``, ``analyze`` and ``demo``. Bad input gives one line
+``bag play``, ``bag record``, ``bag convert``, ``analyze`` and ``demo``; the condition store's
+``ingest``, ``reprofile`` and ``fleet report`` (cli/fleet.py). Bad input gives one line
 on stderr and exit code 2, never a traceback.
 """
 
@@ -360,7 +361,56 @@ def build_parser() -> argparse.ArgumentParser:
     conv.add_argument("--model-config", default=None, help="dynamics parameter file")
     conv.add_argument("--seed", type=int, default=0)
     conv.set_defaults(func=_cmd_convergence)
+    _add_store_commands(sub)
     return parser
+
+
+# -- the condition store (issue 13): ingest, reprofile, fleet report (cli/fleet.py) -----------
+
+
+def _cmd_store(args: argparse.Namespace) -> int:
+    from polywear_ros.cli import fleet
+
+    runner = {"ingest": fleet.run_ingest, "reprofile": fleet.run_reprofile}
+    return int(runner.get(args.command, fleet.run_fleet_report)(args))
+
+
+def _add_store_commands(sub: Any) -> None:
+    store_help = "store URL: sqlite:///file, a file path or postgresql://... (default "
+    store_help += "sqlite:///polywear_store.sqlite)"
+    ing = sub.add_parser("ingest", help="analyse bags on Dask into the condition store")
+    ing.add_argument("bags", nargs="+", help="bags, storage files or folders of bags")
+    ing.add_argument("--vehicle", required=True, help="vehicle id")
+    ing.add_argument("--store", default=None, help=store_help)
+    ing.add_argument("--scheduler", default=None, help="existing Dask scheduler tcp://host:port")
+    ing.add_argument("--workers", type=int, default=2, help="local Dask workers (default 2)")
+    ing.add_argument("--serial", action="store_true", help="run in this process, no Dask")
+    ing.add_argument("--config", default=None, help="monitor parameter file")
+    ing.add_argument("--limits", default=None, help="order/speed limits file (CSV/YAML)")
+    ing.add_argument(
+        "--odometer-start-km",
+        type=float,
+        default=None,
+        help="odometer at the bag's distance 0, km (one bag; default: the bag's metadata "
+        "custom_data polywear.odometer_start_km)",
+    )
+    ing.set_defaults(func=_cmd_store)
+    rep = sub.add_parser("reprofile", help="record a re-profiling of a wheel in the store")
+    rep.add_argument("--vehicle", required=True)
+    rep.add_argument("--wheel", required=True, help="wheel id, e.g. 2L")
+    rep.add_argument("--odometer-km", type=float, required=True, help="vehicle odometer, km")
+    rep.add_argument("--measured-oor", default=None, help="CSV of the OOR after it (deg, um)")
+    rep.add_argument("--date", default=None, help="ISO date/time (default now, UTC)")
+    rep.add_argument("--store", default=None, help=store_help)
+    rep.set_defaults(func=_cmd_store)
+    fleet = sub.add_parser("fleet", help="fleet views of the condition store")
+    fleet_sub = fleet.add_subparsers(dest="fleet_command", required=True)
+    report = fleet_sub.add_parser("report", help="HTML + PNG: wheels ranked by distance to limit")
+    report.add_argument("--store", default=None, help=store_help)
+    report.add_argument("--out", required=True, help="output folder")
+    report.add_argument("--config", default=None, help="monitor parameter file (the limit)")
+    report.add_argument("--limits", default=None, help="order/speed limits file")
+    report.set_defaults(func=_cmd_store)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -1,0 +1,1 @@
+"""Fleet history: wheel histories across runs from the condition store, forecasts, reports."""
