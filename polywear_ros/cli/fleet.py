@@ -35,6 +35,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any, TextIO
 
+import numpy as np
 import yaml
 
 from polywear_ros.core.errors import InputError
@@ -462,6 +463,10 @@ def run_fleet_report(args: Any, out: TextIO | None = None) -> int:
 
     config = load_monitor_config(args.config, args.limits)
     limit = config.limits(share_dir()).depot_runout_m
+    if args.limit_mm is not None:
+        if not (math.isfinite(args.limit_mm) and args.limit_mm > 0.0):
+            raise InputError("--limit-mm", args.limit_mm, "a run-out limit > 0 mm")
+        limit = args.limit_mm * 1e-3
     with open_store(args.store, upgrade=True) as store:
         index = write_fleet_report(
             store,
@@ -472,3 +477,62 @@ def run_fleet_report(args: Any, out: TextIO | None = None) -> int:
         )
     print(f"fleet report: {index}", file=out or sys.stdout)
     return 0
+
+
+def run_fleet_example(args: Any, out: TextIO | None = None) -> int:
+    """The ``fleet example`` subcommand: load the Table 5-1 history, print its forecasts."""
+    from polywear_ros.programs.fleet.example import (
+        example_limit_m,
+        load_example,
+        read_example,
+    )
+    from polywear_ros.programs.fleet.history import forecast_wheel, since_last_reprofiling
+
+    out = out or sys.stdout
+    doc = read_example()
+    limit = example_limit_m()
+    with open_store(args.store) as store:
+        load_example(store)
+        vehicle, wheel = str(doc["vehicle"]), str(doc["wheel"])
+        estimates = store.estimates(vehicle, wheel)
+        events = store.events(vehicle, wheel)
+        url = store.url
+    print(
+        f"example history (seed 5.3, Table 5-1) in {url.split('@')[-1]}: vehicle {vehicle}, "
+        f"wheel {wheel}, limit {limit * 1e6:.1f} um run-out ({doc['limit_level_db']} dB)",
+        file=out,
+    )
+    events_rp = [e for e in events if e.kind == "reprofile"]
+    new = since_last_reprofiling(estimates, events_rp)
+    origin = events_rp[-1].odometer_km
+    for n in range(2, len(new) + 1):
+        fc = forecast_wheel(new[:n], events_rp, limit, min_points=2, window_km=math.inf)
+        b_db = fc.forecast.slope * 1e6 * 20.0 / math.log(10.0)
+        line = (
+            f"from the {n} points up to {new[n - 1].odometer_km - origin:,.0f} km after the "
+            f"re-profiling: growth {b_db:.3f} dB per 1000 km; "
+        )
+        if fc.distance_to_limit_km == 0.0:
+            line += "at or above the limit"
+        else:
+            line += (
+                f"limit at {fc.limit_odometer_km - origin:,.0f} km after it (interval "
+                f"{_km_interval(fc, origin)})"
+            )
+        if n < len(new):
+            nxt = new[n]
+            predicted = float(fc.trend_runout_m(np.array([nxt.odometer_km]))[0])
+            line += (
+                f"; predicts {20 * math.log10(predicted / 2e-6):.2f} dB at "
+                f"{nxt.odometer_km - origin:,.0f} km, measured {nxt.dominant_order_level_db:.2f} dB"
+            )
+        print(line, file=out)
+    return 0
+
+
+def _km_interval(fc: Any, origin: float) -> str:
+    if not math.isfinite(fc.lower_km):
+        return "none: needs 3 points"
+    lo = fc.last_km + fc.lower_km - origin
+    hi = fc.last_km + fc.upper_km - origin
+    return f"{lo:,.0f} - {hi:,.0f} km"

@@ -371,8 +371,10 @@ def build_parser() -> argparse.ArgumentParser:
 def _cmd_store(args: argparse.Namespace) -> int:
     from polywear_ros.cli import fleet
 
-    runner = {"ingest": fleet.run_ingest, "reprofile": fleet.run_reprofile}
-    return int(runner.get(args.command, fleet.run_fleet_report)(args))
+    if args.command == "fleet":
+        runner = fleet.run_fleet_example if args.fleet_command == "example" else None
+        return int((runner or fleet.run_fleet_report)(args))
+    return int({"ingest": fleet.run_ingest, "reprofile": fleet.run_reprofile}[args.command](args))
 
 
 def _add_store_commands(sub: Any) -> None:
@@ -410,7 +412,15 @@ def _add_store_commands(sub: Any) -> None:
     report.add_argument("--out", required=True, help="output folder")
     report.add_argument("--config", default=None, help="monitor parameter file (the limit)")
     report.add_argument("--limits", default=None, help="order/speed limits file")
+    report.add_argument(
+        "--limit-mm", type=float, default=None, help="run-out limit, mm (default: the config's)"
+    )
     report.set_defaults(func=_cmd_store)
+    example = fleet_sub.add_parser(
+        "example", help="load the seed's Table 5-1 tracking test into the store; its forecast"
+    )
+    example.add_argument("--store", default=None, help=store_help)
+    example.set_defaults(func=_cmd_store)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -121,12 +121,17 @@ def last_reprofiling_km(events: Sequence[EventRecord], before_km: float = math.i
 def since_last_reprofiling(
     estimates: Sequence[EstimateRecord], events: Sequence[EventRecord]
 ) -> list[EstimateRecord]:
-    """The estimates at or after the latest re-profiling, by odometer (all when none)."""
-    since = last_reprofiling_km(events)
+    """The estimates after the latest re-profiling, by odometer (all when none).
+
+    An estimate at the re-profiling's odometer belongs to the new profile unless it is older
+    than the event (a measurement just before the re-profiling, on the same day's odometer).
+    """
+    marks = [(e.odometer_km, e.time_s) for e in events if e.kind in REPROFILE_KINDS]
     rows = _ordered(estimates)
-    if math.isnan(since):
+    if not marks:
         return rows
-    return [r for r in rows if r.odometer_km >= since]
+    km, t = max(marks)
+    return [r for r in rows if r.odometer_km > km or (r.odometer_km == km and r.time_s >= t)]
 
 
 def detect_reprofilings(
@@ -247,7 +252,8 @@ def forecast_wheel(
         fc = Forecast(nan, nan, nan, nan, model, nan, nan, int(d.size), confidence)
     if rows and rows[-1].runout_m >= limit_m:
         left, lower, upper = 0.0, 0.0, 0.0
-    elif math.isfinite(fc.upper_m):
+    elif math.isfinite(fc.upper_m) or (d.size == 2 and math.isfinite(fc.distance_to_limit_m)):
+        # two points (min_points=2): the trend through them, without an interval
         left, lower, upper = fc.distance_to_limit_m, fc.lower_m, fc.upper_m
     else:  # growth not significant: the trend says nothing
         left, lower, upper = nan, nan, math.inf
