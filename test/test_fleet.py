@@ -68,7 +68,7 @@ def _content(url: str) -> tuple[list[Any], list[Any]]:
                 r.runout_m,
                 r.dominant_order,
                 r.level,
-            )  # fmt: skip
+            )
             for r in store.estimates()
         ]
         ev = [
