@@ -113,6 +113,14 @@ monitor:
     # JSONL alert log (every alert, fsync per line), reloaded at start; empty: none.
     alert_log: ""
     log_changes_only: false
+    # Condition store (docs/decisions.md D34): every estimate written there, each wheel's
+    # history since its last re-profiling read at start so the forecast carries on across
+    # restarts; empty: off (a node must not create a database wherever it is started; the
+    # depot's store is chosen by whoever deploys it). Odometer = odometer_start_km + the blocks'
+    # distance_m.
+    store_url: ""
+    vehicle_id: vehicle
+    odometer_start_km: 0.0
     # Run-out trend of the forecast: exponential (docs/decisions.md: geometric growth of
     # polygonal wear, seed Eq. 3-2/3-3 and Table 5-1) or linear.
     forecast_model: exponential

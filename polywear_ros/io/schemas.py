@@ -640,6 +640,24 @@ MONITOR: tuple[ParamSpec, ...] = (
     ParamSpec(
         "log_changes_only", "bool", False, "Write only alerts whose level changed to alert_log."
     ),
+    # the condition store (issue 13, docs/decisions.md D34)
+    ParamSpec(
+        "store_url",
+        "str",
+        "",
+        "Condition store the estimates are written to and the wheels' history since their "
+        "last re-profiling is read from at start (sqlite:///file, a file, postgresql://...); "
+        "empty: none.",
+    ),
+    ParamSpec("vehicle_id", "str", "vehicle", "Vehicle id of the estimates in the store."),
+    ParamSpec(
+        "odometer_start_km",
+        "float",
+        0.0,
+        "Vehicle odometer at the blocks' distance_m 0, km (the store's odometer).",
+        minimum=0.0,
+        maximum=1e8,
+    ),
     ParamSpec(
         "forecast_model",
         "str",

@@ -50,7 +50,7 @@ from polywear_msgs.msg import (
 )
 from sensor_msgs.msg import JointState
 
-from polywear_ros.core.errors import ConfigError, InputError
+from polywear_ros.core.errors import ConfigError, InputError, PolywearError
 from polywear_ros.core.paths import share_dir
 from polywear_ros.io.schemas import MONITOR
 from polywear_ros.io.typestore import ENCODER_TOPIC
@@ -62,6 +62,7 @@ from polywear_ros.nodes.messages import (
     reprofiling_alert_message,
     stamp_s,
 )
+from polywear_ros.programs.fleet.live import LiveStore
 from polywear_ros.programs.monitoring.alerts import Alert, AlertLevel
 from polywear_ros.programs.monitoring.channels import diagnostic_name
 from polywear_ros.programs.monitoring.compare import AccelerationComparisonResult, ComparisonBuffer
@@ -105,6 +106,7 @@ class MonitorNode(PolywearNode):
         self.comparison_pub = self.create_publisher(
             AccelerationComparison, COMPARISON_TOPIC, SAMPLE_QOS
         )
+        self.live_store = self._open_store()
         restored = self.pipeline.states()
         for alert in restored.values():
             self._publish(alert)
@@ -126,6 +128,30 @@ class MonitorNode(PolywearNode):
             f"{p['alert_log'] or '<no alert log>'}; subscribed to {MEASURED_TOPIC}, "
             f"{ESTIMATED_TOPIC}, {SIMULATED_TOPIC}, {ENCODER_TOPIC}; publishing {ALERTS_TOPIC}"
         )
+
+    def _open_store(self) -> LiveStore | None:
+        """The condition store of ``store_url`` (None when empty), the history seeded (D34)."""
+        p = self.params
+        if not p["store_url"]:
+            return None
+        live = LiveStore(
+            p["store_url"], p["vehicle_id"], p["odometer_start_km"], f"live:{self.get_name()}"
+        )
+        seeded = live.seed(self.pipeline)
+        self.get_logger().info(
+            f"condition store {live.store.url.split('@')[-1]}: vehicle {p['vehicle_id']}, "
+            f"{sum(seeded.values())} estimate(s) of {len(seeded)} wheel(s) since their last "
+            "re-profiling"
+        )
+        return live
+
+    def _store_updates(self, updates: Any) -> None:
+        if self.live_store is None or not updates:
+            return
+        try:
+            self.live_store.record(updates)
+        except PolywearError as exc:  # the store failing must not stop the monitoring
+            self._input_error(f"condition store: {exc}", once_key="store")
 
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
@@ -193,6 +219,7 @@ class MonitorNode(PolywearNode):
                 self._input_error(
                     f"channel {channel} is not in channel_map (not monitored)", once_key=channel
                 )
+        self._store_updates(result.updates)
         for upd in result.updates:
             t_ext = self.external_time.get(upd.wheel_id)
             if t_ext is not None and now - t_ext < self.oor_timeout_s:
@@ -285,6 +312,8 @@ class MonitorNode(PolywearNode):
     def on_shutdown(self) -> None:
         """Close the alert log."""
         self.pipeline.close()
+        if self.live_store is not None:
+            self.live_store.close()
 
 
 def _factory() -> MonitorNode:

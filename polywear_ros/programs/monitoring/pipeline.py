@@ -920,6 +920,35 @@ class MonitorPipeline:
         self.latest[wheel] = upd
         return upd
 
+    def seed_history(self, wheel_id: str, history: Sequence[tuple[float, float]]) -> None:
+        """Start a wheel's forecast history from stored estimates (the condition store, D34).
+
+        Args:
+            wheel_id: The wheel.
+            history: ``(distance_m, runout_m)`` pairs since its last re-profiling, in this
+                run's distance frame (earlier runs at negative distances), oldest first.
+
+        Raises:
+            InputError: A non-finite distance or run-out.
+        """
+        pairs = [(float(d), float(r)) for d, r in history]
+        for d, r in pairs:
+            if not (math.isfinite(d) and math.isfinite(r)):
+                raise InputError(f"history of {wheel_id}", (d, r), "finite (distance, run-out)")
+        self._history[wheel_id] = pairs
+
+    def distance_to_limit(self, wheel_id: str) -> float:
+        """The wheel's distance to the limit from its history alone, m (NaN unknown).
+
+        The forecast an update would report without a new estimate: 0 when its latest
+        run-out is at or above the depot limit, NaN when the growth is not significant.
+        """
+        hist = self._history.get(wheel_id, [])
+        if hist and hist[-1][1] >= self.limits.depot_runout_m:
+            return 0.0
+        fc = self._forecast(hist)
+        return fc.distance_to_limit_m if math.isfinite(fc.upper_m) else math.nan
+
     def _forecast(self, hist: list[tuple[float, float]]) -> Forecast:
         d = np.array([h[0] for h in hist], dtype=np.float64)
         r = np.array([h[1] for h in hist], dtype=np.float64)
