@@ -22,10 +22,11 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
 from polywear_ros.io.store import ConditionStore, EstimateRecord, EventRecord
 from polywear_ros.programs.fleet.history import WheelForecast, forecast_wheel
-from polywear_ros.programs.report import new_figure
 
 __all__ = ["FleetRow", "rank_wheels", "write_fleet_report"]
 
@@ -116,8 +117,11 @@ def _wheel_figure(row: FleetRow, path: Path) -> None:
     odo = np.array([r.odometer_km for r in row.estimates])
     runout = np.array([r.runout_m for r in row.estimates]) * 1e3
     level = np.array([r.dominant_order_level_db for r in row.estimates])
-    fig = new_figure(8.0, 5.2)
+    # fixed margins, not the constrained layout: a fleet has hundreds of these figures
+    fig = Figure(figsize=(8.0, 5.2))
+    FigureCanvasAgg(fig)
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    fig.subplots_adjust(left=0.11, right=0.98, top=0.94, bottom=0.1, hspace=0.08)
     ax1.plot(odo, runout, "o", ms=3.5, color="C0", label="estimates")
     ax1.axhline(fc.limit_m * 1e3, color="C3", lw=1.2, label=f"limit {fc.limit_m * 1e3:g} mm")
     since = fc.since_km if math.isfinite(fc.since_km) else float(odo.min())
