@@ -226,3 +226,54 @@ def test_full_fleet(tmp_path_factory: pytest.TempPathFactory, cluster: str) -> N
         assert not math.isnan(covered)
     finally:
         gen.close()
+
+
+def test_kill_minus_nine_of_an_ingest_worker(
+    fleet: dict[str, Any], cluster: str, tmp_path: Path
+) -> None:
+    """SIGKILL of a Dask worker mid-ingest: the bags it held run again, nothing is doubled."""
+    import os
+    import signal
+    import threading
+    import time
+
+    from distributed import Client
+
+    url = f"sqlite:///{tmp_path / 'killed.sqlite'}"
+    vid = fs.vehicle_id(fleet["spec"].vehicles[0])
+    bags = sorted((fleet["root"] / vid).iterdir())
+    result: dict[str, Any] = {}
+
+    def run() -> None:
+        result["outcomes"] = ingest(
+            bags, vid, store_url=url, scheduler=cluster, config=str(fleet["config"])
+        )
+
+    with Client(cluster, set_as_default=False) as client:
+        pids = client.run(os.getpid)
+    thread = threading.Thread(target=run)
+    thread.start()
+    deadline = time.monotonic() + 60
+    while True:  # kill a worker once some bags are stored and others are not yet
+        assert time.monotonic() < deadline
+        if Path(url.removeprefix("sqlite:///")).exists():
+            with open_store(url) as store:
+                if len(store.sources()) >= 3:
+                    break
+        time.sleep(0.02)
+    with open_store(url) as store:
+        stored_before = store.sources()
+    os.kill(next(iter(pids.values())), signal.SIGKILL)
+    thread.join(timeout=120)
+    assert not thread.is_alive()
+    assert all(o.ok for o in result["outcomes"]), [o.reason for o in result["outcomes"]]
+    with open_store(url) as store:
+        after = store.sources()
+        got = store.estimates(vid)
+    # nothing committed before the kill is lost; every bag whole; the same rows as a clean run
+    assert all(after[s] == n for s, n in stored_before.items())
+    with open_store(fleet["sqlite"]) as store:
+        clean = store.estimates(vid)
+    assert [(r.source, r.wheel_id, r.window_ns, r.runout_m) for r in got] == [
+        (r.source, r.wheel_id, r.window_ns, r.runout_m) for r in clean
+    ]
