@@ -474,6 +474,7 @@ def run_fleet_report(args: Any, out: TextIO | None = None) -> int:
             limit_m=limit,
             model=config.forecast_model,
             min_points=config.forecast_min_points,
+            workers=args.workers,
         )
     print(f"fleet report: {index}", file=out or sys.stdout)
     return 0

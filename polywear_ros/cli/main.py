@@ -415,6 +415,9 @@ def _add_store_commands(sub: Any) -> None:
     report.add_argument(
         "--limit-mm", type=float, default=None, help="run-out limit, mm (default: the config's)"
     )
+    report.add_argument(
+        "--workers", type=int, default=1, help="processes drawing the figures (default 1)"
+    )
     report.set_defaults(func=_cmd_store)
     example = fleet_sub.add_parser(
         "example", help="load the seed's Table 5-1 tracking test into the store; its forecast"

@@ -17,6 +17,7 @@ import html
 import math
 import re
 from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
@@ -25,6 +26,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from polywear_ros.core.errors import InputError
 from polywear_ros.io.store import ConditionStore, EstimateRecord, EventRecord
 from polywear_ros.programs.fleet.history import WheelForecast, forecast_wheel
 
@@ -96,6 +98,10 @@ def rank_wheels(
 
 def _safe(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]", "_", name)
+
+
+def _png_name(fc: WheelForecast) -> str:
+    return f"{_safe(fc.vehicle_id)}_{_safe(fc.wheel_id)}.png"
 
 
 def _km(x: float, digits: int = 0) -> str:
@@ -202,6 +208,7 @@ def write_fleet_report(
     limit_m: float,
     model: str = "exponential",
     min_points: int = 3,
+    workers: int = 1,
 ) -> Path:
     """Write the fleet report (module docstring).
 
@@ -211,10 +218,16 @@ def write_fleet_report(
         limit_m: The run-out limit, m (the depot limit of the monitor config).
         model: The forecast model (``forecast_model``).
         min_points: Fewest estimates for a forecast (``forecast_min_points``).
+        workers: Processes drawing the figures (>= 1; 1: in this process).
 
     Returns:
         The path of ``index.html``.
+
+    Raises:
+        InputError: ``workers`` < 1.
     """
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise InputError("workers", workers, "an integer >= 1")
     folder = Path(out)
     (folder / "img").mkdir(parents=True, exist_ok=True)
     rows = rank_wheels(store, limit_m, model=model, min_points=min_points)
@@ -230,12 +243,24 @@ def write_fleet_report(
     by_vehicle: dict[str, list[FleetRow]] = {}
     for row in rows:
         by_vehicle.setdefault(row.forecast.vehicle_id, []).append(row)
+    jobs = [
+        (
+            row,
+            folder / "img" / f"{_safe(row.forecast.vehicle_id)}_{_safe(row.forecast.wheel_id)}.png",
+        )
+        for row in rows
+    ]
+    if workers == 1:
+        for row, path in jobs:
+            _wheel_figure(row, path)
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            list(pool.map(_wheel_figure, *zip(*jobs, strict=True), chunksize=8))
     for vehicle, vrows in by_vehicle.items():
         parts = ['<p><a href="index.html">fleet table</a></p>', _fleet_table(vrows)]
         for row in sorted(vrows, key=lambda r: r.forecast.wheel_id):
             fc = row.forecast
-            name = f"{_safe(vehicle)}_{_safe(fc.wheel_id)}.png"
-            _wheel_figure(row, folder / "img" / name)
+            name = _png_name(fc)
             caption = (
                 f"{vehicle} {fc.wheel_id}: run-out (mm) and dominant-order level (dB re 1 um) "
                 f"against odometer (km); limit {limit_m * 1e3:g} mm; to limit "
