@@ -42,6 +42,11 @@ ROSDEP_KEYS: dict[str, str | None] = {
     "scipy": "python3-scipy",
     "tqdm": "python3-tqdm",
     "yaml": "python3-yaml",  # PyYAML
+    # the condition store (io/store, D33): Debian's python3-sqlalchemy / python3-alembic; the
+    # PostgreSQL driver psycopg is loaded by SQLAlchemy for a postgresql:// URL, not imported
+    # here (Debian python3-psycopg; install it for a fleet store)
+    "sqlalchemy": "python3-sqlalchemy",
+    "alembic": "python3-alembic",
     "hypothesis": "python3-hypothesis",
     "psutil": "python3-psutil",
     "pytest": "python3-pytest",
@@ -51,6 +56,8 @@ ROSDEP_KEYS: dict[str, str | None] = {
     "distributed": None,
     "mcap": None,
     "mcap_ros2": None,
+    # the fleet report's browser test drives Debian's chromium through Playwright (pip)
+    "playwright": None,
 }
 #: The project's own top-level modules (the package, and the helper modules of test/).
 OWN_MODULES = {"polywear_ros", *(p.stem for p in (ROOT / "test").glob("*.py"))}

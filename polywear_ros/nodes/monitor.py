@@ -229,6 +229,7 @@ class MonitorNode(PolywearNode):
                 window.hop_revolutions = config.hop_revolutions
                 window.reset("window length changed")
         self.oor_timeout_s = params["oor_topic_timeout_s"] or params["stale_timeout_s"]
+
     def _open_store(self) -> LiveStore | None:
         """The condition store of ``store_url`` (None when empty), the history seeded (D34)."""
         p = self.params
