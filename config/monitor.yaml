@@ -50,6 +50,13 @@ monitor:
     # locomotive model: 1.3e-3 braking at 0.7 m/s^2 near 10 m/s). # assumption: 50 ms, a P2
     # resonance of quality factor about 7 at 45 Hz.
     response_group_delay_s: 0.05
+    # An axle's rotation is searched over the whole band every this many windows (1: every
+    # window); in between the phase tracking starts from its previous lock (the comb search
+    # skipped), and a window whose speed moved by more than speed_steady_change from the
+    # lock's is searched in full. # assumption: 4 windows (about 6 s at 70 km/h, hop 8
+    # revolutions) bounds how long a wrong lock that passes the lock tests can last, at a
+    # quarter of the full searches' cost: docs/decisions.md D27 (round 2).
+    rotation_full_search_every: 4
     # Wheel-locked power over its noise needed to report a rotation, dB. # assumption: 10 dB,
     # the min_snr_db of an order; below it the rotation is unknown, never a guess.
     rotation_min_lock_db: 10.0

@@ -491,6 +491,18 @@ MONITOR: tuple[ParamSpec, ...] = (
         maximum=1.0,
     ),
     ParamSpec(
+        "rotation_full_search_every",
+        "int",
+        4,
+        "Every this many windows an axle's rotation is searched over the whole band even when "
+        "its previous lock holds (1: always): the windows in between start the phase tracking "
+        "from the previous lock; a wrong lock that keeps passing the lock tests lasts at most "
+        "this many windows. A window whose speed differs from the previous lock's by more than "
+        "speed_steady_change is searched in full too.",
+        minimum=1,
+        maximum=1000,
+    ),
+    ParamSpec(
         "rotation_min_lock_db",
         "float",
         10.0,
@@ -743,6 +755,7 @@ _MEASURED_MODE = (
     "speed_signal_tolerance",
     "speed_steady_change",
     "response_group_delay_s",
+    "rotation_full_search_every",
     "rotation_min_lock_db",
     "sleeper_spacing_m",
     "encoder_joint_map",

@@ -60,6 +60,7 @@ class MonitorConfig:
     speed_signal_tolerance: float = _DEFAULTS["speed_signal_tolerance"]
     speed_steady_change: float = _DEFAULTS["speed_steady_change"]
     response_group_delay_s: float = _DEFAULTS["response_group_delay_s"]
+    rotation_full_search_every: int = _DEFAULTS["rotation_full_search_every"]
     rotation_min_lock_db: float = _DEFAULTS["rotation_min_lock_db"]
     sleeper_spacing_m: float = _DEFAULTS["sleeper_spacing_m"]
     encoder_joint_map: tuple[str, ...] = _DEFAULTS["encoder_joint_map"]

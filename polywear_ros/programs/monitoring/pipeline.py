@@ -88,7 +88,13 @@ from polywear_ros.programs.monitoring.faults import (
 from polywear_ros.programs.monitoring.forecast import Forecast, distance_to_limit
 from polywear_ros.programs.monitoring.frf import FrfProvider, ModelFrf, build_frf_provider
 from polywear_ros.programs.monitoring.limits import LimitCheck, RunoutLimits, evaluate
-from polywear_ros.programs.monitoring.rotation import RotationSearch, TrackSpeed, prior_angle
+from polywear_ros.programs.monitoring.rotation import (
+    RotationMemory,
+    RotationSearch,
+    TrackSpeed,
+    prior_angle,
+    warm_start,
+)
 from polywear_ros.programs.monitoring.window import BlockRejectedError, WheelWindow
 
 __all__ = ["AxleRotation", "BlockResult", "ExternalOor", "MonitorPipeline", "WheelUpdate"]
@@ -267,11 +273,9 @@ class MonitorPipeline:
         self._speed_calibration: tuple[float, float] | None = None
         # running mean of the speed signal's relative scatter squared over the windows
         self._speed_scatter_var: float | None = None
-        # (radius, channels of an axle) -> (rate scale, orders, window start) of its last lock:
-        # the next window's phase tracking starts there (RotationSearch.axle, start)
-        self._rotation_memory: dict[
-            tuple[float, tuple[str, ...]], tuple[float, tuple[int, ...], float]
-        ] = {}
+        # (radius, channels of an axle) -> its last lock: the next window's phase tracking
+        # starts there (RotationSearch.axle, start) unless a full search is due (_warm_start)
+        self._rotation_memory: dict[tuple[float, tuple[str, ...]], RotationMemory] = {}
         self.encoder_map = EncoderMap.parse(config.encoder_joint_map)
         self.encoders = EncoderBuffer(config.encoder_max_gap_s)
         self.faults: SensorFaultDetector | None = None
@@ -678,21 +682,28 @@ class MonitorPipeline:
             if angle is None and search is not None:
                 memory_key = (r_nom, tuple(members[i].spec.channel for i in idx))
                 last = self._rotation_memory.get(memory_key)
-                fresh = last is not None and 0.0 <= float(t_abs[0]) - last[2] <= float(
-                    time[-1] - time[0]
-                )
                 fit = search.axle(
                     idx,
                     track_lines=(track.line_order,) if track.found else (),
                     min_lock_db=c.rotation_min_lock_db,
                     other_axles=tuple(v for k, v in axles.items() if k != axle),
-                    start=(last[0], last[1]) if fresh and last is not None else None,
+                    start=warm_start(
+                        last,
+                        float(t_abs[0]),
+                        float(time[-1] - time[0]),
+                        v_mean,
+                        full_search_every=c.rotation_full_search_every,
+                        speed_change=c.speed_steady_change,
+                    ),
                 )
                 if fit.locked:
-                    self._rotation_memory[memory_key] = (
+                    warm = fit.warm_started and last is not None
+                    self._rotation_memory[memory_key] = RotationMemory(
                         fit.rate_scale,
                         fit.orders_used,
                         float(t_abs[0]),
+                        last.warm_windows + 1 if warm and last is not None else 0,
+                        v_mean,
                     )
                 else:
                     self._rotation_memory.pop(memory_key, None)

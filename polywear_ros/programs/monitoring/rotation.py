@@ -66,7 +66,15 @@ from polywear_ros.core.errors import InputError
 from polywear_ros.core.validation import finite_vector, integer, positive_float
 from polywear_ros.programs.monitoring.estimate import angle_domain_resample
 
-__all__ = ["MIN_SEARCH_TURNS", "RotationFit", "RotationSearch", "TrackSpeed", "prior_angle"]
+__all__ = [
+    "MIN_SEARCH_TURNS",
+    "RotationFit",
+    "RotationMemory",
+    "RotationSearch",
+    "TrackSpeed",
+    "prior_angle",
+    "warm_start",
+]
 
 MIN_SEARCH_TURNS = 12
 """Fewest prior revolutions the search accepts. Why: the lines of a wrong comb k O / (O + 1)
@@ -129,6 +137,8 @@ class RotationFit:
         lock_db: SNR of the strongest order's synchronous mean at the found angle, dB.
         orders_used: Orders the phase tracking used.
         reason: Why not locked ("" when locked).
+        warm_started: The lock came from the phase tracking started at the previous lock
+            (:meth:`RotationSearch.axle`'s ``start``), not from the comb search.
     """
 
     locked: bool
@@ -139,6 +149,70 @@ class RotationFit:
     lock_db: float
     orders_used: tuple[int, ...]
     reason: str = ""
+    warm_started: bool = False
+
+
+@dataclass(frozen=True)
+class RotationMemory:
+    """An axle's last lock, from which the next window's phase tracking may start.
+
+    Attributes:
+        rate_scale: Its k.
+        orders: Its tracked orders.
+        start_time_s: Its window's first sample time, s.
+        warm_windows: Windows locked from a previous lock since the last full search.
+        speed_mps: Its window's mean speed signal, m/s.
+    """
+
+    rate_scale: float
+    orders: tuple[int, ...]
+    start_time_s: float
+    warm_windows: int
+    speed_mps: float
+
+
+def warm_start(
+    last: RotationMemory | None,
+    start_time_s: float,
+    duration_s: float,
+    speed_mps: float,
+    *,
+    full_search_every: int,
+    speed_change: float,
+) -> tuple[float, tuple[int, ...]] | None:
+    """The ``start`` of :meth:`RotationSearch.axle` for a window, or None for a full search.
+
+    The phase tracking starts from the last lock when its window overlaps this one (it began
+    at most ``duration_s`` before), fewer than ``full_search_every - 1`` windows were locked
+    that way since the last full search (so every ``full_search_every``-th window is searched
+    in full: a wrong lock that passes the lock tests lasts at most that many windows), and
+    the mean speed moved by at most ``speed_change`` (relative) since.
+
+    Args:
+        last: The axle's last lock, or None.
+        start_time_s: This window's first sample time, s.
+        duration_s: This window's duration, s.
+        speed_mps: This window's mean speed signal, m/s.
+        full_search_every: Windows per full search (>= 1; 1: always in full).
+        speed_change: Relative speed change that asks for a full search (> 0).
+
+    Returns:
+        ``(rate scale, orders)`` or None.
+
+    Raises:
+        InputError: ``full_search_every`` < 1 or ``speed_change`` <= 0.
+    """
+    every = integer("full_search_every", full_search_every, minimum=1)
+    change = positive_float("speed_change", speed_change)
+    if last is None or not last.orders:
+        return None
+    if not 0.0 <= start_time_s - last.start_time_s <= duration_s:
+        return None  # the windows do not overlap
+    if last.warm_windows + 1 >= every:
+        return None  # the full search's turn
+    if not (last.speed_mps > 0.0 and abs(speed_mps / last.speed_mps - 1.0) <= change):
+        return None
+    return last.rate_scale, last.orders
 
 
 def prior_angle(
@@ -865,9 +939,18 @@ class RotationSearch:
         """One axle's rotation from its channels (module docstring, steps 4-6).
 
         With ``start`` (the rate scale and the orders of this axle's previous lock) the comb
-        search is skipped and the phase tracking starts there; when that does not lock, the
-        full search runs. Why: the comb is a third of the search's cost, and from one window
-        to the next the rate scale moves only by the speed signal's noise (a few 1e-4).
+        phase tracking starts there (the start's orders, fewer passes than from the comb's
+        grid); when that fails any lock test (the full search's: phase-coherent, two orders
+        over ``min_lock_db`` or one 10 dB more, the angle increasing; and the tracked rate
+        within the main lobe of the start's highest order of both the start and the comb's
+        peak in this window), the full search runs and decides. Why: from one window to the
+        next the rate scale moves only by the speed signal's noise (a few 1e-4), and the
+        tracking from the comb's grid takes more passes; the comb itself (0.7 ms) is still
+        evaluated, because a start on the wrong comb k O / (O + 1) with every order read one
+        higher tracks a strong line coherently and passes every other test (measured:
+        test/test_monitoring_warm_start.py). The start's orders are kept, so a new strong
+        order is tracked only after a full search: the caller searches in full every few
+        windows (the monitor's ``rotation_full_search_every``).
 
         Lines that stand 10 dB higher on another axle's channels than on this axle's are that
         axle's wheels seen through the bogie frame, not this axle's: they are set to the
@@ -920,19 +1003,21 @@ class RotationSearch:
             w = np.where(own * _FOREIGN_MARGIN < elsewhere, 1.0, w)
         orders = np.arange(1, self.max_order + 1, dtype=np.float64)
         w = _mask_sidebands(w, per, track_lines)
+        # the comb (step 4): the full search's start, and the warm path's check
+        step = _STEP_FRACTION / (per * self.max_order)
+        ks = np.arange(1.0 - tol, 1.0 + tol + step / 2, step)
+        nu = ks[:, None] * orders[None, :]  # (n_k, n_o)
+        vals = np.where(_notch(nu, track_lines), 1.0, _at(w, nu, per))
+        score = np.log1p(vals).sum(axis=1)
+        best = int(np.argmax(score))
+        k_comb = float(ks[best])
         if start is not None and start[1] and abs(start[0] - 1.0) < tol:
             k0 = float(start[0])
             used = np.asarray(sorted(start[1]), dtype=np.float64)
             weights = _at(w, k0 * used, per)
         else:
             start = None
-            step = _STEP_FRACTION / (per * self.max_order)
-            ks = np.arange(1.0 - tol, 1.0 + tol + step / 2, step)
-            nu = ks[:, None] * orders[None, :]  # (n_k, n_o)
-            vals = np.where(_notch(nu, track_lines), 1.0, _at(w, nu, per))
-            score = np.log1p(vals).sum(axis=1)
-            best = int(np.argmax(score))
-            k0 = float(ks[best])
+            k0 = k_comb
             level = 10.0 * np.log10(np.maximum(vals[best], 1e-30))
             strong = np.flatnonzero((level >= _STRONG_DB) & ~_notch(nu[best], track_lines))
             if strong.size == 0:
@@ -947,18 +1032,25 @@ class RotationSearch:
         tracked = _track(sub, self._grid, k0, used, weights)
         k, k_std, lock_db = tracked.mean_rate, tracked.mean_rate_std, tracked.lock_db
         n_over = int(np.sum(tracked.order_snr_db >= min_lock_db))
+
+        def full_search() -> RotationFit:
+            # the previous lock does not hold here: search the whole band
+            return self.axle(
+                idx, track_lines=track_lines, min_lock_db=min_lock_db, other_axles=other_axles
+            )
+
         if start is not None and not (
             math.isfinite(k)
             and math.isfinite(k_std)
             and (n_over >= 2 or lock_db >= min_lock_db + _LOOK_ELSEWHERE_DB)
+            and abs(k / k0 - 1.0) * used.max() <= 2.0 * _PAD / per
+            and abs(k / k_comb - 1.0) * used.max() <= 2.0 * _PAD / per
         ):
-            # the previous lock does not hold here: search the whole band
-            return self.axle(
-                idx,
-                track_lines=track_lines,
-                min_lock_db=min_lock_db,
-                other_axles=other_axles,
-            )
+            # any lock test failed from the previous lock (not coherent, too weak, the rate
+            # left the previous lock's main lobe or is not the comb's peak here: a start on a
+            # wrong comb k O / (O + 1) tracks a strong line as order O + 1 coherently): the
+            # full search decides, as without start
+            return full_search()
         if not (math.isfinite(k) and math.isfinite(k_std)):
             return unknown(f"the orders found at k = {k0:.5f} are not phase-coherent")
         # the highest tracked order must stay inside its Hann main lobe (+- 2 / n_rev orders)
@@ -981,6 +1073,8 @@ class RotationSearch:
         theta = tracked.theta(span, u)
         theta -= theta[0]
         if not np.all(np.diff(theta) > 0.0):
+            if start is not None:
+                return full_search()
             return unknown("the tracked angle does not increase")
         # rate change over the window: d theta / du at u = +-1/2, relative to the mean
         rate = lambda x: tracked.k + 2.0 * tracked.g * x + 3.0 * tracked.h * x**2  # noqa: E731
@@ -992,4 +1086,5 @@ class RotationSearch:
             (rate(0.5) - rate(-0.5)) / k,
             lock_db,
             tuple(int(o) for o in used),
+            warm_started=start is not None,
         )
