@@ -15,7 +15,12 @@ import numpy as np
 import pytest
 
 from polywear_ros.core.errors import InputError
-from polywear_ros.programs.monitoring.rotation import RotationMemory, RotationSearch, warm_start
+from polywear_ros.programs.monitoring.rotation import (
+    RotationMemory,
+    RotationSearch,
+    _comb_peak,
+    warm_start,
+)
 
 FS = 2000.0
 R_NOM = 0.625
@@ -45,18 +50,50 @@ def _window(acc: np.ndarray, prior: np.ndarray, first_s: float, length_s: float 
 HEALTHY = {o: 0.05 / o for o in range(3, 36)}
 
 
+def _numpy_comb_peak(whitened, ks, max_order, per, lines):  # the comb as it was, plain numpy
+    orders = np.arange(1, max_order + 1, dtype=np.float64)
+    nu = ks[:, None] * orders[None, :]
+    notched = np.zeros(nu.shape, dtype=bool)
+    for line in lines:
+        h = np.maximum(np.rint(nu / line), 1.0)
+        notched |= np.abs(nu - h * line) <= 0.15
+    j = nu * per
+    lo = np.clip(np.floor(j).astype(np.int64), 0, whitened.size - 1)
+    hi = np.clip(lo + 1, 0, whitened.size - 1)
+    vals = np.where(notched, 1.0, np.maximum(whitened[lo], whitened[hi]))
+    return int(np.argmax(np.log1p(vals).sum(axis=1)))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_comb_kernel_matches_numpy(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    per, max_order = 64, int(rng.integers(5, 46))
+    whitened = rng.exponential(1.0, per * (max_order + 4)) ** 3
+    whitened[rng.integers(0, whitened.size, 40)] = 1.0  # ties with the notched value
+    step = 0.5 / (per * max_order)
+    for lines in ((), (6.55,), (6.55, 13.1)):
+        for ks in (np.arange(0.93, 1.07 + step / 2, step), np.ones(5)):  # np.ones: all tied
+            got = _comb_peak(
+                np.log1p(whitened), ks, max_order, per, np.array(lines), math.log1p(1.0)
+            )
+            assert got == _numpy_comb_peak(whitened, ks, max_order, per, lines)
+
+
 @pytest.mark.parametrize("k", [0.958, 1.0, 1.027])  # radius -4 %..+1 %, speed bias
 def test_the_warm_path_finds_the_full_searchs_rate(k: float) -> None:
     acc, prior = _signal(k, HEALTHY | {19: 0.8, 18: 0.3, 20: 0.35}, seed=3)
     first, lines = _window(acc, prior, 0.0)
     lock = first.axle([0, 1], track_lines=lines)
-    assert lock.locked and not lock.warm_started
+    assert lock.locked
+    assert not lock.warm_started
     # the next window, half a window on (as the monitor's hop)
     search, lines = _window(acc, prior, 2.0)
     full = search.axle([0, 1], track_lines=lines)
     warm = search.axle([0, 1], track_lines=lines, start=(lock.rate_scale, lock.orders_used))
-    assert full.locked and warm.locked
-    assert warm.warm_started and not full.warm_started
+    assert full.locked
+    assert warm.locked
+    assert warm.warm_started
+    assert not full.warm_started
     assert abs(warm.rate_scale - k) < 5.0 * warm.rate_scale_std + 2e-6  # the known rate
     assert abs(warm.rate_scale - full.rate_scale) < full.rate_scale_std
     # the radius r_nom / k (what the monitor reports) within its 1-sigma of the full search's
@@ -68,9 +105,11 @@ def test_a_start_on_absent_orders_falls_back_to_the_full_search() -> None:
     acc, prior = _signal(1.012, {o: math.exp(-abs(o - 21) / 1.5) for o in range(17, 26)}, seed=5)
     search, lines = _window(acc, prior, 0.0)
     full = search.axle([0, 1], track_lines=lines)
-    assert full.locked and min(full.orders_used) >= 15
+    assert full.locked
+    assert min(full.orders_used) >= 15
     wrong = search.axle([0, 1], track_lines=lines, start=(1.012, (4, 6, 9)))  # not in the signal
-    assert wrong.locked and not wrong.warm_started
+    assert wrong.locked
+    assert not wrong.warm_started
     assert wrong.rate_scale == full.rate_scale
     assert wrong.orders_used == full.orders_used
 
@@ -84,7 +123,8 @@ def test_a_start_on_the_neighbouring_comb_falls_back_to_the_full_search() -> Non
     assert full.locked
     shifted = tuple(o + 1 for o in full.orders_used)
     wrong = search.axle([0, 1], track_lines=lines, start=(k * 19.0 / 20.0, shifted))
-    assert wrong.locked and not wrong.warm_started
+    assert wrong.locked
+    assert not wrong.warm_started
     assert wrong.rate_scale == full.rate_scale
     assert abs(wrong.rate_scale - k) < 5.0 * wrong.rate_scale_std + 2e-6
 

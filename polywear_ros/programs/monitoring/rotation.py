@@ -744,6 +744,75 @@ def _track(  # noqa: PLR0917 - private, positional like the kernels
     )
 
 
+@numba.njit(cache=True)
+def _comb_peak(  # noqa: PLR0917 - a numba kernel's flat signature
+    log_whitened: FloatArray,
+    ks: FloatArray,
+    max_order: int,
+    per_order: int,
+    lines: FloatArray,
+    log_notched: float,
+) -> int:
+    """Index of the best k of the comb score S(k) = sum_O log(1 + W(O k)) (numba).
+
+    The numpy form (test/test_monitoring_warm_start.py's reference): ``nu = ks[:, None] *
+    orders``, ``vals = where(_notch(nu, lines), 1, _at(W, nu, per))``, ``argmax(log1p(vals)
+    .sum(axis=1))``. Here ``log_whitened`` is log1p(W) per bin (log1p is increasing, so the
+    larger of two bins' logs is the log of the larger: 3 000 logarithms instead of 28 000),
+    ``log_notched`` log1p(1) for a notched order, and the row sum is in numpy's pairwise
+    order (eight partial sums for 8-128 terms), so that the scores are numpy's and the first
+    maximum is the same. One pass over (k, O) instead of six arrays of 700 x 40.
+    """
+    n_bins = log_whitened.size
+    n_k = ks.size
+    terms = np.empty(max_order)
+    best = 0
+    best_score = -np.inf
+    for i in range(n_k):
+        for o in range(max_order):
+            nu = ks[i] * float(o + 1)
+            notched = False
+            for line in lines:
+                h = max(np.rint(nu / line), 1.0)
+                if abs(nu - h * line) <= _NOTCH_ORDERS:
+                    notched = True
+            if notched:
+                terms[o] = log_notched
+            else:
+                lo = min(max(math.floor(nu * per_order), 0), n_bins - 1)
+                hi = min(max(lo + 1, 0), n_bins - 1)
+                terms[o] = max(log_whitened[lo], log_whitened[hi])
+        score = _pairwise_sum(terms)
+        if score > best_score:
+            best_score = score
+            best = i
+    return best
+
+
+@numba.njit(cache=True)
+def _pairwise_sum(x: FloatArray) -> float:
+    """Sum of ``x`` in numpy's order for up to 128 terms (``pairwise_sum`` of umath)."""
+    n = x.size
+    if n < 8:
+        res = 0.0
+        for i in range(n):
+            res += x[i]
+        return res
+    r = np.empty(8)
+    for j in range(8):
+        r[j] = x[j]
+    i = 8
+    while i < n - (n % 8):
+        for j in range(8):
+            r[j] += x[i + j]
+        i += 8
+    res = (r[0] + r[1]) + (r[2] + r[3]) + ((r[4] + r[5]) + (r[6] + r[7]))
+    while i < n:
+        res += x[i]
+        i += 1
+    return res
+
+
 def _notch(nu: FloatArray, lines: tuple[float, ...]) -> npt.NDArray[np.bool_]:
     """True where a prior order lies within _NOTCH_ORDERS of a kept-out line's harmonic."""
     out = np.zeros(nu.shape, dtype=np.bool_)
@@ -1006,10 +1075,8 @@ class RotationSearch:
         # the comb (step 4): the full search's start, and the warm path's check
         step = _STEP_FRACTION / (per * self.max_order)
         ks = np.arange(1.0 - tol, 1.0 + tol + step / 2, step)
-        nu = ks[:, None] * orders[None, :]  # (n_k, n_o)
-        vals = np.where(_notch(nu, track_lines), 1.0, _at(w, nu, per))
-        score = np.log1p(vals).sum(axis=1)
-        best = int(np.argmax(score))
+        lines = np.array([x for x in track_lines if math.isfinite(x) and x > 0], dtype=np.float64)
+        best = _comb_peak(np.log1p(w), ks, self.max_order, per, lines, math.log1p(1.0))
         k_comb = float(ks[best])
         if start is not None and start[1] and abs(start[0] - 1.0) < tol:
             k0 = float(start[0])
@@ -1018,8 +1085,11 @@ class RotationSearch:
         else:
             start = None
             k0 = k_comb
-            level = 10.0 * np.log10(np.maximum(vals[best], 1e-30))
-            strong = np.flatnonzero((level >= _STRONG_DB) & ~_notch(nu[best], track_lines))
+            nu_best = ks[best] * orders  # the comb's row at its peak, as in _comb_peak
+            notched = _notch(nu_best, track_lines)
+            vals_best = np.where(notched, 1.0, _at(w, nu_best, per))
+            level = 10.0 * np.log10(np.maximum(vals_best, 1e-30))
+            strong = np.flatnonzero((level >= _STRONG_DB) & ~notched)
             if strong.size == 0:
                 return unknown(
                     f"no wheel-locked order stands {_STRONG_DB:g} dB out in the band "
@@ -1027,7 +1097,7 @@ class RotationSearch:
                 )
             strong = np.sort(strong[np.argsort(level[strong])[::-1][:_MAX_TRACKED]])
             used = orders[strong]
-            weights = vals[best][strong]
+            weights = vals_best[strong]
         sub = _PriorSpectrum(spec.angle_signal[idx], spec.grid_rad, spec.whitened[idx], per, 0)
         tracked = _track(sub, self._grid, k0, used, weights)
         k, k_std, lock_db = tracked.mean_rate, tracked.mean_rate_std, tracked.lock_db
