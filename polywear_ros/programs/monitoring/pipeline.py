@@ -569,7 +569,7 @@ class MonitorPipeline:
         return None if frf is None else (group, frf)
 
     def _rotations(
-        self, members: Sequence[WheelWindow]
+        self, members: Sequence[WheelWindow], samples: FloatArray | None = None
     ) -> tuple[dict[str, AxleRotation], dict[str, FloatArray]]:
         """Every window's rolling angle for windows holding the same blocks (one layout).
 
@@ -580,6 +580,9 @@ class MonitorPipeline:
         every axle's angle is known and they agree to a quarter of the order resolution (one
         wheel size on the whole vehicle), they are merged into one common angle, so that the
         whole vehicle can be inverted together as with one rolling angle.
+
+        ``samples`` are the members' samples stacked (one row each, in order), or None to
+        stack them here.
 
         Returns:
             ``(rotation by channel, angle by angle id)``; a channel whose angle id is not in
@@ -600,7 +603,7 @@ class MonitorPipeline:
         if c.rotation_source in ("auto", "search"):
             try:
                 search = RotationSearch(
-                    np.stack([w.samples() for w in members]),
+                    np.stack([w.samples() for w in members]) if samples is None else samples,
                     phi_p,
                     max_order=c.max_order,
                     tolerance=c.rotation_prior_tolerance,
@@ -772,12 +775,24 @@ class MonitorPipeline:
         rotations: dict[str, AxleRotation] = {}
         angles: dict[tuple[Any, ...], FloatArray] = {}
         keys: dict[str, tuple[Any, ...]] = {}
+        # each layout's windows' samples stacked once (the search and the estimates share them)
+        stacked: dict[Any, tuple[FloatArray, dict[str, int]]] = {}
+
+        def layout_samples(layout: Any) -> tuple[FloatArray, dict[str, int]]:
+            found = stacked.get(layout)
+            if found is None:
+                members = [w for w in self._windows.values() if layouts[w.spec.channel] == layout]
+                rows = {w.spec.channel: i for i, w in enumerate(members)}
+                found = (np.stack([w.samples() for w in members]), rows)
+                stacked[layout] = found
+            return found
+
         if c.rotation_source == "speed":
             keys = {ch: (lay, "common") for ch, lay in layouts.items()}
         else:
             for layout in dict.fromkeys(layouts[w.spec.channel] for w in due):
                 members = [w for w in self._windows.values() if layouts[w.spec.channel] == layout]
-                found, by_id = self._rotations(members)
+                found, by_id = self._rotations(members, layout_samples(layout)[0])
                 rotations.update(found)
                 for ch, r in found.items():
                     if r.angle_id in by_id:
@@ -806,7 +821,8 @@ class MonitorPipeline:
         results: dict[str, tuple[OorEstimate, float, float]] = {}
         for key, (wins, groups) in batches.items():
             time, _, speeds, centres, v_mean, _ = wins[0].arrays()
-            acc = np.stack([w.samples() for w in wins])
+            all_samples, rows = layout_samples(key[0])
+            acc = all_samples[[rows[w.spec.channel] for w in wins]]
             ests = estimate_oor_groups(
                 time,
                 acc,
