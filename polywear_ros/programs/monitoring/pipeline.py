@@ -89,7 +89,13 @@ from polywear_ros.programs.monitoring.faults import (
 from polywear_ros.programs.monitoring.forecast import Forecast, distance_to_limit
 from polywear_ros.programs.monitoring.frf import FrfProvider, ModelFrf, build_frf_provider
 from polywear_ros.programs.monitoring.limits import LimitCheck, RunoutLimits, evaluate
-from polywear_ros.programs.monitoring.rotation import RotationSearch, TrackSpeed, prior_angle
+from polywear_ros.programs.monitoring.rotation import (
+    RotationMemory,
+    RotationSearch,
+    TrackSpeed,
+    prior_angle,
+    warm_start,
+)
 from polywear_ros.programs.monitoring.window import BlockRejectedError, WheelWindow
 
 __all__ = ["AxleRotation", "BlockResult", "ExternalOor", "MonitorPipeline", "WheelUpdate"]
@@ -271,11 +277,9 @@ class MonitorPipeline:
         self._speed_calibration: tuple[float, float] | None = None
         # running mean of the speed signal's relative scatter squared over the windows
         self._speed_scatter_var: float | None = None
-        # (radius, channels of an axle) -> (rate scale, orders, window start) of its last lock:
-        # the next window's phase tracking starts there (RotationSearch.axle, start)
-        self._rotation_memory: dict[
-            tuple[float, tuple[str, ...]], tuple[float, tuple[int, ...], float]
-        ] = {}
+        # (radius, channels of an axle) -> its last lock: the next window's phase tracking
+        # starts there (RotationSearch.axle, start) unless a full search is due (_warm_start)
+        self._rotation_memory: dict[tuple[float, tuple[str, ...]], RotationMemory] = {}
         self.encoder_map = EncoderMap.parse(config.encoder_joint_map)
         self.encoders = EncoderBuffer(config.encoder_max_gap_s)
         self.faults: SensorFaultDetector | None = None
@@ -614,7 +618,7 @@ class MonitorPipeline:
         return None if frf is None else (group, frf)
 
     def _rotations(
-        self, members: Sequence[WheelWindow]
+        self, members: Sequence[WheelWindow], samples: FloatArray | None = None
     ) -> tuple[dict[str, AxleRotation], dict[str, FloatArray]]:
         """Every window's rolling angle for windows holding the same blocks (one layout).
 
@@ -625,6 +629,9 @@ class MonitorPipeline:
         every axle's angle is known and they agree to a quarter of the order resolution (one
         wheel size on the whole vehicle), they are merged into one common angle, so that the
         whole vehicle can be inverted together as with one rolling angle.
+
+        ``samples`` are the members' samples stacked (one row each, in order), or None to
+        stack them here.
 
         Returns:
             ``(rotation by channel, angle by angle id)``; a channel whose angle id is not in
@@ -645,7 +652,7 @@ class MonitorPipeline:
         if c.rotation_source in ("auto", "search"):
             try:
                 search = RotationSearch(
-                    np.stack([w.samples() for w in members]),
+                    np.stack([w.samples() for w in members]) if samples is None else samples,
                     phi_p,
                     max_order=c.max_order,
                     tolerance=c.rotation_prior_tolerance,
@@ -727,21 +734,28 @@ class MonitorPipeline:
             if angle is None and search is not None:
                 memory_key = (r_nom, tuple(members[i].spec.channel for i in idx))
                 last = self._rotation_memory.get(memory_key)
-                fresh = last is not None and 0.0 <= float(t_abs[0]) - last[2] <= float(
-                    time[-1] - time[0]
-                )
                 fit = search.axle(
                     idx,
                     track_lines=(track.line_order,) if track.found else (),
                     min_lock_db=c.rotation_min_lock_db,
                     other_axles=tuple(v for k, v in axles.items() if k != axle),
-                    start=(last[0], last[1]) if fresh and last is not None else None,
+                    start=warm_start(
+                        last,
+                        float(t_abs[0]),
+                        float(time[-1] - time[0]),
+                        v_mean,
+                        full_search_every=c.rotation_full_search_every,
+                        speed_change=c.speed_steady_change,
+                    ),
                 )
                 if fit.locked:
-                    self._rotation_memory[memory_key] = (
+                    warm = fit.warm_started and last is not None
+                    self._rotation_memory[memory_key] = RotationMemory(
                         fit.rate_scale,
                         fit.orders_used,
                         float(t_abs[0]),
+                        last.warm_windows + 1 if warm and last is not None else 0,
+                        v_mean,
                     )
                 else:
                     self._rotation_memory.pop(memory_key, None)
@@ -810,12 +824,24 @@ class MonitorPipeline:
         rotations: dict[str, AxleRotation] = {}
         angles: dict[tuple[Any, ...], FloatArray] = {}
         keys: dict[str, tuple[Any, ...]] = {}
+        # each layout's windows' samples stacked once (the search and the estimates share them)
+        stacked: dict[Any, tuple[FloatArray, dict[str, int]]] = {}
+
+        def layout_samples(layout: Any) -> tuple[FloatArray, dict[str, int]]:
+            found = stacked.get(layout)
+            if found is None:
+                members = [w for w in self._windows.values() if layouts[w.spec.channel] == layout]
+                rows = {w.spec.channel: i for i, w in enumerate(members)}
+                found = (np.stack([w.samples() for w in members]), rows)
+                stacked[layout] = found
+            return found
+
         if c.rotation_source == "speed":
             keys = {ch: (lay, "common") for ch, lay in layouts.items()}
         else:
             for layout in dict.fromkeys(layouts[w.spec.channel] for w in due):
                 members = [w for w in self._windows.values() if layouts[w.spec.channel] == layout]
-                found, by_id = self._rotations(members)
+                found, by_id = self._rotations(members, layout_samples(layout)[0])
                 rotations.update(found)
                 for ch, r in found.items():
                     if r.angle_id in by_id:
@@ -844,7 +870,8 @@ class MonitorPipeline:
         results: dict[str, tuple[OorEstimate, float, float]] = {}
         for key, (wins, groups) in batches.items():
             time, _, speeds, centres, v_mean, _ = wins[0].arrays()
-            acc = np.stack([w.samples() for w in wins])
+            all_samples, rows = layout_samples(key[0])
+            acc = all_samples[[rows[w.spec.channel] for w in wins]]
             ests = estimate_oor_groups(
                 time,
                 acc,
