@@ -140,6 +140,7 @@ monitor:
     # polygonal wear, seed Eq. 3-2/3-3 and Table 5-1) or linear.
     forecast_model: exponential
     forecast_min_points: 3
+    forecast_window_m: 10000000.0   # m: 10,000 km, the store's window too (D34: growth slows)
     # A run-out under half the largest since the last re-profiling is a re-profiling.
     # # assumption: re-profiling removes most of the run-out; estimates scatter by a few %.
     reprofile_drop_fraction: 0.5

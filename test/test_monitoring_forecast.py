@@ -80,3 +80,26 @@ def test_bad_input() -> None:
         distance_to_limit([0, 1, 2], [1e-4, 1e-4, 1e-4], 0.0)
     with pytest.raises(InputError):
         distance_to_limit([0, 1, 2], [1e-4, 1e-4, 1e-4], LIM, "cubic")  # type: ignore[arg-type]
+
+
+def test_window_fits_only_the_recent_growth() -> None:
+    # fast growth (doubling every 10,000 km) until 30,000 km, then slower (every 40,000 km):
+    # the windowed fit sees only the slow phase and crosses the limit where that phase does
+    b_fast, b_slow = math.log(2) / 10e6, math.log(2) / 40e6
+    d = np.arange(0.0, 60e6 + 1.0, 5e6)
+    y0 = 0.02e-3
+    y = np.where(
+        d <= 30e6, y0 * np.exp(b_fast * d), y0 * np.exp(b_fast * 30e6 + b_slow * (d - 30e6))
+    )
+    shuffled = np.random.default_rng(3).permutation(d.size)  # any order
+    f = distance_to_limit(d[shuffled], y[shuffled], LIM, window_m=20e6)
+    assert f.n_points == 5  # 40,000 .. 60,000 km
+    assert f.slope == pytest.approx(b_slow, rel=1e-9)
+    d_lim = 30e6 + (math.log(LIM / y0) - b_fast * 30e6) / b_slow  # the slow phase's crossing
+    assert f.limit_distance_m == pytest.approx(d_lim, rel=1e-9)
+    whole = distance_to_limit(d, y, LIM)  # the whole history: the slope of neither phase
+    assert b_slow < whole.slope < b_fast
+    # too few points in the window: the last min_points are fitted
+    assert distance_to_limit(d, y, LIM, window_m=1.0, min_points=4).n_points == 4
+    with pytest.raises(InputError, match="window_m"):
+        distance_to_limit(d, y, LIM, window_m=0.0)

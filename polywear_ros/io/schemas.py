@@ -750,6 +750,16 @@ MONITOR: tuple[ParamSpec, ...] = (
         maximum=100000,
     ),
     ParamSpec(
+        "forecast_window_m",
+        "float",
+        1.0e7,
+        "The forecast fits the estimates of this last distance since re-profiling, m (at "
+        "least forecast_min_points; 1e7 m = 10,000 km, docs/decisions.md D34: growth slows, "
+        "a fit over the whole history crosses the limit too early).",
+        minimum=1.0,
+        maximum=1.0e12,
+    ),
+    ParamSpec(
         "reprofile_drop_fraction",
         "float",
         0.5,

@@ -38,7 +38,8 @@ import numpy as np
 
 from polywear_ros.core.errors import InputError
 from polywear_ros.io.store import EstimateRecord, EventRecord
-from polywear_ros.programs.monitoring.forecast import Forecast, distance_to_limit
+from polywear_ros.programs.monitoring.config import MonitorConfig
+from polywear_ros.programs.monitoring.forecast import Forecast, distance_to_limit, recent_window
 
 __all__ = [
     "FORECAST_WINDOW_KM",
@@ -51,7 +52,7 @@ __all__ = [
 
 REPROFILE_KINDS = ("reprofile", "detected")
 #: Km of the most recent history the forecast fits (module docstring).
-FORECAST_WINDOW_KM = 10_000.0
+FORECAST_WINDOW_KM = MonitorConfig.forecast_window_m * 1e-3  # the monitor's forecast_window_m
 
 
 @dataclass(frozen=True)
@@ -229,9 +230,9 @@ def forecast_wheel(
     if not window_km > 0.0:
         raise InputError("window_km", window_km, "km > 0 (inf: the whole history)")
     rows = since_last_reprofiling(estimates, events)  # empty: re-profiled after the last
-    if rows:
-        recent = [r for r in rows if r.odometer_km >= rows[-1].odometer_km - window_km]
-        rows = recent if len(recent) >= min_points else rows[-min_points:]
+    if rows:  # the monitor's selection (forecast.recent_window), on the odometer
+        keep = recent_window([r.odometer_km * 1e3 for r in rows], window_km * 1e3, min_points)
+        rows = [r for r, k in zip(rows, keep, strict=True) if k]
     last = _ordered(estimates)[-1]
     since = last_reprofiling_km(events)
     d = np.array([r.odometer_km * 1e3 for r in rows], dtype=np.float64)

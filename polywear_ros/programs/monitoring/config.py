@@ -26,6 +26,9 @@ NODE_ONLY_PARAMETERS = (
     "oor_topic_timeout_s",
     "frame_id",
     "vehicle_id",
+    # the condition store (docs/decisions.md D34): the node's LiveStore
+    "store_url",
+    "odometer_start_km",
     # the comparison's reference (docs/decisions.md D41): read by the node
     "comparison_reference",
     "reference_track_spectrum",
@@ -102,6 +105,7 @@ class MonitorConfig:
     log_changes_only: bool = _DEFAULTS["log_changes_only"]
     forecast_model: str = _DEFAULTS["forecast_model"]
     forecast_min_points: int = _DEFAULTS["forecast_min_points"]
+    forecast_window_m: float = _DEFAULTS["forecast_window_m"]
     reprofile_drop_fraction: float = _DEFAULTS["reprofile_drop_fraction"]
     comparison_window_s: float = _DEFAULTS["comparison_window_s"]
     comparison_speed_tolerance: float = _DEFAULTS["comparison_speed_tolerance"]

@@ -41,7 +41,7 @@ from scipy import stats
 
 from polywear_ros.core.errors import InputError
 
-__all__ = ["Forecast", "distance_to_limit"]
+__all__ = ["Forecast", "distance_to_limit", "recent_window"]
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -87,6 +87,28 @@ def _vector(x: npt.ArrayLike, name: str) -> FloatArray:
     return a
 
 
+def recent_window(
+    distance_m: npt.ArrayLike, window_m: float, min_points: int
+) -> npt.NDArray[np.bool_]:
+    """Which estimates the forecast fits: those within ``window_m`` before the latest.
+
+    Args:
+        distance_m: Running distance of each estimate, m, shape ``(n,)``, ascending.
+        window_m: The window, m (> 0; inf: all).
+        min_points: At least this many of the latest are kept (the window is extended back).
+
+    Returns:
+        Boolean mask, shape ``(n,)``.
+    """
+    d = np.asarray(distance_m, dtype=np.float64)
+    if d.size == 0:
+        return np.zeros(0, dtype=bool)
+    recent = d >= d[-1] - float(window_m)
+    if int(recent.sum()) >= min_points:
+        return recent
+    return np.arange(d.size) >= d.size - min_points
+
+
 def distance_to_limit(
     distance_m: npt.ArrayLike,
     runout_m: npt.ArrayLike,
@@ -95,6 +117,7 @@ def distance_to_limit(
     *,
     min_points: int = 3,
     confidence: float = 0.9,
+    window_m: float = math.inf,
 ) -> Forecast:
     """Forecast the running distance left until the run-out reaches ``limit_m`` (module docstring).
 
@@ -106,9 +129,14 @@ def distance_to_limit(
         model: ``"exponential"`` (default) or ``"linear"``.
         min_points: Fewest points for a forecast (>= 2).
         confidence: Confidence level of the interval, in (0, 1).
+        window_m: Fit only the estimates within this distance before the latest one, m (at
+            least the last ``min_points``; inf: all). Polygonal growth slows with distance
+            (seed Table 5-1), so a trend over the whole history crosses the limit too early
+            (docs/decisions.md D34: 10,000 km in the monitor and the store alike).
 
     Returns:
-        :class:`Forecast` (NaN distance when no growing trend can be fitted).
+        :class:`Forecast` (NaN distance when no growing trend can be fitted; ``n_points``
+        counts the estimates fitted).
 
     Raises:
         InputError: Non-finite or mismatched inputs, a bad limit, model, min_points or
@@ -128,6 +156,13 @@ def distance_to_limit(
     conf = float(confidence)
     if not 0.0 < conf < 1.0:
         raise InputError("confidence", confidence, "a level in (0, 1)")
+    window = float(window_m)
+    if not window > 0.0:
+        raise InputError("window_m", window_m, "a distance > 0 m (inf: the whole history)")
+    if math.isfinite(window) and d.size:
+        order = np.argsort(d, kind="stable")
+        keep = recent_window(d[order], window, min_points)
+        d, y = d[order][keep], y[order][keep]
     nan = math.nan
     n = d.size
     empty = Forecast(nan, nan, nan, nan, model, nan, nan, n, conf)

@@ -1083,6 +1083,7 @@ class MonitorPipeline:
                 self.limits.depot_runout_m,
                 model,  # type: ignore[arg-type]
                 min_points=max(2, self.config.forecast_min_points),
+                window_m=self.config.forecast_window_m,
             )
         except PolywearError:
             return Forecast(
