@@ -281,3 +281,24 @@ def test_online_calibration_leaves_a_smooth_track_alone() -> None:
     assert online.result is None
     assert len(online.rejected) == 1
     assert "no track-induced broadband response" in online.rejected[0]
+
+
+def test_online_buffer_holds_the_latest_first_s_only() -> None:
+    # between fits the buffer keeps the latest first_s seconds (it kept a whole interval:
+    # 600 s x 8 boxes at 5 kHz, 190 MB), and the speeds stay paired with the blocks
+    from polywear_ros.physics.dynamics import load_model
+    from polywear_ros.programs.monitoring.calibrate import OnlineCalibration
+
+    model = load_model(MODEL)
+    online = OnlineCalibration(model, iso3095_spectrum(0.0), first_s=1.0, interval_s=1e6)
+    online._fits = 1  # past the first fit: the next one is an interval away
+    rng = np.random.default_rng(9)
+    per, fs = 500, 5000.0
+    for k in range(40):  # 4 s of 0.1 s blocks
+        block = rng.standard_normal((8, per))
+        assert online.add(list(model.wheel_ids), block, fs, 20.0 + 1e-4 * k) is None
+        held = sum(b.shape[1] for b in online._buffer)
+        assert held == online._samples
+        assert held <= fs * 1.0 + per  # first_s plus at most one block
+        assert len(online._speeds) == len(online._buffer)
+    assert online._speeds[-1] == pytest.approx(20.0 + 1e-4 * 39)

@@ -538,8 +538,9 @@ class OnlineCalibration:
     """Re-calibration from the monitor's own blocks (the pipeline's ``online_calibration``).
 
     Blocks at a steady speed (each block's speed within ``speed_tolerance`` of the buffer's
-    first) are buffered per model axle box; after ``first_s`` seconds of them, and then every
-    ``interval_s`` seconds of data, :func:`calibrate_frf` is run on the buffer (the orders of
+    first) are buffered per model axle box, the latest ``first_s`` seconds of them; after
+    ``first_s`` seconds, and then every ``interval_s`` seconds of data, :func:`calibrate_frf`
+    is run on the buffer (the orders of
     polygonal wheels are left out of the fit as lines, so every window serves) starting from
     the nominal model. A level-only fit of the nominal model comes first (a few FRF
     evaluations); when it misses by more than ``max_prefit_misfit_db`` there is no
@@ -622,6 +623,12 @@ class OnlineCalibration:
         self._buffer.append(np.array(data, dtype=np.float64))
         self._speeds.append(float(speed_mps))
         self._samples += n
+        # each fit uses the latest first_s seconds: the buffer holds no more (it held every
+        # block of an interval, 600 s x 8 channels at 5 kHz = 190 MB, for a fit of all of it)
+        need = self.first_s * sample_rate_hz
+        while len(self._buffer) > 1 and self._samples - self._buffer[0].shape[1] >= need:
+            self._samples -= self._buffer.pop(0).shape[1]
+            self._speeds.pop(0)
         due = self.first_s if self._fits == 0 else self.interval_s
         if self._samples / sample_rate_hz < self.first_s or self._since_fit_s < due:
             return None
