@@ -15,7 +15,7 @@ analytic crossing (the independent number the interval is checked against):
   ``data/table5_1_history.yaml``: 12 dB at 0 km, 18.96 dB at 27,400 km, 22.74 dB at
   49,800 km) as a level that grows ever more slowly, L(x) = L0 + A (1 - exp(-x / X)), fitted
   exactly to the three points (:func:`table5_1_slowing_law`); run-out 2 x 10^(L/20) um (seed
-  Eq. 5-3, :func:`~polywear_ros.programs.fleet.example.level_to_runout_m`). Per wheel the
+  Eq. 5-3, as ``programs.fleet.example.level_to_runout_m``). Per wheel the
   distance axis is scaled by 0.7..1.4 and the level shifted by -1..+1 dB (the table is the mean
   of 16 wheels); the limit is that depot's, 21.51 dB (23.8 um, ``example_limit_m``).
 - ``linear``: r = R0 + (limit - R0) x / c.
@@ -24,17 +24,25 @@ analytic crossing (the independent number the interval is checked against):
 - ``power_p0.5``, ``power_p1.5``, ``power_p2.5``: r = R0 (1 + x / X0)^p with exponents outside
   fleet_synth's 0.70..1.03, X0 set by the crossing c.
 
-For the last four: limit 0.2 mm (the depot limit, ``depot_runout_limit_m``), R0 0.02..0.06 mm,
-crossing c 20,000..60,000 km. Runs every 500..3,000 km (uniform), the first one 500..3,000 km
-after the re-profiling at 0, until past the crossing. Each estimate is the true run-out times
+Controls (:data:`CONTROL_LAWS`, not held out, to read the table against): ``exponential``,
+r = R0 exp(b x), the forecast's own model (its 90 % interval should cover about 90 %: a check
+of this harness, not of the model), and ``fleet_synth``, the acceptance fleet's law
+(R0 0.06 mm, X0 10,000 km, crossing 20,000..46,200 km), on this study's runs and scatter.
+
+For the held-out laws but ``table5_1``: limit 0.2 mm (the depot limit,
+``depot_runout_limit_m``), R0 0.02..0.06 mm, crossing c 20,000..60,000 km.
+
+Runs every 500..3,000 km (uniform), the first one 500..3,000 km after the re-profiling at 0,
+until past the crossing. Each estimate is the true run-out times
 (1 + s e), e standard normal: a relative scatter s (not log-normal, so that the exponential's
 log-space fit is not given its own noise model). s = 5 % and 10 % (:data:`NOISE_LEVELS`): the
 monitor's run-out errors on scenarios not used to tune it were -3.9..+5.7 % (D17 acceptance)
 and -12..-0.3 % (D26 field-like scenarios; ramps within 7.8 %).
 
-A forecast is made after every run with at least ``min_points`` estimates whose run-out is still
-under the limit (the truth's crossing after it): covered when the limit odometer lies in
-[last + lower, last + upper]. A forecast without an interval (growth not significant:
+A forecast is made after every run before the true crossing, from the estimates so far (at
+least ``min_points``), with no re-profiling event (the history starts at the re-profiling):
+covered when the limit odometer lies in [last + lower, last + upper]. An estimate that the
+scatter puts at or over the limit gives 0 km left, an interval [last, last] that misses. A forecast without an interval (growth not significant:
 ``forecast_wheel`` gives NaN) is counted apart (:class:`LawCoverage`), not as covered.
 """
 
@@ -50,10 +58,11 @@ from scipy import optimize
 
 from polywear_ros.core.errors import InputError
 from polywear_ros.io.store import EstimateRecord
-from polywear_ros.programs.fleet.example import example_limit_m, level_to_runout_m, read_example
+from polywear_ros.programs.fleet.example import example_limit_m, read_example
 from polywear_ros.programs.fleet.history import FORECAST_WINDOW_KM, forecast_wheel
 
 __all__ = [
+    "CONTROL_LAWS",
     "HOLDOUT_LAWS",
     "NOISE_LEVELS",
     "HoldoutWheel",
@@ -77,6 +86,8 @@ HOLDOUT_LAWS: tuple[str, ...] = (
     "power_p1.5",
     "power_p2.5",
 )
+#: Controls: the forecast's own model and the acceptance fleet's law (module docstring).
+CONTROL_LAWS: tuple[str, ...] = ("exponential", "fleet_synth")
 #: Relative scatter of the run-out estimates (module docstring: D17, D26).
 NOISE_LEVELS: tuple[float, ...] = (0.05, 0.10)
 DEPOT_LIMIT_M = 0.2e-3  # config/monitor.yaml depot_runout_limit_m (seed 5.3)
@@ -139,7 +150,9 @@ class HoldoutWheel:
             return p[0] + p[1] * x
         if self.law == "logistic":  # R0, Rmax, k (1/km)
             return p[1] / (1.0 + (p[1] / p[0] - 1.0) * np.exp(-p[2] * x))
-        return p[0] * (1.0 + x / p[1]) ** p[2]  # power: R0, X0 (km), p
+        if self.law == "exponential":  # R0, b (1/km)
+            return p[0] * np.exp(p[1] * x)
+        return p[0] * (1.0 + x / p[1]) ** p[2]  # power, fleet_synth: R0, X0 (km), p
 
 
 def holdout_wheel(law: str, rng: np.random.Generator) -> HoldoutWheel:
@@ -148,8 +161,8 @@ def holdout_wheel(law: str, rng: np.random.Generator) -> HoldoutWheel:
     Raises:
         InputError: An unknown law.
     """
-    if law not in HOLDOUT_LAWS:
-        raise InputError("law", law, f"one of {', '.join(HOLDOUT_LAWS)}")
+    if law not in HOLDOUT_LAWS + CONTROL_LAWS:
+        raise InputError("law", law, f"one of {', '.join(HOLDOUT_LAWS + CONTROL_LAWS)}")
     if law == "table5_1":
         l0, rise, scale = table5_1_slowing_law()
         limit_db = float(read_example()["limit_level_db"])
@@ -158,10 +171,16 @@ def holdout_wheel(law: str, rng: np.random.Generator) -> HoldoutWheel:
         crossing = -scale * stretch * math.log1p(-(limit_db - start) / rise)
         return HoldoutWheel(law, (start, rise, scale, stretch), example_limit_m(), crossing)
     lim = DEPOT_LIMIT_M
+    if law == "fleet_synth":  # test/fleet_synth.py's R0, X0 and crossings
+        crossing = float(rng.uniform(20_000.0, 46_200.0))
+        p = math.log(lim / 0.06e-3) / math.log1p(crossing / 10_000.0)
+        return HoldoutWheel(law, (0.06e-3, 10_000.0, p), lim, crossing)
     r0 = float(rng.uniform(*R0_M))
     crossing = float(rng.uniform(*CROSSING_KM))
     if law == "linear":
         return HoldoutWheel(law, (r0, (lim - r0) / crossing), lim, crossing)
+    if law == "exponential":
+        return HoldoutWheel(law, (r0, math.log(lim / r0) / crossing), lim, crossing)
     if law == "logistic":
         rmax = lim * float(rng.uniform(1.5, 3.0))
         k = -math.log((rmax / lim - 1.0) / (rmax / r0 - 1.0)) / crossing
@@ -205,6 +224,10 @@ class LawCoverage:
         forecasts: Forecasts made (runs before the limit with >= min_points estimates).
         with_interval: Of them, those with an interval (significant growth).
         covered: Of those, the ones whose interval holds the true limit odometer.
+        early: Of those, the ones whose interval ends before it (the limit forecast too early:
+            the safe side for a depot); the other misses forecast it too late.
+        at_limit: Of those, the ones whose latest estimate already read the limit (scatter):
+            ``forecast_wheel`` gives 0 km left, an interval [last, last] that misses.
         last_covered: Wheels whose forecast from every run before the limit (the acceptance
             test's case) has an interval holding it.
         near: Forecasts with an interval made within 10,000 km before the limit.
@@ -220,6 +243,8 @@ class LawCoverage:
     forecasts: int
     with_interval: int
     covered: int
+    early: int
+    at_limit: int
     last_covered: int
     near: int
     near_covered: int
@@ -301,7 +326,7 @@ def law_coverage(
         histories.append((w, x, _records(x, y)))
     out = []
     for window in windows_km:
-        made = with_iv = cov = last_cov = near = near_cov = 0
+        made = with_iv = cov = early = at_lim = last_cov = near = near_cov = 0
         widths: list[float] = []
         near_widths: list[float] = []
         for w, x, recs in histories:
@@ -323,6 +348,8 @@ def law_coverage(
                     lo, hi = fc.last_km + fc.lower_km, fc.last_km + fc.upper_km
                     ok = lo <= w.limit_km <= hi
                     cov += ok
+                    early += hi < w.limit_km
+                    at_lim += fc.upper_km == 0.0
                     widths.append(hi - lo)
                     if w.limit_km - fc.last_km <= NEAR_KM:
                         near += 1
@@ -339,6 +366,8 @@ def law_coverage(
                 forecasts=made,
                 with_interval=with_iv,
                 covered=cov,
+                early=early,
+                at_limit=at_lim,
                 last_covered=last_cov,
                 near=near,
                 near_covered=near_cov,
@@ -377,12 +406,23 @@ def _pct(num: int, den: int) -> str:
     return f"{100.0 * num / den:5.1f} % ({num}/{den})" if den else "   -"
 
 
+def _share(num: int, den: int) -> str:
+    return f"{100.0 * num / den:.0f} %" if den else "-"
+
+
 def format_table(rows: Sequence[LawCoverage]) -> str:
-    """The rows as a plain-text table (coverage of the intervals, widths in km)."""
+    """The rows as a plain-text table.
+
+    Columns: forecasts made and those with an interval; coverage of the intervals over all
+    runs, over those made 10,000 km or less before the limit, and at each wheel's last run
+    before it (a missing interval counts as a miss there); the share of the misses that
+    forecast the limit too early; the forecasts whose latest estimate read the limit already;
+    the median interval width over all runs and over the near ones, km.
+    """
     head = (
         f"{'law':<11} {'noise':>5} {'window km':>9} {'wheels':>6} {'forecasts':>9} "
         f"{'interval':>8}  {'coverage (all runs)':<21} {'<=10,000 km before':<21} "
-        f"{'last run':<16} {'median width km':>15} {'near':>7}"
+        f"{'last run':<16} {'early miss':>10} {'at limit':>8} {'median width km':>15} {'near':>7}"
     )
     lines = [head, "-" * len(head)]
     for r in rows:
@@ -391,6 +431,7 @@ def format_table(rows: Sequence[LawCoverage]) -> str:
             f"{r.law:<11} {100 * r.noise:4.0f}% {win:>9} {r.wheels:6d} {r.forecasts:9d} "
             f"{r.with_interval:8d}  {_pct(r.covered, r.with_interval):<21} "
             f"{_pct(r.near_covered, r.near):<21} {_pct(r.last_covered, r.wheels):<16} "
+            f"{_share(r.early, r.with_interval - r.covered):>10} {r.at_limit:8d} "
             f"{r.median_width_km:15,.0f} {r.median_width_near_km:7,.0f}"
         )
     return "\n".join(lines)

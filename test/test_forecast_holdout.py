@@ -1,0 +1,123 @@
+"""Held-out check of the forecast's 10,000 km window (issue 13, D34 "Held-out check").
+
+The window was chosen on the acceptance fleet (test/fleet_synth.py); here the interval of
+``forecast_wheel`` is checked on growth laws and seeds never used for that
+(polywear_ros/programs/studies/forecast_holdout.py), against each law's analytic limit crossing.
+
+What holds and is asserted: the laws' truths (Table 5-1's published levels, the crossings), the
+harness on the forecast's own model (about 90 %), the window beats the whole history on every
+held-out law, and the misses forecast the limit too early (the safe side). What does NOT hold,
+a known limitation (D34): coverage >= 90 % on the held-out laws (measured about 30-70 % over
+all runs at 5 % scatter, bench/bench_forecast_holdout.py); its test is a strict xfail.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from polywear_ros.core.errors import InputError
+from polywear_ros.programs.studies.forecast_holdout import (
+    HOLDOUT_LAWS,
+    HoldoutWheel,
+    LawCoverage,
+    format_table,
+    holdout_wheel,
+    law_coverage,
+    observe,
+    table5_1_slowing_law,
+)
+
+WHEELS = 20
+SEED = 41_300_000  # never used to choose the window
+NOISE = 0.05
+
+
+@pytest.fixture(scope="module")
+def table() -> dict[str, tuple[LawCoverage, LawCoverage]]:
+    """Coverage per held-out law at 5 % scatter: (10,000 km window, whole history)."""
+    out = {}
+    for i, law in enumerate(HOLDOUT_LAWS):
+        win, whole = law_coverage(
+            law, wheels=WHEELS, seed=SEED + i, noise=NOISE, windows_km=(10_000.0, math.inf)
+        )
+        out[law] = (win, whole)
+    print("\n" + format_table([r for pair in out.values() for r in pair]))
+    return out
+
+
+def test_table5_1_law_through_the_published_levels() -> None:
+    l0, rise, scale = table5_1_slowing_law()
+    wheel = HoldoutWheel("table5_1", (l0, rise, scale, 1.0), 1.0, math.nan)
+    x = np.array([0.0, 27_400.0, 49_800.0])
+    level = 20.0 * np.log10(wheel.runout_m(x) / 2e-6)  # run-out 2 x amplitude (Eq. 5-3)
+    np.testing.assert_allclose(level, [12.0, 18.96, 22.74], atol=1e-9)
+    assert rise > 0.0  # slowing: the rate falls with x
+    assert scale > 0.0
+    assert (level[1] - level[0]) / 27.4 > (level[2] - level[1]) / 22.4
+
+
+@pytest.mark.parametrize("law", [*HOLDOUT_LAWS, "exponential", "fleet_synth"])
+def test_wheels_reach_their_limit_at_the_analytic_crossing(law: str) -> None:
+    rng = np.random.default_rng(SEED)
+    for _ in range(10):
+        w = holdout_wheel(law, rng)
+        assert 15_000.0 < w.limit_km < 80_000.0
+        r = w.runout_m([0.0, w.limit_km * (1 - 1e-6), w.limit_km])
+        assert r[2] == pytest.approx(w.limit_m, rel=1e-9)
+        assert r[0] < r[1] < r[2]  # growing
+        x, y = observe(w, rng, 0.0)
+        assert x[-2] < w.limit_km <= x[-1]
+        assert np.all(np.diff(x) >= 500.0)
+        assert np.all(np.diff(x) <= 3000.0)
+        np.testing.assert_allclose(y, w.runout_m(x), rtol=1e-12)
+
+
+def test_harness_on_the_forecasts_own_model() -> None:
+    # the exponential is the forecast's own model: this checks the harness (about 90 %), not
+    # the forecast (measured 87.6 % over all runs on 60 wheels)
+    (r,) = law_coverage("exponential", wheels=WHEELS, seed=SEED + 99, noise=NOISE)
+    assert r.with_interval > 0.7 * r.forecasts
+    assert 0.8 <= r.coverage <= 0.97, r
+
+
+def test_window_beats_the_whole_history_on_every_held_out_law(
+    table: dict[str, tuple[LawCoverage, LawCoverage]],
+) -> None:
+    # D34's reason for a window, on laws it was not chosen on
+    for law, (win, whole) in table.items():
+        assert win.coverage > whole.coverage + 0.1, (law, win.coverage, whole.coverage)
+
+
+def test_misses_forecast_the_limit_too_early(
+    table: dict[str, tuple[LawCoverage, LawCoverage]],
+) -> None:
+    # every held-out law slows down in log space, so the exponential is early: the safe side
+    for law, (win, _) in table.items():
+        misses = win.with_interval - win.covered
+        assert misses > 0, law
+        assert win.early >= 0.9 * misses, (law, win.early, misses)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known limitation (D34 held-out check): the 90 % interval covers about 30-70 % of the "
+    "held-out forecasts at 5 % scatter; the window is not tuned on these laws",
+)
+def test_coverage_90_percent_on_held_out_laws(
+    table: dict[str, tuple[LawCoverage, LawCoverage]],
+) -> None:
+    for law, (win, _) in table.items():
+        assert win.coverage >= 0.9, (law, win.coverage)
+
+
+def test_bad_input_is_one_line() -> None:
+    rng = np.random.default_rng(0)
+    with pytest.raises(InputError, match="law"):
+        holdout_wheel("cubic", rng)
+    with pytest.raises(InputError, match="noise"):
+        observe(holdout_wheel("linear", rng), rng, -0.1)
+    with pytest.raises(InputError, match="wheels"):
+        law_coverage("linear", wheels=0, seed=0, noise=0.05)
