@@ -42,8 +42,9 @@ and -12..-0.3 % (D26 field-like scenarios; ramps within 7.8 %).
 A forecast is made after every run before the true crossing, from the estimates so far (at
 least ``min_points``), with no re-profiling event (the history starts at the re-profiling):
 covered when the limit odometer lies in [last + lower, last + upper]. An estimate that the
-scatter puts at or over the limit gives 0 km left, an interval [last, last] that misses. A forecast without an interval (growth not significant:
-``forecast_wheel`` gives NaN) is counted apart (:class:`LawCoverage`), not as covered.
+scatter puts at or over the limit gives 0 km left, an interval [last, last] that misses.
+A forecast without an interval (growth not significant: ``forecast_wheel`` gives NaN) is
+counted apart (:class:`LawCoverage`), not as covered.
 """
 
 from __future__ import annotations
