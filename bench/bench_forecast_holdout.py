@@ -22,6 +22,7 @@ from polywear_ros.programs.studies.forecast_holdout import (  # noqa: E402
     CONTROL_LAWS,
     coverage_table,
     format_table,
+    pooled,
     table5_1_slowing_law,
 )
 
@@ -41,6 +42,10 @@ def main() -> None:
     dt = time.perf_counter() - t
     print(f"\nheld-out laws, {WHEELS} wheels each, 90 % interval, forecast_wheel:")
     print(format_table(rows))
+    keys = sorted({(r.noise, r.window_km) for r in rows})
+    overall = [pooled([r for r in rows if (r.noise, r.window_km) == k]) for k in keys]
+    print("\nall held-out laws pooled:")
+    print(format_table(overall))
     controls = coverage_table(
         laws=CONTROL_LAWS, windows_km=(10_000.0,), wheels=WHEELS, seed=13_500_013
     )

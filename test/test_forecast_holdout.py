@@ -27,6 +27,7 @@ from polywear_ros.programs.studies.forecast_holdout import (
     holdout_wheel,
     law_coverage,
     observe,
+    pooled,
     table5_1_slowing_law,
 )
 
@@ -111,6 +112,18 @@ def test_coverage_90_percent_on_held_out_laws(
 ) -> None:
     for law, (win, _) in table.items():
         assert win.coverage >= 0.9, (law, win.coverage)
+
+
+def test_pooled_sums_the_laws(table: dict[str, tuple[LawCoverage, LawCoverage]]) -> None:
+    rows = [win for win, _ in table.values()]
+    all_laws = pooled(rows)
+    assert all_laws.covered == sum(r.covered for r in rows)
+    assert all_laws.with_interval == sum(r.with_interval for r in rows)
+    widths = np.concatenate([r.widths_km for r in rows])
+    assert all_laws.median_width_km == pytest.approx(float(np.median(widths)))
+    assert len(widths) == all_laws.with_interval
+    with pytest.raises(InputError, match="one noise and one window"):
+        pooled([rows[0], table["linear"][1]])
 
 
 def test_bad_input_is_one_line() -> None:

@@ -51,7 +51,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
@@ -73,6 +73,7 @@ __all__ = [
     "holdout_wheel",
     "law_coverage",
     "observe",
+    "pooled",
     "table5_1_slowing_law",
 ]
 
@@ -235,6 +236,8 @@ class LawCoverage:
         near_covered: Of those, covered.
         median_width_km: Median width of the intervals, km (NaN: none).
         median_width_near_km: Median width of the near ones, km (NaN: none).
+        widths_km: Every interval's width, km.
+        near_widths_km: The near ones', km.
     """
 
     law: str
@@ -251,6 +254,8 @@ class LawCoverage:
     near_covered: int
     median_width_km: float
     median_width_near_km: float
+    widths_km: tuple[float, ...] = field(default=(), repr=False)
+    near_widths_km: tuple[float, ...] = field(default=(), repr=False)
 
     @property
     def coverage(self) -> float:
@@ -374,6 +379,8 @@ def law_coverage(
                 near_covered=near_cov,
                 median_width_km=float(np.median(widths)) if widths else math.nan,
                 median_width_near_km=float(np.median(near_widths)) if near_widths else math.nan,
+                widths_km=tuple(widths),
+                near_widths_km=tuple(near_widths),
             )
         )
     return out
@@ -401,6 +408,39 @@ def coverage_table(
                 min_points=min_points,
             )
     return rows
+
+
+def pooled(rows: Sequence[LawCoverage], label: str = "all") -> LawCoverage:
+    """The rows of one noise and window pooled (counts summed, medians over every interval).
+
+    Raises:
+        InputError: No rows, or rows of different noises or windows.
+    """
+    if not rows:
+        raise InputError("rows", "none", "at least one LawCoverage")
+    keys = {(r.noise, r.window_km) for r in rows}
+    if len(keys) != 1:
+        raise InputError("rows", sorted(keys), "one noise and one window")
+    widths = [w for r in rows for w in r.widths_km]
+    near = [w for r in rows for w in r.near_widths_km]
+    return LawCoverage(
+        law=label,
+        noise=rows[0].noise,
+        window_km=rows[0].window_km,
+        wheels=sum(r.wheels for r in rows),
+        forecasts=sum(r.forecasts for r in rows),
+        with_interval=sum(r.with_interval for r in rows),
+        covered=sum(r.covered for r in rows),
+        early=sum(r.early for r in rows),
+        at_limit=sum(r.at_limit for r in rows),
+        last_covered=sum(r.last_covered for r in rows),
+        near=sum(r.near for r in rows),
+        near_covered=sum(r.near_covered for r in rows),
+        median_width_km=float(np.median(widths)) if widths else math.nan,
+        median_width_near_km=float(np.median(near)) if near else math.nan,
+        widths_km=tuple(widths),
+        near_widths_km=tuple(near),
+    )
 
 
 def _pct(num: int, den: int) -> str:
