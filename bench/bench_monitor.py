@@ -4,15 +4,15 @@ Plain script (``source tools/env.sh && python bench/bench_monitor.py [--skip-rep
 
 1. Throughput: 40 s of 26 channels at 5 kHz (a 70 km/h locomotive-model record of the demo
    generator, its 8 axle-box channels tiled to 26) through
-   :class:`~polywear_ros.programs.monitoring.pipeline.MonitorPipeline` with an explicit channel map
-   of
-   26 wheels (monitor defaults: model FRF, 16-revolution windows, hop 8), 0.1 s blocks, three
-   ways: the defaults (rotation search and fault detection), without the fault detection, and
-   with ``rotation_source: speed`` without it; and one ``estimate_oor_batch`` call over the 40
-   s of the 26 channels. Real-time factor = data seconds / wall seconds (target >= 50), and
-   the same on the process's CPU time (``time.process_time``: what other jobs on the machine
-   do not inflate as much), with the CPU time of the fault detection, the rotation search and
-   the estimation per second of data.
+   :class:`~polywear_ros.programs.monitoring.pipeline.MonitorPipeline` with an explicit channel
+   map of 26 wheels (monitor defaults: model FRF, 16-revolution windows, hop 8), 0.1 s blocks,
+   three ways: the defaults (rotation search and fault detection), without the fault detection,
+   and with ``rotation_source: speed`` without it, each without the online FRF calibration (it
+   fits once per 600 s of data; a fourth run shows the 40 s with its first pre-fit); and one
+   ``estimate_oor_batch`` call over the 40 s of the 26 channels. Real-time factor = data seconds
+   / wall seconds (target >= 50), and the same on the process's CPU time (``time.process_time``:
+   what other jobs on the machine do not inflate as much), with the CPU time of the fault
+   detection, the rotation search and the estimation per second of data.
 2. Replay lag: a 60 s bag of the demo generator (2L/2R polygon) replayed at rate 1.0
    (``polywear bag play``) into the monitor node (estimating, model FRF). This process
    receives the blocks and the alerts; the block that triggered each alert is known from an
@@ -111,11 +111,17 @@ def throughput(duration_s: float = 40.0) -> None:
     n_blocks = data.shape[1] // per
     duration_s = n_blocks * per / fs  # the data fed (the transient cut off)
     print(f"machine: {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f} before")
+    # the online FRF calibration (D40) fits once per online_calibration_interval_s (600 s) of
+    # data; the 40 s record would carry its first-window pre-fit (0.5 s, a smooth track's
+    # level-only fit), which a steady run spreads over 600 s: the steady rows go without it,
+    # the last row shows the 40 s with it
+    off = {"online_calibration": False}
     variants: tuple[tuple[str, dict[str, Any]], ...] = (
-        ("defaults (rotation search, fault detection)", {}),
-        ("rotation search, no fault detection", {"fault_detection": False}),
-        ("rotation_source speed, no fault detection", {"rotation_source": "speed",
+        ("defaults (rotation search, fault detection)", off),
+        ("rotation search, no fault detection", {**off, "fault_detection": False}),
+        ("rotation_source speed, no fault detection", {**off, "rotation_source": "speed",
                                                        "fault_detection": False}),
+        ("defaults with the online calibration's first fit (pre-fit) in the 40 s", {}),
     )  # fmt: skip
     provider = None
     for label, overrides in variants:
