@@ -128,6 +128,19 @@ monitor:
     # JSONL alert log (every alert, fsync per line), reloaded at start; empty: none.
     alert_log: ""
     log_changes_only: false
+    # Bounds of the alert log (docs/decisions.md D42). An alert line is ~500 bytes, so 10 MB
+    # is ~20 000 alerts (weeks of level changes, hours of every-update logging); the current
+    # file starts with every wheel's last state, so it alone restores the monitor.
+    alert_log_max_bytes: 10000000
+    # 0: no rotation by age (size only); e.g. 86400.0 for a file per day of alert time.
+    alert_log_max_age_s: 0.0
+    alert_log_keep: 5
+    # Full disk: lines kept in memory (~5 MB at 10 000), retried; beyond, counted as lost.
+    alert_log_backlog_lines: 10000
+    # Forecast points per wheel kept in memory (the newest): one estimate per hop, so 2000
+    # cover 2000 x hop_revolutions x 2.9 m (a 0.46 m wheel) of running; a trend fit needs
+    # forecast_min_points (a few); the fit costs O(points) per estimate.
+    history_max_points: 2000
     # Condition store (docs/decisions.md D34): every estimate written there, each wheel's
     # history since its last re-profiling read at start so the forecast carries on across
     # restarts; empty: off (a node must not create a database wherever it is started; the

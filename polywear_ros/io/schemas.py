@@ -716,6 +716,52 @@ MONITOR: tuple[ParamSpec, ...] = (
     ParamSpec(
         "log_changes_only", "bool", False, "Write only alerts whose level changed to alert_log."
     ),
+    # the alert log's bounds and full-disk backlog (issue 15, docs/decisions.md D42)
+    ParamSpec(
+        "alert_log_max_bytes",
+        "int",
+        10_000_000,
+        "Size at which alert_log is renamed <log>.1 and a new file started (with the last "
+        "state of every wheel), bytes; 0: never. 10 MB: some 20 000 alerts of ~500 bytes.",
+        minimum=0,
+        maximum=10_000_000_000,
+    ),
+    ParamSpec(
+        "alert_log_max_age_s",
+        "float",
+        0.0,
+        "Age of alert_log (alert time since its first line) at which it is rotated, s; "
+        "0: never (size only).",
+        minimum=0.0,
+        maximum=1e9,
+    ),
+    ParamSpec(
+        "alert_log_keep",
+        "int",
+        5,
+        "Rotated alert logs kept (<log>.1 newest .. <log>.<keep>); 0: none kept.",
+        minimum=0,
+        maximum=1000,
+    ),
+    ParamSpec(
+        "alert_log_backlog_lines",
+        "int",
+        10000,
+        "Alert-log lines kept in memory while the disk refuses writes (full disk), retried on "
+        "every new alert and every alert_period_s; beyond, the oldest are dropped and counted "
+        "(about 5 MB at 10000).",
+        minimum=1,
+        maximum=1_000_000,
+    ),
+    ParamSpec(
+        "history_max_points",
+        "int",
+        2000,
+        "Estimates per wheel kept in memory for the forecast (the oldest dropped beyond); "
+        "at least forecast_min_points.",
+        minimum=2,
+        maximum=1_000_000,
+    ),
     # the condition store (issue 13, docs/decisions.md D34)
     ParamSpec(
         "store_url",

@@ -43,7 +43,10 @@ produced it (a STALE alert, made by the absence of data, the node's clock); unde
 ``use_sim_time`` nothing is published before the first /clock. Parameters that change live
 (``LIVE_PARAMETERS``: limits, hysteresis, window length, ...) are applied at once; the rest are
 read-only (D31). Every alert goes to ``alert_log`` (JSONL, fsync per line); at
-start the last state of every wheel is reloaded and published at once.
+start the last state of every wheel is reloaded and published at once; bad lines are
+quarantined with a WARN on ``log``, a path that is not an alert log stops the start (exit 2);
+a failed write (full disk) is ERROR on ``log`` with the backlog and the lost lines, retried
+every ``alert_period_s`` and on every alert, and never stops the alerts (D42).
 """
 
 from __future__ import annotations
@@ -174,6 +177,17 @@ class MonitorNode(PolywearNode):
             AccelerationComparison, COMPARISON_TOPIC, SAMPLE_QOS
         )
         self.live_store = self._open_store()
+        self._log_ok: bool | None = None
+        if self.pipeline.log is not None:
+            for text in self.pipeline.log.restore_warnings:  # quarantined lines (D42)
+                self.get_logger().warning(text)
+            if self.pipeline.log.restore_warnings:
+                self.health.update(
+                    "log",
+                    1,
+                    f"{len(self.pipeline.log.restore_warnings)} restore warning(s): "
+                    f"{self.pipeline.log.restore_warnings[-1]}",
+                )
         restored = self.pipeline.states()
         # a restored alert keeps the time it was raised at
         self._data_stamp.update({w: a.time_s for w, a in restored.items()})
@@ -401,6 +415,26 @@ class MonitorNode(PolywearNode):
 
     # -- outputs -----------------------------------------------------------------------------
 
+    def _log_health(self) -> None:
+        """``log``: ERROR while alert-log writes fail (the alerts go on being published, D42)."""
+        log = self.pipeline.log
+        if log is None:
+            return
+        status = log.status
+        if status.ok and self._log_ok is None:
+            return  # nothing to say yet (a restore WARN stays until the first write)
+        if status.ok != self._log_ok:
+            (self.get_logger().info if status.ok else self.get_logger().error)(status.message)
+        self._log_ok = status.ok
+        self.health.update(
+            "log",
+            0 if status.ok else 2,
+            status.message,
+            backlog_lines=status.backlog_lines,
+            lost_lines=status.lost_lines,
+            write_errors=status.write_errors,
+        )
+
     def _publish(self, alert: Alert) -> None:
         """Publish an alert stamped with its data (a STALE one with the node's clock)."""
         data_stamp = self._data_stamp.get(alert.wheel_id)
@@ -418,6 +452,7 @@ class MonitorNode(PolywearNode):
             part=alert.wheel_id,
             **wheel_status_values(alert),
         )
+        self._log_health()
 
     def _publish_comparison(self, res: AccelerationComparisonResult, stamp_end_s: float) -> None:
         self.comparison_pub.publish(
@@ -447,6 +482,8 @@ class MonitorNode(PolywearNode):
         )
 
     def _republish(self) -> None:
+        if self.pipeline.log is not None:
+            self.pipeline.log.retry()  # a full disk: the backlog is written when space returns
         if not self.clock_ready():
             return
         for alert in self.pipeline.states().values():

@@ -30,7 +30,10 @@ import dataclasses
 import json
 import math
 import os
+import stat
 import warnings
+from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass
 from enum import IntEnum
 from pathlib import Path
@@ -38,12 +41,14 @@ from types import TracebackType
 from typing import Any
 
 from polywear_ros.core.errors import InputError
+from polywear_ros.io.files import FILE_MODE, append_exact, open_append, replace_atomically
 from polywear_ros.programs.monitoring.limits import LimitCheck
 
 __all__ = [
     "Alert",
     "AlertLevel",
     "AlertLog",
+    "AlertLogStatus",
     "AlertLogWarning",
     "AlertStateMachine",
     "AlertTracker",
@@ -57,6 +62,11 @@ class AlertLevel(IntEnum):
     WARN = 1
     ERROR = 2
     STALE = 3
+
+
+_LEVELS = frozenset(int(x) for x in AlertLevel)
+_INT64_MIN = -(2**63)
+_INT64_MAX = 2**63 - 1
 
 
 class AlertLogWarning(UserWarning):
@@ -131,17 +141,24 @@ class Alert:
         return json.dumps(rec, separators=(",", ":"), allow_nan=False)
 
     @classmethod
-    def from_json(cls, text: str) -> Alert:
-        """Parse a line written by :meth:`to_json` (null floats become NaN; unknown keys ignored).
+    def from_json(cls, text: str, wheel_ok: Callable[[str], bool] | None = None) -> Alert:
+        """Parse and range-check a line written by :meth:`to_json` (D42).
+
+        Null floats become NaN; unknown keys are ignored (a newer writer). Checked: ``level``
+        is an :class:`AlertLevel`, ``data_level`` 0..2, integers are JSON integers within
+        int64 (``1e309`` is not), floats are finite numbers or null, strings are strings,
+        ``changed`` is a boolean, ``time_s`` is finite, and the wheel id is accepted by
+        ``wheel_ok``.
 
         Args:
             text: One JSON line.
+            wheel_ok: Optional check of the wheel id (the configured map or pattern).
 
         Returns:
             The alert.
 
         Raises:
-            ValueError: If the text is not a JSON object with at least wheel_id, level, time_s.
+            ValueError: If the text is not such a JSON object (the message says which field).
         """
         rec = json.loads(text)
         if not isinstance(rec, dict):
@@ -151,18 +168,38 @@ class Alert:
             if f.name not in rec:
                 continue
             v = rec[f.name]
-            if f.type in ("float", float):
-                v = math.nan if v is None else float(v)
-            elif f.type in ("int", int):
-                v = int(v)
-            elif f.type in ("bool", bool):
-                v = bool(v)
-            else:
-                v = str(v)
+            kind = f.type if isinstance(f.type, str) else getattr(f.type, "__name__", "")
+            if kind == "float":
+                if v is None:
+                    v = math.nan
+                elif isinstance(v, bool) or not isinstance(v, (int, float)):
+                    raise ValueError(f"{f.name} {v!r:.40} is not a number")
+                else:
+                    v = float(v)
+                    if not math.isfinite(v):
+                        raise ValueError(f"{f.name} {v!r} is not finite")
+            elif kind == "int":
+                if isinstance(v, bool) or not isinstance(v, int):
+                    raise ValueError(f"{f.name} {v!r:.40} is not an integer")
+                if not _INT64_MIN <= v <= _INT64_MAX:
+                    raise ValueError(f"{f.name} {v:.3g} is outside int64")
+            elif kind == "bool":
+                if not isinstance(v, bool):
+                    raise ValueError(f"{f.name} {v!r:.40} is not a boolean")
+            elif not isinstance(v, str):
+                raise ValueError(f"{f.name} {v!r:.40} is not a string")
             kwargs[f.name] = v
         for key in ("wheel_id", "level", "reason", "time_s"):
             if key not in kwargs:
                 raise ValueError(f"missing {key!r}")
+        if kwargs["level"] not in _LEVELS:
+            raise ValueError(f"level {kwargs['level']} is not an AlertLevel (0..3)")
+        if not 0 <= kwargs.get("data_level", 0) <= 2:
+            raise ValueError(f"data_level {kwargs['data_level']} is not a data level (0..2)")
+        if not math.isfinite(kwargs["time_s"]):
+            raise ValueError("time_s is null (a finite time is required)")
+        if wheel_ok is not None and not wheel_ok(kwargs["wheel_id"]):
+            raise ValueError(f"wheel id {kwargs['wheel_id']!r:.40} is not a configured wheel")
         return cls(**kwargs)
 
 
@@ -424,84 +461,311 @@ class AlertStateMachine:
         return alert
 
 
+@dataclass(frozen=True)
+class AlertLogStatus:
+    """How the alert log's writes are going (the node's ``log`` status on /diagnostics).
+
+    Attributes:
+        ok: The last write succeeded and nothing waits in the backlog.
+        message: Human-readable state (the error, the backlog, the losses).
+        backlog_lines: Lines kept in memory, waiting for the disk.
+        lost_lines: Lines dropped since the start because the backlog was full.
+        write_errors: Failed write attempts since the start.
+    """
+
+    ok: bool
+    message: str
+    backlog_lines: int
+    lost_lines: int
+    write_errors: int
+
+
+#: The first bytes of every line :meth:`Alert.to_json` writes (the log's signature).
+_SIGNATURE = b'{"wheel_id":'
+#: A longer line is not one of ours (a reason is a sentence; the whole alert is < 2 kB).
+_MAX_LINE_BYTES = 65536
+
+
 class AlertLog:
-    """Append-only JSONL alert log with restart recovery (module docstring).
+    """Append-only JSONL alert log with restart recovery (module docstring, D42).
+
+    Restore. The file must be the node's own log: a directory, or a file whose first line is
+    neither a JSON object with ``wheel_id``, ``level`` and ``time_s`` nor the start of one
+    (``{"wheel_id":``, a crash during the very first write), is refused and never written to.
+    Every line is range-checked (:meth:`Alert.from_json`); a bad line, or a truncated last
+    line, is appended to ``<log>.quarantine`` and the log is rewritten without it (through a
+    temporary file and a rename), with an :class:`AlertLogWarning` and a text in
+    :attr:`restore_warnings`. The good lines are restored. States missing from the current
+    file are taken from the newest rotated file ``<log>.1``.
+
+    Rotation. Before a line that would take the file past ``max_bytes`` (0: never), or when
+    the alert's time is ``max_age_s`` (0: never) after the file was started (the caller's
+    clock), the file is renamed ``<log>.1`` (``.1`` to ``.2``, ... up to ``keep``; the oldest
+    is deleted) and the new file starts with the last alert of every wheel, so that the
+    current file alone restores every state.
+
+    Full disk. A failed write (ENOSPC, EFBIG, EIO) is cut back off the file and never
+    raised: the line joins an in-memory backlog of at most ``backlog_lines`` lines (the
+    oldest dropped and counted in :attr:`status` ``lost_lines`` beyond), retried before the
+    next line and on :meth:`retry`. The in-memory states always follow the alerts.
+
+    Files are created with mode 0640 whatever the umask (:mod:`polywear_ros.io.files`).
 
     Args:
         path: The log file (created with its parent directories if missing).
+        max_bytes: Size that starts a new file, bytes (0: never).
+        max_age_s: Age of the current file (alert time since its first line) that starts a
+            new file, s (0: never).
+        keep: Rotated files kept (``<log>.1`` newest .. ``<log>.<keep>``; 0: none kept).
+        backlog_lines: Lines kept in memory while the disk refuses writes (>= 1).
+        wheel_ok: Optional check of restored wheel ids (the configured map or pattern); a
+            line of another wheel is quarantined.
 
     Raises:
-        InputError: If the file cannot be opened for appending.
+        InputError: Named ``alert_log``: the path is not an alert log (directory, other
+            format), or it cannot be opened for appending, or a bad option.
     """
 
-    def __init__(self, path: str | Path) -> None:
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        max_bytes: int = 0,
+        max_age_s: float = 0.0,
+        keep: int = 5,
+        backlog_lines: int = 10000,
+        wheel_ok: Callable[[str], bool] | None = None,
+    ) -> None:
         self.path = Path(path)
+        if int(max_bytes) < 0:
+            raise InputError("alert_log_max_bytes", max_bytes, "a size >= 0 bytes (0: never)")
+        if not (math.isfinite(float(max_age_s)) and float(max_age_s) >= 0.0):
+            raise InputError("alert_log_max_age_s", max_age_s, "an age >= 0 s (0: never)")
+        if int(keep) < 0:
+            raise InputError("alert_log_keep", keep, "a count >= 0")
+        if int(backlog_lines) < 1:
+            raise InputError("alert_log_backlog_lines", backlog_lines, "a count >= 1")
+        self.max_bytes = int(max_bytes)
+        self.max_age_s = float(max_age_s)
+        self.keep = int(keep)
+        self.backlog_max = int(backlog_lines)
+        self.wheel_ok = wheel_ok
+        self.restore_warnings: list[str] = []
         self._last: dict[str, Alert] = {}
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        if self.path.exists():
-            for alert in self.read(self.path, repair=True):
-                self._last[alert.wheel_id] = alert
+        self._backlog: deque[tuple[float, bytes]] = deque()
+        self._lost = 0
+        self._errors = 0
+        self._error = ""
+        self._fd = -1
+        _check_is_alert_log(self.path)
         try:
-            self._fh = self.path.open("a", encoding="utf-8")
+            self.path.parent.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
-            raise InputError("path", str(self.path), f"a writable file ({exc.strerror})") from exc
+            raise InputError(
+                "alert_log", str(self.path), f"a file in a writable folder ({exc.strerror})"
+            ) from exc
+        self._first_time = math.nan
+        if self.path.exists():
+            self._restore()
+        try:
+            self._fd = open_append(self.path)
+        except OSError as exc:
+            raise InputError(
+                "alert_log", str(self.path), f"a writable file ({exc.strerror})"
+            ) from exc
+        self._size = os.fstat(self._fd).st_size
+        self._snapshot_size = 0
+
+    # -- restore ------------------------------------------------------------------------------
+
+    def _warn(self, text: str) -> None:
+        self.restore_warnings.append(text)
+        warnings.warn(text, AlertLogWarning, stacklevel=3)
+
+    def _restore(self) -> None:
+        alerts, good, bad = _scan(self.path, self.wheel_ok)
+        for start, what, reason, _ in bad:
+            self._warn(f"{self.path}: {what} at byte {start} quarantined ({reason})")
+        if bad:
+            self._quarantine(good, bad)
+        elif good and not good[-1].endswith(b"\n"):
+            # the last line is complete JSON but its newline was lost: add it
+            try:
+                fd = open_append(self.path)
+                try:
+                    append_exact(fd, b"\n")
+                finally:
+                    os.close(fd)
+            except OSError as exc:
+                self._warn(f"{self.path}: newline not added ({exc.strerror})")
+        for alert in alerts:
+            self._last[alert.wheel_id] = alert
+        current = set(self._last)
+        if alerts:
+            self._first_time = alerts[0].time_s
+        older = self.path.with_name(self.path.name + ".1")
+        if older.is_file():
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", AlertLogWarning)  # read-only, already rotated
+                previous = _scan(older, self.wheel_ok)[0]
+            for alert in previous:  # the newest state of each wheel the current file lacks
+                if alert.wheel_id not in current:
+                    self._last[alert.wheel_id] = alert
+
+    def _quarantine(self, good: list[bytes], bad: list[tuple[int, str, str, bytes]]) -> None:
+        qpath = self.path.with_name(self.path.name + ".quarantine")
+        text = b"".join(raw if raw.endswith(b"\n") else raw + b"\n" for *_, raw in bad)
+        try:
+            fd = open_append(qpath)
+            try:
+                append_exact(fd, text)
+            finally:
+                os.close(fd)
+        except OSError as exc:
+            # the bad lines stay in the log (skipped again at the next start), nothing is lost
+            self._warn(f"{qpath}: not written ({exc.strerror}); the bad line(s) stay in the log")
+            return
+        body = b"".join(raw if raw.endswith(b"\n") else raw + b"\n" for raw in good)
+        mode = stat.S_IMODE(self.path.stat().st_mode) & FILE_MODE
+        try:
+            replace_atomically(self.path, lambda fh: fh.write(body), mode=mode)
+        except OSError as exc:
+            self._warn(
+                f"{self.path}: not rewritten without the quarantined line(s) ({exc.strerror})"
+            )
 
     @staticmethod
-    def read(path: str | Path, repair: bool = False) -> list[Alert]:
+    def read(
+        path: str | Path, repair: bool = False, wheel_ok: Callable[[str], bool] | None = None
+    ) -> list[Alert]:
         """All readable alerts of a log, in order.
 
-        A last line without its newline that does not parse is a truncated write: it is skipped
-        with an :class:`AlertLogWarning` (and, with ``repair``, cut off the file so that the
-        next append starts on a clean line). Any other unreadable line is skipped with a warning.
+        A line that does not pass :meth:`Alert.from_json` is skipped with an
+        :class:`AlertLogWarning` ("truncated last line" for a last line without its newline,
+        else "corrupt line"); with ``repair`` it is moved to the quarantine file (the
+        :class:`AlertLog` restore, which also refuses a file that is not an alert log).
 
         Args:
             path: The log file.
-            repair: Truncate a partial last line from the file.
+            repair: Quarantine the bad lines (rewrite the log without them).
+            wheel_ok: Optional check of the wheel ids.
 
         Returns:
             The alerts.
-        """
-        p = Path(path)
-        data = p.read_bytes()
-        out: list[Alert] = []
-        pos = 0
-        for raw in data.splitlines(keepends=True):
-            start = pos
-            pos += len(raw)
-            line = raw.strip()
-            if not line:
-                continue
-            try:
-                out.append(Alert.from_json(line.decode("utf-8")))
-            except (ValueError, UnicodeDecodeError, TypeError) as exc:
-                truncated = pos == len(data) and not raw.endswith(b"\n")
-                what = "truncated last line" if truncated else "corrupt line"
-                warnings.warn(
-                    f"{p}: {what} at byte {start} skipped ({exc})", AlertLogWarning, stacklevel=2
-                )
-                if truncated and repair:
-                    with p.open("r+b") as fh:
-                        fh.truncate(start)
-                        fh.flush()
-                        os.fsync(fh.fileno())
-        if repair and data and not data.endswith(b"\n") and out and p.stat().st_size == len(data):
-            # last line complete JSON but the newline was lost: add it
-            with p.open("ab") as fh:
-                fh.write(b"\n")
-                fh.flush()
-                os.fsync(fh.fileno())
-        return out
 
-    def append(self, alert: Alert) -> None:
-        """Write one alert (one line; flush and fsync before returning).
+        Raises:
+            InputError: With ``repair``, if the path is not an alert log.
+        """
+        if repair:
+            log = AlertLog(path, wheel_ok=wheel_ok)
+            log.close()
+        alerts, _, bad = _scan(Path(path), wheel_ok)
+        for start, what, reason, _ in bad:
+            warnings.warn(
+                f"{path}: {what} at byte {start} skipped ({reason})", AlertLogWarning, stacklevel=2
+            )
+        return alerts
+
+    # -- writing ------------------------------------------------------------------------------
+
+    def append(self, alert: Alert) -> bool:
+        """Write one alert (one line; fsync before returning), or keep it in the backlog.
+
+        Never raises on an I/O error (class docstring: full disk); see :attr:`status`.
 
         Args:
             alert: The alert.
+
+        Returns:
+            True when the line (and any backlog before it) is on disk.
         """
-        self._fh.write(alert.to_json() + "\n")
-        self._fh.flush()
-        os.fsync(self._fh.fileno())
         self._last[alert.wheel_id] = alert
+        if len(self._backlog) >= self.backlog_max:
+            self._backlog.popleft()
+            self._lost += 1
+        self._backlog.append((float(alert.time_s), (alert.to_json() + "\n").encode("utf-8")))
+        return self.retry()
+
+    def retry(self) -> bool:
+        """Write the backlog (on a timer while the disk refuses writes).
+
+        Returns:
+            True when nothing is left in the backlog.
+        """
+        if self._fd < 0:
+            return not self._backlog
+        while self._backlog:
+            time_s, line = self._backlog[0]
+            try:
+                if self._due(time_s, len(line)):
+                    self._rotate(time_s)
+                append_exact(self._fd, line)
+            except OSError as exc:
+                self._errors += 1
+                self._error = f"{exc.strerror or exc} (errno {exc.errno})"
+                return False
+            self._backlog.popleft()
+            self._size += len(line)
+            if math.isnan(self._first_time):
+                self._first_time = time_s
+        self._error = ""
+        return True
+
+    def _due(self, time_s: float, n: int) -> bool:
+        if self._size <= self._snapshot_size:
+            return False  # nothing but the snapshot: a new file would not be smaller
+        if self.max_bytes and self._size + n > self.max_bytes:
+            return True
+        return bool(
+            self.max_age_s
+            and math.isfinite(self._first_time)
+            and math.isfinite(time_s)
+            and time_s - self._first_time >= self.max_age_s
+        )
+
+    def _rotate(self, time_s: float) -> None:
+        """Rename the current file to ``.1`` (shifting the older ones) and start a new one."""
+        os.close(self._fd)
+        self._fd = -1
+        name = self.path.name
+        try:
+            if self.keep == 0:
+                self.path.unlink()
+            else:
+                for i in range(self.keep - 1, 0, -1):
+                    src = self.path.with_name(f"{name}.{i}")
+                    if src.exists():
+                        src.replace(self.path.with_name(f"{name}.{i + 1}"))
+                self.path.replace(self.path.with_name(f"{name}.1"))
+        finally:
+            self._fd = open_append(self.path)
+            self._size = os.fstat(self._fd).st_size
+        # the wheels with lines in the backlog get them right after the snapshot
+        pending = {json.loads(line)["wheel_id"] for _, line in self._backlog}
+        snapshot = b"".join(
+            (a.to_json() + "\n").encode("utf-8")
+            for w, a in sorted(self._last.items())
+            if w not in pending
+        )
+        if snapshot:
+            append_exact(self._fd, snapshot)
+        self._size += len(snapshot)
+        self._snapshot_size = self._size
+        self._first_time = time_s
+
+    @property
+    def status(self) -> AlertLogStatus:
+        """The state of the writes (for /diagnostics)."""
+        n = len(self._backlog)
+        if self._error:
+            message = f"{self.path}: write failed: {self._error}; {n} line(s) in the backlog"
+        elif n:
+            message = f"{self.path}: {n} line(s) in the backlog"
+        else:
+            message = f"{self.path}: written"
+        if self._lost:
+            message += f"; {self._lost} line(s) lost (backlog of {self.backlog_max} full)"
+        return AlertLogStatus(not self._error and n == 0, message, n, self._lost, self._errors)
 
     def last_states(self) -> dict[str, Alert]:
         """The last alert of every wheel in the log (including this session's appends).
@@ -512,9 +776,17 @@ class AlertLog:
         return dict(self._last)
 
     def close(self) -> None:
-        """Close the file."""
-        if not self._fh.closed:
-            self._fh.close()
+        """Write what the backlog holds if the disk allows, and close the file."""
+        if self._fd >= 0:
+            if self._backlog and not self.retry():
+                warnings.warn(
+                    f"{self.path}: closed with {len(self._backlog)} line(s) not written "
+                    f"({self._error})",
+                    AlertLogWarning,
+                    stacklevel=2,
+                )
+            os.close(self._fd)
+            self._fd = -1
 
     def __enter__(self) -> AlertLog:
         return self
@@ -526,6 +798,64 @@ class AlertLog:
         tb: TracebackType | None,
     ) -> None:
         self.close()
+
+
+def _check_is_alert_log(path: Path) -> None:
+    """Refuse a path that is not an alert log (nothing is opened for writing)."""
+    expected = (
+        "a JSONL alert log (lines of JSON objects with wheel_id, level, time_s) or a new file"
+    )
+    if path.exists() and not path.is_file():
+        kind = "a directory" if path.is_dir() else "not a regular file"
+        raise InputError("alert_log", str(path), f"{expected}; it is {kind}")
+    if not path.exists():
+        return
+    try:
+        with path.open("rb") as fh:
+            head = fh.read(_MAX_LINE_BYTES + 1)
+    except OSError as exc:
+        raise InputError("alert_log", str(path), f"{expected} ({exc.strerror})") from exc
+    first = head.lstrip(b" \t\r\n").split(b"\n", 1)[0].strip()
+    if not first:
+        return  # empty
+    if first.startswith(_SIGNATURE):
+        return
+    try:
+        rec = json.loads(first.decode("utf-8"))
+    except (ValueError, UnicodeDecodeError):
+        rec = None
+    if isinstance(rec, dict) and {"wheel_id", "level", "time_s"} <= rec.keys():
+        return
+    raise InputError(
+        "alert_log", str(path), f"{expected}; its first line is {first[:60]!r} (left untouched)"
+    )
+
+
+def _scan(
+    path: Path, wheel_ok: Callable[[str], bool] | None
+) -> tuple[list[Alert], list[bytes], list[tuple[int, str, str, bytes]]]:
+    """The alerts, the good raw lines and the bad ones (byte offset, what, why, raw line)."""
+    data = path.read_bytes()
+    alerts: list[Alert] = []
+    good: list[bytes] = []
+    bad: list[tuple[int, str, str, bytes]] = []
+    pos = 0
+    for raw in data.splitlines(keepends=True):
+        start = pos
+        pos += len(raw)
+        line = raw.strip()
+        if not line:
+            continue
+        try:
+            if len(line) > _MAX_LINE_BYTES:
+                raise ValueError(f"a line of {len(line)} bytes (at most {_MAX_LINE_BYTES})")
+            alerts.append(Alert.from_json(line.decode("utf-8"), wheel_ok))
+            good.append(raw)
+        except (ValueError, UnicodeDecodeError, TypeError, RecursionError) as exc:
+            truncated = pos == len(data) and not raw.endswith(b"\n")
+            what = "truncated last line" if truncated else "corrupt line"
+            bad.append((start, what, str(exc)[:200], raw))
+    return alerts, good, bad
 
 
 class AlertTracker:

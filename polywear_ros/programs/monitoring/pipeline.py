@@ -261,8 +261,22 @@ class MonitorPipeline:
         self.channel_map = ChannelMap.parse(config.channel_map, config.nominal_radius_m)
         self.frf_provider = frf_provider or build_frf_provider(config, base_dir)
         self.limits = limits or config.limits(base_dir)
+        if config.history_max_points < config.forecast_min_points:
+            raise ConfigError(
+                "<monitor parameters>",
+                "history_max_points",
+                config.history_max_points,
+                f"at least forecast_min_points ({config.forecast_min_points})",
+            )
         if log is None and config.alert_log:
-            log = AlertLog(config.alert_log)
+            log = AlertLog(
+                config.alert_log,
+                max_bytes=config.alert_log_max_bytes,
+                max_age_s=config.alert_log_max_age_s,
+                keep=config.alert_log_keep,
+                backlog_lines=config.alert_log_backlog_lines,
+                wheel_ok=self.wheel_known,
+            )
         self.log = log
         self.tracker = AlertTracker(
             config.hysteresis, config.stale_timeout_s, log, config.log_changes_only
@@ -994,6 +1008,8 @@ class MonitorPipeline:
             if hist and runout < self.config.reprofile_drop_fraction * peak:
                 hist.clear()  # re-profiled: the trend restarts
             hist.append((dist, runout))
+            if len(hist) > self.config.history_max_points:  # bounded (D42): the newest kept
+                del hist[: len(hist) - self.config.history_max_points]
         fc = self._forecast(hist)
         # a trend whose slope is not significantly > 0 (infinite upper bound) says nothing
         trend = fc.distance_to_limit_m if math.isfinite(fc.upper_m) else math.nan
@@ -1054,7 +1070,20 @@ class MonitorPipeline:
         for d, r in pairs:
             if not (math.isfinite(d) and math.isfinite(r)):
                 raise InputError(f"history of {wheel_id}", (d, r), "finite (distance, run-out)")
-        self._history[wheel_id] = pairs
+        self._history[wheel_id] = pairs[-self.config.history_max_points :]
+
+    def wheel_known(self, wheel_id: str) -> bool:
+        """A wheel id of the configuration: in an explicit ``channel_map``, else ``<axle><L|R>``.
+
+        Args:
+            wheel_id: The wheel id (e.g. of a restored alert-log line).
+
+        Returns:
+            True when the id is one the pipeline can produce.
+        """
+        if self.channel_map.entries:
+            return any(e.wheel_id == wheel_id for e in self.channel_map.entries)
+        return parse_wheel_id(wheel_id) is not None
 
     def distance_to_limit(self, wheel_id: str) -> float:
         """The wheel's distance to the limit from its history alone, m (NaN unknown).

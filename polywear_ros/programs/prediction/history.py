@@ -23,6 +23,7 @@ import numpy as np
 import numpy.typing as npt
 
 from polywear_ros.core.errors import InputError
+from polywear_ros.io.files import remove_quietly
 from polywear_ros.physics.dynamics.registry import DynamicsModel
 from polywear_ros.programs.prediction.loop import PredictionLoop
 from polywear_ros.programs.prediction.plans import IterationPlan
@@ -45,9 +46,13 @@ def _save_npz(path: Path, **arrays: Any) -> None:
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-        with os.fdopen(fd, "wb") as handle:
-            np.savez(handle, **arrays)
-        Path(tmp).replace(path)
+        try:
+            with os.fdopen(fd, "wb") as handle:
+                np.savez(handle, **arrays)
+            Path(tmp).replace(path)
+        except BaseException:
+            remove_quietly(tmp)  # a full disk leaves no partial temporary file (D42)
+            raise
     except OSError as exc:
         raise InputError("state_file", str(path), f"a writable file ({exc.strerror})") from exc
 

@@ -28,6 +28,7 @@ import numpy.typing as npt
 
 from polywear_ros.core.errors import InputError
 from polywear_ros.core.validation import finite_vector
+from polywear_ros.io.files import remove_quietly
 from polywear_ros.physics.oor.profile import GRID_SIZE
 from polywear_ros.programs.prediction.accumulate import WearAccumulator
 from polywear_ros.programs.prediction.evolution import update_profile
@@ -203,17 +204,21 @@ class PredictionLoop:
         try:
             target.parent.mkdir(parents=True, exist_ok=True)
             fd, tmp = tempfile.mkstemp(prefix=target.name + ".", suffix=".tmp", dir=target.parent)
-            with os.fdopen(fd, "wb") as handle:
-                np.savez(
-                    handle,
-                    format=np.int64(STATE_FORMAT),
-                    wheel_ids=np.array(wheels, dtype=np.str_),
-                    profiles_m=profiles,
-                    iterations=np.array([self._iterations[w] for w in wheels], dtype=np.int64),
-                    distances_m=np.array([self._distances[w] for w in wheels]),
-                    n_grid=np.int64(self.n_grid),
-                )
-            Path(tmp).replace(target)
+            try:
+                with os.fdopen(fd, "wb") as handle:
+                    np.savez(
+                        handle,
+                        format=np.int64(STATE_FORMAT),
+                        wheel_ids=np.array(wheels, dtype=np.str_),
+                        profiles_m=profiles,
+                        iterations=np.array([self._iterations[w] for w in wheels], dtype=np.int64),
+                        distances_m=np.array([self._distances[w] for w in wheels]),
+                        n_grid=np.int64(self.n_grid),
+                    )
+                Path(tmp).replace(target)
+            except BaseException:
+                remove_quietly(tmp)  # a full disk leaves no partial temporary file (D42)
+                raise
         except OSError as exc:
             raise InputError(
                 "state_file", str(target), f"a writable file ({exc.strerror})"
