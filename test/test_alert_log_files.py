@@ -493,3 +493,98 @@ def test_history_trimmed_forecast_on_kept_points() -> None:
     assert math.isclose(pipe.distance_to_limit("1L"), expected, rel_tol=1e-6)
     with pytest.raises(InputError, match="history_max_points"):
         MonitorPipeline(MonitorConfig(history_max_points=2, forecast_min_points=3))
+
+
+def test_monitor_node_full_disk_keeps_publishing(
+    ros_env: dict[str, str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Disk full: the alerts are still published, ERROR on ``log``; then the backlog is written."""
+    import rclpy
+    from polywear_msgs.msg import OorProfile, ReprofilingAlert
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+
+    from polywear_ros.nodes.base import ALERT_QOS
+    from polywear_ros.nodes.monitor import ALERTS_TOPIC, MonitorNode
+
+    path = tmp_path / "alerts.jsonl"
+    context = rclpy.Context()
+    rclpy.init(context=context, args=[])
+    executor = SingleThreadedExecutor(context=context)
+    node = MonitorNode(
+        context=context,
+        parameter_overrides=[
+            Parameter("frf_kind", Parameter.Type.STRING, "analytic_sdof"),
+            Parameter("alert_log", Parameter.Type.STRING, str(path)),
+        ],
+    )
+    tap = rclpy.create_node("alert_tap", context=context)
+    got: list[float] = []
+    tap.create_subscription(
+        ReprofilingAlert, ALERTS_TOPIC, lambda m: got.append(float(m.runout_m)), ALERT_QOS
+    )
+    try:
+        executor.add_node(node)
+        executor.add_node(tap)
+        _fail_writes(monkeypatch)
+        sent = []
+        for k in range(5):
+            msg = OorProfile()
+            msg.header.stamp.sec = 10 + k
+            msg.wheel_id = "1L"
+            msg.runout_m = 0.1e-3 + 0.03e-3 * k
+            msg.order_level_db = [float("nan")] * 40
+            msg.distance_m = 100.0 * k
+            msg.source = "measured"
+            node._on_estimated(msg)
+            sent.append(msg.runout_m)
+        assert node.health.level("log") == 2
+        assert node.pipeline.log.status.backlog_lines == 5
+        deadline = 200
+        while not set(sent) <= set(got) and deadline:
+            executor.spin_once(timeout_sec=0.05)
+            deadline -= 1
+        assert set(sent) <= set(got)  # every alert reached the topic while the disk was full
+        assert path.read_text() == ""
+        monkeypatch.undo()  # space returns: the next retry (alert_period_s timer) writes them
+        node._republish()
+        assert node.health.level("log") == 0
+        runouts = [json.loads(x)["runout_m"] for x in path.read_text().splitlines()]
+        assert runouts == pytest.approx(sent)
+    finally:
+        executor.shutdown()
+        node.on_shutdown()
+        node.destroy_node()
+        tap.destroy_node()
+        context.try_shutdown()
+
+
+def test_monitor_node_starts_on_poisoned_log_with_warn(
+    ros_env: dict[str, str], tmp_path: Path
+) -> None:
+    import rclpy
+    from rclpy.parameter import Parameter
+
+    from polywear_ros.nodes.monitor import MonitorNode
+
+    path = tmp_path / "alerts.jsonl"
+    good = _good_lines()
+    path.write_text("\n".join([*good, _poison("level 300"), _poison("int 1e309")]) + "\n")
+    context = rclpy.Context()
+    rclpy.init(context=context, args=[])
+    with pytest.warns(AlertLogWarning):
+        node = MonitorNode(
+            context=context,
+            parameter_overrides=[
+                Parameter("frf_kind", Parameter.Type.STRING, "analytic_sdof"),
+                Parameter("alert_log", Parameter.Type.STRING, str(path)),
+            ],
+        )
+    try:
+        assert node.health.level("log") == 1  # WARN on /diagnostics
+        assert sorted(node.pipeline.states()) == ["1L", "1R", "2L"]
+        assert len((tmp_path / "alerts.jsonl.quarantine").read_text().splitlines()) == 2
+    finally:
+        node.on_shutdown()
+        node.destroy_node()
+        context.try_shutdown()

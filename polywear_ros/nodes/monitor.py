@@ -423,8 +423,10 @@ class MonitorNode(PolywearNode):
         status = log.status
         if status.ok and self._log_ok is None:
             return  # nothing to say yet (a restore WARN stays until the first write)
-        if status.ok != self._log_ok:
-            (self.get_logger().info if status.ok else self.get_logger().error)(status.message)
+        if status.ok != self._log_ok and status.ok:
+            self.get_logger().info(status.message)
+        elif status.ok != self._log_ok:
+            self.get_logger().error(status.message)
         self._log_ok = status.ok
         self.health.update(
             "log",
