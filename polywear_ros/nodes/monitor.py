@@ -422,7 +422,7 @@ class MonitorNode(PolywearNode):
             return
         status = log.status
         if status.ok and self._log_ok is None:
-            return  # nothing to say yet (a restore WARN stays until the first write)
+            return  # no write error yet (a restore WARN stays: the quarantine needs a look)
         if status.ok != self._log_ok and status.ok:
             self.get_logger().info(status.message)
         elif status.ok != self._log_ok:

@@ -557,6 +557,7 @@ class AlertLog:
         self._errors = 0
         self._error = ""
         self._fd = -1
+        self._closed = False
         _check_is_alert_log(self.path)
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -692,8 +693,18 @@ class AlertLog:
         Returns:
             True when nothing is left in the backlog.
         """
-        if self._fd < 0:
+        if self._closed:
             return not self._backlog
+        if self._fd < 0:  # a rotation could not reopen the file
+            if not self._backlog:
+                return True
+            try:
+                self._fd = open_append(self.path)
+                self._size = os.fstat(self._fd).st_size
+            except OSError as exc:
+                self._errors += 1
+                self._error = f"{exc.strerror or exc} (errno {exc.errno})"
+                return False
         while self._backlog:
             time_s, line = self._backlog[0]
             try:
@@ -747,11 +758,12 @@ class AlertLog:
             for w, a in sorted(self._last.items())
             if w not in pending
         )
-        if snapshot:
+        self._first_time = time_s
+        self._snapshot_size = self._size
+        if snapshot:  # a failure here leaves the wheels to <log>.1 at the next restore
             append_exact(self._fd, snapshot)
         self._size += len(snapshot)
         self._snapshot_size = self._size
-        self._first_time = time_s
 
     @property
     def status(self) -> AlertLogStatus:
@@ -777,14 +789,17 @@ class AlertLog:
 
     def close(self) -> None:
         """Write what the backlog holds if the disk allows, and close the file."""
+        if self._closed:
+            return
+        if self._backlog and not self.retry():
+            warnings.warn(
+                f"{self.path}: closed with {len(self._backlog)} line(s) not written "
+                f"({self._error})",
+                AlertLogWarning,
+                stacklevel=2,
+            )
+        self._closed = True
         if self._fd >= 0:
-            if self._backlog and not self.retry():
-                warnings.warn(
-                    f"{self.path}: closed with {len(self._backlog)} line(s) not written "
-                    f"({self._error})",
-                    AlertLogWarning,
-                    stacklevel=2,
-                )
             os.close(self._fd)
             self._fd = -1
 
