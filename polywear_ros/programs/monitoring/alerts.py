@@ -18,10 +18,12 @@ no estimate yet); :meth:`AlertStateMachine.mark_stale` at once, with a reason (a
 sensor, :mod:`~polywear_ros.programs.monitoring.faults`); the next data update leaves STALE (the
 hysteresis level is remembered).
 
-Persistence. :class:`AlertLog` appends every alert as one JSON line (flush and fsync per line,
-so a killed node loses nothing that was reported) and reloads the last alert of every wheel on
-restart; a truncated last line (a crash in the middle of a write) is dropped with a warning and
-the file repaired, a corrupt line elsewhere is skipped with a warning. NaN is written as null.
+Persistence. :class:`AlertLog` appends every alert as one JSON line (fsync per line, so a
+killed node loses nothing that was reported) and reloads the last alert of every wheel on
+restart. Every line is range-checked; a bad one, or a truncated last line (a crash in the middle
+of a write), is moved to ``<log>.quarantine`` with a warning; a file that is not an alert log
+is refused untouched; the log rotates by size or age; a failed write (full disk) goes to a
+bounded backlog, retried (docs/decisions.md D42). NaN is written as null.
 """
 
 from __future__ import annotations
