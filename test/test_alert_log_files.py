@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import errno
 import json
 import math
@@ -10,16 +11,20 @@ import stat
 import subprocess
 import sys
 import textwrap
+import warnings
 from pathlib import Path
 
 import numpy as np
 import pytest
 from conftest import polywear
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from polywear_ros.core.errors import InputError
 from polywear_ros.io import files
 from polywear_ros.physics.oor.profile import GRID_SIZE
 from polywear_ros.programs.monitoring.alerts import (
+    Alert,
     AlertLog,
     AlertLogWarning,
     AlertStateMachine,
@@ -588,3 +593,46 @@ def test_monitor_node_starts_on_poisoned_log_with_warn(
         node.on_shutdown()
         node.destroy_node()
         context.try_shutdown()
+
+
+_JSON_VALUES = st.recursive(
+    st.none()
+    | st.booleans()
+    | st.integers(min_value=-(2**80), max_value=2**80)
+    | st.floats(allow_nan=False, allow_infinity=False)
+    | st.text(max_size=8),
+    lambda inner: st.lists(inner, max_size=3) | st.dictionaries(st.text(max_size=4), inner),
+    max_leaves=6,
+)
+_FIELDS = [f.name for f in dataclasses.fields(Alert)]
+
+
+@settings(
+    max_examples=200, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    changes=st.dictionaries(st.sampled_from(_FIELDS), _JSON_VALUES, min_size=1, max_size=4),
+    cut=st.integers(min_value=0, max_value=400),
+)
+def test_fuzzed_lines_never_crash_the_restore(
+    tmp_path_factory: pytest.TempPathFactory, changes: dict, cut: int
+) -> None:
+    """Random field values (any JSON) and a random cut of the last line: the start never fails."""
+    good = _good_lines()
+    rec = {**json.loads(good[0]), **changes}
+    bad = json.dumps(rec, separators=(",", ":"))
+    path = tmp_path_factory.mktemp("fuzz") / "alerts.jsonl"
+    path.write_text("\n".join([*good, bad, good[0][:cut]]))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", AlertLogWarning)
+        log = AlertLog(path, wheel_ok=_wheel_ok)
+    log.close()
+    states = log.last_states()
+    assert set(states) == {"1L", "1R", "2L"}
+    for alert in states.values():  # whatever was restored is in range
+        assert alert.level in (0, 1, 2, 3)
+        assert -(2**63) <= alert.dominant_order < 2**63
+    kept = len(AlertLog.read(path))  # the log is clean afterwards
+    quarantined = path.with_name("alerts.jsonl.quarantine")
+    n_bad = len(quarantined.read_text().splitlines()) if quarantined.exists() else 0
+    assert kept + n_bad == len(good) + 1 + (1 if good[0][:cut].strip() else 0)  # nothing lost
