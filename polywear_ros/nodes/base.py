@@ -311,6 +311,8 @@ class PolywearNode(Node):
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self._clock_actions: list[Callable[[], None]] = []
         self._clock_poll: Timer | None = None
+        #: exceptions raised by a message handler and caught by the guard (D43)
+        self.unexpected_errors = 0
         self.health = HealthReporter(self, vehicle_id=str(self.params.get("vehicle_id", "")))
         self.health.update("node", 0, "running")
 
@@ -322,9 +324,38 @@ class PolywearNode(Node):
         return super().create_publisher(*args, **kwargs)
 
     def create_subscription(self, *args: Any, **kwargs: Any) -> Any:
-        """The ``create_subscription`` of rclpy, with the QoS overriding parameters by default."""
+        """The ``create_subscription`` of rclpy, with the QoS overriding parameters by default.
+
+        The callback is guarded (:meth:`_guarded`): no message can stop the node (D43).
+        """
         args, kwargs = self._overridable(args, kwargs, qos_index=3)
+        if "callback" in kwargs:
+            kwargs["callback"] = self._guarded(kwargs["callback"], _topic_arg(args, kwargs, 1))
+        elif len(args) > 2:
+            args = (*args[:2], self._guarded(args[2], _topic_arg(args, kwargs, 1)), *args[3:])
         return super().create_subscription(*args, **kwargs)
+
+    def _guarded(self, callback: Callable[[Any], None], topic: Any) -> Callable[[Any], None]:
+        """The callback, with any exception it raises turned into an ERROR on ``input`` (D43).
+
+        The handlers reject bad messages themselves (a one-line reason on ``input``); this is
+        the net under them: an exception they did not foresee is logged with its type and
+        counted, the message is dropped, and the node goes on with the next one.
+        """
+
+        def guarded(msg: Any) -> None:
+            try:
+                callback(msg)
+            except Exception as exc:
+                self.unexpected_errors += 1
+                text = f"{type(exc).__name__}: {exc}"
+                if len(text) > 400:
+                    text = f"{text[:400]}... ({len(text)} characters)"
+                text = f"message on {topic} dropped: {text}"
+                self.get_logger().error(text)
+                self.health.update("input", 2, text, unexpected_errors=self.unexpected_errors)
+
+        return guarded
 
     def _overridable(
         self, args: tuple[Any, ...], kwargs: dict[str, Any], *, qos_index: int

@@ -29,6 +29,7 @@ from polywear_msgs.msg import (
     WearIncrement,
 )
 
+from polywear_ros.core.bounds import MAX_CHANNEL_NAME_CHARS, check_block_fields, quote
 from polywear_ros.core.errors import InputError
 from polywear_ros.physics.excitation.track import RAILS
 
@@ -213,6 +214,10 @@ def axlebox_channels(axle_end_ids: Sequence[str]) -> list[str]:
 def axlebox_samples(msg: Any) -> npt.NDArray[np.float32]:
     """The samples of an AxleBoxAcceleration, shape (channels, samples_per_channel), m/s^2.
 
+    The sizing fields are checked against the physical bounds of
+    :mod:`polywear_ros.core.bounds` (channel count, samples per channel, sample rate, speed,
+    distance; D43) before any array is built.
+
     Args:
         msg: A ``polywear_msgs/AxleBoxAcceleration`` (channel-major ``data``).
 
@@ -220,18 +225,31 @@ def axlebox_samples(msg: Any) -> npt.NDArray[np.float32]:
         float32 array (a view of a received message's data).
 
     Raises:
-        InputError: The data length does not match channels x samples_per_channel.
+        InputError: A field outside its bound, or a data length that does not match
+            channels x samples_per_channel.
     """
+    n_ch = len(msg.channels)
+    n, _, _, _ = check_block_fields(
+        n_channels=n_ch,
+        samples_per_channel=msg.samples_per_channel,
+        sample_rate_hz=msg.sample_rate_hz,
+        speed_mps=msg.speed_mps,
+        distance_m=msg.distance_m,
+    )
+    if len(msg.data) != n_ch * n:  # before the conversion: a list is not copied when too long
+        raise InputError(
+            "data", f"{len(msg.data)} samples", f"{n_ch} channels x {n} samples_per_channel"
+        )
+    for k, name in enumerate(msg.channels):
+        if not isinstance(name, str) or not name or len(name) > MAX_CHANNEL_NAME_CHARS:
+            raise InputError(
+                f"channels[{k}]", quote(name), f"a name of 1-{MAX_CHANNEL_NAME_CHARS} characters"
+            )
     data = (
         np.asarray(msg.data, dtype=np.float32)
         if isinstance(msg.data, list)
         else np.frombuffer(msg.data, dtype=np.float32)
     )
-    n_ch, n = len(msg.channels), int(msg.samples_per_channel)
-    if data.size != n_ch * n:
-        raise InputError(
-            "data", f"{data.size} samples", f"{n_ch} channels x {n} samples_per_channel"
-        )
     return data.reshape(n_ch, n)
 
 

@@ -61,6 +61,7 @@ from polywear_msgs.msg import (
 )
 from sensor_msgs.msg import JointState
 
+from polywear_ros.core.bounds import MAX_VALUE_CHARS, quote
 from polywear_ros.core.errors import ConfigError, InputError, PolywearError
 from polywear_ros.core.paths import share_dir
 from polywear_ros.io.schemas import MONITOR
@@ -126,6 +127,13 @@ LIVE_PARAMETERS = frozenset(
 )
 
 
+#: Longest /diagnostics and log text of a rejected input, characters (D43: a value is quoted
+#: with at most 200 characters; the text names the topic, the field and the bound as well).
+_MAX_TEXT_CHARS = 400
+#: Most once-only report keys (channel names) remembered.
+_MAX_REPORTED = 1024
+
+
 class MonitorNode(PolywearNode):
     """Alerts, diagnostics and comparison (module docstring).
 
@@ -166,6 +174,8 @@ class MonitorNode(PolywearNode):
         self.speed_mps = math.nan
         self.external_time: dict[str, float] = {}
         self._reported: set[str] = set()
+        #: messages and channels rejected by the input checks (D43)
+        self.rejected_input = 0
         self._channel_faults: dict[str, tuple[str, ...]] = {}
         # wheel -> the stamp of the data its last alert came from, s
         self._data_stamp: dict[str, float] = {}
@@ -355,8 +365,9 @@ class MonitorNode(PolywearNode):
                 str(msg.source) or "measured",
             )
         except InputError as exc:
-            self._input_error(f"OorProfile of {wheel} rejected: {exc}")
+            self._input_error(f"OorProfile of {quote(wheel[:MAX_VALUE_CHARS])} rejected: {exc}")
             return
+        wheel = upd.alert.wheel_id  # a configured wheel (ChannelMap.check_wheel)
         self.external_time[wheel] = now
         self._data_stamp[wheel] = stamp_s(msg)
         self._publish(upd.alert)
@@ -392,12 +403,20 @@ class MonitorNode(PolywearNode):
                     self.get_logger().info(f"channel {channel}: no sensor fault any more")
 
     def _input_error(self, text: str, once_key: str | None = None) -> None:
-        """ERROR on ``input`` (logged once per ``once_key`` when given)."""
+        """ERROR on ``input`` (logged once per ``once_key`` when given), counted (D43).
+
+        The text is cut to a few hundred characters (a message's fields can be megabytes), and
+        at most ``_MAX_REPORTED`` keys are remembered (a rogue publisher's channel names must
+        not grow the node's memory).
+        """
+        if len(text) > _MAX_TEXT_CHARS:
+            text = f"{text[:_MAX_TEXT_CHARS]}... ({len(text)} characters)"
+        self.rejected_input += 1
         if once_key is None or once_key not in self._reported:
             self.get_logger().error(text)
-            if once_key is not None:
+            if once_key is not None and len(self._reported) < _MAX_REPORTED:
                 self._reported.add(once_key)
-        self.health.update("input", 2, text)
+        self.health.update("input", 2, text, rejected=self.rejected_input)
 
     # -- outputs -----------------------------------------------------------------------------
 

@@ -81,6 +81,7 @@ from polywear_ros.nodes.messages import (
 )
 from polywear_ros.physics.oor.profile import load_oor_csv, runout
 from polywear_ros.physics.oor.spectrum import dominant_order, order_levels_db
+from polywear_ros.programs.monitoring.channels import wheel_id_problem
 from polywear_ros.programs.monitoring.config import MonitorConfig
 from polywear_ros.programs.monitoring.pipeline import MonitorPipeline, WheelUpdate
 from polywear_ros.programs.monitoring.window import BlockRejectedError
@@ -396,6 +397,8 @@ class SimulationOorEstimatorNode(OorEstimatorNode):
         accumulate_wear(np.array([0.0, 1e-3]), np.zeros(2), 16)  # numba (cache) before ready
         self.blocks: dict[str, int] = {}
         self.rejected: dict[str, int] = {}
+        #: messages rejected before reaching a wheel (an unknown wheel id; D43)
+        self.rejected_input = 0
         self.publisher = self.create_publisher(OorProfile, OOR_TOPIC, OOR_QOS)
         # wheel -> the stamp of its latest profile (republished unchanged), builtin Time
         self._profile_stamp: dict[str, Any] = {}
@@ -453,8 +456,24 @@ class SimulationOorEstimatorNode(OorEstimatorNode):
             )
         )
 
+    def _known_wheels(self) -> set[str]:
+        """The configured wheels: ``wheels``, ``initial_profiles`` and the resumed state."""
+        p = self.params
+        return (
+            set(p["wheels"])
+            | set(parse_initial_profiles(p["initial_profiles"]))
+            | set(self.loop.wheels)
+        )
+
     def _on_wear(self, msg: Any) -> None:
-        wheel = str(msg.wheel_id) or "<no wheel_id>"
+        wheel = str(msg.wheel_id)
+        if wheel not in self._known_wheels():
+            problem = wheel_id_problem(wheel)
+            if problem is not None:
+                # an unknown id creates no state (D43): counted and reported on ``input``
+                self.rejected_input += 1
+                self._input_rejected(f"WearIncrement rejected: {problem}")
+                return
         try:
             done = self.loop.add_wear(
                 wheel, as_float64(msg.rolling_angle_rad), as_float64(msg.wear_depth_m)
@@ -496,6 +515,10 @@ class SimulationOorEstimatorNode(OorEstimatorNode):
                 file=self.state_file,
                 seconds=f"{time.monotonic() - started:.3f}",
             )
+
+    def _input_rejected(self, text: str) -> None:
+        self.get_logger().error(text)
+        self.health.update("input", 2, text, rejected=self.rejected_input)
 
     def _reject(self, wheel: str, exc: InputError) -> None:
         self.rejected[wheel] = self.rejected.get(wheel, 0) + 1

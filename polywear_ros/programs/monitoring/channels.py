@@ -14,15 +14,18 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from polywear_ros.core.errors import ConfigError
+from polywear_ros.core.bounds import MAX_AXLE_NUMBER, quote
+from polywear_ros.core.errors import ConfigError, InputError
 
 __all__ = [
     "ChannelMap",
     "ChannelSpec",
     "axle_partner",
+    "channel_id_problem",
     "default_wheel_of_channel",
     "diagnostic_name",
     "parse_wheel_id",
+    "wheel_id_problem",
 ]
 
 _CHANNEL_RE = re.compile(r"^axle(\d+)_(left|right)_z$")
@@ -53,10 +56,57 @@ def default_wheel_of_channel(channel: str) -> str | None:
     Returns:
         The wheel id, or None for any other name.
     """
-    m = _CHANNEL_RE.match(channel)
-    if m is None:
+    m = _CHANNEL_RE.fullmatch(channel)  # fullmatch: "$" would accept a trailing newline
+    if m is None or channel_id_problem(channel) is not None:
         return None
     return f"{int(m.group(1))}{'L' if m.group(2) == 'left' else 'R'}"
+
+
+def _axle_problem(digits: str) -> str | None:
+    if len(digits) > 3 or digits.startswith("0") or not 1 <= int(digits) <= MAX_AXLE_NUMBER:
+        return f"axle {quote(digits)} outside 1..{MAX_AXLE_NUMBER} (no leading zero)"
+    return None
+
+
+def channel_id_problem(channel: str) -> str | None:
+    """Why a channel named ``axle<N>_<left|right>_z`` names no configured axle, or None.
+
+    Args:
+        channel: Channel name.
+
+    Returns:
+        The reason (an axle of 0, with a leading zero or above
+        :data:`~polywear_ros.core.bounds.MAX_AXLE_NUMBER`), or None (a valid axle, or a name
+        of another form: not a wheel channel at all).
+    """
+    m = _CHANNEL_RE.fullmatch(channel)
+    return None if m is None else _axle_problem(m.group(1))
+
+
+def wheel_id_problem(wheel_id: str, known: Sequence[str] = ()) -> str | None:
+    """Why a wheel id is not one of the configured wheels, or None (D43).
+
+    With ``known`` wheels (an explicit channel map, the configured wheel list) the id must be
+    one of them; otherwise it must be ``<axle><L|R>`` with the axle in
+    1..:data:`~polywear_ros.core.bounds.MAX_AXLE_NUMBER` (``''``, ``0R`` and a 20-digit axle
+    are not wheels).
+
+    Args:
+        wheel_id: The id.
+        known: The configured wheels (empty: the id pattern).
+
+    Returns:
+        The reason, or None.
+    """
+    if known:
+        if wheel_id in known:
+            return None
+        return f"wheel id {quote(wheel_id)} is not a configured wheel ({', '.join(known)})"
+    m = _WHEEL_RE.fullmatch(wheel_id) if isinstance(wheel_id, str) else None
+    if m is None:
+        return f"wheel id {quote(wheel_id)} is not <axle><L|R>"
+    problem = _axle_problem(m.group(1))
+    return None if problem is None else f"wheel id {quote(wheel_id)}: {problem}"
 
 
 def diagnostic_name(wheel_id: str) -> str:
@@ -162,6 +212,23 @@ class ChannelMap:
             return next((e for e in self.entries if e.channel == channel), None)
         wheel = default_wheel_of_channel(channel)
         return None if wheel is None else ChannelSpec(channel, wheel, self.nominal_radius_m)
+
+    def check_wheel(self, wheel_id: str) -> str:
+        """A wheel id of this map (an explicit entry's wheel, else the id pattern; D43).
+
+        Args:
+            wheel_id: The id (e.g. an OorProfile's ``wheel_id``).
+
+        Returns:
+            The id.
+
+        Raises:
+            InputError: An id that is not a configured wheel (:func:`wheel_id_problem`).
+        """
+        problem = wheel_id_problem(wheel_id, self.wheel_ids())
+        if problem is not None:
+            raise InputError("wheel_id", quote(wheel_id), f"a configured wheel ({problem})")
+        return wheel_id
 
     def wheel_ids(self) -> tuple[str, ...]:
         """Wheels of the explicit entries (empty with the naming rule)."""

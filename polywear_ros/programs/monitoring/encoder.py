@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from polywear_ros.core.bounds import MAX_ANGLE_STEP_RAD, MAX_ANGULAR_RATE_RAD_S
 from polywear_ros.core.errors import ConfigError, InputError
 
 __all__ = ["ENCODER_FIT_DEGREE", "EncoderBuffer", "EncoderMap", "encoder_angle_fit"]
@@ -173,6 +174,18 @@ class EncoderBuffer:
                 ps.clear()
             else:
                 return
+        if ts and abs(phi - ps[-1]) > MAX_ANGULAR_RATE_RAD_S * (t - ts[-1]) + MAX_ANGLE_STEP_RAD:
+            # faster than any axle turns (D43): the samples so far cannot be joined to it; the
+            # axle starts again with the next sample (a window never spans the jump)
+            step, dt = phi - ps[-1], t - ts[-1]
+            ts.clear()
+            ps.clear()
+            raise InputError(
+                f"encoder axle {axle}",
+                f"an angle step of {step:.6g} rad in {dt:.6g} s",
+                f"at most {MAX_ANGULAR_RATE_RAD_S:g} rad/s x the time step + "
+                f"{MAX_ANGLE_STEP_RAD:.4g} rad (the fastest axle rotation)",
+            )
         ts.append(t)
         ps.append(phi)
 

@@ -68,6 +68,16 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from polywear_ros.core.bounds import (
+    MAX_CHANNEL_NAME_CHARS,
+    MAX_CHANNELS,
+    MAX_DISTANCE_M,
+    MAX_ORDERS,
+    MAX_RUNOUT_M,
+    bounded_count,
+    bounded_float,
+    check_block_fields,
+)
 from polywear_ros.core.errors import ConfigError, InputError, PolywearError
 from polywear_ros.core.validation import positive_float
 from polywear_ros.programs.monitoring.alerts import Alert, AlertLog, AlertTracker
@@ -76,6 +86,7 @@ from polywear_ros.programs.monitoring.channels import (
     ChannelMap,
     ChannelSpec,
     axle_partner,
+    channel_id_problem,
     parse_wheel_id,
 )
 from polywear_ros.programs.monitoring.config import MonitorConfig
@@ -338,31 +349,48 @@ class MonitorPipeline:
                 rejected one by one in the result instead, sensor faults reported in
                 ``faults``.
         """
-        arr = np.asarray(data, dtype=np.float64)
-        names = tuple(str(c) for c in channels)
+        # the sizing fields against their physical bounds before anything is allocated (D43)
+        if len(channels) > MAX_CHANNELS:
+            raise BlockRejectedError(
+                "channels", f"{len(channels)} channels", f"at most {MAX_CHANNELS} in one block"
+            )
+        names = tuple(str(c)[: MAX_CHANNEL_NAME_CHARS + 1] for c in channels)
         specs = self._specs.get(names)
         if specs is None:  # a block's channels are looked up once per channel list
             specs = [self.channel_map.spec(c) for c in names]
             if len(self._specs) > 16:
                 self._specs.clear()
             self._specs[names] = specs
-        ignored = tuple(str(c) for c, s in zip(channels, specs, strict=True) if s is None)
+        ignored = tuple(c for c, s in zip(names, specs, strict=True) if s is None)
         used = [(i, s) for i, s in enumerate(specs) if s is not None]
 
         def reject(name: str, value: Any, expected: str) -> BlockRejectedError:
             for _, s in used:
-                self._window(s).reset(f"block rejected: {name}")
+                window = self._windows.get(s.channel)  # a rejected block creates no window
+                if window is not None:
+                    window.reset(f"block rejected: {name}")
             return BlockRejectedError(name, value, expected)
 
-        if arr.ndim != 2 or arr.shape[0] != len(channels) or arr.shape[1] < 1:
+        raw = np.asarray(data)  # no copy of an array; the float64 copy comes after the checks
+        if raw.ndim != 2 or raw.shape[0] != len(channels) or raw.shape[1] < 1:
             raise reject(
                 "data",
-                f"array of shape {arr.shape}",
+                f"array of shape {raw.shape}",
                 f"shape ({len(channels)}, samples_per_channel >= 1)",
             )
+        if raw.dtype.kind not in "fiu":
+            raise reject("data", f"array of dtype {raw.dtype}", "real numbers")
+        try:
+            check_block_fields(
+                n_channels=len(channels),
+                samples_per_channel=raw.shape[1],
+                sample_rate_hz=sample_rate_hz,
+                speed_mps=speed_mps,
+                distance_m=distance_m,
+            )
+        except InputError as exc:
+            raise reject(exc.input_name, exc.value, exc.expected) from exc
         fs, v, t0 = float(sample_rate_hz), float(speed_mps), float(stamp_s)
-        if not (math.isfinite(fs) and fs > 0.0):
-            raise reject("sample_rate_hz", sample_rate_hz, "a finite rate > 0 Hz")
         if not math.isfinite(t0):
             raise reject("stamp", stamp_s, "a finite time")
         if not (math.isfinite(v) and v > 0.0):
@@ -371,12 +399,16 @@ class MonitorPipeline:
                 speed_mps,
                 "a finite speed > 0 m/s (from the block or /polywear/vehicle/speed)",
             )
+        arr = raw.astype(np.float64, copy=False)
+        # a channel named like a wheel's but of an axle outside the configured range (D43)
+        bad_ids = [(c, reason) for c in ignored if (reason := channel_id_problem(c)) is not None]
+        ignored = tuple(c for c in ignored if c not in {b for b, _ in bad_ids})
         if self.online is not None:
             self._online_block(used, arr, fs, v)
         n = arr.shape[1]
         now = t0 + n / fs if now_s is None else float(now_s)
         updates: list[WheelUpdate] = []
-        rejected: list[tuple[str, str]] = []
+        rejected: list[tuple[str, str]] = list(bad_ids)
         splits: list[tuple[str, str]] = []
         due: list[WheelWindow] = []
         finite: list[bool] = np.isfinite(arr).all(axis=1).tolist()  # type: ignore[assignment]
@@ -948,8 +980,24 @@ class MonitorPipeline:
         Raises:
             InputError: A bad run-out, levels or speed.
         """
+        wheel_id = self.channel_map.check_wheel(str(wheel_id)[: MAX_CHANNEL_NAME_CHARS + 1])
+        if np.size(order_level_db) > MAX_ORDERS:
+            raise InputError(
+                "order_level_db", f"{np.size(order_level_db)} orders", f"at most {MAX_ORDERS}"
+            )
         levels = np.asarray(order_level_db, dtype=np.float64).reshape(-1)
-        dom = int(dominant_order)
+        dom = bounded_count("dominant_order", dominant_order, MAX_ORDERS)
+        bounded_float(
+            "runout_m",
+            runout_m,
+            0.0,
+            MAX_RUNOUT_M,
+            unit="m",
+            reason="a worn wheel's run-out is at most a few mm",
+        )
+        bounded_float(
+            "distance_m", distance_m, -MAX_DISTANCE_M, MAX_DISTANCE_M, unit="m", allow_nan=True
+        )
         dom_db = float(levels[dom - 1]) if 0 < dom <= levels.size else math.nan
         if self.limits.order_speed is not None:
             positive_float("speed_mps", speed_mps, "a speed > 0 m/s (order/speed limits)")

@@ -48,6 +48,7 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
+from polywear_ros.core.bounds import MAX_ANGLE_STEP_RAD, MAX_SAMPLES_PER_BLOCK, check_angle_steps
 from polywear_ros.core.errors import InputError
 from polywear_ros.physics.oor.profile import GRID_SIZE
 
@@ -145,8 +146,10 @@ def check_wear_block(
     Raises:
         InputError: Naming the array and the first bad sample: not 1-D, lengths that differ,
             a NaN/inf angle or depth, a negative depth, a depth above ``max_depth_m`` (wrong
-            unit), or an angle smaller than the previous sample's (the angle is unwrapped and
-            never decreases).
+            unit), an angle smaller than the previous sample's (the angle is unwrapped and
+            never decreases), a step above
+            :data:`~polywear_ros.core.bounds.MAX_ANGLE_STEP_RAD` between two samples, or more
+            than :data:`~polywear_ros.core.bounds.MAX_SAMPLES_PER_BLOCK` samples (D43).
     """
     try:
         phi = np.ascontiguousarray(rolling_angle_rad, dtype=np.float64)
@@ -157,6 +160,10 @@ def check_wear_block(
         raise InputError("rolling_angle_rad", f"array of shape {phi.shape}", "a 1-D array")
     if w.ndim != 1:
         raise InputError("wear_depth_m", f"array of shape {w.shape}", "a 1-D array")
+    if phi.size > MAX_SAMPLES_PER_BLOCK:
+        raise InputError(
+            "rolling_angle_rad", f"{phi.size} samples", f"at most {MAX_SAMPLES_PER_BLOCK} (D43)"
+        )
     if w.shape != phi.shape:
         raise InputError(
             "wear_depth_m",
@@ -181,6 +188,7 @@ def check_wear_block(
             f"{w[k]!r} m at sample {k}",
             f"at most {max_depth_m:g} m per passage (check the unit: m)",
         )
+    check_angle_steps("rolling_angle_rad", phi)  # D43: a jump is not iterated over
     if phi.size > 1:
         k = _first(np.diff(phi) < 0.0)
         if k is not None:
@@ -304,6 +312,10 @@ class WearAccumulator:
             The per-revolution average wear W(theta), m per revolution, shape ``(n_grid,)``,
             of each iteration completed by this block, oldest first (usually none or one).
 
+        A block whose first angle is below the wheel's last one, or more than
+        :data:`~polywear_ros.core.bounds.MAX_ANGLE_STEP_RAD` above it (a lost block), starts a
+        new chain: the gap is never bridged.
+
         Raises:
             InputError: A bad block (see :func:`check_wear_block`).
         """
@@ -312,7 +324,7 @@ class WearAccumulator:
         state.blocks += 1
         if phi.size == 0:
             return []
-        if state.last is not None and phi[0] >= state.last[0]:
+        if state.last is not None and 0.0 <= phi[0] - state.last[0] <= MAX_ANGLE_STEP_RAD:
             phi = np.concatenate(([state.last[0]], phi))
             w = np.concatenate(([state.last[1]], w))
         elif state.last is not None:
