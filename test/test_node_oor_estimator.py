@@ -257,15 +257,26 @@ def test_one_iteration_equals_the_library_update(node: tuple[Graph, Path, Path])
 
 
 @pytest.mark.parametrize(
-    ("change", "field", "sample"),
+    ("change", "field", "sample", "wheel"),
     [
-        (lambda phi, w: (phi, np.where(np.arange(w.size) == 17, np.nan, w)), "wear_depth_m", 17),
-        (lambda phi, w: (phi, np.where(np.arange(w.size) == 40, -1e-12, w)), "wear_depth_m", 40),
-        (lambda phi, w: (phi, w[:-1]), "wear_depth_m", None),
+        (
+            lambda phi, w: (phi, np.where(np.arange(w.size) == 17, np.nan, w)),
+            "wear_depth_m",
+            17,
+            "5R",
+        ),
+        (
+            lambda phi, w: (phi, np.where(np.arange(w.size) == 40, -1e-12, w)),
+            "wear_depth_m",
+            40,
+            "6R",
+        ),
+        (lambda phi, w: (phi, w[:-1]), "wear_depth_m", None, "7R"),
         (
             lambda phi, w: (np.where(np.arange(phi.size) == 99, phi[98] - 0.01, phi), w),
             "rolling_angle_rad",
             99,
+            "8R",
         ),
     ],
 )
@@ -274,9 +285,10 @@ def test_bad_block_is_an_error_and_the_node_goes_on(
     change: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]],
     field: str,
     sample: int | None,
+    wheel: str,
 ) -> None:
     graph, log, _ = node
-    wheel = f"2R-{field}-{sample}"
+    # one wheel per case (a valid id, D43: any other is rejected before it reaches a wheel)
     blocks = _blocks(0.0, REVS)
     graph.send(wheel, *blocks[0])
     graph.wait_status(wheel, 0)
