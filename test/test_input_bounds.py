@@ -437,3 +437,17 @@ def test_encoder_angle_faster_than_any_axle_is_rejected() -> None:
     buf.add(1, 0.11, 1e9 + omega * 0.01)
     buf.add(1, 0.12, 1e9 + omega * 0.02)
     assert len(buf._t[1]) == 2
+
+
+def test_contact_block_speed_and_size_are_bounded(ros_env: dict[str, str]) -> None:
+    from polywear_ros.nodes.messages import contact_block
+    from polywear_ros.physics.wear.block import SAMPLE_FIELDS, BadBlockError
+
+    ok = {name: array.array("d", [0.0] * 4) for name in SAMPLE_FIELDS}
+    with pytest.raises(BadBlockError, match="speed_mps"):
+        contact_block(SimpleNamespace(speed_mps=1e12, **ok))
+    big = {**ok, SAMPLE_FIELDS[0]: array.array("d", bytes(8 * (bounds.MAX_SAMPLES_PER_BLOCK + 1)))}
+    out, peak = _peak_bytes(lambda: contact_block(SimpleNamespace(speed_mps=20.0, **big)))
+    assert isinstance(out, BadBlockError), out
+    assert SAMPLE_FIELDS[0] in str(out)
+    assert peak < 1_000_000  # the 8 MB field is not converted

@@ -29,7 +29,13 @@ from polywear_msgs.msg import (
     WearIncrement,
 )
 
-from polywear_ros.core.bounds import MAX_CHANNEL_NAME_CHARS, check_block_fields, quote
+from polywear_ros.core.bounds import (
+    MAX_CHANNEL_NAME_CHARS,
+    MAX_SAMPLES_PER_BLOCK,
+    MAX_SPEED_MPS,
+    check_block_fields,
+    quote,
+)
 from polywear_ros.core.errors import InputError
 from polywear_ros.physics.excitation.track import RAILS
 
@@ -356,16 +362,28 @@ def contact_block(msg: Any) -> ContactBlock:
         The block (:func:`polywear_ros.physics.wear.block.check_contact_block`).
 
     Raises:
-        BadBlockError: Naming the field and the first bad sample.
+        BadBlockError: Naming the field and the first bad sample; a speed above 120 m/s or a
+            field of more than 1e6 samples (D43).
     """
     # Imported here: it brings in FASTSIM (numba), which only the wear-computing nodes need.
     from polywear_ros.physics.wear.block import (  # noqa: PLC0415
         SAMPLE_FIELDS,
+        BadBlockError,
         check_contact_block,
     )
 
+    speed = float(msg.speed_mps)
+    if abs(speed) > MAX_SPEED_MPS:  # D43 (NaN and <= 0 are check_contact_block's)
+        raise BadBlockError(
+            "speed_mps", None, f"{speed!r} m/s (expected at most {MAX_SPEED_MPS:g} m/s)"
+        )
+    for name in SAMPLE_FIELDS:  # D43: sized before any conversion
+        if len(getattr(msg, name)) > MAX_SAMPLES_PER_BLOCK:
+            raise BadBlockError(
+                name, None, f"{len(getattr(msg, name))} samples (at most {MAX_SAMPLES_PER_BLOCK})"
+            )
     return check_contact_block(
-        float(msg.speed_mps), {name: as_float64(getattr(msg, name)) for name in SAMPLE_FIELDS}
+        speed, {name: as_float64(getattr(msg, name)) for name in SAMPLE_FIELDS}
     )
 
 
