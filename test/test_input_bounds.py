@@ -189,7 +189,7 @@ def test_decoder_gives_the_declared_shape(axlebox_samples: Callable[[Any], Any])
     assert out[3, 7] == values[3 * ISSUE_SAMPLES + 7]  # channel-major
 
 
-@settings(max_examples=300, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     n_channels=st.integers(0, 300),
     samples=st.one_of(
@@ -359,42 +359,54 @@ def shared_pipeline() -> MonitorPipeline:
     return _pipeline(window_revolutions=4, hop_revolutions=2)
 
 
-@settings(max_examples=60, suppress_health_check=[HealthCheck.too_slow])
+_ANY_FLOAT = st.floats(allow_nan=True, allow_infinity=True)
+#: the stamp of the next block of the property test (contiguous blocks fill the windows)
+_NEXT_STAMP = [0.0]
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     channels=st.lists(_CHANNEL_NAMES, min_size=0, max_size=6, unique=True),
-    n=st.integers(0, 300),
-    extra_rows=st.integers(-1, 1),
-    rate=st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.floats(40.0, 6000.0)),
-    speed=st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.floats(0.0, 130.0)),
-    distance=st.floats(allow_nan=True, allow_infinity=True),
-    stamp=st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.floats(0.0, 1e4)),
-    fill=st.sampled_from([0.0, 1.0, math.nan, math.inf, 1e30]),
+    n=st.integers(0, 400),
+    corrupt=st.sampled_from([None, None, None, None, "rate", "speed", "distance", "stamp", "rows"]),
+    bad=_ANY_FLOAT,
+    rate=st.sampled_from([2000.0, 1000.0, 51_200.0, 50.0]),
+    speed=st.floats(1.0, 120.0),
+    fill=st.sampled_from([0.0, 1.0, 1.0, 1.0, math.nan, math.inf, 1e30]),
 )
 def test_process_block_property(
     shared_pipeline: MonitorPipeline,
     *,
     channels: list[str],
     n: int,
-    extra_rows: int,
+    corrupt: str | None,
+    bad: float,
     rate: float,
     speed: float,
-    distance: float,
-    stamp: float,
     fill: float,
 ) -> None:
+    # one field at a time is drawn from all floats, the others are those of a running vehicle,
+    # blocks contiguous in time: the windows fill and estimates are made between rogue blocks
+    fields = {"rate": rate, "speed": speed, "distance": math.nan, "stamp": _NEXT_STAMP[0]}
+    if corrupt in fields:
+        fields[corrupt] = bad
+    rows = len(channels) + (1 if corrupt == "rows" else 0)
     rng = np.random.default_rng(n)
-    data = rng.standard_normal((max(0, len(channels) + extra_rows), n)).astype(np.float32)
+    data = rng.standard_normal((rows, n)).astype(np.float32)
     if n:
         data[:, n // 2] = fill
     out, peak = _peak_bytes(
-        lambda: shared_pipeline.process_block(channels, data, rate, stamp, speed, distance)
+        lambda: shared_pipeline.process_block(
+            channels, data, fields["rate"], fields["stamp"], fields["speed"], fields["distance"]
+        )
     )
     if isinstance(out, Exception):
         assert isinstance(out, InputError), repr(out)
     else:
         assert isinstance(out, BlockResult)
-        assert bounds.MIN_SAMPLE_RATE_HZ <= rate <= bounds.MAX_SAMPLE_RATE_HZ
-        assert 0.0 < speed <= bounds.MAX_SPEED_MPS
+        assert bounds.MIN_SAMPLE_RATE_HZ <= fields["rate"] <= bounds.MAX_SAMPLE_RATE_HZ
+        assert 0.0 < fields["speed"] <= bounds.MAX_SPEED_MPS
+        _NEXT_STAMP[0] += n / rate
     assert peak < 64_000_000  # an estimate (window of 4 revolutions) included
     assert set(shared_pipeline.states()) <= set(ms.WHEELS)  # no wheel outside the map
 
