@@ -29,6 +29,13 @@ from polywear_msgs.msg import (
     WearIncrement,
 )
 
+from polywear_ros.core.bounds import (
+    MAX_CHANNEL_NAME_CHARS,
+    MAX_SAMPLES_PER_BLOCK,
+    MAX_SPEED_MPS,
+    check_block_fields,
+    quote,
+)
 from polywear_ros.core.errors import InputError
 from polywear_ros.physics.excitation.track import RAILS
 
@@ -213,6 +220,10 @@ def axlebox_channels(axle_end_ids: Sequence[str]) -> list[str]:
 def axlebox_samples(msg: Any) -> npt.NDArray[np.float32]:
     """The samples of an AxleBoxAcceleration, shape (channels, samples_per_channel), m/s^2.
 
+    The sizing fields are checked against the physical bounds of
+    :mod:`polywear_ros.core.bounds` (channel count, samples per channel, sample rate, speed,
+    distance; D43) before any array is built.
+
     Args:
         msg: A ``polywear_msgs/AxleBoxAcceleration`` (channel-major ``data``).
 
@@ -220,18 +231,31 @@ def axlebox_samples(msg: Any) -> npt.NDArray[np.float32]:
         float32 array (a view of a received message's data).
 
     Raises:
-        InputError: The data length does not match channels x samples_per_channel.
+        InputError: A field outside its bound, or a data length that does not match
+            channels x samples_per_channel.
     """
+    n_ch = len(msg.channels)
+    n, _, _, _ = check_block_fields(
+        n_channels=n_ch,
+        samples_per_channel=msg.samples_per_channel,
+        sample_rate_hz=msg.sample_rate_hz,
+        speed_mps=msg.speed_mps,
+        distance_m=msg.distance_m,
+    )
+    if len(msg.data) != n_ch * n:  # before the conversion: a list is not copied when too long
+        raise InputError(
+            "data", f"{len(msg.data)} samples", f"{n_ch} channels x {n} samples_per_channel"
+        )
+    for k, name in enumerate(msg.channels):
+        if not isinstance(name, str) or not name or len(name) > MAX_CHANNEL_NAME_CHARS:
+            raise InputError(
+                f"channels[{k}]", quote(name), f"a name of 1-{MAX_CHANNEL_NAME_CHARS} characters"
+            )
     data = (
         np.asarray(msg.data, dtype=np.float32)
         if isinstance(msg.data, list)
         else np.frombuffer(msg.data, dtype=np.float32)
     )
-    n_ch, n = len(msg.channels), int(msg.samples_per_channel)
-    if data.size != n_ch * n:
-        raise InputError(
-            "data", f"{data.size} samples", f"{n_ch} channels x {n} samples_per_channel"
-        )
     return data.reshape(n_ch, n)
 
 
@@ -338,16 +362,28 @@ def contact_block(msg: Any) -> ContactBlock:
         The block (:func:`polywear_ros.physics.wear.block.check_contact_block`).
 
     Raises:
-        BadBlockError: Naming the field and the first bad sample.
+        BadBlockError: Naming the field and the first bad sample; a speed above 120 m/s or a
+            field of more than 1e6 samples (D43).
     """
     # Imported here: it brings in FASTSIM (numba), which only the wear-computing nodes need.
     from polywear_ros.physics.wear.block import (  # noqa: PLC0415
         SAMPLE_FIELDS,
+        BadBlockError,
         check_contact_block,
     )
 
+    speed = float(msg.speed_mps)
+    if abs(speed) > MAX_SPEED_MPS:  # D43 (NaN and <= 0 are check_contact_block's)
+        raise BadBlockError(
+            "speed_mps", None, f"{speed!r} m/s (expected at most {MAX_SPEED_MPS:g} m/s)"
+        )
+    for name in SAMPLE_FIELDS:  # D43: sized before any conversion
+        if len(getattr(msg, name)) > MAX_SAMPLES_PER_BLOCK:
+            raise BadBlockError(
+                name, None, f"{len(getattr(msg, name))} samples (at most {MAX_SAMPLES_PER_BLOCK})"
+            )
     return check_contact_block(
-        float(msg.speed_mps), {name: as_float64(getattr(msg, name)) for name in SAMPLE_FIELDS}
+        speed, {name: as_float64(getattr(msg, name)) for name in SAMPLE_FIELDS}
     )
 
 
