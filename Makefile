@@ -39,11 +39,15 @@ build: $(BUILD_STAMP)
 
 # tools/test_services.sh installs (apt-get, when missing) and starts what the tests need: a
 # throw-away PostgreSQL server on loopback (POLYWEAR_TEST_PG_URL) and Debian's chromium.
-# The monitoring kernels go into the numba cache first (about 26 s cold, 4 s warm): a node
-# started by a test would otherwise compile them while the replayed blocks wait, and lag.
+# The monitoring kernels go into the numba cache first (about 30 s cold, 4 s warm): a node
+# started by a test would otherwise compile them while the replayed blocks wait, and lag, and
+# two tests compiling at once on 2 cores overran a 60 s timeout. numba keys its cache by the
+# source path, and the package is imported from two: install/ (the `polywear` command, the
+# nodes) and the source tree (pytest, `python -m`); both are warmed, side by side.
 test: $(BUILD_STAMP)
-	@$(ENV) echo "test: the monitoring kernels into the numba cache (polywear analyze data/demo_bag)" \
-		&& polywear analyze data/demo_bag > /dev/null
+	@$(ENV) echo "test: the monitoring kernels into the numba cache (analyze data/demo_bag)" \
+		&& { polywear analyze data/demo_bag > /dev/null & \
+		python -m polywear_ros.cli.main analyze data/demo_bag > /dev/null & wait -n && wait -n; }
 	@$(ENV) POLYWEAR_REQUIRE_ROS=1 POLYWEAR_REQUIRE_PG=1 tools/test_services.sh \
 		python -m pytest -n 2 --dist loadgroup
 
