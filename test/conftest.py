@@ -38,6 +38,9 @@ def _ros_available() -> str | None:
     return None
 
 
+# first: xdist's worker hook copies the groups into the node ids when it runs (its own
+# pytest_collection_modifyitems), so markers added after it are never seen
+@pytest.hookimpl(tryfirst=True)
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
     """Skip the slow tests by default, and group the tests for parallel runs (pytest-xdist).
 
