@@ -18,8 +18,7 @@ from polywear_ros.core.errors import InputError
 from polywear_ros.programs.monitoring.encoder import EncoderBuffer, EncoderMap
 from polywear_ros.programs.monitoring.rotation import (
     RotationSearch,
-    _revolution_coefficients,
-    _segment_kernel,
+    _segments_of,
     prior_angle,
 )
 
@@ -41,24 +40,38 @@ def _numpy_segments(signal, theta, orders, length):  # the kernel's plain refere
     return out
 
 
+def _kernel_segments(signal, theta, orders, segment_turns=2.0):
+    """The tracking kernel's segment sums (:func:`_segments_of`), shape (n_ch, n_seg, n_o)."""
+    rel = np.ascontiguousarray(theta - theta[0])
+    length = 2.0 * math.pi * segment_turns
+    hop = 0.5 * length
+    n_seg = math.floor((rel[-1] - length) / hop) + 1
+    starts = hop * np.arange(n_seg, dtype=np.float64)
+    lo = np.searchsorted(rel, starts).astype(np.int64)
+    hi = np.searchsorted(rel, starts + length).astype(np.int64)
+    multiples = np.rint(orders).astype(np.int64)
+    sig = np.ascontiguousarray(signal, dtype=np.float64)
+    flat = _segments_of(sig, rel, np.gradient(rel), lo, hi, starts, multiples, length)
+    return flat.reshape(n_seg, sig.shape[0], orders.size).transpose(1, 0, 2)
+
+
 def test_segment_kernel_matches_numpy() -> None:
     rng = np.random.default_rng(3)
     theta = np.cumsum(rng.uniform(0.01, 0.03, 4000))
     signal = rng.standard_normal((2, theta.size))
     orders = np.array([3.0, 7.0, 19.0, 40.0])
-    coef, _ = _revolution_coefficients(signal, theta, orders)
+    coef = _kernel_segments(signal, theta, orders)
     ref = _numpy_segments(signal, theta, orders, 4.0 * math.pi)
     np.testing.assert_allclose(coef, ref, rtol=1e-10, atol=1e-12)
     # unsorted orders come back in the caller's order
-    coef2, _ = _revolution_coefficients(signal, theta, orders[::-1])
+    coef2 = _kernel_segments(signal, theta, orders[::-1])
     np.testing.assert_allclose(coef2, coef[..., ::-1], rtol=1e-12)
-    assert _segment_kernel is not None
 
 
 def test_segment_coefficient_of_a_sinusoid() -> None:
     theta = 2 * np.pi * np.arange(16 * 256) / 256
     x = 0.7 * np.sin(19 * theta + 0.4)
-    coef, _ = _revolution_coefficients(x[None, :], theta, np.array([19.0]))
+    coef = _kernel_segments(x[None, :], theta, np.array([19.0]))
     np.testing.assert_allclose(np.abs(coef[0, :, 0]), 0.7, rtol=1e-3)
     np.testing.assert_allclose(np.angle(coef[0, :, 0]), 0.4 - np.pi / 2, atol=2e-3)
 

@@ -332,119 +332,6 @@ def _at(whitened: FloatArray, nu: FloatArray, per_order: int) -> FloatArray:
 # --------------------------------------------------------------------------------------------
 
 
-@numba.njit(cache=True)
-def _segment_kernel(  # noqa: PLR0917 - a numba kernel's flat signature
-    signal: FloatArray,
-    theta: FloatArray,
-    weight: FloatArray,
-    lo: npt.NDArray[np.int64],
-    hi: npt.NDArray[np.int64],
-    starts: FloatArray,
-    orders: npt.NDArray[np.int64],
-    scale: float,
-    length: float,
-) -> ComplexArray:
-    """Sum over a segment of x w exp(-i O theta) for every channel, segment and order (numba).
-
-    ``weight`` is dtheta per sample; the Hann taper over each segment [start, start + length)
-    (rad of theta) is applied here. Orders are integer multiples of ``scale`` (1 for wheel
-    orders); the exponentials of the wanted orders are built once per sample (segments overlap
-    by half) by multiplying exp(-i scale theta) up to the highest order, one sin/cos pair per
-    sample.
-    """
-    n_ch = signal.shape[0]
-    n_seg = lo.size
-    n_o = orders.size
-    max_o = 0
-    for o in orders:
-        max_o = max(max_o, o)
-    first = lo[0] if n_seg > 0 else 0
-    last = hi[n_seg - 1] if n_seg > 0 else 0
-    # x exp(-i O theta) dtheta of every channel, sample and wanted order
-    xe = np.zeros((n_ch, max(last - first, 0), n_o), dtype=np.complex128)
-    for j in range(first, last):
-        base = complex(math.cos(scale * theta[j]), -math.sin(scale * theta[j]))
-        power = complex(1.0, 0.0)
-        k = 0
-        for o in range(1, max_o + 1):
-            power *= base
-            while k < n_o and orders[k] == o:
-                for c in range(n_ch):
-                    xe[c, j - first, k] = signal[c, j] * weight[j] * power
-                k += 1
-    out = np.zeros((n_ch, n_seg, n_o), dtype=np.complex128)
-    for s in range(n_seg):
-        norm = 0.0
-        for j in range(lo[s], hi[s]):
-            local = (theta[j] - starts[s]) / length
-            taper = math.sin(math.pi * local) ** 2
-            norm += taper * weight[j]
-            for c in range(n_ch):
-                for i in range(n_o):
-                    out[c, s, i] += taper * xe[c, j - first, i]
-        if norm > 0.0:
-            for c in range(n_ch):
-                for i in range(n_o):
-                    out[c, s, i] /= 0.5 * norm  # A sin(O th + p) -> A exp(i (p - pi/2))
-    return out
-
-
-def _revolution_coefficients(
-    signal: FloatArray,
-    theta: FloatArray,
-    orders: FloatArray,
-    scale: float = 1.0,
-    segment_turns: float = 2.0,
-) -> tuple[ComplexArray, FloatArray]:
-    """Complex coefficient of each order in Hann segments of ``theta``, half a segment apart.
-
-    Segments are ``segment_turns`` turns of theta long (two wheel revolutions for a wheel's
-    orders; for the sleeper-passing line, whose theta turns once per sleeper, as many sleeper
-    periods as two wheel revolutions hold, so that its window resolves the wheel orders next to
-    it just as well).
-
-    Why Hann segments of two turns and not single turns: a single turn is a rectangular window
-    one order wide, whose side lobes carry the vehicle's large low-frequency motion (bogie
-    bounce, the track's long waves: several m/s^2 at orders below 5) into every order of every
-    turn, so the per-turn phases of a healthy wheel's orders are noise (measured on the
-    locomotive model: the synchronous mean of such orders stood 5 dB *below* its per-turn
-    scatter). The Hann window's side lobes fall as 1 / distance^3, and over two turns its zeros
-    sit at +-1 order, so a neighbouring wheel order does not leak either.
-
-    ``signal`` (n_ch, n) on the grid, ``theta`` (n,) increasing, ``orders`` integer multiples
-    of ``scale`` (n_o,). Returns coefficients of shape (n_ch, n_seg, n_o) (kernel
-    :func:`_segment_kernel`) and the segments' centre positions u in [-1/2, 1/2] of theta.
-    The tracking itself (:func:`_track_kernel`) computes the same segments inside its kernel
-    (:func:`_segments_of`); this form serves the segment tests.
-    """
-    rel = np.ascontiguousarray(theta - theta[0])
-    span = float(rel[-1])
-    length = _TWO_PI * segment_turns
-    hop = 0.5 * length
-    n_seg = math.floor((span - length) / hop) + 1
-    if n_seg < 1:
-        return np.zeros((signal.shape[0], 0, orders.size), dtype=np.complex128), np.zeros(0)
-    starts = hop * np.arange(n_seg, dtype=np.float64)
-    lo = np.searchsorted(rel, starts, side="left").astype(np.int64)
-    hi = np.searchsorted(rel, starts + length, side="left").astype(np.int64)
-    multiples = np.rint(np.asarray(orders, dtype=np.float64) / scale).astype(np.int64)
-    ascending = np.argsort(multiples, kind="stable")  # the kernel walks the orders upwards
-    coef = np.empty((signal.shape[0], n_seg, multiples.size), dtype=np.complex128)
-    coef[..., ascending] = _segment_kernel(
-        np.ascontiguousarray(signal, dtype=np.float64),
-        rel,
-        np.gradient(rel),
-        lo,
-        hi,
-        starts,
-        np.ascontiguousarray(multiples[ascending]),
-        float(scale),
-        length,
-    )
-    centres = (starts + hop) / span - 0.5
-    return coef, np.asarray(centres, dtype=np.float64)
-
-
 @dataclass(frozen=True)
 class _Tracked:
     """Result of :func:`_track`: theta(u) = span (k (u + 1/2) + g u^2 + h u^3)."""
@@ -488,12 +375,15 @@ def _segments_of(  # noqa: PLR0917 - a numba kernel's flat signature
     orders: npt.NDArray[np.int64],
     length: float,
 ) -> ComplexArray:
-    """The segment coefficients of :func:`_segment_kernel`, shape ``(n_seg, n_ch * n_o)`` (numba).
+    """Hann-segment coefficients of every channel and order, shape ``(n_seg, n_ch * n_o)`` (numba).
 
-    Column ``c * n_o + i`` is channel c, order ``orders[i]`` (any order of the orders). The
-    same sums as :func:`_segment_kernel`, in loops that vectorize: exp(-i O theta) is
-    advanced for all samples at once, one order after the other (the same repeated products),
-    and each wanted order is summed over each segment's samples.
+    For each segment s, the sum over its samples of x w taper exp(-i O theta) divided by half
+    the taper's weighted sum, where ``weight`` is dtheta per sample and the taper is
+    sin^2(pi (theta - start) / length): a sinusoid A sin(O theta + p) gives A exp(i (p - pi/2)).
+    Column ``c * n_o + i`` is channel c, order ``orders[i]`` (integer orders, in any order).
+    exp(-i O theta) is advanced for all samples at once, one order after the other (repeated
+    products, one sin/cos pair per sample), in loops that vectorize. The plain numpy reference
+    is in test/test_monitoring_rotation.py.
     """
     n_ch = signal.shape[0]
     n_seg = lo.size
@@ -560,8 +450,7 @@ def _track_kernel(  # noqa: PLR0917 - one numba kernel, flat
     """All passes of the phase tracking of :func:`_track` in one kernel (numba).
 
     Per pass: the angle theta(u) on the grid, the Hann segments of ``segment_turns`` turns
-    half a segment apart (as :func:`_segment_kernel`, without its per-sample buffer: a sample
-    is added to the one or two segments that hold it, in the same order of operations), the
+    half a segment apart (:func:`_segments_of`), the
     coherence of every (channel, order) series, the unwrapped phases (``numpy.unwrap``'s
     rule) and the weighted least-squares fit of O (e1 u + e2 u^2 + e3 u^3) with one intercept
     per series (LAPACK ``lstsq`` and ``pinv``, as the numpy version). The plain numpy version is
@@ -710,7 +599,7 @@ def _track(  # noqa: PLR0917 - private, positional like the kernels
     reported mean rate is the total angle over the span, k + h / 4.
 
     Each pass cuts the window into Hann segments of ``segment_turns`` turns of the current
-    theta (as :func:`_revolution_coefficients`), takes every (channel, order) series'
+    theta (:func:`_segments_of`), takes every (channel, order) series'
     coefficients, unwraps their phases and fits them (weighted least squares, one intercept
     per series: the two wheels of an axle need not be in phase) by O (e1 u + e2 u^2 + e3 u^3).
     Segments half a segment apart share half their samples: the variance of the mean is about
