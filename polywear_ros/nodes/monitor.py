@@ -99,6 +99,7 @@ from polywear_ros.programs.monitoring.reference import (
     track_class_from_params,
 )
 from polywear_ros.programs.monitoring.summary import wheel_status_values
+from polywear_ros.programs.monitoring.warmup import warm_up_kernels
 from polywear_ros.programs.monitoring.window import BlockRejectedError
 
 NODE_NAME = "monitor"
@@ -152,6 +153,7 @@ class MonitorNode(PolywearNode):
         p = self.params
         self.config = MonitorConfig.from_params(p)
         self.pipeline = MonitorPipeline(self.config, base_dir=share_dir())
+        warm_up_kernels()  # numba compiles or loads here, not on the first block
         self.comparison = ComparisonBuffer(
             p["comparison_window_s"], p["comparison_speed_tolerance"], p["comparison_f_min_hz"]
         )
