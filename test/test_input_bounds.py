@@ -349,6 +349,31 @@ def test_wheel_id_rules() -> None:
     assert ChannelMap.parse([], 0.46).spec("axle64_left_z") is not None
 
 
+def test_only_channels_of_configured_wheels_reach_the_comparison_state() -> None:
+    # the monitor node passes only these rows to ComparisonBuffer / the track-class reference
+    names = ["axle1_left_z", "", "axle0_left_z", "axle65_right_z", "x" * 500, "axle2_right_z"]
+    assert _pipeline().monitored_rows(names) == [0, 5]
+    mapped = _pipeline(channel_map=("box_a=1L",))
+    assert mapped.monitored_rows(["box_a", "axle1_left_z", "box_b"]) == [0]
+
+
+def test_comparison_buffer_state_is_bounded_by_the_channel_bound() -> None:
+    from polywear_ros.core.bounds import MAX_CHANNELS
+    from polywear_ros.programs.monitoring.compare import ComparisonBuffer
+
+    buf = ComparisonBuffer(window_s=0.5)
+    rng = np.random.default_rng(1)
+    for k in range(3 * MAX_CHANNELS):  # a rogue stream of made-up names, one block each
+        assert buf.add("measured", [f"rogue{k}"], rng.standard_normal((1, 20)), 200.0, 20.0) == []
+    assert len(buf._buf) == 2 * MAX_CHANNELS
+    # a real pair still compares after the flood (measured and simulated, 0.5 s each)
+    x = rng.standard_normal((1, 100))
+    assert buf.add("measured", ["axle1_left_z"], x, 200.0, 20.0) == []
+    res = buf.add("simulated", ["axle1_left_z"], x, 200.0, 20.0)
+    assert [r.channel for r in res] == ["axle1_left_z"]
+    assert res[0].correlation == pytest.approx(1.0)
+
+
 _CHANNEL_NAMES = st.sampled_from(
     [*ms.CHANNELS, "axle0_left_z", "axle65_right_z", "axle1_left_y", "", "x" * 500]
 )

@@ -311,7 +311,14 @@ class MonitorNode(PolywearNode):
         # the stamp of the outputs this block produces: the end of the block, s
         end_s = stamp_s(msg) + (data.shape[1] / fs if fs > 0 else 0.0)
         if self.reference is not None:
-            for ref in self.reference.add(list(msg.channels), data, fs, speed, end_time_s=end_s):
+            # the reference simulates wheels: only channels of configured wheels reach its
+            # per-channel state (D43), so made-up names cannot grow it
+            rows = self.pipeline.monitored_rows(list(msg.channels))
+            names = [str(msg.channels[i]) for i in rows]
+            refs = (
+                self.reference.add(names, data[rows], fs, speed, end_time_s=end_s) if rows else []
+            )
+            for ref in refs:
                 self._publish_reference_comparison(ref)
             if self.reference.error and self.reference.error != self._reference_error:
                 self._reference_error = self.reference.error

@@ -31,6 +31,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy import signal as sps
 
+from polywear_ros.core.bounds import MAX_CHANNELS
 from polywear_ros.core.errors import InputError
 from polywear_ros.core.validation import finite_vector, positive_float
 
@@ -251,7 +252,9 @@ class ComparisonBuffer:
         self.window_s = positive_float("comparison_window_s", window_s)
         self.speed_tolerance = float(speed_tolerance)
         self.f_min_hz = float(f_min_hz)
-        # (kind, channel) -> (rate, [samples], [speeds], total samples)
+        # (kind, channel) -> (rate, [samples], [speeds]), the most recently fed last; at most
+        # 2 x MAX_CHANNELS records, so that a stream of made-up channel names cannot grow it
+        # (the oldest record goes first; D43)
         self._buf: dict[tuple[str, str], tuple[float, list[FloatArray], list[float]]] = {}
 
     def add(
@@ -289,7 +292,10 @@ class ComparisonBuffer:
                 blocks, speeds = [], []
             blocks.append(row.copy())
             speeds.append(v)
+            self._buf.pop(key, None)
             self._buf[key] = (fs, blocks, speeds)
+            while len(self._buf) > 2 * MAX_CHANNELS:
+                del self._buf[next(iter(self._buf))]
             res = self._try(str(ch))
             if res is not None:
                 out.append(res)

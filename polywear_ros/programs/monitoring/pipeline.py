@@ -1120,6 +1120,26 @@ class MonitorPipeline:
                 raise InputError(f"history of {wheel_id}", (d, r), "finite (distance, run-out)")
         self._history[wheel_id] = pairs[-self.config.history_max_points :]
 
+    def monitored_rows(self, channels: Sequence[str]) -> list[int]:
+        """The rows of a block whose channels map to a configured wheel (D43).
+
+        The comparison buffers and the track-class reference keep state per channel name; only
+        channels that the pipeline itself would monitor may create it, so that a rogue block of
+        made-up names cannot grow that state (an axle outside 1..64 or a name outside an
+        explicit ``channel_map`` maps to no wheel).
+
+        Args:
+            channels: The block's channel names.
+
+        Returns:
+            Their indices, in order, of the channels with a wheel.
+        """
+        return [
+            i
+            for i, c in enumerate(channels)
+            if len(str(c)) <= MAX_CHANNEL_NAME_CHARS and self.channel_map.spec(str(c)) is not None
+        ]
+
     def wheel_known(self, wheel_id: str) -> bool:
         """A wheel id of the configuration: in an explicit ``channel_map``, else ``<axle><L|R>``.
 
