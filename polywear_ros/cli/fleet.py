@@ -277,6 +277,8 @@ def ingest(
         n_workers=n_workers,
         serial=serial,
         progress=progress,
+        label="ingest",
+        unit="bag",
     )
     with open_store(url, upgrade=False) as store:
         update_events(store, vehicle, drop_fraction=drop_fraction)

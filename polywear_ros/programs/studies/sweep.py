@@ -309,11 +309,14 @@ def local_cluster(n_workers: int = 2, threads_per_worker: int = 1) -> Iterator[L
 
 
 def _run_serial(
-    function: Callable[[dict[str, Any], int], R], tasks: list[SweepTask], progress: bool
+    function: Callable[[dict[str, Any], int], R],
+    tasks: list[SweepTask],
+    progress: bool,
+    label: tuple[str, str],
 ) -> list[R]:
     results: list[R] = []
     with progress_bar(
-        len(tasks), enabled=None if progress else False, desc="sweep", unit="task"
+        len(tasks), enabled=None if progress else False, desc=label[0], unit=label[1]
     ) as bar:
         for task in tasks:
             try:
@@ -330,6 +333,8 @@ def _run_on_client(
     tasks: list[SweepTask],
     progress: bool,
     retries: int,
+    *,
+    label: tuple[str, str],
 ) -> list[R]:
     from dask.base import tokenize  # noqa: PLC0415
     from distributed import as_completed  # noqa: PLC0415
@@ -355,7 +360,7 @@ def _run_on_client(
     by_key: dict[str, Any] = {}
     try:
         with progress_bar(
-            len(tasks), enabled=None if progress else False, desc="sweep", unit="task"
+            len(tasks), enabled=None if progress else False, desc=label[0], unit=label[1]
         ) as bar:
             done = as_completed(futures, loop=client.loop, with_results=True, raise_errors=False)
             for future, result in done:
@@ -386,6 +391,8 @@ def run_sweep(
     progress: bool = True,
     serial: bool = False,
     retries: int = 0,
+    label: str = "sweep",
+    unit: str = "task",
 ) -> list[R]:
     """Run ``function(task.parameters, task.seed)`` for every task; results in task order.
 
@@ -403,6 +410,8 @@ def run_sweep(
         progress: Show a tqdm progress bar on stderr (only when stderr is a terminal).
         serial: Run in this process, one task after the other (the reference; no Dask).
         retries: Times Dask re-runs a task that raised before the sweep fails (>= 0).
+        label: The progress bar's description (``"ingest"`` for ``polywear ingest``).
+        unit: The progress bar's unit (``"bag"``).
 
     Returns:
         The results, ``results[i]`` for ``tasks[i]``, equal to the serial run's.
@@ -427,7 +436,7 @@ def run_sweep(
     if serial and scheduler is not None:
         raise InputError("serial", serial, "False when a scheduler address is given")
     if serial:
-        return _run_serial(function, task_list, progress)
+        return _run_serial(function, task_list, progress, (label, unit))
     if not task_list:
         return []
 
@@ -446,7 +455,9 @@ def run_sweep(
                     f"no worker joined the Dask scheduler at {scheduler} "
                     f"within {CONNECT_TIMEOUT_S:g} s"
                 ) from exc
-            return _run_on_client(client, function, task_list, progress, retries)
+            return _run_on_client(
+                client, function, task_list, progress, retries, label=(label, unit)
+            )
         finally:
             client.close()
 
@@ -454,7 +465,7 @@ def run_sweep(
         local_cluster(n_workers, threads_per_worker) as cluster,
         Client(cluster, set_as_default=False) as client,
     ):
-        return _run_on_client(client, function, task_list, progress, retries)
+        return _run_on_client(client, function, task_list, progress, retries, label=(label, unit))
 
 
 def _stack(name: str, values: Sequence[Any]) -> npt.NDArray[Any]:
