@@ -43,6 +43,8 @@ setup(
         (f"share/{PACKAGE}/launch", _share_files("launch", "*.launch.yaml")),
         # The demo bag (9 MB), the default `bag` argument of the launch files.
         (f"share/{PACKAGE}/data/demo_bag", _share_files("data/demo_bag", "*")),
+        # The worked examples: the Table 5-1 history (`polywear fleet example`), the CSVs.
+        (f"share/{PACKAGE}/data", _share_files("data", "*.yaml") + _share_files("data", "*.csv")),
     ],
     install_requires=["setuptools"],
     zip_safe=False,

@@ -10,6 +10,8 @@ from launch_ros's Node action (``-r __node:=``, ``-r __ns:=``, ``--params-file``
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -66,6 +68,17 @@ def test_the_build_installs_the_launch_file_to_share(ros_env: dict[str, str], pa
     assert installed.parent.parent.name == "polywear_ros"
     assert installed.read_bytes() == path.read_bytes()
     assert "share" in installed.parts
+
+
+def test_the_build_installs_the_worked_examples_to_share(ros_env: dict[str, str]) -> None:
+    # `polywear fleet example` reads its history from the share folder, not the source tree
+    code = "from polywear_ros.programs.fleet import example; print(example.EXAMPLE_FILE)"
+    shown = subprocess.run(
+        [sys.executable, "-c", code], env=ros_env, capture_output=True, text=True, check=True
+    ).stdout.strip()
+    installed = Path(shown)
+    assert installed.parts[-4:] == ("share", "polywear_ros", "data", "table5_1_history.yaml")
+    assert installed.read_bytes() == (ROOT / "data" / "table5_1_history.yaml").read_bytes()
 
 
 def test_the_subset_polywear_launch_runs_is_inside_the_grammar() -> None:

@@ -19,11 +19,13 @@ from typing import Any
 import yaml
 
 from polywear_ros.core.errors import InputError
+from polywear_ros.core.paths import share_dir
 from polywear_ros.io.store import ConditionStore, EstimateRecord, EventRecord
 
 __all__ = ["EXAMPLE_FILE", "example_limit_m", "level_to_runout_m", "load_example", "read_example"]
 
-EXAMPLE_FILE = Path(__file__).resolve().parents[3] / "data" / "table5_1_history.yaml"
+#: installed under share/polywear_ros/data (setup.py); the source tree's data/ without ROS
+EXAMPLE_FILE = share_dir() / "data" / "table5_1_history.yaml"
 SOURCE = "example:table5-1"
 
 
