@@ -16,6 +16,11 @@ __all__ = [
     "CONTACT_WEAR",
     "MONITOR",
     "OOR_ESTIMATOR",
+    "OPERATING_HARDNESS",
+    "OPERATING_RESISTANCE",
+    "OPERATING_ROUTE_SECTION",
+    "OPERATING_SPEED_PROFILE",
+    "OPERATING_TOP",
     "RAIL_ROUGHNESS",
     "SCHEMAS",
     "TRACK_EXCITATION",
@@ -1337,6 +1342,94 @@ VEHICLE_DYNAMICS: tuple[ParamSpec, ...] = (
         maximum=1000000,
     ),
     VEHICLE_ID,
+)
+
+# The prediction scenario's ``operating`` section (polywear predict; docs/decisions.md D52;
+# config/operating_profile_example.yaml). Each sub-mapping is validated with its schema by
+# polywear_ros.programs.prediction.operating.operating_from_mapping.
+
+#: ``operating`` itself (the sub-mappings below are its other keys).
+OPERATING_TOP: tuple[ParamSpec, ...] = (
+    ParamSpec(
+        "radius_reduction",
+        "bool",
+        False,
+        "Run iteration i with the wheel radius r0 minus the accumulated mean radial wear "
+        "sum_(j<i) k_j mean(W^j) (mean over the wheels).",
+    ),
+)
+
+#: ``operating.speed_profile`` (one mapping, or a list of them: one per iteration).
+OPERATING_SPEED_PROFILE: tuple[ParamSpec, ...] = (
+    ParamSpec(
+        "distance_m",
+        "float_list",
+        [],
+        "Track positions of the speed knots, m, from the iteration's run start (lead-in "
+        "included), strictly increasing; constant acceleration between two knots.",
+        minimum=0.0,
+        maximum=1.0e8,
+    ),
+    ParamSpec(
+        "speed_mps",
+        "float_list",
+        [],
+        "Speed at each knot, m/s (the first holds before the first knot, the last after).",
+        minimum=0.01,
+        maximum=120.0,
+    ),
+)
+
+#: ``operating.resistance``: w0 = A + B v + C v^2 in N/kN with v in km/h (Davis form).
+OPERATING_RESISTANCE: tuple[ParamSpec, ...] = (
+    ParamSpec("a_npkn", "float", 0.0, "Davis A, N per kN of weight.", minimum=0.0, maximum=50.0),
+    ParamSpec("b_npkn_kmh", "float", 0.0, "Davis B, N/kN per km/h.", minimum=0.0, maximum=1.0),
+    ParamSpec("c_npkn_kmh2", "float", 0.0, "Davis C, N/kN per (km/h)^2.", minimum=0.0, maximum=0.1),
+)
+
+#: One section of ``operating.route`` (a list, from x = 0; straight after the last).
+OPERATING_ROUTE_SECTION: tuple[ParamSpec, ...] = (
+    ParamSpec("length_m", "float", 1.0, "Section length, m.", minimum=0.01, maximum=1.0e8),
+    ParamSpec(
+        "radius_m",
+        "float",
+        0.0,
+        "Radius of the circular part, m: > 0 left-hand, < 0 right-hand, 0 (or null) straight.",
+        minimum=-1.0e6,
+        maximum=1.0e6,
+    ),
+    ParamSpec("cant_m", "float", 0.0, "Cant of the circular part, m.", minimum=0.0, maximum=0.2),
+    ParamSpec(
+        "transition_m",
+        "float",
+        0.0,
+        "Length of each transition (curvature and cant linear), m; locomotive only.",
+        minimum=0.0,
+        maximum=1.0e4,
+    ),
+)
+
+#: ``operating.hardness``: H(theta) = H0 (1 + sum a_n cos(n theta + phi_n)) (seed 8.3).
+OPERATING_HARDNESS: tuple[ParamSpec, ...] = (
+    ParamSpec(
+        "orders", "float_list", [], "Orders n of the variation (integers).", minimum=1, maximum=2047
+    ),
+    ParamSpec(
+        "amplitudes",
+        "float_list",
+        [],
+        "Relative amplitude a_n of each order (-), sum |a_n| < 1.",
+        minimum=-0.99,
+        maximum=0.99,
+    ),
+    ParamSpec(
+        "phases_rad",
+        "float_list",
+        [],
+        "Phase phi_n of each order, rad (empty: zeros).",
+        minimum=-100.0,
+        maximum=100.0,
+    ),
 )
 
 #: Every node's schema by executable name.

@@ -16,6 +16,7 @@ import numpy.typing as npt
 
 from polywear_ros.core.errors import ConfigError, InputError
 from polywear_ros.physics.oor.profile import GRID_SIZE, load_oor_csv
+from polywear_ros.programs.prediction.operating import OperatingProfile, operating_from_mapping
 from polywear_ros.programs.prediction.plans import TrackSpec, track_from_mapping
 from polywear_ros.programs.prediction.wear_run import WearSettings
 
@@ -44,6 +45,8 @@ class PredictConfig:
         wear: Wear settings.
         output_rate_hz: Output rate (Hz).
         dt_s: Integration step (s).
+        operating: Operating profile (speed profile, resistance, route, radius reduction,
+            hardness variation; docs/decisions.md D52), or None: the constant-speed loop.
         source: Where the config came from.
     """
 
@@ -61,6 +64,7 @@ class PredictConfig:
     wear: WearSettings = WearSettings()  # noqa: RUF009 - frozen
     output_rate_hz: float = 5000.0
     dt_s: float = 1e-4
+    operating: OperatingProfile | None = None
     source: str = "<dict>"
 
     def initial_profile(self) -> FloatArray:
@@ -85,6 +89,7 @@ _CONFIG_KEYS = {
     "wear",
     "output_rate_hz",
     "dt_s",
+    "operating",
 }
 
 
@@ -183,6 +188,8 @@ def load_predict_config(path: str | Path, base_dir: str | Path | None = None) ->
                     f"one of {sorted(WearSettings.__dataclass_fields__)}",
                 )
             cfg = replace(cfg, wear=WearSettings(**w))
+        if doc.get("operating") is not None:
+            cfg = replace(cfg, operating=operating_from_mapping(doc["operating"], source=source))
     except ConfigError:
         raise
     except InputError as exc:

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -48,6 +48,10 @@ from polywear_ros.programs.prediction.history import (
     save_history,
 )
 from polywear_ros.programs.prediction.loop import PredictionLoop
+from polywear_ros.programs.prediction.operating import (
+    OperatingProfile,
+    simulate_operating_wear,
+)
 from polywear_ros.programs.prediction.plans import (
     IterationPlan,
     TrackSpec,
@@ -89,6 +93,11 @@ class PredictResult:
         revolutions_per_iteration: Revolutions averaged per iteration.
         settling_s: Lead-in simulated and discarded before each iteration's revolutions.
         resumed_from: Iteration the run resumed from (0 for a fresh run).
+        wheel_radius_m: Wheel radius of the dynamics, ``(I + 1,)`` (m): row i < I the radius
+            iteration i + 1 ran with, row I the radius after the last iteration; r0 throughout
+            without the operating profile's radius reduction (docs/decisions.md D52).
+        mean_radial_wear_m: Mean radial wear of each iteration per wheel, k mean_theta(W^i),
+            ``(I, wheels)`` (m): what the OOR update removes as the mean.
     """
 
     wheel_ids: tuple[str, ...]
@@ -107,6 +116,8 @@ class PredictResult:
     revolutions_per_iteration: int
     settling_s: float
     resumed_from: int = 0
+    wheel_radius_m: FloatArray = field(default_factory=lambda: readonly_array(np.zeros(0)))
+    mean_radial_wear_m: FloatArray = field(default_factory=lambda: readonly_array(np.zeros((0, 0))))
 
 
 def run_prediction(
@@ -128,6 +139,7 @@ def run_prediction(
     progress: bool | None = None,
     callback: Callable[[int, PredictionLoop], None] | None = None,
     chunk_s: float = 20.0,
+    operating: OperatingProfile | None = None,
 ) -> PredictResult:
     """Run the prediction loop of seed Figures 3-1/3-12 in process (module docstring).
 
@@ -153,6 +165,10 @@ def run_prediction(
         callback: Called after every saved iteration with (iteration, loop); an exception
             raised there stops the run (what was saved stays).
         chunk_s: Simulated seconds per dynamics chunk.
+        operating: An :class:`~polywear_ros.programs.prediction.operating.OperatingProfile`
+            (speed profile, resistance torque, route, radius reduction, hardness variation;
+            docs/decisions.md D52), or None: the constant-speed loop. With a speed profile an
+            iteration's ``speed_mps`` is its first knot's speed.
 
     Returns:
         The :class:`PredictResult` of iterations 0..I.
@@ -164,7 +180,13 @@ def run_prediction(
     n_iter = integer("iterations", iterations, minimum=1)
     n_rev = integer("revolutions_per_iteration", revolutions_per_iteration, minimum=1)
     wear = wear or WearSettings()
-    plans = iteration_plans(speed_mps, amplification, track, n_iter)
+    if operating is not None and not isinstance(operating, OperatingProfile):
+        raise InputError("operating", operating, "None or an OperatingProfile")
+    speeds_in = speed_mps
+    if operating is not None and operating.speed_profile:
+        base = iteration_plans(speed_mps, amplification, track, n_iter)
+        speeds_in = [operating.start_speed_mps(i, p.speed_mps) for i, p in enumerate(base)]
+    plans = iteration_plans(speeds_in, amplification, track, n_iter)
     for p in plans:
         check_seed(p.track.seed)
     wheels = tuple(model.wheel_ids)
@@ -204,6 +226,7 @@ def run_prediction(
             "output_rate_hz": float(output_rate_hz),
             "dt_s": float(dt_s),
             "chunk_s": float(chunk_s),
+            **({} if operating is None else {"operating": operating.key()}),
         },
     )
     profiles: list[FloatArray] = [initial.copy()]
@@ -215,6 +238,11 @@ def run_prediction(
             loop, Path(state_file), wheels, fingerprint, plans, initial
         )
     start = min(start, n_iter)
+    reduce = operating is not None and operating.radius_reduction
+    radii = [r0]
+    for w_it in wears:  # resumed iterations: the radius they left
+        k_i = plans[len(radii) - 1].amplification
+        radii.append(radii[-1] - (k_i * float(np.mean(w_it)) if reduce else 0.0))
     bar = progress_bar(
         (n_iter - start) * n_rev, enabled=progress, desc="polywear predict", unit="rev"
     )
@@ -222,12 +250,21 @@ def run_prediction(
         for i in range(start, n_iter):
             plan = plans[i]
             loop.amplification = plan.amplification
-            distance = iteration_distance_m(n_rev, circ, plan.speed_mps, output_rate_hz)
+            model_i = model
+            circ_i = circ
+            if reduce and radii[i] != r0:
+                model_i = model.with_parameters(wheelset__radius_m=radii[i])
+                circ_i = _TWO_PI * radii[i]
+                loop.nominal_radius_m = radii[i]
+            v_top = plan.speed_mps
+            if operating is not None and operating.knots(i):
+                v_top = max(v for _, v in operating.knots(i))
+            distance = iteration_distance_m(n_rev, circ_i, v_top, output_rate_hz)
             irr = build_track(
                 plan.track,
-                distance + settling_s * plan.speed_mps,
+                distance + settling_s * v_top,
                 i,
-                speed_mps=plan.speed_mps,
+                speed_mps=v_top,
                 dt_s=dt_s,
             )
             oor = {w: loop.profile(w) for w in wheels}
@@ -238,19 +275,36 @@ def run_prediction(
                 bar.update(rev - done[0])
                 done[0] = rev
 
-            run = simulate_wear(
-                model,
-                plan.speed_mps,
-                distance,
-                irr,
-                oor,
-                wear,
-                settling_s=settling_s,
-                output_rate_hz=output_rate_hz,
-                dt_s=dt_s,
-                chunk_s=chunk_s,
-                on_chunk=tick,
-            )
+            if operating is None:
+                run = simulate_wear(
+                    model,
+                    plan.speed_mps,
+                    distance,
+                    irr,
+                    oor,
+                    wear,
+                    settling_s=settling_s,
+                    output_rate_hz=output_rate_hz,
+                    dt_s=dt_s,
+                    chunk_s=chunk_s,
+                    on_chunk=tick,
+                )
+            else:
+                run = simulate_operating_wear(
+                    model_i,
+                    plan.speed_mps,
+                    distance,
+                    irr,
+                    oor,
+                    wear,
+                    operating,
+                    iteration=i,
+                    settling_s=settling_s,
+                    output_rate_hz=output_rate_hz,
+                    dt_s=dt_s,
+                    chunk_s=chunk_s,
+                    on_chunk=tick,
+                )
             new = np.empty_like(initial)
             w_it = np.empty_like(initial)
             for j, w in enumerate(wheels):
@@ -270,6 +324,7 @@ def run_prediction(
             profiles.append(new)
             wears.append(w_it)
             lost_flags.append(run.contact_lost)
+            radii.append(radii[i] - (plan.amplification * float(np.mean(w_it)) if reduce else 0.0))
             bar.update(n_rev - done[0])
             if state_file is not None:
                 save_history(
@@ -291,6 +346,7 @@ def run_prediction(
         revolutions_per_iteration=n_rev,
         settling_s=float(settling_s),
         resumed_from=start,
+        wheel_radius_m=radii,
     )
 
 
@@ -306,6 +362,7 @@ def prediction_result(
     revolutions_per_iteration: int,
     settling_s: float,
     resumed_from: int = 0,
+    wheel_radius_m: Sequence[float] | None = None,
 ) -> PredictResult:
     """The :class:`PredictResult` of a run's profiles and wear (in process or over ROS).
 
@@ -320,6 +377,8 @@ def prediction_result(
         revolutions_per_iteration: Revolutions averaged per iteration.
         settling_s: Lead-in per iteration (s).
         resumed_from: Iteration the run resumed from.
+        wheel_radius_m: The radius of each iteration and after the last, ``(I + 1,)`` (m);
+            None: r0 = circumference / 2 pi throughout.
 
     Returns:
         The result, its arrays read-only.
@@ -330,6 +389,15 @@ def prediction_result(
     wear = np.stack(wears) if wears else np.zeros((0, len(wheels), n_grid))
     levels = np.stack([[order_levels_db(p, max_order) for p in row] for row in prof])
     ks = np.array([p.amplification for p in plans[:n_it]])
+    radius = (
+        np.full(n_it + 1, circumference_m / _TWO_PI)
+        if wheel_radius_m is None
+        else np.asarray(wheel_radius_m, dtype=np.float64)[: n_it + 1]
+    )
+    if wheel_radius_m is None:
+        distance = np.concatenate(([0.0], np.cumsum(ks * circumference_m)))
+    else:
+        distance = np.concatenate(([0.0], np.cumsum(ks * _TWO_PI * radius[:n_it])))
     return PredictResult(
         wheel_ids=wheels,
         iteration=readonly_array(np.arange(n_it + 1), np.int64),
@@ -341,12 +409,14 @@ def prediction_result(
         amplification=readonly_array(ks),
         track_kind=tuple(p.track.kind for p in plans[:n_it]),
         contact_lost=readonly_array(lost, np.bool_),
-        distance_m=readonly_array(np.concatenate(([0.0], np.cumsum(ks * circumference_m)))),
+        distance_m=readonly_array(distance),
         circumference_m=circumference_m,
         max_order=max_order,
         revolutions_per_iteration=revolutions_per_iteration,
         settling_s=settling_s,
         resumed_from=resumed_from,
+        wheel_radius_m=readonly_array(radius),
+        mean_radial_wear_m=readonly_array(ks[:, None] * np.mean(wear, axis=2)),
     )
 
 
@@ -392,4 +462,5 @@ def predict(
         state_file=state_file,
         resume=resume,
         progress=progress,
+        operating=cfg.operating,
     )

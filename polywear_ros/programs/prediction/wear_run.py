@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -115,7 +115,7 @@ class WearSettings:
 def contact_wear(
     model: DynamicsModel,
     contact: Any,
-    speed_mps: float,
+    speed_mps: float | FloatArray,
     wear: WearSettings,
     select: slice | npt.NDArray[Any] | None = None,
 ) -> FloatArray:
@@ -124,7 +124,7 @@ def contact_wear(
     Args:
         model: The dynamics model (friction and shear modulus unless ``wear`` gives them).
         contact: A :class:`polywear_ros.physics.dynamics.WheelContact`.
-        speed_mps: V (m/s).
+        speed_mps: V (m/s): a number, or one per selected sample.
         wear: The wear settings.
         select: Samples to use (a slice, boolean mask or index array; all by default).
 
@@ -188,6 +188,11 @@ class WearRun:
         normal_force_n: Wheel id -> normal force (N).
         contact_lost: True if a wheel lost contact at any sample (lead-in included).
         lead_in_samples: Number of output samples discarded.
+        speed_mps: V at the samples (m/s), with an operating profile
+            (:func:`polywear_ros.programs.prediction.operating.simulate_operating_wear`); None
+            at constant speed.
+        drive_torque_nm: Torque on each axle at the samples (N m), with an operating profile.
+        creepage_longitudinal: Wheel id -> xi_x at the samples, with an operating profile.
     """
 
     time_s: FloatArray
@@ -197,6 +202,9 @@ class WearRun:
     normal_force_n: Mapping[str, FloatArray]
     contact_lost: bool
     lead_in_samples: int
+    speed_mps: FloatArray | None = None
+    drive_torque_nm: FloatArray | None = None
+    creepage_longitudinal: Mapping[str, FloatArray] = field(default_factory=dict)
 
 
 def simulate_wear(  # noqa: PLR0917 - the run's physical inputs
