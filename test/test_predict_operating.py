@@ -118,7 +118,7 @@ def test_radius_reduction_equals_the_integrated_mean_wear(wheelset, oor8) -> Non
         V70,
         iteration_distance_m(2, 2 * np.pi * r0, V70, 5000.0),
         None,
-        {w: oor8 for w in wheelset.wheel_ids},
+        dict.fromkeys(wheelset.wheel_ids, oor8),
         COARSE,
         op,
         settling_s=0.05,
@@ -164,10 +164,10 @@ def test_operating_profile_example_file_and_bad_values(tmp_path) -> None:
         HardnessVariation(orders=(3, 4), amplitudes=(0.6, -0.5))
     with pytest.raises(InputError, match=r"transition_m"):
         RouteSection(10.0, -300.0, 0.1, 6.0)
+    single = load_model(ROOT / "config" / "wheelset_table3_1.yaml")
     with pytest.raises(InputError, match=r"transition_m"):  # the single wheelset has none
-        load = load_model(ROOT / "config" / "wheelset_table3_1.yaml")
         simulate_operating_wear(
-            load,
+            single,
             V70,
             5.0,
             None,
@@ -185,3 +185,163 @@ def test_operating_profile_example_file_and_bad_values(tmp_path) -> None:
     with pytest.raises(ConfigError, match=r"operating\.hardness\.orders"):
         load_predict_config(bad, base_dir=ROOT)
     assert math.isclose(GRAVITY_MPS2, 9.80665)
+
+
+def _hand_torque_nm(model, accel: float, speed: np.ndarray) -> np.ndarray:
+    """T = r0 (M a + M g w0(v) / 1000) + I a / r0 from the parameter file's numbers."""
+    q = model.parameters
+    g = q["gravity_mps2"]
+    m_axle = q["wheelset.mass_kg"] + 2.0 * q["primary.preload_n"] / g  # M = 2 N0 / g
+    inertia = q["wheelset.iyy_kgm2"] + q["drive.motor_inertia_kgm2"]
+    r0 = q["wheelset.radius_m"]
+    v = 3.6 * speed
+    w0 = DAVIS.a_npkn + DAVIS.b_npkn_kmh * v + DAVIS.c_npkn_kmh2 * v * v
+    return r0 * (m_axle * accel + m_axle * GRAVITY_MPS2 * w0 / 1000.0) + inertia * accel / r0
+
+
+@pytest.mark.parametrize(("v1", "sign"), [(22.0, -1.0), (18.0, 1.0)], ids=["traction", "braking"])
+def test_speed_profile_torque_is_the_hand_calculation_and_the_creepage_sign(
+    wheelset, v1: float, sign: float
+) -> None:
+    """20 -> v1 m/s over x = 2..32 m with Davis resistance: T and the sign of xi_x (MODELS.md).
+
+    a = (v1^2 - 20^2) / (2 x 30 m); in the ramp the torque is the hand value at each sample's
+    speed within the knot rounding and the resistance's piecewise evaluation; after
+    the ramp (constant v1) exactly r0 F_res(v1). Traction gives xi_x < 0, braking xi_x > 0.
+    """
+    op = OperatingProfile(speed_profile=(((2.0, 20.0), (32.0, v1)),), resistance=DAVIS)
+    run = simulate_operating_wear(
+        wheelset, 20.0, 45.0, None, None, COARSE, op, settling_s=0.05, output_rate_hz=2000.0
+    )
+    a = (v1**2 - 20.0**2) / 60.0
+    x = run.distance_m
+    ramp = (x > 2.5) & (x < 31.5)
+    hold = x > 33.0
+    assert run.speed_mps is not None
+    assert run.drive_torque_nm is not None
+    expected = _hand_torque_nm(wheelset, a, run.speed_mps[ramp])
+    # knots on output samples (0.5 ms) change a by < 4e-4; the resistance pieces T by < 4e-4
+    np.testing.assert_allclose(run.drive_torque_nm[ramp], expected, rtol=2e-3)
+    np.testing.assert_allclose(
+        run.drive_torque_nm[hold], _hand_torque_nm(wheelset, 0.0, run.speed_mps[hold]), rtol=1e-12
+    )
+    np.testing.assert_allclose(run.speed_mps[hold], v1, rtol=1e-12)
+    # the speed follows V^2 = V0^2 + 2 a (x - 2) in the ramp
+    np.testing.assert_allclose(run.speed_mps[ramp] ** 2, 400.0 + 2 * a * (x[ramp] - 2.0), rtol=1e-3)
+    settled = ramp & (x > 12.0)  # after the torque step's transient
+    for w in wheelset.wheel_ids:
+        xi = run.creepage_longitudinal[w][settled]
+        assert np.all(np.sign(xi) == sign), (w, xi.min(), xi.max())
+
+
+def test_hardness_variation_of_order_n_grows_order_n_on_round_wheels(wheelset) -> None:
+    """Round wheels, H = H0 (1 + 0.05 cos 7 theta): OOR of order 7, proud where hard.
+
+    The wear scales with H0 / H = 1 - 0.05 cos 7 theta + O(0.05^2), so after one iteration the
+    OOR is k mean(W) 0.05 (1 + 3/4 0.05^2 + ...) cos 7 theta (the first Fourier coefficient of
+    1 / (1 + e cos)), positive at theta = 0 where the wheel is hardest; order 7 dominates and
+    grows in the second iteration.
+    """
+    eps, n, k = 0.05, 7, 1e6
+    op = OperatingProfile(
+        resistance=DAVIS, hardness=HardnessVariation(orders=(n,), amplitudes=(eps,))
+    )
+    res = run_prediction(
+        wheelset, np.zeros(GRID_SIZE), iterations=2, amplification=k, operating=op, **_short()
+    )
+    first = res.profiles_m[1]
+    coef = 2.0 / GRID_SIZE * np.fft.rfft(first, axis=1)  # a_n - i b_n of cos/sin at theta_k
+    shift = np.exp(-1j * n * np.pi / GRID_SIZE)  # theta_k = 2 pi (k + 0.5) / N
+    c7 = coef[:, n] * shift
+    first_coefficient = 2.0 / eps * (1.0 / math.sqrt(1.0 - eps**2) - 1.0)  # |cos| coefficient
+    expected = k * res.wear_per_revolution_m[0].mean(axis=1) * first_coefficient
+    np.testing.assert_allclose(c7.real, expected, rtol=0.02)
+    assert np.all(np.abs(c7.imag) < 0.05 * np.abs(c7.real))
+    levels = res.order_level_db
+    assert np.all(np.argmax(levels[1], axis=1) == n - 1)
+    assert np.all(levels[2][:, n - 1] > levels[1][:, n - 1])
+
+
+def test_curve_section_reproduces_the_curving_study(tmp_path) -> None:
+    """The locomotive on a route with a curve: the curving study's steady values (second path).
+
+    R = -1200 m, 80 mm cant, 20 m transitions and 60 m circular part after 20 m of straight, at
+    70 km/h, perfect track, round wheels: the mean vertical and lateral wheel-rail forces of
+    every wheel (flange contact included: the leading outer wheels touch the flange here) while
+    all four wheelsets are on the circular part against :func:`curve_negotiation` of the same
+    curve, and the wear of the outer leading wheel in the curve above its straight-track wear.
+    """
+    from polywear_ros.programs.studies.curving import CurveCase, curve_negotiation
+
+    loco = load_model(ROOT / "config" / "locomotive.yaml")
+    case = CurveCase(
+        radius_m=-1200.0,
+        transition_m=20.0,
+        circular_m=60.0,
+        cant_m=0.08,
+        lead_m=20.0,
+        tail_m=5.0,
+        spectrum="none",
+    )
+    study = curve_negotiation(case, with_oor=False, model=loco, output_rate_hz=2000.0)
+    op = OperatingProfile(route=(RouteSection(20.0), RouteSection(100.0, -1200.0, 0.08, 20.0)))
+    run = simulate_operating_wear(
+        loco,
+        V70,
+        120.0,
+        None,
+        None,
+        WearSettings(nx=6, ny=6),
+        op,
+        settling_s=0.02,
+        output_rate_hz=2000.0,
+    )
+    last = max(o for _, _, o in loco.rail_inputs())
+    x = run.distance_m
+    in_curve = (x - last >= 40.0) & (x <= 100.0)
+    straight = x < 19.0
+    assert in_curve.sum() > 2000
+    for j, w in enumerate(study.wheel_ids):
+        ours = float(np.mean(run.force_vertical_n[w][in_curve]))
+        theirs = float(np.mean(study.vertical_force_n[j][study.in_curve]))
+        np.testing.assert_allclose(ours, theirs, rtol=2e-3, err_msg=w)
+    y_ours = [np.mean(run.force_lateral_n[w][in_curve]) for w in study.wheel_ids]
+    y_sum = np.array(y_ours).reshape(4, 2).sum(axis=1)
+    y_study = study.y_sum_n[:, study.in_curve].mean(axis=1)
+    np.testing.assert_allclose(y_sum, y_study, rtol=1e-2, atol=0.01 * np.max(np.abs(y_study)))
+    # right-hand curve, left wheels outer; 70 km/h is below the balance speed sqrt(g R h / s)
+    # = 90 km/h (s = 1.5 m): the cant excess loads the inner (right) wheels
+    assert np.mean(run.normal_force_n["1R"][in_curve]) > np.mean(run.normal_force_n["1L"][in_curve])
+    assert np.mean(run.wear_m["1L"][in_curve]) > np.mean(run.wear_m["1L"][straight])
+
+
+def test_locomotive_eight_wheels_in_the_loop_mirror_left_and_right() -> None:
+    """config/locomotive.yaml in the loop: 8 wheels, finite, wear on every wheel, L = R mirror.
+
+    Straight perfect track, the same OOR on every wheel and the resistance torque (so that every
+    wheel wears): the left and right wheel of each wheelset see mirrored contacts, so their wear
+    and profiles agree to round-off; the wheelsets differ (pitch load transfer under traction).
+    """
+    loco = load_model(ROOT / "config" / "locomotive.yaml")
+    oor = 3e-6 * np.cos(8 * THETA)
+    res = run_prediction(
+        loco,
+        oor,
+        iterations=2,
+        operating=OperatingProfile(resistance=DAVIS),
+        **{**_short(), "revolutions_per_iteration": 1, "wear": WearSettings(nx=8, ny=8)},
+    )
+    assert res.wheel_ids == ("1L", "1R", "2L", "2R", "3L", "3R", "4L", "4R")
+    assert res.profiles_m.shape == (3, 8, GRID_SIZE)
+    assert res.wear_per_revolution_m.shape == (2, 8, GRID_SIZE)
+    assert np.all(np.isfinite(res.profiles_m))
+    assert np.all(np.isfinite(res.order_level_db))
+    mean_w = res.wear_per_revolution_m.mean(axis=2)
+    assert np.all(mean_w > 0.0)
+    for axle in range(4):
+        left, right = 2 * axle, 2 * axle + 1
+        np.testing.assert_allclose(mean_w[:, left], mean_w[:, right], rtol=1e-6)
+        np.testing.assert_allclose(
+            res.profiles_m[:, left], res.profiles_m[:, right], rtol=0, atol=1e-6 * np.ptp(oor)
+        )
+    assert not res.contact_lost.any()

@@ -442,11 +442,17 @@ def _run_profile(
         times.append(t_prev)
         speeds.append(v)
         x_prev = x
-    # knots on output samples (D23): the run goes through V at those samples
-    idx = np.unique(np.rint(np.asarray(times) * rate).astype(np.int64))
-    exact = SpeedProfile.samples(times, speeds)
-    t_knots = idx / rate
-    return SpeedProfile.samples(t_knots, exact.speed_at(t_knots))
+    # knots moved to the nearest output sample (as D23), each keeping its speed: the held speeds
+    # are exact and a piece's acceleration is its speed change over the rounded duration
+    idx = np.rint(np.asarray(times) * rate).astype(np.int64)
+    if np.any(np.diff(idx) <= 0):
+        k = int(np.flatnonzero(np.diff(idx) <= 0)[0])
+        raise InputError(
+            "operating.speed_profile",
+            f"two knots within one output period ({times[k]:.6g} s, {times[k + 1]:.6g} s)",
+            "knots at least one output sample apart",
+        )
+    return SpeedProfile.samples(idx / rate, speeds)
 
 
 def _route_curves(
@@ -534,8 +540,8 @@ def simulate_operating_wear(  # noqa: PLR0917 - one run, its inputs
         on_chunk: Called with the distance after the lead-in after every piece (m).
 
     Returns:
-        The :class:`WearRun`, with ``speed_mps``, ``drive_torque_nm`` and the longitudinal
-        creepages filled.
+        The :class:`WearRun`, with ``speed_mps``, ``drive_torque_nm``, the longitudinal
+        creepages and the wheel-rail forces filled.
 
     Raises:
         InputError: A bad input or a route the model cannot run.
@@ -583,7 +589,7 @@ def simulate_operating_wear(  # noqa: PLR0917 - one run, its inputs
     bounds = sorted(c for c in cuts if 0 <= c <= total)
 
     ids = tuple(model.wheel_ids)
-    parts: dict[str, list[list[FloatArray]]] = {w: [[], [], [], []] for w in ids}
+    parts: dict[str, list[list[FloatArray]]] = {w: [[] for _ in range(6)] for w in ids}
     times: list[FloatArray] = []
     dists: list[FloatArray] = []
     speeds: list[FloatArray] = []
@@ -641,6 +647,8 @@ def simulate_operating_wear(  # noqa: PLR0917 - one run, its inputs
                 parts[w][1].append(depth)
                 parts[w][2].append(c.normal_force_n[keep])
                 parts[w][3].append(c.creepage_longitudinal[keep])
+                parts[w][4].append(c.force_vertical_n[keep])
+                parts[w][5].append(c.force_lateral_n[keep])
         index += n - first
         state = res.state[-1].copy()
         x = float(res.distance_m[-1])
@@ -667,4 +675,6 @@ def simulate_operating_wear(  # noqa: PLR0917 - one run, its inputs
         speed_mps=cat(speeds),
         drive_torque_nm=cat(torques),
         creepage_longitudinal={w: cat(parts[w][3]) for w in ids},
+        force_vertical_n={w: cat(parts[w][4]) for w in ids},
+        force_lateral_n={w: cat(parts[w][5]) for w in ids},
     )

@@ -193,6 +193,10 @@ class WearRun:
             at constant speed.
         drive_torque_nm: Torque on each axle at the samples (N m), with an operating profile.
         creepage_longitudinal: Wheel id -> xi_x at the samples, with an operating profile.
+        force_vertical_n: Wheel id -> vertical wheel-rail force Q (flange contact included) at
+            the samples (N), with an operating profile.
+        force_lateral_n: Wheel id -> lateral wheel-rail force Y on the wheel (N), with an
+            operating profile.
     """
 
     time_s: FloatArray
@@ -205,6 +209,8 @@ class WearRun:
     speed_mps: FloatArray | None = None
     drive_torque_nm: FloatArray | None = None
     creepage_longitudinal: Mapping[str, FloatArray] = field(default_factory=dict)
+    force_vertical_n: Mapping[str, FloatArray] = field(default_factory=dict)
+    force_lateral_n: Mapping[str, FloatArray] = field(default_factory=dict)
 
 
 def simulate_wear(  # noqa: PLR0917 - the run's physical inputs
