@@ -17,7 +17,7 @@ predict:
     circumference_m: 3.927
   iterations: 10
   speed_mps: 19.444444444444443   # 70 km/h; with a speed profile each iteration starts at its first knot's speed
-  amplification: 1.0e+6
+  amplification: 1.0e+4            # assumption: the seed's k for random track (3.3.7); with traction, a speed change and a curve entry inside the counted revolutions the wear is 10-20 times the Figure 3-8 case's and not periodic, and k = 1e6 would grow mm of run-out per iteration
   revolutions_per_iteration: 5
   max_order: 40
   settling_s: 0.3
@@ -31,10 +31,11 @@ predict:
     # Speed V against the track position x from the iteration's run start (the 0.3 s lead-in
     # covers the first 5.8 m); constant acceleration between knots, the first speed before the
     # first knot and the last after the last. A list of such mappings gives one per iteration.
-    # Here: 70 km/h, then 70 -> 76 km/h over 20 m (a = 0.65 m/s^2; illustrative).
+    # Here: 70 km/h, then 70 -> 72 km/h over 20 m (a = 0.27 m/s^2; illustrative: k repeats the
+    # iteration's wear, so a traction step inside the counted revolutions is amplified too).
     speed_profile:
       distance_m: [8.0, 28.0]
-      speed_mps: [19.444444444444443, 21.11111111111111]
+      speed_mps: [19.444444444444443, 20.0]
     # Basic running resistance w0 = A + B v + C v^2 in N per kN of weight, v in km/h (the Davis
     # form). assumption: the SS-series electric locomotive values of the Chinese traction
     # calculation rules (TB/T 1407), 2.25 + 0.0190 v + 0.000320 v^2, quoted from memory and not

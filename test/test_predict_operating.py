@@ -345,3 +345,46 @@ def test_locomotive_eight_wheels_in_the_loop_mirror_left_and_right() -> None:
             res.profiles_m[:, left], res.profiles_m[:, right], rtol=0, atol=1e-6 * np.ptp(oor)
         )
     assert not res.contact_lost.any()
+
+
+def test_predict_command_runs_the_operating_example(tmp_path) -> None:
+    """`polywear predict --config config/operating_profile_example.yaml` (shortened): its files."""
+    import json
+
+    from polywear_ros.cli.predict import predict_command
+
+    out = tmp_path / "op"
+    cfg = ROOT / "config" / "operating_profile_example.yaml"
+    assert predict_command(cfg, out, iterations=2, revolutions=1, progress=False) == 0
+    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    assert summary["operating"]["radius_reduction"] is True
+    radius = summary["wheel_radius_m"]
+    assert len(radius) == 3
+    assert radius[0] == 0.625
+    assert radius[2] < radius[1] < radius[0]
+    with np.load(out / "prediction.npz") as data:
+        np.testing.assert_allclose(
+            0.625 - data["wheel_radius_m"][-1],
+            data["mean_radial_wear_m"].mean(axis=1).sum(),
+            rtol=0.0,
+            atol=8 * np.spacing(0.625),
+        )
+
+
+def test_over_ros_takes_the_resistance_torque_and_rejects_the_rest(tmp_path) -> None:
+    """node_parameters: the constant-speed resistance becomes traction_torque_nm; others fail."""
+    from dataclasses import replace
+
+    from polywear_ros.cli.predict_ros import node_parameters
+
+    cfg = load_predict_config(ROOT / "config" / "operating_profile_example.yaml")
+    model = load_model(cfg.model_config)
+    with pytest.raises(InputError, match=r"speed_profile.*route.*hardness.*radius_reduction"):
+        node_parameters(cfg, model, tmp_path / "state.npz")
+    only = replace(cfg, operating=OperatingProfile(resistance=DAVIS))
+    params = node_parameters(only, model, tmp_path / "state.npz")
+    torque = params["vehicle_dynamics"]["traction_torque_nm"]
+    expected = _hand_torque_nm(model, 0.0, np.array([cfg.speed_mps]))[0]
+    np.testing.assert_allclose(torque, expected, rtol=1e-12)
+    plain = node_parameters(replace(cfg, operating=None), model, tmp_path / "state.npz")
+    assert plain["vehicle_dynamics"]["traction_torque_nm"] == 0.0

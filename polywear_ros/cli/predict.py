@@ -131,6 +131,8 @@ def _write_predict(folder: Path, r: Any, cfg: Any, source: Path, run: str = "in-
         amplification=r.amplification,
         distance_m=r.distance_m,
         circumference_m=r.circumference_m,
+        wheel_radius_m=r.wheel_radius_m,
+        mean_radial_wear_m=r.mean_radial_wear_m,
     )
     w = 0  # figures for the first wheel (the wheels are symmetric without lateral excitation)
     wid = r.wheel_ids[w]
@@ -172,6 +174,8 @@ def _write_predict(folder: Path, r: Any, cfg: Any, source: Path, run: str = "in-
         "contact_lost": [bool(b) for b in r.contact_lost],
         "resumed_from": r.resumed_from,
         "run": run,
+        "wheel_radius_m": [float(x) for x in r.wheel_radius_m],
+        "operating": None if getattr(cfg, "operating", None) is None else cfg.operating.key(),
     }
     (folder / "summary.json").write_text(json.dumps(summary, indent=2), encoding="utf-8")
     files.append(folder / "summary.json")
@@ -196,6 +200,11 @@ def _write_predict(folder: Path, r: Any, cfg: Any, source: Path, run: str = "in-
                 f"{r.runout_m[0, w] * 1e6:.2f} / {r.runout_m[-1, w] * 1e6:.2f}",
             ],
             ["contact lost in an iteration", str(bool(np.any(r.contact_lost)))],
+            [
+                "wheel radius of the dynamics, first / after the last iteration (mm)",
+                f"{r.wheel_radius_m[0] * 1e3:.4f} / {r.wheel_radius_m[-1] * 1e3:.4f}"
+                + (" (radius reduction)" if r.wheel_radius_m[-1] != r.wheel_radius_m[0] else ""),
+            ],
         ],
     )
     theta = np.degrees(theta_grid(r.profiles_m.shape[2]))

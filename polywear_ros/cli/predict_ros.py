@@ -22,7 +22,9 @@ What the topics do not carry: W^i is given as the profile change it made,
 vehicle_dynamics' report (loss in the simulated part of a run).
 
 Supported scenarios: one speed and one k for every iteration, no track irregularity (the
-seed's Figure 3-8 case); others are rejected with a clear message (the in-process loop runs
+seed's Figure 3-8 case); of an operating profile (docs/decisions.md D52) a flat one and the
+running resistance at constant speed (its torque r F_res(V) is vehicle_dynamics'
+``traction_torque_nm``); others are rejected with a clear message (the in-process loop runs
 them). ``--resume`` is not supported with ``--over-ros``.
 """
 
@@ -64,6 +66,36 @@ def _single(name: str, values: list[float]) -> float:
     return float(values[0])
 
 
+def _operating_torque(cfg: Any, model: DynamicsModel, speed: float) -> float:
+    """The constant drive torque an operating profile asks of the nodes (0.0 without one)."""
+    from polywear_ros.programs.prediction.operating import resistance_torque_nm
+
+    op = getattr(cfg, "operating", None)
+    if op is None:
+        return 0.0
+    speeds = {float(v) for k in op.speed_profile for _, v in k}
+    unsupported = [
+        name
+        for name, used in (
+            ("speed_profile (a speed change)", len(speeds) > 1),
+            ("route (a curve)", any(s.radius_m is not None for s in op.route)),
+            ("hardness", op.hardness is not None),
+            ("radius_reduction", op.radius_reduction),
+        )
+        if used
+    ]
+    if unsupported:
+        raise InputError(
+            "operating",
+            ", ".join(unsupported),
+            "a flat profile or the running resistance at constant speed with --over-ros (the "
+            "nodes' iteration_mode runs neither speed profiles, curves, hardness variations "
+            "nor the radius reduction; the in-process loop runs them)",
+        )
+    v = speeds.pop() if speeds else speed
+    return resistance_torque_nm(model, op.resistance, v)
+
+
 def node_parameters(cfg: Any, model: DynamicsModel, state_file: Path) -> dict[str, dict[str, Any]]:
     """The three nodes' parameters that reproduce a prediction scenario.
 
@@ -76,7 +108,9 @@ def node_parameters(cfg: Any, model: DynamicsModel, state_file: Path) -> dict[st
         Node name -> parameter values (validated against the node schemas).
 
     Raises:
-        InputError: A scenario the nodes do not run (per-iteration speed or k, a track).
+        InputError: A scenario the nodes do not run (per-iteration speed or k, a track, an
+            operating profile with a speed change, a curve, a hardness variation or the radius
+            reduction).
     """
     from polywear_ros.io.config import validate_parameters
     from polywear_ros.io.schemas import SCHEMAS
@@ -87,6 +121,10 @@ def node_parameters(cfg: Any, model: DynamicsModel, state_file: Path) -> dict[st
     if kinds != ["none"]:
         raise InputError("track.kind", kinds, "'none' with --over-ros (no track irregularity)")
     speed = _single("speed_mps", [p.speed_mps for p in plans])
+    torque = _operating_torque(cfg, model, speed)
+    op = getattr(cfg, "operating", None)
+    if op is not None and op.speed_profile:
+        speed = op.start_speed_mps(0, speed)
     k = _single("amplification", [p.amplification for p in plans])
     wear = cfg.wear.for_model(model)
     n_grid = int(cfg.initial_profile().size)
@@ -98,7 +136,7 @@ def node_parameters(cfg: Any, model: DynamicsModel, state_file: Path) -> dict[st
             "length_m": 0.0,
             "dt_s": float(cfg.dt_s),
             "output_rate_hz": float(cfg.output_rate_hz),
-            "traction_torque_nm": 0.0,
+            "traction_torque_nm": torque,
             "use_irregularity_topic": False,
             "realtime_factor": 0.0,
             "revolutions_per_iteration": int(cfg.revolutions_per_iteration),
