@@ -388,3 +388,17 @@ def test_over_ros_takes_the_resistance_torque_and_rejects_the_rest(tmp_path) -> 
     np.testing.assert_allclose(torque, expected, rtol=1e-12)
     plain = node_parameters(replace(cfg, operating=None), model, tmp_path / "state.npz")
     assert plain["vehicle_dynamics"]["traction_torque_nm"] == 0.0
+
+
+def test_readme_operating_example_loads(tmp_path) -> None:
+    """The README's `operating` example is a valid scenario (the README stays true)."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = text[text.index("### Operating profiles in the prediction") :]
+    block = section[section.index("```yaml\n") + 8 : section.index("```\n", 10)]
+    path = tmp_path / "readme.yaml"
+    path.write_text(block, encoding="utf-8")
+    cfg = load_predict_config(path, base_dir=ROOT)
+    assert cfg.operating is not None
+    assert cfg.operating.route[1].transition_m == 20.0
+    assert cfg.operating.hardness is not None
+    assert cfg.operating.hardness.orders == (19,)
