@@ -226,6 +226,23 @@ def test_speed_profile_torque_is_the_hand_calculation_and_the_creepage_sign(
         run.drive_torque_nm[hold], _hand_torque_nm(wheelset, 0.0, run.speed_mps[hold]), rtol=1e-12
     )
     np.testing.assert_allclose(run.speed_mps[hold], v1, rtol=1e-12)
+    extra = simulate_operating_wear(
+        wheelset,
+        20.0,
+        3.0,
+        None,
+        None,
+        COARSE,
+        OperatingProfile(resistance=DAVIS, traction_torque_nm=822.0),
+        settling_s=0.0,
+        output_rate_hz=2000.0,
+    )
+    assert extra.drive_torque_nm is not None
+    np.testing.assert_allclose(
+        extra.drive_torque_nm,
+        822.0 + float(_hand_torque_nm(wheelset, 0.0, np.array([20.0]))[0]),
+        rtol=1e-12,
+    )
     # the speed follows V^2 = V0^2 + 2 a (x - 2) in the ramp
     np.testing.assert_allclose(run.speed_mps[ramp] ** 2, 400.0 + 2 * a * (x[ramp] - 2.0), rtol=1e-3)
     settled = ramp & (x > 12.0)  # after the torque step's transient
@@ -386,6 +403,11 @@ def test_over_ros_takes_the_resistance_torque_and_rejects_the_rest(tmp_path) -> 
     torque = params["vehicle_dynamics"]["traction_torque_nm"]
     expected = _hand_torque_nm(model, 0.0, np.array([cfg.speed_mps]))[0]
     np.testing.assert_allclose(torque, expected, rtol=1e-12)
+    extra = replace(cfg, operating=OperatingProfile(resistance=DAVIS, traction_torque_nm=822.0))
+    both = node_parameters(extra, model, tmp_path / "state.npz")
+    np.testing.assert_allclose(
+        both["vehicle_dynamics"]["traction_torque_nm"], expected + 822.0, rtol=1e-12
+    )
     plain = node_parameters(replace(cfg, operating=None), model, tmp_path / "state.npz")
     assert plain["vehicle_dynamics"]["traction_torque_nm"] == 0.0
 
@@ -402,3 +424,25 @@ def test_readme_operating_example_loads(tmp_path) -> None:
     assert cfg.operating.route[1].transition_m == 20.0
     assert cfg.operating.hardness is not None
     assert cfg.operating.hardness.orders == (19,)
+
+
+def test_an_iteration_longer_than_one_block_is_accumulated_in_blocks(wheelset, oor8) -> None:
+    """More samples than D43's block bound: the loop feeds them in bridged blocks, same W.
+
+    A 1000-revolution iteration at 5 kHz has 1.01e6 samples per wheel, over the bound of
+    1e6 per block (the loop raised on it). Here the bound is lowered to 997 samples for a
+    two-revolution run (about 2300 samples): the W of three bridged blocks equals the one-block
+    W to round-off.
+    """
+    import polywear_ros.programs.prediction.predict as predict_module
+
+    one = run_prediction(wheelset, oor8, iterations=1, **_short())
+    saved = predict_module.MAX_SAMPLES_PER_BLOCK
+    predict_module.MAX_SAMPLES_PER_BLOCK = 997
+    try:
+        split = run_prediction(wheelset, oor8, iterations=1, **_short())
+    finally:
+        predict_module.MAX_SAMPLES_PER_BLOCK = saved
+    np.testing.assert_allclose(
+        split.wear_per_revolution_m, one.wear_per_revolution_m, rtol=1e-9, atol=1e-24
+    )

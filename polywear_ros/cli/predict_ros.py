@@ -22,10 +22,10 @@ What the topics do not carry: W^i is given as the profile change it made,
 vehicle_dynamics' report (loss in the simulated part of a run).
 
 Supported scenarios: one speed and one k for every iteration, no track irregularity (the
-seed's Figure 3-8 case); of an operating profile (docs/decisions.md D52) a flat one and the
-running resistance at constant speed (its torque r F_res(V) is vehicle_dynamics'
-``traction_torque_nm``); others are rejected with a clear message (the in-process loop runs
-them). ``--resume`` is not supported with ``--over-ros``.
+seed's Figure 3-8 case); of an operating profile (docs/decisions.md D52) a flat one, the
+running resistance at constant speed and the constant extra torque (their torque is
+vehicle_dynamics' ``traction_torque_nm``); others are rejected with a clear message (the
+in-process loop runs them). ``--resume`` is not supported with ``--over-ros``.
 """
 
 from __future__ import annotations
@@ -93,7 +93,7 @@ def _operating_torque(cfg: Any, model: DynamicsModel, speed: float) -> float:
             "nor the radius reduction; the in-process loop runs them)",
         )
     v = speeds.pop() if speeds else speed
-    return resistance_torque_nm(model, op.resistance, v)
+    return float(op.traction_torque_nm) + resistance_torque_nm(model, op.resistance, v)
 
 
 def node_parameters(cfg: Any, model: DynamicsModel, state_file: Path) -> dict[str, dict[str, Any]]:

@@ -1357,6 +1357,16 @@ OPERATING_TOP: tuple[ParamSpec, ...] = (
         "Run iteration i with the wheel radius r0 minus the accumulated mean radial wear "
         "sum_(j<i) k_j mean(W^j) (mean over the wheels).",
     ),
+    ParamSpec(
+        "traction_torque_nm",
+        "float",
+        0.0,
+        "Constant extra torque on each axle, N m, > 0 tractive (e.g. the 822 N m of the "
+        "chapter 6 curve cases, docs/decisions.md), on top of the profile's and the "
+        "resistance's torque.",
+        minimum=-1.0e6,
+        maximum=1.0e6,
+    ),
 )
 
 #: ``operating.speed_profile`` (one mapping, or a list of them: one per iteration).

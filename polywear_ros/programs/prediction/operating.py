@@ -231,6 +231,8 @@ class OperatingProfile:
         route: Sections from x = 0; straight after the last.
         radius_reduction: Reduce the dynamics' wheel radius by the accumulated mean wear.
         hardness: Circumferential hardness variation, or None.
+        traction_torque_nm: Constant extra torque on each axle (N m), > 0 tractive (the
+            chapter 6 curve cases' 822 N m), added to the profile's and the resistance's.
     """
 
     speed_profile: tuple[tuple[tuple[float, float], ...], ...] = ()
@@ -238,8 +240,12 @@ class OperatingProfile:
     route: tuple[RouteSection, ...] = ()
     radius_reduction: bool = False
     hardness: HardnessVariation | None = None
+    traction_torque_nm: float = 0.0
 
     def __post_init__(self) -> None:
+        finite_float(
+            "operating.traction_torque_nm", self.traction_torque_nm, "a finite torque (N m)"
+        )
         for i, knots in enumerate(self.speed_profile):
             name = f"operating.speed_profile[{i}]"
             if not knots:
@@ -273,6 +279,7 @@ class OperatingProfile:
             and all(s.radius_m is None for s in self.route)
             and not self.radius_reduction
             and self.hardness is None
+            and self.traction_torque_nm == 0.0
         )
 
     def key(self) -> dict[str, Any]:
@@ -282,6 +289,7 @@ class OperatingProfile:
             "resistance": None if self.resistance is None else vars(self.resistance),
             "route": [vars(s) for s in self.route],
             "radius_reduction": self.radius_reduction,
+            **({"traction_torque_nm": self.traction_torque_nm} if self.traction_torque_nm else {}),
             "hardness": None
             if self.hardness is None
             else {
@@ -311,13 +319,13 @@ def operating_from_mapping(
     """An :class:`OperatingProfile` from a scenario file's ``operating`` mapping.
 
     Every sub-mapping is validated with its schema in :mod:`polywear_ros.io.schemas`
-    (``OPERATING_TOP``, ``OPERATING_SPEED_PROFILE``, ``OPERATING_RESISTANCE``,
-    ``OPERATING_ROUTE_SECTION``, ``OPERATING_HARDNESS``); config/operating_profile_example.yaml
-    shows every key.
+    (``OPERATING_TOP``: ``radius_reduction``, ``traction_torque_nm``;
+    ``OPERATING_SPEED_PROFILE``, ``OPERATING_RESISTANCE``, ``OPERATING_ROUTE_SECTION``,
+    ``OPERATING_HARDNESS``); config/operating_profile_example.yaml shows every key.
 
     Args:
         value: The mapping (keys ``speed_profile``, ``resistance``, ``route``,
-            ``radius_reduction``, ``hardness``).
+            ``radius_reduction``, ``hardness``, ``traction_torque_nm``).
         name: Input name of errors.
         source: The scenario file, named in errors.
 
@@ -399,6 +407,7 @@ def operating_from_mapping(
         route=tuple(route),
         radius_reduction=bool(top["radius_reduction"]),
         hardness=hardness,
+        traction_torque_nm=float(top["traction_torque_nm"]),
     )
 
 
@@ -604,7 +613,9 @@ def simulate_operating_wear(  # noqa: PLR0917 - one run, its inputs
         va, vb = v_at(t0), v_at(t1)
         mid_x = 0.5 * (float(sample_x[lo]) + float(sample_x[hi]))
         curve = next((c for a, b, c in curves if a <= mid_x < b), None)
-        torque = resistance_torque_nm(model, operating.resistance, 0.5 * (va + vb))
+        torque = operating.traction_torque_nm + resistance_torque_nm(
+            model, operating.resistance, 0.5 * (va + vb)
+        )
         sub = None if va == vb else SpeedProfile.samples([0.0, t1 - t0], [va, vb])
         length = periods * va / rate if sub is None else float(sub.distance_at(t1 - t0))
         with warnings.catch_warnings(record=True) as caught:
