@@ -446,3 +446,32 @@ def test_an_iteration_longer_than_one_block_is_accumulated_in_blocks(wheelset, o
     np.testing.assert_allclose(
         split.wear_per_revolution_m, one.wear_per_revolution_m, rtol=1e-9, atol=1e-24
     )
+
+
+def test_per_iteration_speed_profiles_and_resume_with_a_profile(wheelset, oor8, tmp_path) -> None:
+    """One speed profile per iteration sets each iteration's speed; resume with a profile.
+
+    A resumed run with the same profile ends with the uninterrupted result (the radius
+    reduction rebuilt from the history), with another profile it is refused.
+    """
+    op = OperatingProfile(
+        speed_profile=(((0.0, 19.0),), ((0.0, 21.0), (9.0, 22.0))),
+        resistance=DAVIS,
+        radius_reduction=True,
+    )
+    options = _short(revolutions_per_iteration=1, amplification=1e4)
+    whole = run_prediction(wheelset, oor8, iterations=3, operating=op, **options)
+    np.testing.assert_array_equal(whole.speed_mps, [19.0, 21.0, 21.0])
+    state = tmp_path / "state.npz"
+    run_prediction(wheelset, oor8, iterations=1, operating=op, state_file=state, **options)
+    resumed = run_prediction(
+        wheelset, oor8, iterations=3, operating=op, state_file=state, resume=True, **options
+    )
+    assert resumed.resumed_from == 1
+    assert np.array_equal(resumed.profiles_m, whole.profiles_m)
+    assert np.array_equal(resumed.wheel_radius_m, whole.wheel_radius_m)
+    other = OperatingProfile(speed_profile=op.speed_profile, radius_reduction=True)
+    with pytest.raises(InputError):
+        run_prediction(
+            wheelset, oor8, iterations=3, operating=other, state_file=state, resume=True, **options
+        )
