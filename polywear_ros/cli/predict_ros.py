@@ -367,7 +367,11 @@ def run_over_ros(cfg: Any, folder: Path, progress: bool | None = None) -> Any:
     lost_text = tap.vd_values.get("contact_lost_iterations", "none")
     lost_set = {int(x) for x in lost_text.split(",") if x.strip().isdigit()}
     profiles = [np.stack([tap.profiles[(w, i)] for w in wheels]) for i in range(n_iter + 1)]
-    plans = iteration_plans(cfg.speed_mps, cfg.amplification, cfg.track, n_iter)
+    speeds = cfg.speed_mps
+    op = getattr(cfg, "operating", None)
+    if op is not None and op.speed_profile:  # a constant profile (others are refused)
+        speeds = [op.start_speed_mps(i, float(np.max(cfg.speed_mps))) for i in range(n_iter)]
+    plans = iteration_plans(speeds, cfg.amplification, cfg.track, n_iter)
     wears = []
     for i, plan in enumerate(plans):
         k = plan.amplification
