@@ -38,11 +38,16 @@ NOISE = 0.05
 
 @pytest.fixture(scope="module")
 def table() -> dict[str, tuple[LawCoverage, LawCoverage]]:
-    """Coverage per held-out law at 5 % scatter: (10,000 km window, whole history)."""
+    """Coverage of the fit's interval per held-out law, 5 % scatter: (10,000 km, whole history)."""
     out = {}
     for i, law in enumerate(HOLDOUT_LAWS):
         win, whole = law_coverage(
-            law, wheels=WHEELS, seed=SEED + i, noise=NOISE, windows_km=(10_000.0, math.inf)
+            law,
+            wheels=WHEELS,
+            seed=SEED + i,
+            noise=NOISE,
+            windows_km=(10_000.0, math.inf),
+            interval="fit",
         )
         out[law] = (win, whole)
     print("\n" + format_table([r for pair in out.values() for r in pair]))
@@ -79,7 +84,9 @@ def test_wheels_reach_their_limit_at_the_analytic_crossing(law: str) -> None:
 def test_harness_on_the_forecasts_own_model() -> None:
     # the exponential is the forecast's own model: this checks the harness (about 90 %), not
     # the forecast (measured 87.6 % over all runs on 60 wheels)
-    (r,) = law_coverage("exponential", wheels=WHEELS, seed=SEED + 99, noise=NOISE)
+    (r,) = law_coverage(
+        "exponential", wheels=WHEELS, seed=SEED + 99, noise=NOISE, interval="fit"
+    )
     assert r.with_interval > 0.7 * r.forecasts
     assert 0.8 <= r.coverage <= 0.97, r
 

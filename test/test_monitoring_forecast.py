@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from polywear_ros.core.errors import InputError
+from polywear_ros.programs.monitoring import forecast
 from polywear_ros.programs.monitoring.forecast import distance_to_limit
 
 LIM = 0.2e-3
@@ -17,7 +20,7 @@ def test_exponential_exact() -> None:
     d = np.linspace(0, 40e6, 6)  # 0 .. 40,000 km
     b = math.log(2) / 20e6  # doubling every 20,000 km
     y = 0.05e-3 * np.exp(b * d)  # reaches 0.2 mm (x4) at 40,000 km
-    f = distance_to_limit(d[:-1], y[:-1], LIM)
+    f = distance_to_limit(d[:-1], y[:-1], LIM, interval="fit")
     assert f.model == "exponential"
     assert f.limit_distance_m == pytest.approx(40e6, rel=1e-9)
     assert f.distance_to_limit_m == pytest.approx(8e6, rel=1e-9)  # from 32,000 km
@@ -64,7 +67,7 @@ def test_interval_contains_truth_with_noise() -> None:
     hits = 0
     for _ in range(200):
         y = 0.05e-3 * np.exp(b * d + rng.normal(0, 0.05, d.size))
-        f = distance_to_limit(d, y, LIM, confidence=0.9)
+        f = distance_to_limit(d, y, LIM, confidence=0.9, interval="fit")
         assert f.lower_m <= f.distance_to_limit_m <= f.upper_m
         hits += f.lower_m <= truth - d[-1] <= f.upper_m
     assert 0.8 <= hits / 200 <= 0.97
@@ -80,6 +83,52 @@ def test_bad_input() -> None:
         distance_to_limit([0, 1, 2], [1e-4, 1e-4, 1e-4], 0.0)
     with pytest.raises(InputError):
         distance_to_limit([0, 1, 2], [1e-4, 1e-4, 1e-4], LIM, "cubic")  # type: ignore[arg-type]
+    with pytest.raises(InputError, match="interval"):
+        distance_to_limit([0, 1, 2], [1e-4, 2e-4, 3e-4], LIM, interval="wide")  # type: ignore[arg-type]
+    with pytest.raises(InputError, match="confidence"):  # tails outside the calibrated ones
+        distance_to_limit([0, 1, 2], [1e-4, 2e-4, 3e-4], LIM, confidence=0.999)
+
+
+def _table_quantiles(model: str, rho: float, conf: float) -> tuple[float, float]:
+    """The shipped table read with plain yaml: the bin of rho, the tails interpolated."""
+    path = Path(forecast.__file__).parent / "data" / "forecast_growth_law_error.yaml"
+    doc = yaml.safe_load(path.read_text())
+    t = doc["models"][model]
+    k = sum(rho >= e for e in t["rho_edges"])
+    p, q = doc["probabilities"], t["quantiles"][k]
+    return float(np.interp(0.5 - conf / 2, p, q)), float(np.interp(0.5 + conf / 2, p, q))
+
+
+@pytest.mark.parametrize("model", ["exponential", "linear"])
+def test_growth_law_interval_is_the_calibrated_score_band(model: str) -> None:
+    # a second implementation of D47's interval from the fit, the shipped table and the formula
+    d = np.array([0.0, 2.2e6, 4.1e6, 6.5e6, 8.0e6])
+    y = np.array([0.050, 0.058, 0.066, 0.081, 0.090]) * 1e-3
+    for conf in (0.8, 0.9, 0.95):
+        f = distance_to_limit(d, y, LIM, model, confidence=conf)  # type: ignore[arg-type]
+        z, target = (np.log(y), math.log(LIM)) if model == "exponential" else (y, LIM)
+        b, a = np.polyfit(d, z, 1)
+        left = (target - a) / b - d[-1]
+        assert f.distance_to_limit_m == pytest.approx(left, rel=1e-9)
+        gap = (d[-1] - d[0]) / (d.size - 1)
+        rho = (left + gap) / (d[-1] - d[0])
+        q_lo, q_hi = _table_quantiles(model, rho, conf)
+        assert f.lower_m == pytest.approx(max(0.0, (left + gap) * math.exp(q_lo) - gap))
+        assert f.upper_m == pytest.approx((left + gap) * math.exp(q_hi) - gap)
+        assert f.interval == "growth_law"
+        assert f.lower_m < f.distance_to_limit_m < f.upper_m  # the table's q05 < 0 < q95 here
+
+
+def test_growth_law_interval_is_wider_than_the_fit_on_exact_data() -> None:
+    # exact exponential data: the fit is certain, the growth law is not (D47)
+    d = np.linspace(0, 8e6, 5)
+    y = 0.05e-3 * np.exp(math.log(2) / 20e6 * d)
+    fit = distance_to_limit(d, y, LIM, interval="fit")
+    law = distance_to_limit(d, y, LIM)
+    assert fit.upper_m - fit.lower_m < 1e-6 * fit.distance_to_limit_m
+    assert law.lower_m < 0.9 * law.distance_to_limit_m
+    assert law.upper_m > 1.5 * law.distance_to_limit_m
+    assert law.distance_to_limit_m == pytest.approx(fit.distance_to_limit_m, rel=1e-12)
 
 
 def test_window_fits_only_the_recent_growth() -> None:

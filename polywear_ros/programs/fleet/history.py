@@ -39,7 +39,7 @@ import numpy as np
 from polywear_ros.core.errors import InputError
 from polywear_ros.io.store import EstimateRecord, EventRecord
 from polywear_ros.programs.monitoring.config import MonitorConfig
-from polywear_ros.programs.monitoring.forecast import Forecast, distance_to_limit, recent_window
+from polywear_ros.programs.monitoring.forecast import Forecast, distance_to_limit
 
 __all__ = [
     "FORECAST_WINDOW_KM",
@@ -206,6 +206,7 @@ def forecast_wheel(
     min_points: int = 3,
     confidence: float = 0.9,
     window_km: float = FORECAST_WINDOW_KM,
+    interval: str = "growth_law",
 ) -> WheelForecast:
     """The wheel's distance-to-limit forecast from its history since the last re-profiling.
 
@@ -218,6 +219,8 @@ def forecast_wheel(
         confidence: The interval's level in (0, 1).
         window_km: Km of the most recent history fitted (inf: all since the re-profiling);
             extended back to the last ``min_points`` estimates when it holds fewer.
+        interval: ``"growth_law"`` (the prediction interval with the growth-law error, D47)
+            or ``"fit"`` (the fit's parameter uncertainty only, as before D47).
 
     Returns:
         :class:`WheelForecast` (``n_points``: the estimates fitted).
@@ -230,15 +233,13 @@ def forecast_wheel(
     if not window_km > 0.0:
         raise InputError("window_km", window_km, "km > 0 (inf: the whole history)")
     rows = since_last_reprofiling(estimates, events)  # empty: re-profiled after the last
-    if rows:  # the monitor's selection (forecast.recent_window), on the odometer
-        keep = recent_window([r.odometer_km * 1e3 for r in rows], window_km * 1e3, min_points)
-        rows = [r for r, k in zip(rows, keep, strict=True) if k]
     last = _ordered(estimates)[-1]
     since = last_reprofiling_km(events)
     d = np.array([r.odometer_km * 1e3 for r in rows], dtype=np.float64)
     y = np.array([r.runout_m for r in rows], dtype=np.float64)
     nan = math.nan
     if d.size >= 2 and np.ptp(d) > 0.0:
+        # the monitor's forecast (one function): the window selected by distance_to_limit
         fc = distance_to_limit(
             d,
             y,
@@ -246,18 +247,26 @@ def forecast_wheel(
             model,  # type: ignore[arg-type]
             min_points=max(2, min_points),
             confidence=confidence,
+            window_m=window_km * 1e3,
+            interval=interval,  # type: ignore[arg-type]
         )
     else:
         if not (math.isfinite(limit_m) and limit_m > 0.0):
             raise InputError("limit_m", limit_m, "a run-out limit > 0 m")
-        fc = Forecast(nan, nan, nan, nan, model, nan, nan, int(d.size), confidence)
+        fc = Forecast(nan, nan, nan, nan, model, nan, nan, int(d.size), confidence, interval)
+    n_fit = fc.n_points if d.size >= 2 and np.ptp(d) > 0.0 else int(d.size)
     if rows and rows[-1].runout_m >= limit_m:
-        left, lower, upper = 0.0, 0.0, 0.0
-    elif math.isfinite(fc.upper_m) or (d.size == 2 and math.isfinite(fc.distance_to_limit_m)):
+        # read at or above the limit: 0 km left; the interval still says how far the true
+        # crossing may be (the estimate scatters, D47); "fit": [0, 0] as before D47
+        keep_upper = interval == "growth_law" and math.isfinite(fc.lower_m)
+        upper = fc.upper_m if keep_upper else 0.0
+        left, lower = 0.0, 0.0
+    elif math.isfinite(fc.upper_m) or (n_fit == 2 and math.isfinite(fc.distance_to_limit_m)):
         # two points (min_points=2): the trend through them, without an interval
         left, lower, upper = fc.distance_to_limit_m, fc.lower_m, fc.upper_m
     else:  # growth not significant: the trend says nothing
         left, lower, upper = nan, nan, math.inf
+    rows = rows[len(rows) - n_fit :] if rows else rows
     last_km = rows[-1].odometer_km if rows else last.odometer_km
     return WheelForecast(
         vehicle_id=last.vehicle_id,

@@ -52,6 +52,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -65,7 +66,9 @@ from polywear_ros.programs.fleet.history import FORECAST_WINDOW_KM, forecast_whe
 __all__ = [
     "CONTROL_LAWS",
     "HOLDOUT_LAWS",
+    "HOLDOUT_SEED",
     "NOISE_LEVELS",
+    "GrowthWheel",
     "HoldoutWheel",
     "LawCoverage",
     "coverage_table",
@@ -96,6 +99,8 @@ DEPOT_LIMIT_M = 0.2e-3  # config/monitor.yaml depot_runout_limit_m (seed 5.3)
 RUN_GAP_KM = (500.0, 3000.0)
 CROSSING_KM = (20_000.0, 60_000.0)
 R0_M = (0.02e-3, 0.06e-3)
+#: Seed of the held-out table (``coverage_table``); the training study's seeds differ (D47).
+HOLDOUT_SEED = 13_000_013
 
 
 def table5_1_slowing_law() -> tuple[float, float, float]:
@@ -192,8 +197,21 @@ def holdout_wheel(law: str, rng: np.random.Generator) -> HoldoutWheel:
     return HoldoutWheel(law, (r0, x0, p), lim, crossing)
 
 
+class GrowthWheel(Protocol):
+    """A wheel with a true run-out law and its limit crossing (held-out or training)."""
+
+    @property
+    def limit_km(self) -> float:
+        """Km after the re-profiling at which the true run-out reaches the limit."""
+        ...
+
+    def runout_m(self, x_km: npt.ArrayLike) -> FloatArray:
+        """The true run-out at ``x_km`` km after the re-profiling, m."""
+        ...
+
+
 def observe(
-    wheel: HoldoutWheel, rng: np.random.Generator, noise: float
+    wheel: GrowthWheel, rng: np.random.Generator, noise: float
 ) -> tuple[FloatArray, FloatArray]:
     """The wheel's runs: km after the re-profiling and estimated run-outs, m, until past the limit.
 
@@ -302,6 +320,7 @@ def law_coverage(
     windows_km: Sequence[float] = (FORECAST_WINDOW_KM,),
     min_points: int = 3,
     confidence: float = 0.9,
+    interval: str = "growth_law",
 ) -> list[LawCoverage]:
     """Coverage of ``forecast_wheel``'s interval on ``wheels`` wheels of ``law``, per window.
 
@@ -315,6 +334,7 @@ def law_coverage(
         windows_km: The forecast windows to measure, km (inf: the whole history).
         min_points: The forecast's fewest points (``forecast_min_points``).
         confidence: The interval's level.
+        interval: ``forecast_wheel``'s interval (``"growth_law"``, D47, or ``"fit"``).
 
     Returns:
         One :class:`LawCoverage` per window, in order.
@@ -346,6 +366,7 @@ def law_coverage(
                     min_points=min_points,
                     confidence=confidence,
                     window_km=window,
+                    interval=interval,
                 )
                 made += 1
                 ok = False
@@ -355,7 +376,7 @@ def law_coverage(
                     ok = lo <= w.limit_km <= hi
                     cov += ok
                     early += hi < w.limit_km
-                    at_lim += fc.upper_km == 0.0
+                    at_lim += fc.distance_to_limit_km == 0.0
                     widths.append(hi - lo)
                     if w.limit_km - fc.last_km <= NEAR_KM:
                         near += 1
@@ -392,8 +413,9 @@ def coverage_table(
     noises: Sequence[float] = NOISE_LEVELS,
     windows_km: Sequence[float] = (FORECAST_WINDOW_KM,),
     wheels: int = 40,
-    seed: int = 13_000_013,
+    seed: int = HOLDOUT_SEED,
     min_points: int = 3,
+    interval: str = "growth_law",
 ) -> list[LawCoverage]:
     """:func:`law_coverage` for every law and noise (seed ``seed + 1000 i_noise + i_law``)."""
     rows = []
@@ -406,6 +428,7 @@ def coverage_table(
                 noise=noise,
                 windows_km=windows_km,
                 min_points=min_points,
+                interval=interval,
             )
     return rows
 
