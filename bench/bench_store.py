@@ -10,11 +10,16 @@ starts a throw-away one), else skipped with a note.
 2. Query: one wheel's whole history (200 rows) read back, queries per second; and the forecast
    of every wheel of 100 vehicles (800 wheels) from its stored history.
 3. ``polywear fleet report`` for 100 vehicles x 8 wheels x 25 runs (20,000 estimates; 800 PNGs
-   and 101 pages), wall time.
+   and 101 pages), wall time, with the load average before and after (``os.getloadavg``).
+
+Options: ``--report-only`` (only 3), ``--vehicles N`` (the report's fleet with
+``--report-only``; else the 100 vehicles written in 1), ``--workers N`` (the report's drawing
+processes, default 1).
 """
 
 from __future__ import annotations
 
+import argparse
 import math
 import os
 import sys
@@ -109,11 +114,23 @@ def _drop_pg(server: str, name: str) -> None:
 
 def main() -> None:
     """Run the benchmark (module docstring)."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--report-only", action="store_true", help="only the fleet report")
+    parser.add_argument("--vehicles", type=int, default=100, help="vehicles of the report")
+    parser.add_argument("--workers", type=int, default=1, help="the report's processes")
+    args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         url = f"sqlite:///{Path(tmp) / 'bench.sqlite'}"
-        _write_query(url, "SQLite")
+        if args.report_only:
+            with open_store(url) as store:
+                for batch in _records(args.vehicles, 25):
+                    store.write_estimates(batch)
+        else:
+            _write_query(url, "SQLite")
         server = os.environ.get("POLYWEAR_TEST_PG_URL", "")
-        if server:
+        if args.report_only:
+            pass
+        elif server:
             pg, name = _fresh_pg(server)
             try:
                 _write_query(pg, "PostgreSQL")
@@ -122,10 +139,17 @@ def main() -> None:
         else:
             print("PostgreSQL: skipped (POLYWEAR_TEST_PG_URL unset; tools/test_services.sh)")
         with open_store(url) as store:
+            load0 = os.getloadavg()[0]
             t = time.perf_counter()
-            write_fleet_report(store, Path(tmp) / "report", limit_m=0.2e-3)
+            write_fleet_report(store, Path(tmp) / "report", limit_m=0.2e-3, workers=args.workers)
             dt = time.perf_counter() - t
-        print(f"fleet report, 100 vehicles x 8 wheels x 25 runs (800 PNGs): {dt:.1f} s")
+            load1 = os.getloadavg()[0]
+        figures = len(list((Path(tmp) / "report" / "img").glob("*.png")))
+        print(
+            f"fleet report, {figures // 8} vehicles x 8 wheels x 25 runs ({figures} PNGs), "
+            f"{args.workers} process(es): {dt:.1f} s ({dt / figures:.3f} s per figure; "
+            f"load average {load0:.1f} before, {load1:.1f} after)"
+        )
 
 
 if __name__ == "__main__":

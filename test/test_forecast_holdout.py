@@ -1,14 +1,17 @@
-"""Held-out check of the forecast's 10,000 km window (issue 13, D34 "Held-out check").
+"""Held-out check of the forecast's window and interval (issue 13, D34 "Held-out check", D47).
 
-The window was chosen on the acceptance fleet (test/fleet_synth.py); here the interval of
-``forecast_wheel`` is checked on growth laws and seeds never used for that
+The window was chosen on the acceptance fleet (test/fleet_synth.py) and the growth-law interval
+calibrated on the training laws (programs/studies/forecast_training.py); here the interval of
+``forecast_wheel`` is checked on growth laws and seeds never used for either
 (polywear_ros/programs/studies/forecast_holdout.py), against each law's analytic limit crossing.
 
 What holds and is asserted: the laws' truths (Table 5-1's published levels, the crossings), the
-harness on the forecast's own model (about 90 %), the window beats the whole history on every
-held-out law, and the misses forecast the limit too early (the safe side). What does NOT hold,
-a known limitation (D34): coverage >= 90 % on the held-out laws (measured about 30-70 % over
-all runs at 5 % scatter, bench/bench_forecast_holdout.py); its test is a strict xfail.
+harness on the forecast's own model (about 90 % for the fit's interval), the window beats the
+whole history on every held-out law and the fit interval's misses are early (D34); the
+growth-law interval (D47) covers far more than the fit's on every held-out law and >= 85 %
+pooled, and >= 85 % on the acceptance fleet's law. What does NOT hold: >= 90 % on EVERY
+held-out law (measured 75-94 % per law at 5 % scatter, power p = 0.5 the lowest,
+bench/bench_forecast_holdout.py); its test is a strict xfail.
 """
 
 from __future__ import annotations
@@ -54,6 +57,16 @@ def table() -> dict[str, tuple[LawCoverage, LawCoverage]]:
     return out
 
 
+@pytest.fixture(scope="module")
+def growth_law_table() -> dict[str, LawCoverage]:
+    """Coverage of the growth-law interval (D47) per held-out law, 5 % scatter, 10,000 km."""
+    out = {}
+    for i, law in enumerate(HOLDOUT_LAWS):
+        (out[law],) = law_coverage(law, wheels=WHEELS, seed=SEED + i, noise=NOISE)
+    print("\n" + format_table(list(out.values())))
+    return out
+
+
 def test_table5_1_law_through_the_published_levels() -> None:
     l0, rise, scale = table5_1_slowing_law()
     wheel = HoldoutWheel("table5_1", (l0, rise, scale, 1.0), 1.0, math.nan)
@@ -84,9 +97,7 @@ def test_wheels_reach_their_limit_at_the_analytic_crossing(law: str) -> None:
 def test_harness_on_the_forecasts_own_model() -> None:
     # the exponential is the forecast's own model: this checks the harness (about 90 %), not
     # the forecast (measured 87.6 % over all runs on 60 wheels)
-    (r,) = law_coverage(
-        "exponential", wheels=WHEELS, seed=SEED + 99, noise=NOISE, interval="fit"
-    )
+    (r,) = law_coverage("exponential", wheels=WHEELS, seed=SEED + 99, noise=NOISE, interval="fit")
     assert r.with_interval > 0.7 * r.forecasts
     assert 0.8 <= r.coverage <= 0.97, r
 
@@ -109,16 +120,41 @@ def test_misses_forecast_the_limit_too_early(
         assert win.early >= 0.9 * misses, (law, win.early, misses)
 
 
+def test_growth_law_interval_covers_far_more_than_the_fit(
+    table: dict[str, tuple[LawCoverage, LawCoverage]],
+    growth_law_table: dict[str, LawCoverage],
+) -> None:
+    # the same wheels and runs; D47 measured +23..+44 points per law on the bench's seeds
+    for law, (fit, _) in table.items():
+        law_iv = growth_law_table[law]
+        assert law_iv.coverage > fit.coverage + 0.15, (law, law_iv.coverage, fit.coverage)
+        assert law_iv.with_interval >= 0.95 * fit.with_interval, law
+
+
+def test_growth_law_interval_pooled_over_held_out_laws(
+    growth_law_table: dict[str, LawCoverage],
+) -> None:
+    # measured 89.5 % pooled on the bench's seeds (60 wheels per law)
+    assert pooled(list(growth_law_table.values())).coverage >= 0.85
+
+
+def test_growth_law_interval_on_the_acceptance_fleets_law() -> None:
+    # fleet_synth's power law (not held out from the window choice, but from the calibration)
+    (r,) = law_coverage("fleet_synth", wheels=WHEELS, seed=SEED + 98, noise=NOISE)
+    assert r.coverage >= 0.85, r
+
+
 @pytest.mark.xfail(
     strict=True,
-    reason="known limitation (D34 held-out check): the 90 % interval covers about 30-70 % of the "
-    "held-out forecasts at 5 % scatter; the window is not tuned on these laws",
+    reason="known limitation (D47): the growth-law interval covers 75-94 % per held-out law at "
+    "5 % scatter on the bench's seeds, 68-94 % on these (power p = 0.5 the lowest: more concave "
+    "than every training law but p = 0.35); not tuned on these laws",
 )
-def test_coverage_90_percent_on_held_out_laws(
-    table: dict[str, tuple[LawCoverage, LawCoverage]],
+def test_coverage_90_percent_on_every_held_out_law(
+    growth_law_table: dict[str, LawCoverage],
 ) -> None:
-    for law, (win, _) in table.items():
-        assert win.coverage >= 0.9, (law, win.coverage)
+    for law, r in growth_law_table.items():
+        assert r.coverage >= 0.9, (law, r.coverage)
 
 
 def test_pooled_sums_the_laws(table: dict[str, tuple[LawCoverage, LawCoverage]]) -> None:

@@ -4,11 +4,14 @@
 (:func:`~polywear_ros.programs.fleet.history.forecast_wheel`; 0 km first, then ascending, wheels
 without a forecast last, ties by vehicle and wheel), with the interval of the distance, the
 run-out, the dominant order and its level, the alert level, and when and at what odometer the
-wheel was last seen; each vehicle links to ``<out>/vehicle_<id>.html``, a page with one figure
-per wheel (``<out>/img/<vehicle>_<wheel>.png``): run-out against odometer with the limit line,
-the fitted trend since the last re-profiling, the forecast interval of the limit's odometer
-(the shaded band) and the re-profilings (recorded: solid lines, detected: dashed), and the
-dominant order's level against odometer. Self-contained: no script, no external resource.
+wheel was last seen (the interval is the forecast's 90 % prediction interval with the
+growth-law error, D47; its lower end the earliest credible km); each vehicle links to
+``<out>/vehicle_<id>.html``, a page with one figure per wheel
+(``<out>/img/<vehicle>_<wheel>.png``, drawn on one reused figure per process): run-out against
+odometer with the limit line, the fitted trend since the last re-profiling, the forecast
+interval of the limit's odometer (the shaded band) and the re-profilings (recorded: solid
+lines, detected: dashed), and the dominant order's level against odometer. Self-contained:
+no script, no external resource.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -28,7 +32,7 @@ from matplotlib.figure import Figure
 
 from polywear_ros.core.errors import InputError
 from polywear_ros.io.store import ConditionStore, EstimateRecord, EventRecord
-from polywear_ros.programs.fleet.history import WheelForecast, forecast_wheel
+from polywear_ros.programs.fleet.history import FORECAST_WINDOW_KM, WheelForecast, forecast_wheel
 
 __all__ = ["FleetRow", "rank_wheels", "write_fleet_report"]
 
@@ -118,51 +122,94 @@ def _interval(fc: WheelForecast) -> str:
     return f"{_km(fc.lower_km)} - {_km(fc.upper_km)}"
 
 
-def _wheel_figure(row: FleetRow, path: Path) -> None:
-    fc = row.forecast
-    odo = np.array([r.odometer_km for r in row.estimates])
-    runout = np.array([r.runout_m for r in row.estimates]) * 1e3
-    level = np.array([r.dominant_order_level_db for r in row.estimates])
-    # fixed margins, not the constrained layout: a fleet has hundreds of these figures
-    fig = Figure(figsize=(8.0, 5.2))
-    FigureCanvasAgg(fig)
-    ax1, ax2 = fig.subplots(2, 1, sharex=True)
-    fig.subplots_adjust(left=0.11, right=0.98, top=0.94, bottom=0.1, hspace=0.08)
-    ax1.plot(odo, runout, "o", ms=3.5, color="C0", label="estimates")
-    ax1.axhline(fc.limit_m * 1e3, color="C3", lw=1.2, label=f"limit {fc.limit_m * 1e3:g} mm")
-    since = fc.since_km if math.isfinite(fc.since_km) else float(odo.min())
-    if math.isfinite(fc.forecast.slope):
-        end = fc.limit_odometer_km if math.isfinite(fc.limit_odometer_km) else fc.last_km
-        end = max(end, fc.last_km)
-        xs = np.linspace(since, end, 100)
-        ax1.plot(xs, fc.trend_runout_m(xs) * 1e3, "-", color="C1", lw=1.2, label="fitted trend")
-    if math.isfinite(fc.lower_km):
-        hi = fc.last_km + (fc.upper_km if math.isfinite(fc.upper_km) else 2 * fc.lower_km + 1e3)
-        ax1.axvspan(
-            fc.last_km + fc.lower_km,
-            hi,
-            color="C1",
-            alpha=0.18,
-            label=f"{fc.forecast.confidence:.0%} interval of the limit",
+class _WheelCanvas:
+    """One figure reused for every wheel's PNG (D36, D47).
+
+    The axes, their ticks and the fixed artists are made once and updated; only the wheel's own
+    marks (trend, band, re-profilings, legend) are made per wheel. A new figure per wheel
+    rebuilt every tick and text (the ticks' drawing took most of 0.3-0.8 s per figure).
+    """
+
+    def __init__(self) -> None:
+        # fixed margins, not the constrained layout: a fleet has hundreds of these figures
+        self.fig = Figure(figsize=(8.0, 5.2))
+        FigureCanvasAgg(self.fig)
+        self.ax1, self.ax2 = self.fig.subplots(2, 1, sharex=True)
+        self.fig.subplots_adjust(left=0.11, right=0.98, top=0.94, bottom=0.1, hspace=0.08)
+        # the title as figure text: an axes title is placed by a tight-bbox search at each draw
+        self.title = self.fig.text(0.5, 0.96, "", ha="center", va="bottom", fontsize=9)
+        (self.points,) = self.ax1.plot([], [], "o", ms=3.5, color="C0", label="estimates")
+        self.limit = self.ax1.axhline(1.0, color="C3", lw=1.2)
+        (self.trend,) = self.ax1.plot([], [], "-", color="C1", lw=1.2, label="fitted trend")
+        (self.levels,) = self.ax2.plot([], [], "s", ms=3.0, color="C2")
+        self.ax1.set_ylabel("run-out, mm")
+        self.ax2.set_ylabel("dominant order level,\ndB re 1 um")
+        self.ax2.set_xlabel("odometer, km")
+        for ax in (self.ax1, self.ax2):
+            ax.grid(alpha=0.3)
+        self.marks: list[Any] = []
+
+    def draw(self, row: FleetRow, path: Path) -> None:
+        """Draw one wheel (run-out and level against odometer, limit, trend, interval)."""
+        fc = row.forecast
+        ax1, ax2 = self.ax1, self.ax2
+        for artist in self.marks:
+            artist.remove()
+        self.marks = []
+        odo = np.array([r.odometer_km for r in row.estimates])
+        runout = np.array([r.runout_m for r in row.estimates]) * 1e3
+        level = np.array([r.dominant_order_level_db for r in row.estimates])
+        self.points.set_data(odo, runout)
+        self.levels.set_data(odo, level)
+        self.limit.set_ydata([fc.limit_m * 1e3, fc.limit_m * 1e3])
+        self.limit.set_label(f"limit {fc.limit_m * 1e3:g} mm")
+        since = fc.since_km if math.isfinite(fc.since_km) else float(odo.min())
+        handles: list[Any] = [self.points, self.limit]
+        if math.isfinite(fc.forecast.slope):
+            end = fc.limit_odometer_km if math.isfinite(fc.limit_odometer_km) else fc.last_km
+            xs = np.linspace(since, max(end, fc.last_km), 100)
+            self.trend.set_data(xs, fc.trend_runout_m(xs) * 1e3)
+            self.trend.set_visible(True)
+            handles.append(self.trend)
+        else:
+            self.trend.set_data([], [])
+            self.trend.set_visible(False)
+        if math.isfinite(fc.lower_km):
+            finite = math.isfinite(fc.upper_km)
+            hi = fc.last_km + (fc.upper_km if finite else 2 * fc.lower_km + 1e3)
+            band = ax1.axvspan(
+                fc.last_km + fc.lower_km,
+                hi,
+                color="C1",
+                alpha=0.18,
+                label=f"{fc.forecast.confidence:.0%} interval of the limit",
+            )
+            self.marks.append(band)
+            handles.append(band)
+        for e in row.events:
+            if e.kind in ("reprofile", "detected"):
+                style = "-" if e.kind == "reprofile" else "--"
+                for ax in (ax1, ax2):
+                    self.marks.append(ax.axvline(e.odometer_km, color="k", ls=style, lw=0.9))
+        for ax in (ax1, ax2):
+            ax.relim(visible_only=True)
+            ax.autoscale_view()
+        self.title.set_text(
+            f"{fc.vehicle_id} {fc.wheel_id}: run-out and dominant order (re-profilings: "
+            "solid recorded, dashed detected)"
         )
-    for e in row.events:
-        if e.kind in ("reprofile", "detected"):
-            style = "-" if e.kind == "reprofile" else "--"
-            for ax in (ax1, ax2):
-                ax.axvline(e.odometer_km, color="k", ls=style, lw=0.9)
-    ax1.set_ylabel("run-out, mm")
-    ax1.set_title(
-        f"{fc.vehicle_id} {fc.wheel_id}: run-out and dominant order (re-profilings: "
-        "solid recorded, dashed detected)",
-        fontsize=9,
-    )
-    ax1.legend(fontsize=7, loc="best")
-    ax1.grid(alpha=0.3)
-    ax2.plot(odo, level, "s", ms=3.0, color="C2")
-    ax2.set_ylabel("dominant order level,\ndB re 1 um")
-    ax2.set_xlabel("odometer, km")
-    ax2.grid(alpha=0.3)
-    fig.savefig(path, dpi=80)
+        # a fixed corner: loc="best" searches the data for the emptiest place at each draw
+        self.marks.append(ax1.legend(handles=handles, fontsize=7, loc="upper left"))
+        # zlib level 1: about 0.1-0.2 s less per figure than the default 6, files ~30 % larger
+        self.fig.savefig(path, dpi=80, pil_kwargs={"compress_level": 1})
+
+
+def _draw_wheels(rows: Sequence[FleetRow], paths: Sequence[Path]) -> int:
+    """Draw the wheels' PNGs on one reused figure; how many."""
+    canvas = _WheelCanvas()
+    for row, path in zip(rows, paths, strict=True):
+        canvas.draw(row, path)
+    return len(rows)
 
 
 def _page(title: str, body: str) -> str:
@@ -177,7 +224,7 @@ def _page(title: str, body: str) -> str:
 def _fleet_table(rows: Sequence[FleetRow]) -> str:
     head = (
         "<tr><th>rank</th><th>vehicle</th><th>wheel</th><th>to limit, km</th>"
-        "<th>interval, km</th><th>run-out, mm</th><th>dominant order</th>"
+        "<th>90 % interval, km (earliest - latest)</th><th>run-out, mm</th><th>dominant order</th>"
         "<th>level, dB re 1 um</th><th>alert</th><th>last seen</th><th>odometer, km</th>"
         "<th>estimates since re-profiling</th></tr>"
     )
@@ -236,8 +283,12 @@ def write_fleet_report(
         f"store {html.escape(store.url.split('@')[-1])}. Distance to limit: km of running "
         f"left until the {model} trend of the run-out since the wheel's last re-profiling "
         f"reaches the depot limit of {limit_m * 1e3:g} mm (0: at or above it; '-': no "
-        f"significant growth or fewer than {min_points} estimates), with its 90 % interval "
-        "(docs/decisions.md D34). Levels: the dominant order's, dB re 1 um (seed Eq. 5-3).</p>"
+        f"significant growth or fewer than {min_points} estimates, over the last "
+        f"{FORECAST_WINDOW_KM:,.0f} km of it), with its 90 % prediction interval: the fit's "
+        "scatter and the error of the growth law, calibrated on training growth laws and "
+        "checked on others (docs/decisions.md D34, D47). The interval's lower end is the "
+        "earliest credible km left; 'inf': growth not significant. Levels: the dominant "
+        "order's, dB re 1 um (seed Eq. 5-3).</p>"
     )
     (folder / "index.html").write_text(_page("Fleet wheel condition", note + _fleet_table(rows)))
     by_vehicle: dict[str, list[FleetRow]] = {}
@@ -251,11 +302,17 @@ def write_fleet_report(
         for row in rows
     ]
     if workers == 1:
-        for row, path in jobs:
-            _wheel_figure(row, path)
-    else:
+        _draw_wheels([row for row, _ in jobs], [path for _, path in jobs])
+    else:  # one reused figure per worker, each drawing a contiguous share of the wheels
+        share = -(-len(jobs) // workers)
+        chunks = [jobs[k : k + share] for k in range(0, len(jobs), share)]
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            list(pool.map(_wheel_figure, *zip(*jobs, strict=True), chunksize=8))
+            futures = [
+                pool.submit(_draw_wheels, [r for r, _ in part], [p for _, p in part])
+                for part in chunks
+            ]
+            for future in futures:
+                future.result()
     for vehicle, vrows in by_vehicle.items():
         parts = ['<p><a href="index.html">fleet table</a></p>', _fleet_table(vrows)]
         for row in sorted(vrows, key=lambda r: r.forecast.wheel_id):
