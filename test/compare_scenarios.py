@@ -41,8 +41,11 @@ from polywear_ros.programs.studies.demo_data import (
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = ROOT / "config" / "locomotive.yaml"
 #: Scenario seeds: the first ones are the default suite's, all 20 the slow test's and the bench's.
+#: D41 developed the reference on them and D46 set its thresholds from their healthy channels.
 SCENARIO_SEEDS = tuple(range(1201, 1221))
 FAST_SEEDS = SCENARIO_SEEDS[:4]
+#: Fresh seeds for D46's rule, never run before the rule was committed (same ranges).
+NEW_SEEDS = tuple(range(20261219, 20261249))
 DURATION_S = 4.0
 PERTURBED = (
     ("track", "kz_npm"),
@@ -154,8 +157,10 @@ def polygon_band_columns(bands: Any, scn: Scenario, speed_mps: float, radius_m: 
 class Evaluation:
     """One scenario's comparison against the reference (bench/bench_compare.py prints them).
 
-    ``*_z`` values are the absolute z (what ``above`` uses); ``*_rel_z`` the cross-channel z
-    (a diagnostic, reported only).
+    ``*_z`` values are the track-class z, ``*_rel_z`` the cross-channel z. ``*_flagged_old``
+    is D41's rule (``above_track_class``: z > k_sigma), ``*_new`` the D46 rule the library
+    decides with (``above``). Healthy: any band of a healthy axle box flagged (a false flag);
+    polygon: every polygon channel flagged in at least one of the polygon's order bands.
     """
 
     scenario: Scenario
@@ -168,6 +173,11 @@ class Evaluation:
     polygon_dominant_min_abs_excess_db: float
     polygon_third_octave_min_z: float
     k_sigma: float
+    healthy_flagged_old: bool = False
+    healthy_flagged_new: bool = False
+    polygon_detected_old: bool = False
+    polygon_detected_new: bool = False
+    rules: tuple[str, ...] = ()
     generate_s: float = 0.0
     reference_s: float = 0.0
 
@@ -211,6 +221,9 @@ def evaluate(
     poly_axles = {w[:-1] for w in scn.polygon_wheels}
     h_best, h_band, h_abs = -math.inf, "", -math.inf
     p_best, p_best_abs, p_dom, p_dom_x, p_third = (math.inf,) * 5
+    h_old = h_new = False
+    p_old = p_new = True
+    rules: set[str] = set()
     for c in compare_channels_with_reference(
         data, channels, cfg.sample_rate_hz, v, ref, radius_m=r0
     ):
@@ -219,6 +232,7 @@ def evaluate(
             continue
         both = _finite(c.z)
         rel = _finite(c.z_relative)
+        rules.add(c.rule)
         if ch in poly:
             own = [
                 j
@@ -227,6 +241,8 @@ def evaluate(
                 and abs(int(c.bands.number[j]) - scn.polygon_order) <= 3
             ]
             p_best = min(p_best, float(np.max(both[own])))
+            p_old = p_old and bool(np.any(c.above_track_class[own]))
+            p_new = p_new and bool(np.any(c.above[own]))
             p_best_abs = min(p_best_abs, float(np.max(rel[own])))
             for j in polygon_band_columns(c.bands, scn, v, r0):
                 if c.bands.kind[j] == "order":
@@ -237,6 +253,8 @@ def evaluate(
         elif ch[4:].split("_")[0] not in poly_axles:
             j = int(np.argmax(both))
             h_abs = max(h_abs, float(np.max(rel)))
+            h_old = h_old or bool(np.any(c.above_track_class))
+            h_new = h_new or bool(np.any(c.above))
             if float(both[j]) > h_best:
                 h_best, h_band = float(both[j]), f"{ch[:5]} {c.bands.label[j]}"
     return Evaluation(
@@ -250,6 +268,11 @@ def evaluate(
         p_dom_x,
         p_third,
         ref.k_sigma,
+        h_old,
+        h_new,
+        p_old,
+        p_new,
+        tuple(sorted(rules)),
         t1 - t0 if timings else 0.0,
         t2 - t1 if timings else 0.0,
     )

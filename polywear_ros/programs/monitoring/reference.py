@@ -26,9 +26,16 @@ reference is a *distribution*:
   Nyquist frequency) and order bands: order O of a wheel of radius r at speed V covers
   ``[(O - 1/2), (O + 1/2)] V / (2 pi r)`` Hz, orders 1 .. ``max_order`` (the OOR orders' bands).
 - **Excess.** For a measured level L: ``z = (L - mean) / spread`` and the excess in dB over the
-  upper edge of the spread, ``L - (mean + k spread)``; a band is *above* the reference when
-  ``z > k`` (``k_sigma``, default 3.5: with about 50 bands per channel a one-sided 3.5 sigma
-  bound keeps the chance that a healthy window flags any band near 1 %, Bonferroni).
+  upper edge of the spread, ``L - (mean + k spread)`` (``k_sigma``, default 3.5).
+- **Cross-channel z.** Each axle box's level minus the median over the axle boxes of the same
+  window (:func:`relative_levels`), against the reference's same statistic: ``z_relative``. It
+  cancels what every axle shares (roughness level, track stiffness), which makes the
+  track-class spread wide.
+- **Decision rule** (docs/decisions.md D46, fixed before it was evaluated on new seeds): with at
+  least 3 axle boxes a band is *above* when ``z_relative > k_relative`` (7.0) or
+  ``z > k_shared`` (5.0: a polygon on every wheel, which the cross-channel z cancels); with
+  fewer (or for a channel that is not an axle box) when ``z > k_sigma`` (3.5: D41's rule),
+  and the comparison says so in ``rule``.
 
 :class:`ReferenceCache` keeps one reference per speed bin (geometric bins of relative width
 ``bin_width``, default 4 %: the reference at the bin's centre speed, at most 2 % off the
@@ -57,6 +64,8 @@ from polywear_ros.programs.monitoring.compare import band_levels_db, third_octav
 
 __all__ = [
     "PERTURBED_PARAMETERS",
+    "RULE_CROSS_CHANNEL",
+    "RULE_TRACK_CLASS",
     "BandSet",
     "ReferenceBands",
     "ReferenceCache",
@@ -81,6 +90,10 @@ PERTURBED_PARAMETERS = ("track.kz_npm", "track.cz_nspm", "primary.kz_npm", "prim
 AXLEBOX_CHANNEL = re.compile(r"^axle\d+_(left|right)_z$")
 THIRD_OCTAVE = "third_octave"
 ORDER = "order"
+#: ``ReferenceComparison.rule`` of the D46 rule (cross-channel z or the wider track-class z).
+RULE_CROSS_CHANNEL = "cross-channel"
+#: Prefix of the fall-back rule's name (D41's ``z > k_sigma``), followed by the reason.
+RULE_TRACK_CLASS = "track-class"
 
 
 @dataclass(frozen=True)
@@ -104,7 +117,10 @@ class ReferenceTrackClass:
         lowpass_hz: -3 dB frequency of the anti-alias low-pass, Hz (at most 0.4 x the rate).
         f_min_hz: Lowest one-third octave band edge, Hz.
         max_order: Highest OOR order band.
-        k_sigma: Upper edge of the spread in standard deviations.
+        k_sigma: Upper edge of the spread in standard deviations (the track-class z's threshold
+            where the cross-channel z does not exist; the shaded band of the figures).
+        k_relative: Threshold of the cross-channel z (D46).
+        k_shared: Threshold of the track-class z when the cross-channel z exists (D46).
         min_spread_db: Floor of the spread, dB.
         bin_width: Relative width of the speed bins of :class:`ReferenceCache`.
     """
@@ -123,6 +139,8 @@ class ReferenceTrackClass:
     f_min_hz: float = 5.0
     max_order: int = 40
     k_sigma: float = 3.5
+    k_relative: float = 7.0
+    k_shared: float = 5.0
     min_spread_db: float = 1.0
     bin_width: float = 0.04
 
@@ -140,6 +158,8 @@ class ReferenceTrackClass:
         if not (math.isfinite(self.roughness_range_db) and self.roughness_range_db >= 0):
             raise InputError("reference_roughness_range_db", self.roughness_range_db, "dB >= 0")
         positive_float("reference_k_sigma", self.k_sigma)
+        positive_float("reference_k_relative", self.k_relative)
+        positive_float("reference_k_shared", self.k_shared)
         if not (math.isfinite(self.min_spread_db) and self.min_spread_db >= 0):
             raise InputError("reference_min_spread_db", self.min_spread_db, "dB >= 0")
         if not (0 <= self.parameter_spread < 1):
@@ -299,6 +319,8 @@ class ReferenceBands:
             median over the axle-box channels in the same window), dB, shape
             ``(channels, bands)``; NaN for the other channels or with fewer than 3 axle boxes.
         relative_spread_db: Its standard deviation (floored), dB.
+        k_relative: Threshold of the cross-channel z (D46).
+        k_shared: Threshold of the track-class z beside the cross-channel z (D46).
     """
 
     speed_mps: float
@@ -312,6 +334,8 @@ class ReferenceBands:
     roughness_offsets_db: FloatArray
     relative_mean_db: FloatArray = field(default_factory=lambda: np.zeros((0, 0)))
     relative_spread_db: FloatArray = field(default_factory=lambda: np.zeros((0, 0)))
+    k_relative: float = 7.0
+    k_shared: float = 5.0
 
     @property
     def upper_db(self) -> FloatArray:
@@ -439,6 +463,8 @@ def reference_from_records(
         roughness_offsets_db=np.asarray(roughness_offsets_db, dtype=np.float64),
         relative_mean_db=rel_mean,
         relative_spread_db=rel_spread,
+        k_relative=tc.k_relative,
+        k_shared=tc.k_shared,
     )
 
 
@@ -626,9 +652,15 @@ class ReferenceComparison:
         source: The reference's source.
         z_relative: z of the cross-channel level (:func:`relative_levels`) against the
             reference's, per band (NaN: not an axle box, or compared alone).
-        relative_excess_db: The cross-channel level over its spread's upper edge, dB.
+        relative_excess_db: The cross-channel level over its upper edge (mean + k_relative
+            spread), dB.
         end_time_s: Time of the last measured sample of the compared window, s (NaN: not
             given); the stamp of the outputs made from it.
+        rule: The decision rule ``above`` used (:data:`RULE_CROSS_CHANNEL`, or
+            :data:`RULE_TRACK_CLASS` with the reason in parentheses; D46).
+        above_track_class: D41's rule alone, ``z > k_sigma`` per band (reported beside it).
+        k_relative: Threshold of the cross-channel z (NaN when the rule is the fall-back).
+        k_shared: Threshold of the track-class z beside it (NaN when the rule is the fall-back).
     """
 
     channel: str
@@ -647,6 +679,12 @@ class ReferenceComparison:
     z_relative: FloatArray = field(default_factory=lambda: np.zeros(0))
     relative_excess_db: FloatArray = field(default_factory=lambda: np.zeros(0))
     end_time_s: float = math.nan
+    rule: str = ""
+    above_track_class: npt.NDArray[np.bool_] = field(
+        default_factory=lambda: np.zeros(0, dtype=bool)
+    )
+    k_relative: float = math.nan
+    k_shared: float = math.nan
 
     @property
     def any_above(self) -> bool:
@@ -663,6 +701,9 @@ class ReferenceComparison:
             "n_windows": self.n_windows,
             "source": self.source,
             "any_above": self.any_above,
+            "rule": self.rule,
+            "k_relative": _num(self.k_relative),
+            "k_shared": _num(self.k_shared),
             "bands": [
                 {
                     "kind": self.bands.kind[i],
@@ -678,6 +719,9 @@ class ReferenceComparison:
                     if self.relative_excess_db.size
                     else None,
                     "above": bool(self.above[i]),
+                    "above_track_class": bool(self.above_track_class[i])
+                    if self.above_track_class.size
+                    else None,
                 }
                 for i in range(self.bands.size)
             ],
@@ -704,7 +748,9 @@ def compare_with_reference(
     window is compared, and the result holds the window whose largest z is highest for each
     band (a polygon is flagged if any window shows it) -- with one window, that window. The
     order bands are taken at the measured speed and set against the reference's same orders;
-    the one-third octave bands are the same frequencies.
+    the one-third octave bands are the same frequencies. One channel alone has no cross-channel
+    z, so ``above`` is D41's ``z > k_sigma`` (``rule`` says so); use
+    :func:`compare_channels_with_reference` for the D46 rule.
 
     Args:
         measured_mps2: The channel's acceleration, m/s^2, shape ``(n,)``.
@@ -753,6 +799,8 @@ def compare_with_reference(
         k_sigma=k,
         n_windows=int(levels.shape[0]),
         source=reference.source,
+        rule=f"{RULE_TRACK_CLASS} (one channel compared alone)",
+        above_track_class=np.asarray(z > k),
     )
 
 
@@ -771,15 +819,16 @@ def compare_channels_with_reference(
     radius_m: float,
     window_s: float = 2.0,
 ) -> list[ReferenceComparison]:
-    """All channels of a record against the reference: absolute and cross-channel z.
+    """All channels of a record against the reference: track-class and cross-channel z.
 
     Like :func:`compare_with_reference` per channel, plus the cross-channel statistic: every
     axle box's level minus the median over the axle boxes in the same window
     (:func:`relative_levels`) against the reference's same statistic, reported as
-    ``z_relative``. A band is above when the absolute z exceeds k; the cross-channel z is a
-    diagnostic only (docs/decisions.md D41: in the acceptance scenarios healthy channels reach a
-    cross-channel z of 4.7, from a polygon's vibration reaching the other axle of its bogie and
-    from axle-position differences the reference's spread does not hold).
+    ``z_relative``. The decision (docs/decisions.md D46): with at least 3 axle boxes in the
+    record and the statistic in the reference, an axle box's band is above when
+    ``z_relative > reference.k_relative`` or ``z > reference.k_shared``; otherwise (fewer
+    boxes, a channel that is not an axle box, a reference without the statistic) when
+    ``z > reference.k_sigma``, and ``rule`` names the fall-back and its reason.
 
     Args:
         data_mps2: Accelerations, shape ``(channels, n)``, m/s^2.
@@ -807,6 +856,7 @@ def compare_channels_with_reference(
     rel = relative_levels(levels, channels)
     k = reference.k_sigma
     nb = np.arange(bands.size)
+    n_boxes = int(_group_rows(channels).size)
     out = []
     for i, ch in enumerate(channels):
         r = rows[i]
@@ -817,13 +867,23 @@ def compare_channels_with_reference(
         excess = levels[i][w, nb] - (mean + k * spread)
         if reference.relative_mean_db.size:
             rm, rs = reference.relative_mean_db[r, cols], reference.relative_spread_db[r, cols]
-            zr_all = (rel[i] - rm[None, :]) / rs[None, :]
+            with np.errstate(invalid="ignore"):
+                zr_all = (rel[i] - rm[None, :]) / rs[None, :]
             wr = _worst(zr_all)
             zr = zr_all[wr, nb]
-            xr = rel[i][wr, nb] - (rm + k * rs)
+            xr = rel[i][wr, nb] - (rm + reference.k_relative * rs)
         else:
             zr = xr = np.full(bands.size, np.nan)
-        above = np.isfinite(z) & (z > k)
+        track_class = np.isfinite(z) & (z > k)
+        reason = _fallback_reason(str(ch), n_boxes, bool(np.any(np.isfinite(zr))))
+        if reason:
+            above, rule = track_class, f"{RULE_TRACK_CLASS} ({reason})"
+            k_rel = k_sh = math.nan
+        else:
+            k_rel, k_sh = reference.k_relative, reference.k_shared
+            with np.errstate(invalid="ignore"):
+                above = (np.isfinite(zr) & (zr > k_rel)) | (np.isfinite(z) & (z > k_sh))
+            rule = RULE_CROSS_CHANNEL
         out.append(
             ReferenceComparison(
                 channel=str(ch),
@@ -841,9 +901,24 @@ def compare_channels_with_reference(
                 source=reference.source,
                 z_relative=zr,
                 relative_excess_db=xr,
+                rule=rule,
+                above_track_class=np.asarray(track_class),
+                k_relative=k_rel,
+                k_shared=k_sh,
             )
         )
     return out
+
+
+def _fallback_reason(channel: str, n_boxes: int, has_relative: bool) -> str:
+    """Why a channel's decision falls back to ``z > k_sigma`` ("" when it does not; D46)."""
+    if not AXLEBOX_CHANNEL.match(channel):
+        return "not an axle box"
+    if n_boxes < 3:
+        return f"fewer than 3 axle boxes: {n_boxes}"
+    if not has_relative:
+        return "no cross-channel statistic in the reference"
+    return ""
 
 
 def _at_speed(
