@@ -51,6 +51,7 @@ __all__ = [
     "CalibrationResult",
     "IdentifiedParameter",
     "OnlineCalibration",
+    "axlebox_oor_frfs",
     "calibrate_frf",
     "calibrated_model",
     "measured_psd",
@@ -200,6 +201,70 @@ def _roughness_psd_per_hz(spectrum: RoughnessSpectrum, f: FloatArray, speed: flo
     return out / speed
 
 
+def axlebox_oor_frfs(
+    model: DynamicsModel, speed_mps: float, frequencies_hz: FloatArray, wheel_ids: Sequence[str]
+) -> npt.NDArray[np.complex128]:
+    """Axle-box vertical acceleration per radius deviation of each wheel, all wheels at once.
+
+    The same FRFs as ``frequency_response(model, V, f, "oor_<w>", ["axlebox_acceleration"])``
+    for every wheel w, from one static equilibrium, one linearization and one eigen-
+    decomposition of A (``H = C_box V diag(1 / (i 2 pi f - lambda)) V^-1 B_oor + D``) instead
+    of one decomposition per wheel, and only the axle-box rows of C. The modal result is
+    checked against direct solves at three frequencies (as
+    :func:`polywear_ros.physics.dynamics.linearize.frf` does) and replaced by the solves at
+    every frequency if they differ by more than 1e-9 of the largest value. The linearization is
+    not taken from the dynamics package's memo (each fit evaluation has new parameters, and
+    the online fit runs in a worker thread beside the pipeline's own FRF calls).
+
+    Args:
+        model: The dynamics model.
+        speed_mps: Speed, m/s.
+        frequencies_hz: Frequencies, Hz, shape (nf,).
+        wheel_ids: The axle boxes (model wheel ids) of the rows.
+
+    Returns:
+        Complex array (len(wheel_ids), len(model.wheel_ids), nf), m/s^2 per m: row = axle box,
+        column = the wheel whose radius deviation excites it (model.wheel_ids order).
+    """
+    from polywear_ros.physics.dynamics import linearize, static_equilibrium  # noqa: PLC0415
+    from polywear_ros.physics.dynamics.wheel_rail import (  # noqa: PLC0415
+        BOX_ACC_Z,
+        BOX_DIAG,
+        WHEEL_DIAG,
+    )
+
+    f = np.asarray(frequencies_hz, dtype=np.float64)
+    p = model.linearization_vector(model.parameter_vector(float(speed_mps), 0.0, None))
+    system = linearize(model, p, static_equilibrium(model, p))
+    ends = model.axle_end_ids()
+    n_w = len(model.wheel_ids)
+    diag = [n_w * WHEEL_DIAG + ends.index(w) * BOX_DIAG + BOX_ACC_Z for w in wheel_ids]
+    cols = [system.input_names.index(f"oor_{w}") for w in model.wheel_ids]
+    a, b = system.a, system.b[:, cols]
+    c, d = system.c[diag], system.d[np.ix_(diag, cols)]
+    s = 2j * np.pi * f
+    check = np.unique(np.array([0, f.size // 2, f.size - 1]))
+
+    def direct(idx: npt.NDArray[np.int64]) -> npt.NDArray[np.complex128]:
+        eye = np.eye(a.shape[0])
+        x = np.stack([np.linalg.solve(s[i] * eye - a, b) for i in idx], axis=-1)  # (n, w, k)
+        return np.asarray(np.einsum("bn,nwk->bwk", c, x) + d[:, :, None])
+
+    try:
+        lam, vec = np.linalg.eig(a)
+        modal_b = np.linalg.solve(vec, b)  # (n, w)
+        cv = c @ vec  # (boxes, n)
+        out = np.einsum("bn,nw,nk->bwk", cv, modal_b, 1.0 / (s[None, :] - lam[:, None]))
+        out = out + d[:, :, None]
+        ref = direct(check)
+        scale = float(np.max(np.abs(ref))) or 1.0
+        if np.all(np.isfinite(out)) and np.max(np.abs(out[:, :, check] - ref)) <= 1e-9 * scale:
+            return np.asarray(out, dtype=np.complex128)
+    except np.linalg.LinAlgError:
+        pass
+    return direct(np.arange(f.size))
+
+
 def predicted_psd(
     model: DynamicsModel,
     speed_mps: float,
@@ -224,23 +289,40 @@ def predicted_psd(
     Returns:
         PSD of shape (len(wheel_ids), nf).
     """
-    from polywear_ros.physics.dynamics import frequency_response  # noqa: PLC0415 - numba
-
     f = np.asarray(frequencies_hz, dtype=np.float64)
-    ends = model.axle_end_ids()
-    rows = [ends.index(w) for w in wheel_ids]
+    power = _rail_power(model, speed_mps, f, wheel_ids)
+    return np.asarray(
+        power * _excitation_psd(spectrum, f, speed_mps, contact_semi_length_m, offset_db)[None, :],
+        dtype=np.float64,
+    )
+
+
+def _rail_power(
+    model: DynamicsModel, speed_mps: float, f: FloatArray, wheel_ids: Sequence[str]
+) -> FloatArray:
+    """Sum over the rails of |sum over the axles H_{i,(a,rail)} e^(-i 2 pi f x_a / V)|^2."""
     delay = {f"{i + 1}": x / speed_mps for i, (_, _, x) in enumerate(model.rail_inputs())}
+    h = axlebox_oor_frfs(model, speed_mps, f, wheel_ids)
     rails: dict[str, npt.NDArray[np.complex128]] = {}
-    for w in model.wheel_ids:
-        h = frequency_response(model, speed_mps, f, f"oor_{w}", ["axlebox_acceleration"])
-        hw = h["axlebox_acceleration"][rows] * np.exp(-2j * math.pi * f * delay.get(w[:-1], 0.0))
+    for j, w in enumerate(model.wheel_ids):
+        hw = h[:, j] * np.exp(-2j * math.pi * f * delay.get(w[:-1], 0.0))
         side = w[-1]
         rails[side] = rails[side] + hw if side in rails else hw
-    power = sum(np.abs(h) ** 2 for h in rails.values())
+    return np.asarray(sum(np.abs(v) ** 2 for v in rails.values()), dtype=np.float64)
+
+
+def _excitation_psd(
+    spectrum: RoughnessSpectrum,
+    f: FloatArray,
+    speed_mps: float,
+    contact_semi_length_m: float,
+    offset_db: float = 0.0,
+) -> FloatArray:
+    """Roughness PSD per Hz times the contact filter squared (independent of the model)."""
     wavelength = speed_mps / np.maximum(f, 1e-9)
     filt = contact_filter_transfer(wavelength, contact_semi_length_m) ** 2
     s_r = _roughness_psd_per_hz(spectrum, f, speed_mps) * 10.0 ** (offset_db / 10.0)
-    return np.asarray(power * (s_r * filt)[None, :], dtype=np.float64)
+    return np.asarray(s_r * filt, dtype=np.float64)
 
 
 def _line_keep(psd: FloatArray, f: FloatArray, width_hz: float, threshold_db: float) -> BoolArray:
@@ -339,26 +421,54 @@ def calibrate_frf(
         }
         return model.with_parameters(**changes) if changes else model
 
-    def shape_db(m: DynamicsModel) -> FloatArray:
-        s = predicted_psd(m, speed_mps, fb, wheel_ids, spectrum,
-                          contact_semi_length_m=contact_semi_length_m)  # fmt: skip
-        return 10.0 * np.log10(np.maximum(s, 1e-300))
+    # what does not depend on the fitted parameters is computed once: the roughness PSD and
+    # contact filter; the model's shape is kept per parameter point (the Jacobian's base point
+    # is the residual's last point; the offset enters linearly, its column is -1 / sigma)
+    excitation = _excitation_psd(spectrum, fb, speed_mps, contact_semi_length_m)
+    shapes: dict[bytes, FloatArray] = {}
+
+    def shape_db(xp: FloatArray) -> FloatArray:
+        key = np.asarray(xp, dtype=np.float64).tobytes()
+        hit = shapes.get(key)
+        if hit is None:
+            power = _rail_power(model_at(xp), speed_mps, fb, wheel_ids)
+            hit = 10.0 * np.log10(np.maximum(power * excitation[None, :], 1e-300))
+            if len(shapes) > 8:
+                shapes.clear()
+            shapes[key] = hit
+        return hit
 
     def residual(x: FloatArray) -> FloatArray:
-        d = meas_db - shape_db(model_at(x[:-1])) - x[-1]
+        d = meas_db - shape_db(x[:-1]) - x[-1]
         return np.asarray(d[keep_b] / sigma_db)
 
-    base = shape_db(model)
+    lower = np.r_[np.full(len(parameters), math.log(0.3)), -60.0]
+    upper = np.r_[np.full(len(parameters), math.log(3.0)), 60.0]
+
+    def jacobian(x: FloatArray) -> FloatArray:
+        # forward differences in the parameters with scipy's "2-point" step for diff_step 1e-3
+        # (h = 1e-3 sign(x) max(1, |x|), reversed at an upper bound), the offset exactly
+        base_r = residual(x)
+        jac = np.empty((base_r.size, x.size))
+        for i in range(x.size - 1):
+            h = 1e-3 * (1.0 if x[i] >= 0 else -1.0) * max(1.0, abs(float(x[i])))
+            if x[i] + h > upper[i]:
+                h = -h
+            xh = x.copy()
+            xh[i] += h
+            jac[:, i] = (residual(xh) - base_r) / (xh[i] - x[i])
+        jac[:, -1] = -1.0 / sigma_db
+        return jac
+
+    base = shape_db(np.zeros(len(parameters)))
     off0 = float(np.mean((meas_db - base)[keep_b]))
     x0 = np.zeros(len(parameters) + 1)
     x0[-1] = off0
-    lower = np.r_[np.full(len(parameters), math.log(0.3)), -60.0]
-    upper = np.r_[np.full(len(parameters), math.log(3.0)), 60.0]
     sol = least_squares(
         residual,
         x0,
+        jac=jacobian,
         bounds=(lower, upper),
-        diff_step=1e-3,
         x_scale=np.r_[np.full(len(parameters), 0.1), 1.0],
     )
     n_res = sol.fun.size
@@ -378,7 +488,7 @@ def calibrate_frf(
     offset = IdentifiedParameter(
         "roughness_offset_db", float(sol.x[-1]), math.sqrt(max(cov[-1, -1], 0.0)), 0.0
     )
-    after_db = shape_db(model_at(sol.x[:-1])) + sol.x[-1]
+    after_db = shape_db(sol.x[:-1]) + sol.x[-1]
     before_db = base + off0
 
     def full(level_db: FloatArray) -> FloatArray:
