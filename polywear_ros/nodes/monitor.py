@@ -151,7 +151,10 @@ class MonitorNode(PolywearNode):
         super().__init__(NODE_NAME, MONITOR, **kwargs)
         p = self.params
         self.config = MonitorConfig.from_params(p)
-        self.pipeline = MonitorPipeline(self.config, base_dir=share_dir())
+        # the online FRF calibration's fits run in a worker thread: no callback waits for one
+        self.pipeline = MonitorPipeline(
+            self.config, base_dir=share_dir(), calibration_in_background=True
+        )
         self.comparison = ComparisonBuffer(
             p["comparison_window_s"], p["comparison_speed_tolerance"], p["comparison_f_min_hz"]
         )

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -48,6 +48,7 @@ from polywear_ros.physics.oor.spectrum import third_octave_band_edges_per_m
 
 __all__ = [
     "CALIBRATED_PARAMETERS",
+    "CalibrationRequest",
     "CalibrationResult",
     "IdentifiedParameter",
     "OnlineCalibration",
@@ -104,6 +105,7 @@ class CalibrationResult:
         psd_after: Calibrated prediction, same shape.
         fitted: Bins used, same shape.
         seconds: Wall time of the fit, s.
+        cpu_seconds: CPU time of the fit on its own thread (``time.thread_time``), s.
     """
 
     parameters: tuple[IdentifiedParameter, ...]
@@ -120,6 +122,7 @@ class CalibrationResult:
     psd_after: FloatArray = field(repr=False)
     fitted: BoolArray = field(repr=False)
     seconds: float = 0.0
+    cpu_seconds: float = 0.0
 
     def value(self, name: str) -> float:
         """The identified value of a parameter (its dotted key)."""
@@ -154,6 +157,7 @@ class CalibrationResult:
             "rms_misfit_db_before_after": list(self.rms_misfit_db),
             "fitted_bins": int(self.fitted.sum()),
             "seconds": self.seconds,
+            "cpu_seconds": self.cpu_seconds,
         }
 
 
@@ -384,7 +388,7 @@ def calibrate_frf(
     """
     from scipy.optimize import least_squares  # noqa: PLC0415
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.thread_time()
     if not (math.isfinite(speed_mps) and speed_mps > 0.5):
         raise InputError("speed_mps", speed_mps, "a speed > 0.5 m/s")
     ends = model.axle_end_ids()
@@ -513,6 +517,7 @@ def calibrate_frf(
         psd_after=full(after_db),
         fitted=keep,
         seconds=time.perf_counter() - t0,
+        cpu_seconds=time.thread_time() - c0,
     )
 
 
@@ -644,6 +649,31 @@ def plot_calibration(result: CalibrationResult, path: str | Path) -> Path:
     return out
 
 
+@dataclass(frozen=True)
+class CalibrationRequest:
+    """The data of one online fit: a snapshot of the buffer (the worker's input).
+
+    Attributes:
+        number: The fit's number (1: the first of the run).
+        block: The :attr:`OnlineCalibration.blocks` count of the block that made it due.
+        data: Axle-box rows, m/s^2, shape (len(wheel_ids), n) (a copy of the buffer).
+        sample_rate_hz: Hz.
+        speed_mps: Mean speed of the buffered blocks, m/s.
+        wheel_ids: Model wheel of each row.
+    """
+
+    number: int
+    block: int
+    data: FloatArray = field(repr=False)
+    sample_rate_hz: float
+    speed_mps: float
+    wheel_ids: tuple[str, ...]
+
+
+#: What a fit gives: the accepted result, or None and the reason it was not accepted.
+FitOutcome = tuple[CalibrationResult | None, str]
+
+
 class OnlineCalibration:
     """Re-calibration from the monitor's own blocks (the pipeline's ``online_calibration``).
 
@@ -660,6 +690,16 @@ class OnlineCalibration:
     RMS level misfit under ``max_misfit_db``; otherwise the model stays as it was and the
     reason goes on ``rejected``.
 
+    **Where the fit runs** (docs/decisions.md D46). Synchronous (``background=False``, the
+    default, what ``polywear analyze`` and the tests use): inside the :meth:`add` call that
+    makes it due, whose return value is then the new model, so results do not depend on
+    timing. In the background (the monitor node): :meth:`add` only snapshots the buffer into a
+    :class:`CalibrationRequest` and hands it to a single worker thread; the first :meth:`add`
+    after the fit has finished adopts it (returns the model) and records the block in
+    :attr:`adopted` (fit number, block of the request, block of the adoption). A fit that falls
+    due while the previous one still runs is skipped (counted in :attr:`skipped`; the next one
+    is an interval later).
+
     Args:
         model: The nominal model.
         spectrum: Assumed roughness spectrum shape (its level is identified).
@@ -672,6 +712,9 @@ class OnlineCalibration:
         max_prefit_misfit_db: Largest RMS misfit of the nominal model (level only) for a fit
             to be tried at all, dB: a smooth track's axle-box PSD (sensor noise and lines)
             misses the roughness-shaped prediction by 8-9 dB, a rough one by 2-3.5 dB (D40).
+        background: Run the fits in a worker thread (above).
+        fit: The fit of one request (default :meth:`fit`: pre-fit, fit, acceptance checks);
+            a test passes a hook here.
     """
 
     def __init__(
@@ -686,6 +729,8 @@ class OnlineCalibration:
         max_relative_std: float = 0.05,
         max_misfit_db: float = 3.0,
         max_prefit_misfit_db: float = 6.0,
+        background: bool = False,
+        fit: Callable[[CalibrationRequest], FitOutcome] | None = None,
     ) -> None:
         self.model = model
         self.spectrum = spectrum
@@ -696,14 +741,26 @@ class OnlineCalibration:
         self.max_relative_std = float(max_relative_std)
         self.max_misfit_db = float(max_misfit_db)
         self.max_prefit_misfit_db = float(max_prefit_misfit_db)
+        self.background = bool(background)
+        self._fit = fit or self.fit
         self.result: CalibrationResult | None = None
         self.rejected: list[str] = []
+        self.adopted: list[tuple[int, int, int]] = []
+        self.skipped = 0
+        self.blocks = 0
         self._buffer: list[FloatArray] = []
         self._key: tuple[tuple[str, ...], float] | None = None
         self._speeds: list[float] = []
         self._samples = 0
         self._since_fit_s = 0.0
         self._fits = 0
+        self._executor: Any = None
+        self._pending: tuple[CalibrationRequest, Any] | None = None
+
+    @property
+    def running(self) -> bool:
+        """True while a background fit is submitted and not yet adopted."""
+        return self._pending is not None
 
     def add(
         self, wheel_ids: Sequence[str], data: FloatArray, sample_rate_hz: float, speed_mps: float
@@ -718,8 +775,76 @@ class OnlineCalibration:
             speed_mps: Block speed, m/s.
 
         Returns:
-            The new model, or None.
+            The new model (synchronous: of a fit this block made due; background: of a fit that
+            finished before this block), or None.
         """
+        self.blocks += 1
+        adopted = self._collect()
+        request = self._buffer_block(wheel_ids, data, sample_rate_hz, speed_mps)
+        if request is None:
+            return adopted
+        if not self.background:
+            return self._adopt(request, *self._fit(request)) or adopted
+        if self._pending is not None:
+            self.skipped += 1
+            return adopted
+        if self._executor is None:
+            from concurrent.futures import ThreadPoolExecutor  # noqa: PLC0415
+
+            self._executor = ThreadPoolExecutor(
+                max_workers=1, thread_name_prefix="polywear-calibration"
+            )
+        self._pending = (request, self._executor.submit(self._fit, request))
+        return adopted
+
+    def wait(self, timeout_s: float | None = None) -> bool:
+        """Wait for the background fit (if any) to finish; True when none is left running.
+
+        The result is adopted by the next :meth:`add` (or :meth:`collect`), not here.
+        """
+        if self._pending is None:
+            return True
+        from concurrent.futures import wait  # noqa: PLC0415
+
+        done, _ = wait([self._pending[1]], timeout=timeout_s)
+        return bool(done)
+
+    def collect(self) -> DynamicsModel | None:
+        """Adopt a finished background fit now (the calibrated model, or None)."""
+        return self._collect()
+
+    def close(self) -> None:
+        """Stop the worker (a running fit finishes; its result is dropped)."""
+        if self._executor is not None:
+            self._executor.shutdown(wait=False, cancel_futures=True)
+            self._executor = None
+        self._pending = None
+
+    def _collect(self) -> DynamicsModel | None:
+        if self._pending is None or not self._pending[1].done():
+            return None
+        request, future = self._pending
+        self._pending = None
+        try:
+            outcome = future.result()
+        except Exception as exc:  # a fit that raised is a rejected fit; the monitor goes on
+            outcome = (None, f"fit {request.number} failed: {type(exc).__name__}: {exc}")
+        return self._adopt(request, *outcome)
+
+    def _adopt(
+        self, request: CalibrationRequest, result: CalibrationResult | None, reason: str
+    ) -> DynamicsModel | None:
+        if result is None:
+            self.rejected.append(reason)
+            return None
+        self.result = result
+        self.adopted.append((request.number, request.block, self.blocks))
+        return calibrated_model(self.model, result)
+
+    def _buffer_block(
+        self, wheel_ids: Sequence[str], data: FloatArray, sample_rate_hz: float, speed_mps: float
+    ) -> CalibrationRequest | None:
+        """Buffer the block; the request of a fit it makes due (the buffer's snapshot)."""
         key = (tuple(wheel_ids), float(sample_rate_hz))
         n = data.shape[1]
         self._since_fit_s += n / sample_rate_hz
@@ -747,31 +872,39 @@ class OnlineCalibration:
         self._buffer, self._speeds, self._samples = [], [], 0
         self._since_fit_s = 0.0
         self._fits += 1
+        return CalibrationRequest(
+            self._fits, self.blocks, block, float(sample_rate_hz), speed, tuple(wheel_ids)
+        )
+
+    def fit(self, request: CalibrationRequest) -> FitOutcome:
+        """Pre-fit, fit and acceptance checks of one request (a pure function of it).
+
+        Args:
+            request: The buffer's snapshot.
+
+        Returns:
+            (the accepted result, "") or (None, the reason it was not accepted).
+        """
+        block, fs, speed = request.data, request.sample_rate_hz, request.speed_mps
+        wheels = list(request.wheel_ids)
         try:
             pre = calibrate_frf(
-                block, sample_rate_hz, speed, list(wheel_ids), self.model,
-                spectrum=self.spectrum, parameters=(),
-            )  # fmt: skip
+                block, fs, speed, wheels, self.model, spectrum=self.spectrum, parameters=()
+            )
             if pre.rms_misfit_db[1] > self.max_prefit_misfit_db:
-                self.rejected.append(
+                return None, (
                     f"no track-induced broadband response: RMS misfit "
                     f"{pre.rms_misfit_db[1]:.1f} dB with the nominal model (smooth track or "
                     "sensor noise)"
                 )
-                return None
             res = calibrate_frf(
-                block, sample_rate_hz, speed, list(wheel_ids), self.model,
+                block, fs, speed, wheels, self.model,
                 spectrum=self.spectrum, parameters=self.parameters,
             )  # fmt: skip
         except InputError as exc:
-            self.rejected.append(str(exc))
-            return None
+            return None, str(exc)
         reason = self._implausible(res)
-        if reason:
-            self.rejected.append(reason)
-            return None
-        self.result = res
-        return calibrated_model(self.model, res)
+        return (None, reason) if reason else (res, "")
 
     def _implausible(self, res: CalibrationResult) -> str:
         for p in res.parameters:

@@ -255,6 +255,11 @@ class MonitorPipeline:
         log: Alert log (default: ``config.alert_log`` if set, else none). Its last states are
             restored.
         base_dir: Folder relative files are also looked up in.
+        calibration_in_background: Run the online FRF calibration's fits in a worker thread
+            (the monitor node: a block never waits for a fit; the fit is adopted at the first
+            block after it finished, :attr:`OnlineCalibration.adopted` records which);
+            default False: in the block that makes it due (deterministic: ``polywear
+            analyze``, the tests). docs/decisions.md D46.
 
     Raises:
         ConfigError: Bad settings, limits file, model config or channel map.
@@ -267,8 +272,11 @@ class MonitorPipeline:
         limits: RunoutLimits | None = None,
         log: AlertLog | None = None,
         base_dir: str | Path | None = None,
+        *,
+        calibration_in_background: bool = False,
     ) -> None:
         self.config = config
+        self.calibration_in_background = bool(calibration_in_background)
         self.channel_map = ChannelMap.parse(config.channel_map, config.nominal_radius_m)
         self.frf_provider = frf_provider or build_frf_provider(config, base_dir)
         self.limits = limits or config.limits(base_dir)
@@ -583,12 +591,17 @@ class MonitorPipeline:
             iso3095_spectrum(0.0),
             first_s=self.config.online_calibration_first_s,
             interval_s=self.config.online_calibration_interval_s,
+            background=self.calibration_in_background,
         )
 
     def _online_block(
         self, used: Sequence[tuple[int, ChannelSpec]], arr: FloatArray, fs: float, v: float
     ) -> None:
-        """Feed the block's axle-box rows; swap the FRF when a fit is accepted."""
+        """Feed the block's axle-box rows; swap the FRF when a fit is accepted.
+
+        In the background mode the block's rows are only buffered (and, when a fit is due,
+        snapshotted for the worker); the swap happens in the first block after a fit finished.
+        """
         model = self._model_frf()
         if self.online is None or model is None:
             return
@@ -1176,6 +1189,8 @@ class MonitorPipeline:
         return self.tracker.states()
 
     def close(self) -> None:
-        """Close the alert log."""
+        """Close the alert log and stop the online calibration's worker thread, if any."""
+        if self.online is not None:
+            self.online.close()
         if self.log is not None:
             self.log.close()
