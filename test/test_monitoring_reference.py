@@ -19,9 +19,11 @@ from polywear_ros.core.errors import InputError
 from polywear_ros.programs.monitoring.compare import third_octave_bands_hz
 from polywear_ros.programs.monitoring.reference import (
     PERTURBED_PARAMETERS,
+    RULE_CROSS_CHANNEL,
     ReferenceCache,
     ReferenceComparator,
     ReferenceTrackClass,
+    compare_channels_with_reference,
     compare_with_reference,
     comparison_bands,
     reference_from_records,
@@ -216,3 +218,46 @@ def test_comparator_joins_blocks_into_windows_and_waits_for_the_reference(
     # blocks of another speed bin start a new reference; bad blocks are dropped
     assert comp.add(CHANNELS, np.full((3, 500), np.nan), FS, V) == []
     assert comp.add(CHANNELS, rng.normal(size=(3, 500)), FS, -1.0) == []
+
+
+BOXES = ("axle1_left_z", "axle1_right_z", "axle2_left_z", "axle2_right_z", "frame1_z")
+
+
+def test_decision_rule_cross_channel_with_three_boxes_track_class_below() -> None:
+    """D46: z_rel > k_relative or z > k_shared with >= 3 axle boxes, else z > k_sigma."""
+    rng = np.random.default_rng(11)
+    recs = [rng.normal(0, 0.3, (5, int(6 * FS))) for _ in range(3)]
+    ref = reference_from_records(recs, BOXES, FS, V, radius_m=R0)
+    assert (ref.k_relative, ref.k_shared, ref.k_sigma) == (7.0, 5.0, 3.5)
+    t = np.arange(int(2 * FS)) / FS
+    x = rng.normal(0, 0.3, (5, t.size))
+    x[1] += 0.5 * np.sin(2 * np.pi * 19 * F_ROT * t)  # a polygon line on one box
+    x[:4] *= 10 ** (4.0 / 20)  # every box 4 dB louder than the reference (a rougher rail)
+    out = compare_channels_with_reference(x, BOXES, FS, V, ref, radius_m=R0)
+    j = out[0].bands.label.index("order 19")
+    for c in out[:4]:
+        assert c.rule == RULE_CROSS_CHANNEL
+        # the rule recomputed from the reported z values
+        expected = (np.nan_to_num(c.z_relative, nan=-np.inf) > 7.0) | (c.z > 5.0)
+        np.testing.assert_array_equal(c.above, expected)
+        np.testing.assert_array_equal(c.above_track_class, c.z > 3.5)
+    # the common 4 dB lifts the track-class z (spread about 1 dB) of every box, not the cross one
+    assert all(c.above_track_class.sum() > 10 for c in out[:4])
+    assert out[1].above[j]
+    assert out[1].z_relative[j] > 7.0
+    assert not any(c.above[j] for i, c in enumerate(out[:4]) if i != 1)
+    assert out[4].rule == "track-class (not an axle box)"
+    doc = out[1].to_dict()
+    assert doc["rule"] == RULE_CROSS_CHANNEL
+    assert doc["k_relative"] == 7.0
+    assert doc["bands"][j]["above"] is True
+    assert doc["bands"][j]["z_relative"] > 7.0
+    # two axle boxes: no cross-channel z, D41's rule, and the comparison says why
+    two = compare_channels_with_reference(x[:2], BOXES[:2], FS, V, ref, radius_m=R0)
+    for c in two:
+        assert c.rule == "track-class (fewer than 3 axle boxes: 2)"
+        assert np.all(np.isnan(c.z_relative))
+        np.testing.assert_array_equal(c.above, c.z > 3.5)
+        assert math.isnan(c.k_relative)
+    alone = compare_with_reference(x[1], FS, V, BOXES[1], ref, radius_m=R0)
+    assert alone.rule == "track-class (one channel compared alone)"
