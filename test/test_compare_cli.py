@@ -66,6 +66,11 @@ def test_compare_json_flags_the_polygon_channel(
     assert poly["above"], poly
     assert poly["excess_db"] > 0.0
     assert not healthy["above"], healthy
+    # the D46 rule decided, on the cross-channel z (8 axle boxes shared)
+    axle = [c for c in doc["channels"] if c["channel"].startswith("axle")]
+    assert {c["rule"] for c in axle} == {"cross-channel"}
+    assert poly["z_relative"] > axle[0]["k_relative"]
+    assert healthy["z_relative"] < axle[0]["k_relative"]
     # 0.25 mm polygon against a 0.02 mm healthy wheel on rough rail: well over 10 dB apart
     assert poly["measured_db"] - healthy["measured_db"] > 10.0
     assert doc["measured_speed_mps"] == pytest.approx(70 / 3.6, rel=1e-3)

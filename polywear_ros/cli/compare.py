@@ -6,11 +6,13 @@ its ``/polywear/axlebox/measured``) AxleBoxAcceleration blocks are joined per ch
 simulated record becomes the reference of
 :func:`~polywear_ros.programs.monitoring.reference.reference_from_records`: the mean and spread of
 its windows' band levels, per channel and band (one-third octave bands and the OOR order bands at
-its speed; docs/decisions.md D41). Each measured channel it shares is then compared with
-:func:`~polywear_ros.programs.monitoring.reference.compare_with_reference`: the band levels, z and
-the excess over the spread's upper edge. One recorded simulated run is one random track, so its
-spread is the window-to-window scatter only; the monitor's simulated reference (several tracks,
-the roughness and parameter range) is wider.
+its speed; docs/decisions.md D41). The measured channels it shares are then compared together
+with :func:`~polywear_ros.programs.monitoring.reference.compare_channels_with_reference`: the band
+levels, the track-class z and the excess over the spread's upper edge, the cross-channel z
+(``z_relative``) and the D46 decision (``above``; ``rule`` says which rule decided: with fewer
+than 3 axle boxes shared, D41's ``z > k_sigma``). One recorded simulated run is one random
+track, so its spread is the window-to-window scatter only; the monitor's simulated reference
+(several tracks, the roughness and parameter range) is wider.
 
 Output: a table per channel (or ``--json``: one JSON object), and with ``--out DIR`` the JSON
 (``compare.json``) and an HTML page (``index.html``, the figure of
@@ -40,7 +42,7 @@ from polywear_ros.programs.monitoring.config import MonitorConfig
 from polywear_ros.programs.monitoring.reference import (
     ReferenceComparison,
     ReferenceTrackClass,
-    compare_with_reference,
+    compare_channels_with_reference,
     reference_from_records,
 )
 
@@ -191,22 +193,19 @@ def compare_bags_offline(
         )
     except InputError as exc:
         raise InputError(f"{simulated_bag}: {exc.input_name}", exc.value, exc.expected) from exc
-    out = []
-    for c in shared:
-        try:
-            out.append(
-                compare_with_reference(
-                    meas.data[meas.channels.index(c)],
-                    meas.sample_rate_hz,
-                    meas.speed_mps,
-                    c,
-                    ref,
-                    radius_m=r,
-                    window_s=tc.window_s,
-                )
-            )
-        except InputError as exc:
-            raise InputError(f"{measured_bag}: {exc.input_name}", exc.value, exc.expected) from exc
+    try:
+        # all shared channels together: the cross-channel z and the D46 rule need the boxes
+        out = compare_channels_with_reference(
+            meas.data[[meas.channels.index(c) for c in shared]],
+            shared,
+            meas.sample_rate_hz,
+            meas.speed_mps,
+            ref,
+            radius_m=r,
+            window_s=tc.window_s,
+        )
+    except InputError as exc:
+        raise InputError(f"{measured_bag}: {exc.input_name}", exc.value, exc.expected) from exc
     return out, meas, sim
 
 
@@ -257,6 +256,7 @@ def run(
             REFERENCE_HEADER,
             reference_figure,
             reference_rows,
+            rule_text,
         )
         from polywear_ros.programs.report import HtmlReport
 
@@ -269,8 +269,7 @@ def run(
         report.text(
             f"Reference: {comparisons[0].source}, {sim.speed_mps * 3.6:.1f} km/h; measured "
             f"{meas.speed_mps * 3.6:.1f} km/h. Spread: the standard deviation of the reference "
-            f"windows' band levels (dB); a band is above when z = (measured - mean) / spread "
-            f"> {comparisons[0].k_sigma:g}."
+            f"windows' band levels (dB); z = (measured - mean) / spread. " + rule_text(comparisons)
         )
         report.table(list(REFERENCE_HEADER), reference_rows(comparisons))
         report.figure(
