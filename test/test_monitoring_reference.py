@@ -261,3 +261,23 @@ def test_decision_rule_cross_channel_with_three_boxes_track_class_below() -> Non
         assert math.isnan(c.k_relative)
     alone = compare_with_reference(x[1], FS, V, BOXES[1], ref, radius_m=R0)
     assert alone.rule == "track-class (one channel compared alone)"
+
+
+def test_the_rule_survives_the_message_and_the_demo_report() -> None:
+    """AccelerationComparison carries z_relative and band_above; the demo rebuilds the rule."""
+    from polywear_ros.cli.demo import reference_comparison_of_message
+    from polywear_ros.nodes.messages import reference_comparison_message
+
+    rng = np.random.default_rng(5)
+    ref = reference_from_records(
+        [rng.normal(0, 0.3, (5, int(6 * FS))) for _ in range(3)], BOXES, FS, V, radius_m=R0
+    )
+    x = rng.normal(0, 0.3, (5, int(2 * FS)))
+    x[2] += 0.5 * np.sin(2 * np.pi * 23 * F_ROT * np.arange(x.shape[1]) / FS)
+    for c in compare_channels_with_reference(x, BOXES, FS, V, ref, radius_m=R0):
+        back = reference_comparison_of_message(reference_comparison_message(c, stamp=None))
+        assert back.rule == c.rule
+        np.testing.assert_array_equal(back.above, c.above)
+        np.testing.assert_array_equal(back.above_track_class, c.above_track_class)
+        np.testing.assert_allclose(back.z_relative, c.z_relative, equal_nan=True)
+        assert back.k_relative == pytest.approx(c.k_relative, nan_ok=True)

@@ -464,15 +464,16 @@ def _report(
             REFERENCE_HEADER,
             reference_figure,
             reference_rows,
+            rule_text,
         )
 
         comps = [reference_comparison_of_message(spread[ch]) for ch in sorted(spread)]
         report.section("Measured against the simulated track-class reference")
         report.text(
-            "The monitor's /polywear/comparison (docs/decisions.md D41): each channel's last "
-            f"2 s window against {comps[0].source}. Spread: the standard deviation of the "
-            "reference windows' band levels (dB); a band is above when "
-            f"z = (measured - mean) / spread > {comps[0].k_sigma:g}."
+            "The monitor's /polywear/comparison (docs/decisions.md D41, D46): each channel's "
+            f"last 2 s window against {comps[0].source}. Spread: the standard deviation of the "
+            "reference windows' band levels (dB); z = (measured - mean) / spread. "
+            + rule_text(comps)
         )
         report.table(list(REFERENCE_HEADER), reference_rows(comps))
         axle = [c for c in comps if c.channel.startswith("axle")]
@@ -480,7 +481,8 @@ def _report(
             reference_figure(axle or comps),
             "comparison",
             "Measured band levels (dB re 1 m/s^2) against the reference mean and its spread "
-            "(shaded: mean +- k spread), one-third octave and order bands; red: above",
+            "(shaded: mean +- k spread), one-third octave and order bands, and the order bands' "
+            "z and cross-channel z; red: flagged by the decision rule",
         )
     elif taps.comparisons:
         report.section("Measured against the simulated healthy reference")
@@ -522,10 +524,19 @@ def _report(
 
 
 def reference_comparison_of_message(msg: Any) -> Any:
-    """The ReferenceComparison of an AccelerationComparison with the reference fields (D41)."""
+    """The ReferenceComparison of an AccelerationComparison with the reference fields (D41).
+
+    The message has no rule field: a channel with a finite cross-channel z was decided by the
+    D46 rule with the thresholds of :class:`ReferenceTrackClass` (they are not node
+    parameters), the others by ``z > k_sigma``.
+    """
     from polywear_ros.programs.monitoring.reference import (
+        AXLEBOX_CHANNEL,
+        RULE_CROSS_CHANNEL,
+        RULE_TRACK_CLASS,
         BandSet,
         ReferenceComparison,
+        ReferenceTrackClass,
     )
 
     kind = tuple(str(k) for k in msg.band_kind)
@@ -539,6 +550,10 @@ def reference_comparison_of_message(msg: Any) -> Any:
         dtype=np.int64,
     )
     nan = np.full(centre.size, np.nan)
+    zr = np.asarray(msg.band_z_relative, dtype=np.float64)
+    cross = bool(zr.size and np.any(np.isfinite(zr)))
+    tc = ReferenceTrackClass()
+    why = "not an axle box" if not AXLEBOX_CHANNEL.match(str(msg.channel)) else "no cross-channel z"
     return ReferenceComparison(
         channel=str(msg.channel),
         speed_mps=float(msg.speed_mps),
@@ -553,7 +568,11 @@ def reference_comparison_of_message(msg: Any) -> Any:
         k_sigma=float(msg.k_sigma),
         n_windows=1,
         source=str(msg.reference_source),
-        z_relative=np.asarray(msg.band_z_relative, dtype=np.float64),
+        z_relative=zr,
+        above_track_class=np.asarray(msg.band_z, dtype=np.float64) > float(msg.k_sigma),
+        rule=RULE_CROSS_CHANNEL if cross else f"{RULE_TRACK_CLASS} ({why})",
+        k_relative=tc.k_relative if cross else math.nan,
+        k_shared=tc.k_shared if cross else math.nan,
     )
 
 

@@ -63,6 +63,7 @@ from polywear_ros.core.validation import positive_float
 from polywear_ros.programs.monitoring.compare import band_levels_db, third_octave_bands_hz
 
 __all__ = [
+    "AXLEBOX_CHANNEL",
     "PERTURBED_PARAMETERS",
     "RULE_CROSS_CHANNEL",
     "RULE_TRACK_CLASS",
