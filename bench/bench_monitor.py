@@ -1,6 +1,7 @@
 """Benchmark of the condition monitoring (issue 6): estimation throughput and replay lag.
 
-Plain script (``source tools/env.sh && python bench/bench_monitor.py [--skip-replay]``):
+Plain script (``source tools/env.sh && python bench/bench_monitor.py [--skip-replay]
+[--skip-throughput] [--skip-calibration]``):
 
 1. Throughput: 40 s of 26 channels at 5 kHz (a 70 km/h locomotive-model record of the demo
    generator, its 8 axle-box channels tiled to 26) through
@@ -13,7 +14,16 @@ Plain script (``source tools/env.sh && python bench/bench_monitor.py [--skip-rep
    / wall seconds (target >= 50), and the same on the process's CPU time (``time.process_time``:
    what other jobs on the machine do not inflate as much), with the CPU time of the fault
    detection, the rotation search and the estimation per second of data.
-2. Replay lag: a 60 s bag of the demo generator (2L/2R polygon) replayed at rate 1.0
+2. Online FRF calibration on a rough track (D40, D46): 40 s of the 8 axle-box channels of a
+   demo-generator record at 100 km/h on ISO 3095 + 6 dB roughness with a generating track 25 %
+   stiffer and 20 % less damped than the monitor's model, through the pipeline with the
+   defaults and ``online_calibration_first_s`` 10 s (one full fit in the 40 s), three ways:
+   without the calibration, with the fit in the block that makes it due (synchronous, the
+   library's default) and in the worker thread (``calibration_in_background``, the monitor
+   node). Prints the main thread's CPU time (``time.thread_time``) over all blocks and its
+   largest block (where a synchronous fit lands), the fit's own CPU time (pre-fit + fit, on
+   whichever thread ran it), the identified stiffness and the block that first used it.
+3. Replay lag: a 60 s bag of the demo generator (2L/2R polygon) replayed at rate 1.0
    (``polywear bag play``) into the monitor node (estimating, model FRF). This process
    receives the blocks and the alerts; the block that triggered each alert is known from an
    offline run of the same pipeline over the same bag (deterministic), so
@@ -162,6 +172,96 @@ def throughput(duration_s: float = 40.0) -> None:
     )
 
 
+def online_calibration_rough(duration_s: float = 40.0) -> None:
+    """Part 2 (module docstring)."""
+    import yaml
+
+    from polywear_ros.physics.dynamics import load_model
+
+    doc = yaml.safe_load((ROOT / "config" / "locomotive.yaml").read_text(encoding="utf-8"))
+    track = doc["/**"]["ros__parameters"]["dynamics"]["track"]
+    track["kz_npm"] = 1.25 * float(track["kz_npm"])
+    track["cz_nspm"] = 0.8 * float(track["cz_nspm"])
+    with tempfile.TemporaryDirectory() as tmp:
+        gen_file = Path(tmp) / "generator.yaml"
+        gen_file.write_text(yaml.safe_dump(doc), encoding="utf-8")
+        cfg = replace(
+            DemoBagConfig(),
+            model_config=str(gen_file),
+            duration_s=duration_s,
+            speed_kmh=100.0,
+            rail_roughness="iso3095",
+            rail_roughness_offset_db=6.0,
+            seed=41,
+            track_seed=42,
+            track_length_m=duration_s * 100.0 / 3.6 + 60.0,
+        )
+        gen = load_model(gen_file)
+        run = simulate_channels(cfg, gen, wheel_profiles(cfg, tuple(gen.wheel_ids)), False)
+    data = acquisition_chain(run.data, cfg, np.random.default_rng([cfg.seed, 1]))
+    fs, v = cfg.sample_rate_hz, cfg.speed_mps
+    boxes = data[:8, round(0.2 * fs) :].astype(np.float64)
+    channels = list(run.channels[:8])
+    per = round(0.1 * fs)
+    n_blocks = boxes.shape[1] // per
+    model = str(ROOT / "config" / "locomotive.yaml")
+    print(
+        f"online calibration, rough track (ISO 3095 + 6 dB, track kz x1.25, cz x0.8), 8 "
+        f"channels, {n_blocks * 0.1:g} s at 100 km/h, first fit after 10 s; load average "
+        f"{os.getloadavg()[0]:.2f}"
+    )
+    for label, over, background in (
+        ("without the online calibration", {"online_calibration": False}, False),
+        ("fit in the block (synchronous)", {}, False),
+        ("fit in the worker thread", {}, True),
+    ):
+        mcfg = MonitorConfig(model_config=model, online_calibration_first_s=10.0, **over)
+        pipe = MonitorPipeline(mcfg, base_dir=ROOT, calibration_in_background=background)
+        fit_cpu: list[float] = []
+        if pipe.online is not None:
+            inner = pipe.online._fit
+
+            def timed(request: Any, inner: Any = inner, out: list[float] = fit_cpu) -> Any:
+                c = time.thread_time()
+                try:
+                    return inner(request)
+                finally:
+                    out.append(time.thread_time() - c)
+
+            pipe.online._fit = timed
+        cpu = np.empty(n_blocks)
+        updates = 0
+        for k in range(n_blocks):
+            c = time.thread_time()
+            res = pipe.process_block(
+                channels, boxes[:, k * per : (k + 1) * per], fs, k * 0.1, v, v * k * 0.1
+            )
+            cpu[k] = time.thread_time() - c
+            updates += len(res.updates)
+        if pipe.online is not None:
+            pipe.online.wait()
+        worst = int(np.argmax(cpu))
+        online = pipe.online
+        found = ""
+        if online is not None and online.result is not None:
+            kz = online.result.value("track.kz_npm")
+            used = online.adopted[0] if online.adopted else None
+            found = (
+                f"; kz {kz / float(track['kz_npm']) - 1:+.1%} from the generator's, fit 1 "
+                f"requested in block {used[1] if used else '-'} and used from block "
+                f"{used[2] if used else '-'}"
+            )
+        elif online is not None:
+            found = f"; rejected: {online.rejected}"
+        print(
+            f"  {label}: main thread {cpu.sum():.2f} s CPU over {n_blocks} blocks "
+            f"({n_blocks * 0.1 / cpu.sum():.0f}x real time), largest block {cpu[worst]:.2f} s "
+            f"CPU (block {worst + 1}), median {np.median(cpu) * 1e3:.1f} ms; fit CPU "
+            f"{', '.join(f'{t:.2f} s' for t in fit_cpu) or '-'}; {updates} estimates{found}"
+        )
+        pipe.close()
+
+
 def _offline_triggers(bag: Path, cfg: MonitorConfig) -> dict[str, list[int]]:
     """Wheel -> stamps (ns) of the blocks that triggered each estimate, in order."""
     from polywear_ros.io.bags import iter_messages
@@ -180,7 +280,7 @@ def _offline_triggers(bag: Path, cfg: MonitorConfig) -> dict[str, list[int]]:
 
 
 def replay_lag(duration_s: float = 60.0) -> None:
-    """Part 2 (module docstring)."""
+    """Part 3 (module docstring)."""
     import rclpy
     from polywear_msgs.msg import AxleBoxAcceleration, ReprofilingAlert
     from rclpy.executors import SingleThreadedExecutor
@@ -308,9 +408,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--skip-replay", action="store_true")
     parser.add_argument("--skip-throughput", action="store_true")
+    parser.add_argument("--skip-calibration", action="store_true")
     args = parser.parse_args()
     if not args.skip_throughput:
         throughput()
+    if not args.skip_calibration:
+        online_calibration_rough()
     if not args.skip_replay:
         replay_lag()
 

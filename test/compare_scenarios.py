@@ -40,10 +40,9 @@ from polywear_ros.programs.studies.demo_data import (
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = ROOT / "config" / "locomotive.yaml"
-#: Scenario seeds: the first ones are the default suite's, all 20 the slow test's and the bench's.
-#: D41 developed the reference on them and D46 set its thresholds from their healthy channels.
+#: Scenario seeds of D41 (the acceptance's first set): D41 developed the reference on them and
+#: D46 set its thresholds from their healthy channels.
 SCENARIO_SEEDS = tuple(range(1201, 1221))
-FAST_SEEDS = SCENARIO_SEEDS[:4]
 #: Fresh seeds for D46's rule, never run before the rule was committed (same ranges).
 NEW_SEEDS = tuple(range(20261219, 20261249))
 DURATION_S = 4.0
