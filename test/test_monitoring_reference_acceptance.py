@@ -16,8 +16,8 @@ In every scenario:
 Two seed sets: ``SCENARIO_SEEDS`` (1201-1220), on which D41 developed the reference and from
 whose healthy channels D46 took its thresholds, and ``NEW_SEEDS`` (30 from 20261219), drawn
 and first run after the rule was committed. The D41 rule (``z > 3.5``) is printed beside it
-(``-s``); bench/bench_compare.py prints the tables. The default suite runs two scenarios of each
-set; all 50 run with POLYWEAR_SLOW=1.
+(``-s``); bench/bench_compare.py prints the tables. The default suite runs one scenario of each set
+(each costs a reference simulation of its speed bin, 10-40 s); all 50 run with POLYWEAR_SLOW=1.
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ from polywear_ros.programs.monitoring.reference import (
     ReferenceTrackClass,
 )
 
-FAST = (SCENARIO_SEEDS[0], SCENARIO_SEEDS[1], NEW_SEEDS[0], NEW_SEEDS[1])
+FAST = (SCENARIO_SEEDS[0], NEW_SEEDS[0])
 
 
 @pytest.fixture(scope="module")
