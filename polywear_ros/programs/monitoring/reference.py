@@ -159,8 +159,8 @@ class ReferenceTrackClass:
         if not (math.isfinite(self.roughness_range_db) and self.roughness_range_db >= 0):
             raise InputError("reference_roughness_range_db", self.roughness_range_db, "dB >= 0")
         positive_float("reference_k_sigma", self.k_sigma)
-        positive_float("reference_k_relative", self.k_relative)
-        positive_float("reference_k_shared", self.k_shared)
+        positive_float("ReferenceTrackClass.k_relative", self.k_relative)
+        positive_float("ReferenceTrackClass.k_shared", self.k_shared)
         if not (math.isfinite(self.min_spread_db) and self.min_spread_db >= 0):
             raise InputError("reference_min_spread_db", self.min_spread_db, "dB >= 0")
         if not (0 <= self.parameter_spread < 1):
