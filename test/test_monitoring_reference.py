@@ -139,7 +139,14 @@ def test_track_class_offsets_and_latin_hypercube() -> None:
 
 @pytest.mark.parametrize(
     ("field", "value"),
-    [("seeds", 1), ("roughness_range_db", -1.0), ("parameter_spread", 1.0), ("bin_width", 0.0)],
+    [
+        ("seeds", 1),
+        ("roughness_range_db", -1.0),
+        ("parameter_spread", 1.0),
+        ("bin_width", 0.0),
+        ("k_relative", 0.0),
+        ("k_shared", float("nan")),
+    ],
 )
 def test_track_class_rejects_bad_values(field: str, value: float) -> None:
     kwargs: dict[str, Any] = {field: value}
