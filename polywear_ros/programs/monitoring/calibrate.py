@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -48,9 +48,11 @@ from polywear_ros.physics.oor.spectrum import third_octave_band_edges_per_m
 
 __all__ = [
     "CALIBRATED_PARAMETERS",
+    "CalibrationRequest",
     "CalibrationResult",
     "IdentifiedParameter",
     "OnlineCalibration",
+    "axlebox_oor_frfs",
     "calibrate_frf",
     "calibrated_model",
     "measured_psd",
@@ -103,6 +105,7 @@ class CalibrationResult:
         psd_after: Calibrated prediction, same shape.
         fitted: Bins used, same shape.
         seconds: Wall time of the fit, s.
+        cpu_seconds: CPU time of the fit on its own thread (``time.thread_time``), s.
     """
 
     parameters: tuple[IdentifiedParameter, ...]
@@ -119,6 +122,7 @@ class CalibrationResult:
     psd_after: FloatArray = field(repr=False)
     fitted: BoolArray = field(repr=False)
     seconds: float = 0.0
+    cpu_seconds: float = 0.0
 
     def value(self, name: str) -> float:
         """The identified value of a parameter (its dotted key)."""
@@ -153,6 +157,7 @@ class CalibrationResult:
             "rms_misfit_db_before_after": list(self.rms_misfit_db),
             "fitted_bins": int(self.fitted.sum()),
             "seconds": self.seconds,
+            "cpu_seconds": self.cpu_seconds,
         }
 
 
@@ -200,6 +205,70 @@ def _roughness_psd_per_hz(spectrum: RoughnessSpectrum, f: FloatArray, speed: flo
     return out / speed
 
 
+def axlebox_oor_frfs(
+    model: DynamicsModel, speed_mps: float, frequencies_hz: FloatArray, wheel_ids: Sequence[str]
+) -> npt.NDArray[np.complex128]:
+    """Axle-box vertical acceleration per radius deviation of each wheel, all wheels at once.
+
+    The same FRFs as ``frequency_response(model, V, f, "oor_<w>", ["axlebox_acceleration"])``
+    for every wheel w, from one static equilibrium, one linearization and one eigen-
+    decomposition of A (``H = C_box V diag(1 / (i 2 pi f - lambda)) V^-1 B_oor + D``) instead
+    of one decomposition per wheel, and only the axle-box rows of C. The modal result is
+    checked against direct solves at three frequencies (as
+    :func:`polywear_ros.physics.dynamics.linearize.frf` does) and replaced by the solves at
+    every frequency if they differ by more than 1e-9 of the largest value. The linearization is
+    not taken from the dynamics package's memo (each fit evaluation has new parameters, and
+    the online fit runs in a worker thread beside the pipeline's own FRF calls).
+
+    Args:
+        model: The dynamics model.
+        speed_mps: Speed, m/s.
+        frequencies_hz: Frequencies, Hz, shape (nf,).
+        wheel_ids: The axle boxes (model wheel ids) of the rows.
+
+    Returns:
+        Complex array (len(wheel_ids), len(model.wheel_ids), nf), m/s^2 per m: row = axle box,
+        column = the wheel whose radius deviation excites it (model.wheel_ids order).
+    """
+    from polywear_ros.physics.dynamics import linearize, static_equilibrium  # noqa: PLC0415
+    from polywear_ros.physics.dynamics.wheel_rail import (  # noqa: PLC0415
+        BOX_ACC_Z,
+        BOX_DIAG,
+        WHEEL_DIAG,
+    )
+
+    f = np.asarray(frequencies_hz, dtype=np.float64)
+    p = model.linearization_vector(model.parameter_vector(float(speed_mps), 0.0, None))
+    system = linearize(model, p, static_equilibrium(model, p))
+    ends = model.axle_end_ids()
+    n_w = len(model.wheel_ids)
+    diag = [n_w * WHEEL_DIAG + ends.index(w) * BOX_DIAG + BOX_ACC_Z for w in wheel_ids]
+    cols = [system.input_names.index(f"oor_{w}") for w in model.wheel_ids]
+    a, b = system.a, system.b[:, cols]
+    c, d = system.c[diag], system.d[np.ix_(diag, cols)]
+    s = 2j * np.pi * f
+    check = np.unique(np.array([0, f.size // 2, f.size - 1]))
+
+    def direct(idx: npt.NDArray[np.int64]) -> npt.NDArray[np.complex128]:
+        eye = np.eye(a.shape[0])
+        x = np.stack([np.linalg.solve(s[i] * eye - a, b) for i in idx], axis=-1)  # (n, w, k)
+        return np.asarray(np.einsum("bn,nwk->bwk", c, x) + d[:, :, None])
+
+    try:
+        lam, vec = np.linalg.eig(a)
+        modal_b = np.linalg.solve(vec, b)  # (n, w)
+        cv = c @ vec  # (boxes, n)
+        out = np.einsum("bn,nw,nk->bwk", cv, modal_b, 1.0 / (s[None, :] - lam[:, None]))
+        out = out + d[:, :, None]
+        ref = direct(check)
+        scale = float(np.max(np.abs(ref))) or 1.0
+        if np.all(np.isfinite(out)) and np.max(np.abs(out[:, :, check] - ref)) <= 1e-9 * scale:
+            return np.asarray(out, dtype=np.complex128)
+    except np.linalg.LinAlgError:
+        pass
+    return direct(np.arange(f.size))
+
+
 def predicted_psd(
     model: DynamicsModel,
     speed_mps: float,
@@ -224,23 +293,40 @@ def predicted_psd(
     Returns:
         PSD of shape (len(wheel_ids), nf).
     """
-    from polywear_ros.physics.dynamics import frequency_response  # noqa: PLC0415 - numba
-
     f = np.asarray(frequencies_hz, dtype=np.float64)
-    ends = model.axle_end_ids()
-    rows = [ends.index(w) for w in wheel_ids]
+    power = _rail_power(model, speed_mps, f, wheel_ids)
+    return np.asarray(
+        power * _excitation_psd(spectrum, f, speed_mps, contact_semi_length_m, offset_db)[None, :],
+        dtype=np.float64,
+    )
+
+
+def _rail_power(
+    model: DynamicsModel, speed_mps: float, f: FloatArray, wheel_ids: Sequence[str]
+) -> FloatArray:
+    """Sum over the rails of |sum over the axles H_{i,(a,rail)} e^(-i 2 pi f x_a / V)|^2."""
     delay = {f"{i + 1}": x / speed_mps for i, (_, _, x) in enumerate(model.rail_inputs())}
+    h = axlebox_oor_frfs(model, speed_mps, f, wheel_ids)
     rails: dict[str, npt.NDArray[np.complex128]] = {}
-    for w in model.wheel_ids:
-        h = frequency_response(model, speed_mps, f, f"oor_{w}", ["axlebox_acceleration"])
-        hw = h["axlebox_acceleration"][rows] * np.exp(-2j * math.pi * f * delay.get(w[:-1], 0.0))
+    for j, w in enumerate(model.wheel_ids):
+        hw = h[:, j] * np.exp(-2j * math.pi * f * delay.get(w[:-1], 0.0))
         side = w[-1]
         rails[side] = rails[side] + hw if side in rails else hw
-    power = sum(np.abs(h) ** 2 for h in rails.values())
+    return np.asarray(sum(np.abs(v) ** 2 for v in rails.values()), dtype=np.float64)
+
+
+def _excitation_psd(
+    spectrum: RoughnessSpectrum,
+    f: FloatArray,
+    speed_mps: float,
+    contact_semi_length_m: float,
+    offset_db: float = 0.0,
+) -> FloatArray:
+    """Roughness PSD per Hz times the contact filter squared (independent of the model)."""
     wavelength = speed_mps / np.maximum(f, 1e-9)
     filt = contact_filter_transfer(wavelength, contact_semi_length_m) ** 2
     s_r = _roughness_psd_per_hz(spectrum, f, speed_mps) * 10.0 ** (offset_db / 10.0)
-    return np.asarray(power * (s_r * filt)[None, :], dtype=np.float64)
+    return np.asarray(s_r * filt, dtype=np.float64)
 
 
 def _line_keep(psd: FloatArray, f: FloatArray, width_hz: float, threshold_db: float) -> BoolArray:
@@ -302,7 +388,7 @@ def calibrate_frf(
     """
     from scipy.optimize import least_squares  # noqa: PLC0415
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.thread_time()
     if not (math.isfinite(speed_mps) and speed_mps > 0.5):
         raise InputError("speed_mps", speed_mps, "a speed > 0.5 m/s")
     ends = model.axle_end_ids()
@@ -339,26 +425,54 @@ def calibrate_frf(
         }
         return model.with_parameters(**changes) if changes else model
 
-    def shape_db(m: DynamicsModel) -> FloatArray:
-        s = predicted_psd(m, speed_mps, fb, wheel_ids, spectrum,
-                          contact_semi_length_m=contact_semi_length_m)  # fmt: skip
-        return 10.0 * np.log10(np.maximum(s, 1e-300))
+    # what does not depend on the fitted parameters is computed once: the roughness PSD and
+    # contact filter; the model's shape is kept per parameter point (the Jacobian's base point
+    # is the residual's last point; the offset enters linearly, its column is -1 / sigma)
+    excitation = _excitation_psd(spectrum, fb, speed_mps, contact_semi_length_m)
+    shapes: dict[bytes, FloatArray] = {}
+
+    def shape_db(xp: FloatArray) -> FloatArray:
+        key = np.asarray(xp, dtype=np.float64).tobytes()
+        hit = shapes.get(key)
+        if hit is None:
+            power = _rail_power(model_at(xp), speed_mps, fb, wheel_ids)
+            hit = 10.0 * np.log10(np.maximum(power * excitation[None, :], 1e-300))
+            if len(shapes) > 8:
+                shapes.clear()
+            shapes[key] = hit
+        return hit
 
     def residual(x: FloatArray) -> FloatArray:
-        d = meas_db - shape_db(model_at(x[:-1])) - x[-1]
+        d = meas_db - shape_db(x[:-1]) - x[-1]
         return np.asarray(d[keep_b] / sigma_db)
 
-    base = shape_db(model)
+    lower = np.r_[np.full(len(parameters), math.log(0.3)), -60.0]
+    upper = np.r_[np.full(len(parameters), math.log(3.0)), 60.0]
+
+    def jacobian(x: FloatArray) -> FloatArray:
+        # forward differences in the parameters with scipy's "2-point" step for diff_step 1e-3
+        # (h = 1e-3 sign(x) max(1, |x|), reversed at an upper bound), the offset exactly
+        base_r = residual(x)
+        jac = np.empty((base_r.size, x.size))
+        for i in range(x.size - 1):
+            h = 1e-3 * (1.0 if x[i] >= 0 else -1.0) * max(1.0, abs(float(x[i])))
+            if x[i] + h > upper[i]:
+                h = -h
+            xh = x.copy()
+            xh[i] += h
+            jac[:, i] = (residual(xh) - base_r) / (xh[i] - x[i])
+        jac[:, -1] = -1.0 / sigma_db
+        return jac
+
+    base = shape_db(np.zeros(len(parameters)))
     off0 = float(np.mean((meas_db - base)[keep_b]))
     x0 = np.zeros(len(parameters) + 1)
     x0[-1] = off0
-    lower = np.r_[np.full(len(parameters), math.log(0.3)), -60.0]
-    upper = np.r_[np.full(len(parameters), math.log(3.0)), 60.0]
     sol = least_squares(
         residual,
         x0,
+        jac=jacobian,
         bounds=(lower, upper),
-        diff_step=1e-3,
         x_scale=np.r_[np.full(len(parameters), 0.1), 1.0],
     )
     n_res = sol.fun.size
@@ -378,7 +492,7 @@ def calibrate_frf(
     offset = IdentifiedParameter(
         "roughness_offset_db", float(sol.x[-1]), math.sqrt(max(cov[-1, -1], 0.0)), 0.0
     )
-    after_db = shape_db(model_at(sol.x[:-1])) + sol.x[-1]
+    after_db = shape_db(sol.x[:-1]) + sol.x[-1]
     before_db = base + off0
 
     def full(level_db: FloatArray) -> FloatArray:
@@ -403,6 +517,7 @@ def calibrate_frf(
         psd_after=full(after_db),
         fitted=keep,
         seconds=time.perf_counter() - t0,
+        cpu_seconds=time.thread_time() - c0,
     )
 
 
@@ -534,6 +649,31 @@ def plot_calibration(result: CalibrationResult, path: str | Path) -> Path:
     return out
 
 
+@dataclass(frozen=True)
+class CalibrationRequest:
+    """The data of one online fit: a snapshot of the buffer (the worker's input).
+
+    Attributes:
+        number: The fit's number (1: the first of the run).
+        block: The :attr:`OnlineCalibration.blocks` count of the block that made it due.
+        data: Axle-box rows, m/s^2, shape (len(wheel_ids), n) (a copy of the buffer).
+        sample_rate_hz: Hz.
+        speed_mps: Mean speed of the buffered blocks, m/s.
+        wheel_ids: Model wheel of each row.
+    """
+
+    number: int
+    block: int
+    data: FloatArray = field(repr=False)
+    sample_rate_hz: float
+    speed_mps: float
+    wheel_ids: tuple[str, ...]
+
+
+#: What a fit gives: the accepted result, or None and the reason it was not accepted.
+FitOutcome = tuple[CalibrationResult | None, str]
+
+
 class OnlineCalibration:
     """Re-calibration from the monitor's own blocks (the pipeline's ``online_calibration``).
 
@@ -550,6 +690,16 @@ class OnlineCalibration:
     RMS level misfit under ``max_misfit_db``; otherwise the model stays as it was and the
     reason goes on ``rejected``.
 
+    **Where the fit runs** (docs/decisions.md D46). Synchronous (``background=False``, the
+    default, what ``polywear analyze`` and the tests use): inside the :meth:`add` call that
+    makes it due, whose return value is then the new model, so results do not depend on
+    timing. In the background (the monitor node): :meth:`add` only snapshots the buffer into a
+    :class:`CalibrationRequest` and hands it to a single worker thread; the first :meth:`add`
+    after the fit has finished adopts it (returns the model) and records the block in
+    :attr:`adopted` (fit number, block of the request, block of the adoption). A fit that falls
+    due while the previous one still runs is skipped (counted in :attr:`skipped`; the next one
+    is an interval later).
+
     Args:
         model: The nominal model.
         spectrum: Assumed roughness spectrum shape (its level is identified).
@@ -562,6 +712,9 @@ class OnlineCalibration:
         max_prefit_misfit_db: Largest RMS misfit of the nominal model (level only) for a fit
             to be tried at all, dB: a smooth track's axle-box PSD (sensor noise and lines)
             misses the roughness-shaped prediction by 8-9 dB, a rough one by 2-3.5 dB (D40).
+        background: Run the fits in a worker thread (above).
+        fit: The fit of one request (default :meth:`fit`: pre-fit, fit, acceptance checks);
+            a test passes a hook here.
     """
 
     def __init__(
@@ -576,6 +729,8 @@ class OnlineCalibration:
         max_relative_std: float = 0.05,
         max_misfit_db: float = 3.0,
         max_prefit_misfit_db: float = 6.0,
+        background: bool = False,
+        fit: Callable[[CalibrationRequest], FitOutcome] | None = None,
     ) -> None:
         self.model = model
         self.spectrum = spectrum
@@ -586,14 +741,26 @@ class OnlineCalibration:
         self.max_relative_std = float(max_relative_std)
         self.max_misfit_db = float(max_misfit_db)
         self.max_prefit_misfit_db = float(max_prefit_misfit_db)
+        self.background = bool(background)
+        self._fit = fit or self.fit
         self.result: CalibrationResult | None = None
         self.rejected: list[str] = []
+        self.adopted: list[tuple[int, int, int]] = []
+        self.skipped = 0
+        self.blocks = 0
         self._buffer: list[FloatArray] = []
         self._key: tuple[tuple[str, ...], float] | None = None
         self._speeds: list[float] = []
         self._samples = 0
         self._since_fit_s = 0.0
         self._fits = 0
+        self._executor: Any = None
+        self._pending: tuple[CalibrationRequest, Any] | None = None
+
+    @property
+    def running(self) -> bool:
+        """True while a background fit is submitted and not yet adopted."""
+        return self._pending is not None
 
     def add(
         self, wheel_ids: Sequence[str], data: FloatArray, sample_rate_hz: float, speed_mps: float
@@ -608,8 +775,76 @@ class OnlineCalibration:
             speed_mps: Block speed, m/s.
 
         Returns:
-            The new model, or None.
+            The new model (synchronous: of a fit this block made due; background: of a fit that
+            finished before this block), or None.
         """
+        self.blocks += 1
+        adopted = self._collect()
+        request = self._buffer_block(wheel_ids, data, sample_rate_hz, speed_mps)
+        if request is None:
+            return adopted
+        if not self.background:
+            return self._adopt(request, *self._fit(request)) or adopted
+        if self._pending is not None:
+            self.skipped += 1
+            return adopted
+        if self._executor is None:
+            from concurrent.futures import ThreadPoolExecutor  # noqa: PLC0415
+
+            self._executor = ThreadPoolExecutor(
+                max_workers=1, thread_name_prefix="polywear-calibration"
+            )
+        self._pending = (request, self._executor.submit(self._fit, request))
+        return adopted
+
+    def wait(self, timeout_s: float | None = None) -> bool:
+        """Wait for the background fit (if any) to finish; True when none is left running.
+
+        The result is adopted by the next :meth:`add` (or :meth:`collect`), not here.
+        """
+        if self._pending is None:
+            return True
+        from concurrent.futures import wait  # noqa: PLC0415
+
+        done, _ = wait([self._pending[1]], timeout=timeout_s)
+        return bool(done)
+
+    def collect(self) -> DynamicsModel | None:
+        """Adopt a finished background fit now (the calibrated model, or None)."""
+        return self._collect()
+
+    def close(self) -> None:
+        """Stop the worker (a running fit finishes; its result is dropped)."""
+        if self._executor is not None:
+            self._executor.shutdown(wait=False, cancel_futures=True)
+            self._executor = None
+        self._pending = None
+
+    def _collect(self) -> DynamicsModel | None:
+        if self._pending is None or not self._pending[1].done():
+            return None
+        request, future = self._pending
+        self._pending = None
+        try:
+            outcome = future.result()
+        except Exception as exc:  # a fit that raised is a rejected fit; the monitor goes on
+            outcome = (None, f"fit {request.number} failed: {type(exc).__name__}: {exc}")
+        return self._adopt(request, *outcome)
+
+    def _adopt(
+        self, request: CalibrationRequest, result: CalibrationResult | None, reason: str
+    ) -> DynamicsModel | None:
+        if result is None:
+            self.rejected.append(reason)
+            return None
+        self.result = result
+        self.adopted.append((request.number, request.block, self.blocks))
+        return calibrated_model(self.model, result)
+
+    def _buffer_block(
+        self, wheel_ids: Sequence[str], data: FloatArray, sample_rate_hz: float, speed_mps: float
+    ) -> CalibrationRequest | None:
+        """Buffer the block; the request of a fit it makes due (the buffer's snapshot)."""
         key = (tuple(wheel_ids), float(sample_rate_hz))
         n = data.shape[1]
         self._since_fit_s += n / sample_rate_hz
@@ -637,31 +872,39 @@ class OnlineCalibration:
         self._buffer, self._speeds, self._samples = [], [], 0
         self._since_fit_s = 0.0
         self._fits += 1
+        return CalibrationRequest(
+            self._fits, self.blocks, block, float(sample_rate_hz), speed, tuple(wheel_ids)
+        )
+
+    def fit(self, request: CalibrationRequest) -> FitOutcome:
+        """Pre-fit, fit and acceptance checks of one request (a pure function of it).
+
+        Args:
+            request: The buffer's snapshot.
+
+        Returns:
+            (the accepted result, "") or (None, the reason it was not accepted).
+        """
+        block, fs, speed = request.data, request.sample_rate_hz, request.speed_mps
+        wheels = list(request.wheel_ids)
         try:
             pre = calibrate_frf(
-                block, sample_rate_hz, speed, list(wheel_ids), self.model,
-                spectrum=self.spectrum, parameters=(),
-            )  # fmt: skip
+                block, fs, speed, wheels, self.model, spectrum=self.spectrum, parameters=()
+            )
             if pre.rms_misfit_db[1] > self.max_prefit_misfit_db:
-                self.rejected.append(
+                return None, (
                     f"no track-induced broadband response: RMS misfit "
                     f"{pre.rms_misfit_db[1]:.1f} dB with the nominal model (smooth track or "
                     "sensor noise)"
                 )
-                return None
             res = calibrate_frf(
-                block, sample_rate_hz, speed, list(wheel_ids), self.model,
+                block, fs, speed, wheels, self.model,
                 spectrum=self.spectrum, parameters=self.parameters,
             )  # fmt: skip
         except InputError as exc:
-            self.rejected.append(str(exc))
-            return None
+            return None, str(exc)
         reason = self._implausible(res)
-        if reason:
-            self.rejected.append(reason)
-            return None
-        self.result = res
-        return calibrated_model(self.model, res)
+        return (None, reason) if reason else (res, "")
 
     def _implausible(self, res: CalibrationResult) -> str:
         for p in res.parameters:
