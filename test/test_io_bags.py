@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -62,11 +64,19 @@ def test_write_read_round_trip(tmp_path: Path, storage: str) -> None:
 @pytest.mark.parametrize("storage", STORAGES)
 def test_metadata_is_rosbag2_version_9_with_qos(tmp_path: Path, storage: str) -> None:
     path = tmp_path / "bag"
-    _write_small(path, storage)
+    rows = _write_small(path, storage)
     meta = yaml.safe_load((path / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     assert meta["version"] == 9
     assert meta["storage_identifier"] == storage
-    assert meta["custom_data"] == {}
+    # custom_data holds only the per-topic message digest (D48): the sum mod 2**32 of
+    # zlib.crc32(log time as 8 little-endian bytes + data), computed here from the rows.
+    assert set(meta["custom_data"]) == {bags.MESSAGE_CRC_KEY}
+    digests: dict[str, int] = {}
+    for topic, stamp, data in rows:
+        crc = zlib.crc32(stamp.to_bytes(8, "little") + data)
+        digests[topic] = (digests.get(topic, 0) + crc) % 2**32
+    stored = json.loads(meta["custom_data"][bags.MESSAGE_CRC_KEY])
+    assert {t: int(v, 16) for t, v in stored.items()} == digests
     topics = {t["topic_metadata"]["name"]: t for t in meta["topics_with_message_count"]}
     qos = topics[SPEED_TOPIC]["topic_metadata"]["offered_qos_profiles"]
     assert isinstance(qos, list)

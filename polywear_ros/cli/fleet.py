@@ -179,7 +179,7 @@ def ingest_task(parameters: dict[str, Any], seed: int) -> BagOutcome:
     start = float(parameters["odometer_start_km"])
     try:
         start_km = bag_odometer_start_km(bag, None if start < 0.0 else start)
-        duration = bag_info(bag).duration_s
+        duration = bag_info(bag, verify=False).duration_s
         config = load_monitor_config(parameters["config"] or None, parameters["limits"] or None)
         result = analyze_bag(bag, config)
         source = f"bag:{Path(bag).name}"

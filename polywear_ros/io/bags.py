@@ -16,7 +16,9 @@ from __future__ import annotations
 
 import contextlib
 import datetime as dt
+import json
 import math
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal, NamedTuple
@@ -31,9 +33,12 @@ from rosbags.interfaces import (
     QosReliability,
     QosTime,
 )
-from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+from rosbags.rosbag2 import Reader, StoragePlugin
 
+from polywear_ros.core.bounds import quote
 from polywear_ros.core.errors import BagError, InputError, MessageTypeError, PolywearError
+from polywear_ros.io.bag_integrity import verify_mcap, verify_sqlite3
+from polywear_ros.io.bag_storage import Rosbag2Writer
 from polywear_ros.io.typestore import deserialize, msgdef
 
 if TYPE_CHECKING:
@@ -44,6 +49,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "BAG_VERSION",
+    "MESSAGE_CRC_KEY",
     "QOS_ALERTS",
     "QOS_SAMPLES",
     "BagInfo",
@@ -58,6 +64,7 @@ __all__ = [
     "format_info",
     "iter_decoded",
     "iter_messages",
+    "message_crc",
     "offered_qos",
     "open_bag",
     "open_writer",
@@ -66,6 +73,13 @@ __all__ = [
 
 BAG_VERSION: Literal[9] = 9
 """rosbag2 metadata version written (ROS 2 Jazzy)."""
+
+MESSAGE_CRC_KEY = "polywear_message_crc32"
+"""``custom_data`` key of the per-topic message digest (JSON: topic -> ``0x`` + 8 hex digits).
+
+The digest of a topic is the sum, mod 2**32, of the CRC-32 of every message (its log time as
+8 little-endian bytes, then its CDR bytes): independent of the reading order, and any change of
+one message's bytes or time changes it. A whole read of the topic verifies it (D48)."""
 
 Storage = Literal["mcap", "sqlite3"]
 _STORAGES: dict[str, StoragePlugin] = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
@@ -283,6 +297,105 @@ class BagReader:
             raise _fail(
                 self.path, "cannot open bag (corrupt, truncated or not a bag)", exc
             ) from exc
+        self._verified = False
+        try:
+            self._check_storage()
+        except BaseException:
+            self.close()
+            raise
+
+    def _check_storage(self) -> None:
+        """Raise if metadata.yaml lists messages the reader cannot reach, or the reverse.
+
+        rosbags reads a topic of metadata.yaml from the storage channels with the same topic,
+        type, serialization format, offered QoS and type hash; a channel that differs in one
+        of them (one bit of its QoS text) is silently skipped. Here every metadata topic's
+        count must equal the message count of its matching storage channels, and every storage
+        channel with messages must match a metadata topic (a bare storage file has no
+        metadata.yaml: its own summary is used as is).
+        """
+        stores = getattr(self._reader.storage, "storages", None)
+        if not stores:
+            return
+        meta = list(self._reader.connections)
+        stored = [c for store in stores for c in store.connections]
+        for conn in meta:
+            matched = [c for c in stored if _same_connection(conn, c)]
+            have = sum(c.msgcount for c in matched)
+            if have != conn.msgcount:
+                why = "" if matched else _why_unmatched(conn, stored)
+                raise BagError(
+                    f"{self.path}: topic {conn.topic}: metadata.yaml says {conn.msgcount} "
+                    f"messages, the storage has {have} that the reader can read{why}"
+                )
+        for conn in stored:
+            if conn.msgcount and not any(_same_connection(m, conn) for m in meta):
+                raise BagError(
+                    f"{self.path}: topic {conn.topic}: the storage has {conn.msgcount} messages "
+                    f"of type {conn.msgtype} that metadata.yaml does not list (they would not "
+                    "be read)"
+                )
+
+    def verify_storage(self) -> None:
+        """Check the storage files: every MCAP chunk CRC, SQLite's quick_check (once).
+
+        Raises:
+            BagError: A chunk whose CRC does not match (file, chunk, byte offset, the stored
+                and the computed CRC), a torn MCAP file, or a failed quick_check.
+        """
+        if self._verified:
+            return
+        stores = getattr(self._reader.storage, "storages", None) or [self._reader.storage]
+        for store in stores:
+            file = Path(getattr(store, "path", self.path))
+            if file.suffix == ".mcap":
+                verify_mcap(file)
+            elif file.suffix == ".db3":
+                verify_sqlite3(file)
+        self._verified = True
+
+    def expected_counts(self) -> dict[str, int]:
+        """Messages per topic, as the metadata (or a bare file's summary) lists them."""
+        counts: dict[str, int] = {}
+        for conn in self._reader.connections:
+            counts[conn.topic] = counts.get(conn.topic, 0) + conn.msgcount
+        return counts
+
+    def expected_digests(self) -> dict[str, int]:
+        """Per-topic message digests stored by the project's writer (:data:`MESSAGE_CRC_KEY`).
+
+        Returns:
+            Topic -> digest; empty for a bag written by another tool (no check then).
+
+        Raises:
+            BagError: The ``custom_data`` entry is not a JSON object of hex digests.
+        """
+        custom = getattr(self._reader.storage.metadata, "custom", None) or {}
+        text = custom.get(MESSAGE_CRC_KEY) if isinstance(custom, dict) else None
+        if text is None:
+            return {}
+        try:
+            data = json.loads(text)
+            return {str(k): int(str(v), 16) for k, v in data.items()}
+        except (ValueError, TypeError, AttributeError) as exc:
+            raise BagError(
+                f"{self.path}: custom_data {MESSAGE_CRC_KEY}: {quote(text)} is not a "
+                "JSON object of topic -> hex CRC-32 digest"
+            ) from exc
+
+    def verify(self) -> dict[str, int]:
+        """Read every message and check it against the metadata (what ``bag info`` does).
+
+        Returns:
+            Messages read per topic (equal to :meth:`expected_counts`).
+
+        Raises:
+            BagError: A bad chunk CRC, a short read of a topic, or a wrong message digest.
+        """
+        counts: dict[str, int] = dict.fromkeys(self.expected_counts(), 0)
+        for message in self.messages():
+            counts[message.topic] = counts.get(message.topic, 0) + 1
+        return counts
 
     def __enter__(self) -> BagReader:
         return self
@@ -393,20 +506,90 @@ class BagReader:
                 )
         if not conns:
             return
+        self.verify_storage()
         start = None
         if start_offset_s > 0:
             start = self._reader.start_time + round(start_offset_s * _NS_PER_S)
+        counts = dict.fromkeys((c.topic for c in conns), 0)
+        digests = dict.fromkeys(counts, 0)
         try:
             for conn, stamp, data in self._reader.messages(conns, start=start):
+                counts[conn.topic] += 1
+                digests[conn.topic] = (digests[conn.topic] + message_crc(stamp, data)) & _MASK32
                 yield BagMessage(conn.topic, conn.msgtype, stamp, data)
         except PolywearError:
             raise
         except Exception as exc:
             raise _fail(self.path, "cannot read messages (corrupt or truncated bag)", exc) from exc
+        if start is None:
+            self._check_read(counts, digests)
+
+    def _check_read(self, counts: dict[str, int], digests: dict[str, int]) -> None:
+        """Raise if a whole read of the topics got fewer messages, or other bytes, than listed."""
+        expected = self.expected_counts()
+        stored = self.expected_digests()
+        for topic, count in sorted(counts.items()):
+            if count != expected.get(topic, 0):
+                raise BagError(
+                    f"{self.path}: topic {topic}: read {count} messages, the metadata says "
+                    f"{expected.get(topic, 0)} (short read)"
+                )
+            if topic in stored and digests[topic] != stored[topic]:
+                raise BagError(
+                    f"{self.path}: topic {topic}: message digest {digests[topic]:#010x} of the "
+                    f"{count} messages read, expected {stored[topic]:#010x} "
+                    f"(custom_data {MESSAGE_CRC_KEY}): corrupt messages"
+                )
 
 
 def _topic_key(conn: Connection) -> str:
     return conn.topic
+
+
+_MASK32 = 0xFFFFFFFF
+
+
+def message_crc(log_time_ns: int, data: bytes | memoryview) -> int:
+    """CRC-32 of one message: its log time (8 bytes, little-endian), then its bytes.
+
+    Args:
+        log_time_ns: Receive time, ns.
+        data: CDR bytes.
+
+    Returns:
+        The CRC-32 (zlib's, the MCAP chunk CRC's polynomial).
+    """
+    return zlib.crc32(data, zlib.crc32(int(log_time_ns).to_bytes(8, "little")))
+
+
+def _same_connection(meta: Connection, stored: Connection) -> bool:
+    """Whether rosbags reads ``meta``'s messages from the storage channel ``stored``."""
+    return (
+        meta.topic == stored.topic
+        and meta.msgtype == stored.msgtype
+        and meta.ext == stored.ext
+        and (not stored.digest or not meta.digest or meta.digest == stored.digest)
+    )
+
+
+def _why_unmatched(meta: Connection, stored: Sequence[Connection]) -> str:
+    """Which field keeps a metadata topic from the storage channels of the same name."""
+    same = [c for c in stored if c.topic == meta.topic]
+    if not same:
+        return " (no storage channel of that topic)"
+    other = same[0]
+    fields = []
+    if other.msgtype != meta.msgtype:
+        fields.append(f"type {other.msgtype} against {meta.msgtype}")
+    m_ext, s_ext = meta.ext, other.ext
+    if isinstance(m_ext, ConnectionExtRosbag2) and isinstance(s_ext, ConnectionExtRosbag2):
+        if m_ext.serialization_format != s_ext.serialization_format:
+            fields.append("serialization format")
+        if m_ext.offered_qos_profiles != s_ext.offered_qos_profiles:
+            fields.append("offered QoS profiles")
+    if other.digest and meta.digest and other.digest != meta.digest:
+        fields.append("type hash")
+    return f" (its storage channel differs from metadata.yaml in {', '.join(fields) or 'a field'})"
 
 
 def open_bag(path: str | Path) -> BagReader:
@@ -424,19 +607,25 @@ def open_bag(path: str | Path) -> BagReader:
     return BagReader(path)
 
 
-def bag_info(path: str | Path) -> BagInfo:
-    """Summarise a bag without reading its messages.
+def bag_info(path: str | Path, *, verify: bool = True) -> BagInfo:
+    """Summarise a bag; with ``verify``, after reading every message and checking it.
 
     Args:
         path: Bag folder or bare storage file.
+        verify: Read every message (:meth:`BagReader.verify`: chunk CRCs, SQLite's
+            quick_check, per-topic counts and message digests against the metadata); False
+            reads the metadata only (the storage's counts are compared with it either way).
 
     Returns:
         The :class:`BagInfo`.
 
     Raises:
-        BagError: As :func:`open_bag`.
+        BagError: As :func:`open_bag`; with ``verify``, a bad chunk CRC, a short read or a
+            wrong message digest.
     """
     with open_bag(path) as bag:
+        if verify:
+            bag.verify()
         return bag.info()
 
 
@@ -575,11 +764,14 @@ class BagWriter:
         if self.path.exists():
             raise BagError(f"{self.path}: cannot write bag (the path exists already)")
         try:
-            self._writer = Writer(self.path, version=BAG_VERSION, storage_plugin=_STORAGES[storage])
+            self._writer = Rosbag2Writer(
+                self.path, version=BAG_VERSION, storage_plugin=_STORAGES[storage]
+            )
             self._writer.open()
         except Exception as exc:
             raise _fail(self.path, "cannot create bag", exc) from exc
         self._conns: dict[str, Connection] = {}
+        self._digests: dict[str, int] = {}
         self._closed = False
         self._ros_distro = ros_distro
 
@@ -594,23 +786,32 @@ class BagWriter:
     ) -> None:
         self.close()
 
-    def add_topic(self, topic: str, msgtype: str, qos: Sequence[Qos] | Qos = QOS_SAMPLES) -> None:
+    def add_topic(
+        self,
+        topic: str,
+        msgtype: str,
+        qos: Sequence[Qos] | Qos = QOS_SAMPLES,
+        *,
+        definition: tuple[str, str] | None = None,
+    ) -> None:
         """Add a connection for a topic, with the type's definition stored in the bag.
 
         Args:
             topic: Topic name (absolute, e.g. ``/polywear/axlebox/measured``).
             msgtype: Type name known to the type store (``pkg/msg/Name``).
             qos: Offered QoS profile(s) recorded for the topic.
+            definition: ``(message definition text, RIHS01 hash)`` to store instead of the
+                type store's (a recovered bag keeps the definition it was recorded with).
 
         Raises:
-            MessageTypeError: The type is unknown.
+            MessageTypeError: The type is unknown (and no ``definition`` is given).
             BagError: The topic was added already or the bag is closed.
         """
         if self._closed:
             raise BagError(f"{self.path}: cannot add topic {topic!r} (bag closed)")
         if topic in self._conns:
             raise BagError(f"{self.path}: topic {topic!r} added twice")
-        text, rihs01 = msgdef(msgtype)
+        text, rihs01 = definition if definition is not None else msgdef(msgtype)
         profiles = [qos] if isinstance(qos, Qos) else list(qos)
         try:
             self._conns[topic] = self._writer.add_connection(
@@ -643,6 +844,24 @@ class BagWriter:
             self._writer.write(conn, int(log_time_ns), data)
         except Exception as exc:
             raise _fail(self.path, f"cannot write a message on {topic!r}", exc) from exc
+        crc = message_crc(log_time_ns, data)
+        self._digests[topic] = (self._digests.get(topic, 0) + crc) & _MASK32
+
+    def flush(self) -> None:
+        """Put every message written so far on disk (a whole MCAP chunk / a sqlite3 commit).
+
+        A recorder killed afterwards leaves these messages recoverable by
+        :func:`polywear_ros.io.bag_reindex.reindex_bag`.
+
+        Raises:
+            BagError: The bag is closed or the storage fails.
+        """
+        if self._closed:
+            raise BagError(f"{self.path}: cannot flush (bag closed)")
+        try:
+            self._writer.flush()
+        except Exception as exc:
+            raise _fail(self.path, "cannot flush the bag", exc) from exc
 
     def close(self) -> None:
         """Finish the bag and write ``metadata.yaml`` (idempotent).
@@ -653,7 +872,9 @@ class BagWriter:
         if self._closed:
             return
         self._closed = True
+        digests = {t: f"{self._digests.get(t, 0):#010x}" for t in self._conns}
         try:
+            self._writer.set_custom_data(MESSAGE_CRC_KEY, json.dumps(digests, sort_keys=True))
             self._writer.close()
         except Exception as exc:
             with contextlib.suppress(Exception):
