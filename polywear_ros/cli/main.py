@@ -2,9 +2,9 @@
 
 Subcommands: ``run`` (what ``ros2 run`` does), ``launch`` (what ``ros2 launch`` does with a
 YAML launch file, docs/decisions.md D28), ``bag info``, ``bag play``, ``bag record``,
-``bag convert``, ``analyze``, ``calibrate``, ``compare`` and ``demo``; the condition store's
-``ingest``, ``reprofile`` and ``fleet report`` (cli/fleet.py). Bad input gives one line on
-stderr and exit code 2, never a traceback.
+``bag reindex``, ``bag convert``, ``analyze``, ``calibrate``, ``compare`` and ``demo``; the
+condition store's ``ingest``, ``reprofile`` and ``fleet report`` (cli/fleet.py). Bad input
+gives one line on stderr and exit code 2, never a traceback.
 """
 
 from __future__ import annotations
@@ -110,6 +110,8 @@ def _cmd_bag_record(args: argparse.Namespace) -> int:
         parameters["max_duration_s"] = args.max_duration
     if args.max_messages:
         parameters["max_messages"] = args.max_messages
+    if args.flush_period is not None:
+        parameters["flush_period_s"] = args.flush_period
     return _run_node("bag_record", parameters)
 
 
@@ -119,6 +121,13 @@ def _cmd_bag_convert(args: argparse.Namespace) -> int:
 
     convert_csv(args.csv, args.config, args.output, storage=args.storage)
     print(format_info(bag_info(args.output)))
+    return 0
+
+
+def _cmd_bag_reindex(args: argparse.Namespace) -> int:
+    from polywear_ros.io.bag_reindex import format_reindex, reindex_bag
+
+    print(format_reindex(reindex_bag(args.bag, backup=not args.no_backup)))
     return 0
 
 
@@ -265,7 +274,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     launch.set_defaults(func=_cmd_launch)
 
-    bag = sub.add_parser("bag", help="rosbag2 bags: info, play, record, convert")
+    bag = sub.add_parser("bag", help="rosbag2 bags: info, play, record, reindex, convert")
     bag_sub = bag.add_subparsers(dest="bag_command", required=True)
     info = bag_sub.add_parser("info", help="summary of a bag (like ros2 bag info)")
     info.add_argument("bag")
@@ -297,7 +306,23 @@ def build_parser() -> argparse.ArgumentParser:
     record.add_argument("-s", "--storage", choices=("mcap", "sqlite3"), default="mcap")
     record.add_argument("--max-duration", type=float, default=0.0, help="stop after s")
     record.add_argument("--max-messages", type=int, default=0)
+    record.add_argument(
+        "--flush-period",
+        type=float,
+        default=None,
+        help="put what was recorded on disk every s (default 1; a kill loses at most that)",
+    )
     record.set_defaults(func=_cmd_bag_record)
+
+    reindex = bag_sub.add_parser(
+        "reindex",
+        help="rebuild a bag a killed recorder left (like ros2 bag reindex): every whole chunk",
+    )
+    reindex.add_argument("bag", help="the bag folder")
+    reindex.add_argument(
+        "--no-backup", action="store_true", help="do not keep the original as <bag>.orig"
+    )
+    reindex.set_defaults(func=_cmd_bag_reindex)
 
     convert = bag_sub.add_parser("convert", help="CSV of axle-box acceleration -> bag")
     convert.add_argument("csv")

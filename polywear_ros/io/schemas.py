@@ -132,6 +132,16 @@ BAG_RECORD: tuple[ParamSpec, ...] = (
         "max_duration_s", "float", 0.0, "Stop after this long, s (0: until SIGINT).", minimum=0.0
     ),
     ParamSpec("max_messages", "int", 0, "Stop after this many messages (0: no limit).", minimum=0),
+    ParamSpec(
+        "flush_period_s",
+        "float",
+        1.0,
+        "Put what was recorded on disk this often, s (a whole MCAP chunk with its CRC, or a "
+        "sqlite3 commit): a killed recorder loses at most this much (polywear bag reindex "
+        "recovers the rest); 0: only every 1 MiB.",
+        minimum=0.0,
+        maximum=3600.0,
+    ),
     VEHICLE_ID,
 )
 

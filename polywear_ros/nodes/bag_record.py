@@ -9,7 +9,9 @@ after discovery. The subscription QoS adapts to the publishers' (reliable when a
 reliable, transient local when all offer it), and the metadata stores every publisher's offered
 QoS as ``get_publishers_info_by_topic`` reports it, as rosbag2 does; ``ros_distro`` is
 ``$ROS_DISTRO`` (else "jazzy"). The bag is closed (metadata written) on SIGINT, after
-``max_duration_s`` or ``max_messages`` (D32).
+``max_duration_s`` or ``max_messages`` (D32). Every ``flush_period_s`` the open MCAP chunk is
+written (with its CRC) and fsynced, or the sqlite3 transaction committed, so a recorder killed
+with SIGKILL loses at most that period; ``polywear bag reindex`` makes its bag readable (D48).
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from polywear_ros.core.errors import ConfigError, MessageTypeError
+from polywear_ros.core.errors import BagError, ConfigError, MessageTypeError
 from polywear_ros.io.bags import BagWriter, offered_qos, open_writer, qos_profile
 from polywear_ros.io.schemas import BAG_RECORD
 from polywear_ros.io.typestore import msgdef
@@ -105,6 +107,12 @@ class BagRecordNode(PolywearNode):
             clock=Clock(clock_type=ClockType.STEADY_TIME),
         )
         self._discover()
+        if params["flush_period_s"] > 0:
+            self.create_timer(
+                params["flush_period_s"],
+                self._flush,
+                clock=Clock(clock_type=ClockType.STEADY_TIME),
+            )
         self.get_logger().info(
             f"recording {'all topics' if not self.wanted else ', '.join(sorted(self.wanted))} "
             f"into {self.output} ({params['storage']})"
@@ -150,6 +158,15 @@ class BagRecordNode(PolywearNode):
                 cls, topic, functools.partial(self._on_message, topic), qos, raw=True
             )
             self.get_logger().info(f"subscribed to {topic} ({msgtype})")
+
+    def _flush(self) -> None:
+        """Put the recorded messages on disk (D48: a kill loses at most one period)."""
+        if self.writer is None:
+            return
+        try:
+            self.writer.flush()
+        except BagError as exc:
+            self.get_logger().error(str(exc))
 
     def _on_message(self, topic: str, data: bytes) -> None:
         if self.writer is None:
