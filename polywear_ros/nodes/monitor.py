@@ -77,6 +77,7 @@ from polywear_ros.nodes.base import (
     PolywearNode,
     run_node,
 )
+from polywear_ros.nodes.block_loss import BlockLossReporter
 from polywear_ros.nodes.messages import (
     acceleration_comparison_message,
     axlebox_samples,
@@ -202,6 +203,10 @@ class MonitorNode(PolywearNode):
         # a restored alert keeps the time it was raised at
         self._data_stamp.update({w: a.time_s for w, a in restored.items()})
         self.after_clock(self._republish)
+        self.block_loss = BlockLossReporter(self)  # gaps in the blocks' time line (D48)
+        self._block_topics = {
+            t: self.resolve_topic_name(t) for t in (MEASURED_TOPIC, SIMULATED_TOPIC)
+        }
         measured = self.create_subscription(
             AxleBoxAcceleration, MEASURED_TOPIC, self._on_measured, SENSOR_QOS
         )
@@ -299,6 +304,7 @@ class MonitorNode(PolywearNode):
         return v if math.isfinite(v) else self.speed_mps
 
     def _on_measured(self, msg: Any) -> None:
+        self.block_loss.observe(self._block_topics[MEASURED_TOPIC], msg)
         try:
             data = axlebox_samples(msg)
         except InputError as exc:
@@ -387,6 +393,7 @@ class MonitorNode(PolywearNode):
         self._publish(upd.alert)
 
     def _on_simulated(self, msg: Any) -> None:
+        self.block_loss.observe(self._block_topics[SIMULATED_TOPIC], msg)
         if self.reference is not None:
             return  # the monitor's own track-class reference is used
         try:

@@ -71,6 +71,7 @@ from polywear_ros.core.paths import share_dir
 from polywear_ros.io.schemas import OOR_ESTIMATOR
 from polywear_ros.io.typestore import ENCODER_TOPIC
 from polywear_ros.nodes.base import OOR_QOS, SAMPLE_QOS, SENSOR_QOS, PolywearNode, run_node
+from polywear_ros.nodes.block_loss import BlockLossReporter
 from polywear_ros.nodes.messages import (
     as_float64,
     axlebox_samples,
@@ -248,6 +249,8 @@ class MeasuredOorEstimatorNode(OorEstimatorNode):
         self.speed_mps = math.nan
         self.estimates: dict[str, int] = {}
         self.publisher = self.create_publisher(OorProfile, ESTIMATED_TOPIC, OOR_QOS)
+        self.block_loss = BlockLossReporter(self)  # gaps in the blocks' time line (D48)
+        self._measured_topic = self.resolve_topic_name(MEASURED_TOPIC)
         measured = self.create_subscription(
             AxleBoxAcceleration, MEASURED_TOPIC, self._on_measured, SENSOR_QOS
         )
@@ -298,6 +301,7 @@ class MeasuredOorEstimatorNode(OorEstimatorNode):
             )
 
     def _on_measured(self, msg: Any) -> None:
+        self.block_loss.observe(self._measured_topic, msg)
         try:
             data = axlebox_samples(msg)
         except InputError as exc:
