@@ -110,7 +110,8 @@ def test_sigkill_of_bag_record_then_reindex(
         t["topic_metadata"]["name"]: t["message_count"] for t in meta["topics_with_message_count"]
     }
     assert counts == {t: len(v) for t, v in got.items() if v or t in counts}
-    assert meta["ros_distro"]  # recovered bags keep the recorder's distribution or the default
+    # no metadata survived the kill: the distribution bag_record writes (D32)
+    assert meta["ros_distro"] == (ros_env.get("ROS_DISTRO") or "jazzy")
 
 
 def _short_read_bag(src: Path, dst: Path, extra: int = 3) -> None:

@@ -14,6 +14,7 @@ deletes it). A bag that was closed normally is rebuilt the same way (the same me
 from __future__ import annotations
 
 import contextlib
+import os
 import shutil
 import sqlite3
 import tempfile
@@ -200,8 +201,8 @@ def reindex_bag(
         path: The bag folder (with one ``.mcap`` or ``.db3`` file; ``metadata.yaml`` may be
             missing or wrong).
         backup: Keep the original folder as ``<bag>.orig`` (it must not exist yet).
-        ros_distro: ``ros_distro`` of the new metadata (None: the old metadata's, else the
-            writer's default).
+        ros_distro: ``ros_distro`` of the new metadata (None: the old metadata's, else
+            ``$ROS_DISTRO``, else "jazzy", as ``bag_record`` writes it).
 
     Returns:
         The :class:`ReindexReport`.
@@ -217,7 +218,7 @@ def reindex_bag(
     orig = bag.with_name(bag.name + ".orig")
     if backup and orig.exists():
         raise InputError("backup", str(orig), "a path that does not exist yet (move it away)")
-    distro = ros_distro or _ros_distro(bag)
+    distro = ros_distro or _ros_distro(bag) or os.environ.get("ROS_DISTRO") or "jazzy"
     had_metadata = (bag / "metadata.yaml").is_file()
     work = Path(tempfile.mkdtemp(prefix=f".{bag.name}.reindex-", dir=bag.parent))
     try:
