@@ -224,7 +224,7 @@ class McapScanner:
             (data_len,) = _U64.unpack_from(content, pos)
             packed = content[pos + 8 : pos + 8 + data_len]
             raw = DECOMPRESSORS[compression](packed, size)
-        except (struct.error, UnicodeDecodeError, KeyError, ValueError, RuntimeError) as exc:
+        except Exception as exc:  # any decoder's error (zstd, lz4, a bad length) is a bad chunk
             raw, stored, size = b"", -1, -1
             problem = f"unreadable chunk header or data ({type(exc).__name__})"
         else:

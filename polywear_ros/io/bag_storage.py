@@ -31,6 +31,7 @@ if TYPE_CHECKING:
     from pathlib import Path
 
     from rosbags.interfaces import Connection
+    from rosbags.rosbag2.enums import CompressionMode
 
 __all__ = [
     "CHUNK_CRC_OFFSET",
@@ -129,10 +130,15 @@ def _crc_of(stream: BinaryIO, start: int, end: int) -> int:
 class CommittingSqlite3Writer(Sqlite3Writer):
     """rosbags' sqlite3 writer committing every :data:`COMMIT_BYTES` of message data."""
 
+    def __init__(self, path: Path, compression: CompressionMode) -> None:
+        """Create the database (rosbags); nothing pending yet."""
+        super().__init__(path, compression)
+        self._pending = 0
+
     def write(self, connection: Connection, timestamp: int, data: bytes | memoryview) -> None:
         """Insert one message; commit when :data:`COMMIT_BYTES` have accumulated."""
         super().write(connection, timestamp, data)
-        self._pending = getattr(self, "_pending", 0) + len(data)
+        self._pending += len(data)
         if self._pending >= COMMIT_BYTES:
             self.flush()
 
