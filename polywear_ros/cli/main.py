@@ -3,7 +3,8 @@
 Subcommands: ``run`` (what ``ros2 run`` does), ``launch`` (what ``ros2 launch`` does with a
 YAML launch file, docs/decisions.md D28), ``bag info``, ``bag play``, ``bag record``,
 ``bag convert``, ``analyze``, ``calibrate``, ``compare`` and ``demo``; the condition store's
-``ingest``, ``reprofile`` and ``fleet report`` (cli/fleet.py). Bad input gives one line on
+``ingest``, ``reprofile`` and ``fleet report`` (cli/fleet.py); ``reproduce`` (cli/reproduce.py).
+Bad input gives one line on
 stderr and exit code 2, never a traceback.
 """
 
@@ -436,6 +437,9 @@ def build_parser() -> argparse.ArgumentParser:
     conv.add_argument("--seed", type=int, default=0)
     conv.set_defaults(func=_cmd_convergence)
     _add_store_commands(sub)
+    from polywear_ros.cli.reproduce import add_parser as add_reproduce
+
+    add_reproduce(sub)
     return parser
 
 

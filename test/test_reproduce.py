@@ -1,0 +1,238 @@
+"""`polywear reproduce`: the short page, the seed's numbers per entry, the hooks, the CLI.
+
+The page is built once with the short default (what CI runs). Each computed entry is checked
+against the seed's number with a stated tolerance, or against the documented difference
+(docs/decisions.md D53-D58), or against an independent computation.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from html.parser import HTMLParser
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from polywear_ros.cli.main import main
+from polywear_ros.core.errors import InputError
+from polywear_ros.programs.reproduce import compute as cp
+from polywear_ros.programs.reproduce.entries import ENTRIES
+from polywear_ros.programs.reproduce.page import reproduce
+from polywear_ros.programs.reproduce.registry import (
+    SEED_TEXT,
+    Entry,
+    EntryResult,
+    Outcome,
+    Requirement,
+    SeedValue,
+    run_entries,
+)
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+class _Page(HTMLParser):
+    def __init__(self) -> None:
+        super().__init__()
+        self.images: list[str] = []
+        self.stack: list[str] = []
+        self.links: list[str] = []
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        a = dict(attrs)
+        if tag == "img":
+            self.images.append(str(a["src"]))
+        if tag in ("link", "script") or (tag == "a" and "://" in str(a.get("href", ""))):
+            self.links.append(tag)
+        if tag not in ("img", "meta", "br", "hr", "link"):
+            self.stack.append(tag)
+
+    def handle_endtag(self, tag: str) -> None:
+        assert self.stack, tag
+        assert self.stack[-1] == tag, (tag, self.stack[-5:])
+        self.stack.pop()
+
+
+@pytest.fixture(scope="module")
+def page(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, EntryResult]]:
+    folder = tmp_path_factory.mktemp("reproduce")
+    path, results = reproduce(folder, log=lambda _s: None)
+    return path, {r.entry.name: r for r in results}
+
+
+def _ours(page, entry: str, key: str) -> float:
+    result = page[1][entry]
+    assert result.outcome is not None, entry
+    value = result.outcome.values[key]
+    assert value is not None, (entry, key)
+    return float(value)
+
+
+def test_short_page_parses_every_row_has_a_number_or_a_reason(page) -> None:
+    path, results = page
+    assert set(results) == {e.name for e in ENTRIES}
+    parser = _Page()
+    parser.feed(path.read_text(encoding="utf-8"))
+    parser.close()
+    assert parser.stack == []  # every element closed in order
+    assert parser.links == []  # self-contained: no external stylesheet, script or link
+    assert parser.images
+    for src in parser.images:
+        png = path.parent / src
+        assert "/" not in src, src
+        assert png.is_file(), src
+        assert png.read_bytes()[:8] == PNG_MAGIC, src
+    rows = [row for r in results.values() for row in r.rows]
+    assert len(rows) == sum(len(e.seed_values) for e in ENTRIES)
+    incomplete = [(r.entry, r.quantity) for r in rows if not r.complete]
+    assert incomplete == []
+    assert sum(r.ours is not None for r in rows) >= 45  # the computed entries give numbers
+    stored = json.loads((path.parent / "rows.json").read_text())
+    assert len(stored) == len(rows)
+    # an entry whose model is missing says which one, in every row
+    for name in ("figure6_12_order1", "bogie_frame_116", "figure6_12_curves"):
+        assert all(r.reason.startswith("not computed: needs ") for r in results[name].rows)
+    # every entry with a seed figure has a figure on the page (the computed ones)
+    for name in ("p2", "figure3_8", "tendency", "figure3_13_14", "effects_map", "table5_1"):
+        assert results[name].outcome is not None
+        assert results[name].outcome.figures, name
+
+
+@pytest.mark.skipif(not SEED_TEXT.is_file(), reason="seed text not on this machine")
+def test_every_quote_is_verbatim_on_its_line() -> None:
+    lines = SEED_TEXT.read_text(encoding="utf-8").splitlines()
+    for e in ENTRIES:
+        for v in e.seed_values:
+            assert v.quote in lines[v.line - 1], (e.name, v.key, v.line)
+
+
+def test_static_and_p2(page) -> None:
+    # Table 3-1: m g / 2 + preload by hand; patch within 5 % of Table 4-3 (assumed curvature)
+    assert _ours(page, "table3_1_static", "n0") == pytest.approx(3562 * 9.81 / 2e3 + 105, 1e-3)
+    assert _ours(page, "table3_1_static", "a") == pytest.approx(8.6, rel=0.05)
+    assert _ours(page, "table3_1_static", "b") == pytest.approx(6.6, rel=0.05)
+    # P2: the FRF peak is the independent 2-DOF eigenfrequency (2 %); the locomotive's is the
+    # seed's "around 40 Hz" within 1 Hz
+    model = cp.config_model("wheelset_table3_1.yaml")
+    assert _ours(page, "p2", "p2_t31") == pytest.approx(cp.p2_two_dof_hz(model), rel=0.02)
+    assert _ours(page, "p2", "p2_loco") == pytest.approx(40.0, abs=1.0)
+    assert _ours(page, "p2", "p2_t61") == pytest.approx(27.8, abs=1.5)
+
+
+def test_p2_hertz_sensitivity_reaches_eq_3_4() -> None:
+    """D55: stiffer contact -> P2 rises monotonically to the rigid limit, Eq. 3-4's 59 Hz."""
+    model = cp.config_model("wheelset_table3_1.yaml")
+    q = model.parameters
+    rigid = math.sqrt((2 * q["primary.kz_npm"] + q["ballast.kz_npm"]) / (3562 + 308)) / (
+        2 * math.pi
+    )
+    assert cp.p2_two_dof_hz(model, math.inf) == pytest.approx(rigid, rel=1e-12)
+    assert rigid == pytest.approx(59.0, rel=0.015)  # Eq. 3-4 neglects the primary springs
+    f = [cp.p2_two_dof_hz(model, k) for k in (1.0, 10.0, 1e4)]
+    assert f[0] < f[1] < f[2] < rigid
+    assert f[2] == pytest.approx(rigid, rel=1e-3)
+    assert 0.94 * 59.0 < f[0] < 0.97 * 59.0  # the documented 4-5 % below the seed
+    with pytest.raises(InputError, match="hertz_factor"):
+        cp.p2_two_dof_hz(model, 0.0)
+
+
+def test_table_4_3_and_4_4(page) -> None:
+    for key, seed in (
+        ("k_usfd_local", 2.3e-16),
+        ("d_usfd_global", 2.6e-9),
+        ("k_brr_global", 6e-11),
+    ):
+        # the seed's two significant figures
+        assert _ours(page, "table4_3", key) == pytest.approx(seed, rel=0.025)
+    # Table 4-4 within the local group: the seed's ratios within 1 % (mean and fluctuation)
+    for key, seed in (("kth_l", 6.36), ("usfd_l", 7.58)):
+        assert _ours(page, "table4_4", f"mean_{key}") == pytest.approx(seed, rel=0.01)
+        assert _ours(page, "table4_4", f"fluct_{key}") == pytest.approx(seed, rel=0.01)
+    # within the global group: BRR / Zobory global = the seed's 11.04 / 1.60 within 1 %; across
+    # the groups the documented 20-30 % (D58)
+    brr = _ours(page, "table4_4", "mean_brr_g") / _ours(page, "table4_4", "mean_zobory_g")
+    assert brr == pytest.approx(11.04 / 1.60, rel=0.01)
+    assert 1.15 < _ours(page, "table4_4", "mean_zobory_g") / 1.60 < 1.35
+
+
+def test_dynamic_wear_kth_is_the_librarys_local_wear_frf() -> None:
+    """Two implementations: FASTSIM per state (compute.dynamic_wear) and the batch kernel."""
+    from polywear_ros.programs.prediction.studies import local_wear_frf
+
+    model = cp.config_model("wheelset_table3_1.yaml")
+    f = [30.0, 50.0]
+    ours = cp.dynamic_wear(model, 70 / 3.6, f, "oor", wheel="1L", combinations=[("kth", "local")])
+    lib = local_wear_frf(model, 70 / 3.6, f, "oor", wheel="1L").frf
+    np.testing.assert_allclose(np.abs(ours[0].frf), np.abs(lib), rtol=0.05)
+
+
+def test_predictor_entries(page) -> None:
+    assert _ours(page, "table4_5", "dominant_sine") == 10  # seed Figure 4-10
+    assert _ours(page, "figure6_10_12_straight", "c10") == 10  # seed Figure 6-10
+    assert _ours(page, "figure6_10_12_straight", "white") == 6  # seed Figure 6-12 (a)
+    assert _ours(page, "figure3_8", "most") == 11  # seed Figure 3-8
+    # documented difference (D55): the growth boundary one order lower than the seed's 12/13
+    assert _ours(page, "figure3_8", "last_growing") == 11
+    assert _ours(page, "tendency", "f1") == pytest.approx(6.0, abs=0.5)
+    assert _ours(page, "tendency", "f2") == pytest.approx(59.0, rel=0.06)  # D55
+    assert _ours(page, "tendency", "dom120") == 6
+    # Figure 3-13: the diminishing order stops at the rail's 20 dB (within 1 dB); the rail-alone
+    # level is the documented 2-5 dB below the seed's 31.15 dB (D56)
+    assert _ours(page, "figure3_13_14", "o13_final") == pytest.approx(20.0, abs=1.0)
+    assert 26.0 < _ours(page, "figure3_13_14", "o13_alone") < 29.2
+    assert _ours(page, "figure3_13_14", "o11_final") > _ours(page, "figure3_13_14", "o11_alone")
+
+
+def test_effects_entry_is_the_documented_difference(page) -> None:
+    """D53/D54: linear 200 kN threshold of order 8 within 5 % of 0.24 mm; 49 kN not 0.16."""
+    assert _ours(page, "effects_map", "th8_max") == pytest.approx(0.24, rel=0.05)
+    assert 0.2 < _ours(page, "effects_map", "th8_min") < 0.26
+    assert _ours(page, "effects_map", "n_cross") == 4  # orders 7-10 (seed: order 8 only)
+
+
+def test_order_growth_per_1000km_by_repeated_passes() -> None:
+    h = complex(2e-4, -1e-4)
+    circ = 3.927
+    n = 1e6 / circ
+    direct = 20 * math.log10(abs(1 - h)) * n
+    assert cp.order_growth_db_per_1000km(h, circ) == pytest.approx(direct, rel=1e-9)
+    assert cp.order_growth_db_per_1000km(complex(-1e-9, 0), circ) > 0  # -Re H: grows
+
+
+def test_requirement_hook_runs_the_entry_once_the_model_exists() -> None:
+    value = SeedValue("x", "a value", "-", 1.0, "1", 1, "quote")
+    state = {"have": False}
+    entry = Entry(
+        name="hook",
+        title="t",
+        reference="r",
+        seed_values=(value,),
+        method="m",
+        short="s",
+        full="f",
+        compute=lambda full: Outcome(values={"x": 2.0 if full else 1.5}),
+        requires=(Requirement("model_x", "model x", lambda: state["have"]),),
+    )
+    (missing,) = run_entries([entry])
+    assert missing.outcome is None
+    assert missing.rows[0].reason == "not computed: needs model x (model_x)"
+    state["have"] = True
+    (done,) = run_entries([entry], full=True)
+    assert done.rows[0].ours == 2.0
+    assert done.rows[0].difference == pytest.approx(1.0)
+    with pytest.raises(InputError, match="requires"):
+        Entry("bad", "t", "r", (value,), "m", "s", "f", compute=None)
+
+
+def test_cli_only_one_entry_and_bad_name(tmp_path: Path, capsys) -> None:
+    assert main(["reproduce", "--only", "table4_3", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "1 entries, 12 rows, 12 with a number" in out
+    assert (tmp_path / "index.html").is_file()
+    assert main(["reproduce", "--only", "nonsense", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "--only" in err
+    assert "nonsense" in err
+    assert len(err.strip().splitlines()) == 1
