@@ -236,3 +236,20 @@ def test_cli_only_one_entry_and_bad_name(tmp_path: Path, capsys) -> None:
     assert "--only" in err
     assert "nonsense" in err
     assert len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.slow
+def test_sleeper_passing_study_time_domain_against_the_linear_thresholds() -> None:
+    """D54: the time-domain thresholds of order 8 with and without the sleeper passing.
+
+    Without it they are the linear ones (2 %); with it both are lower (0.223 / 0.195 mm).
+    """
+    from polywear_ros.programs.reproduce.sensitivity import sleeper_passing_thresholds
+    from polywear_ros.programs.studies.effects import locomotive_model
+
+    study = sleeper_passing_thresholds()
+    hi, lo, _ = cp.linear_runout_thresholds(locomotive_model(sleeper_passing=False), 70 / 3.6, [8])
+    assert study[False][0] == pytest.approx(hi[0], rel=0.02)
+    assert study[False][1] == pytest.approx(lo[0], rel=0.02)
+    assert study[True][0] == pytest.approx(0.223e-3, abs=0.005e-3)
+    assert study[True][1] == pytest.approx(0.195e-3, abs=0.005e-3)

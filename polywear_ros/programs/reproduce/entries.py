@@ -851,7 +851,7 @@ FIGURE313 = Entry(
 
 
 def _effects(full: bool) -> Outcome:
-    orders = tuple(range(3, 11))
+    orders = tuple(range(1, 41))  # seed Figure 5-22: orders 1-40, run-out 0-0.6 mm
     study = sens.effects_sensitivity(orders)
     base = study[0]
     j8 = orders.index(8)
@@ -874,13 +874,20 @@ def _effects(full: bool) -> Outcome:
         lim = th.runout_limit_m[0]
         values["n_cross"] = float(np.sum(np.isfinite(lim) & (lim <= 0.6e-3)))
         how = "time-domain effects map (effects_map, sleeper passing, default settings)"
+        sp = sens.sleeper_passing_thresholds()
+        extra: tuple[tuple[Any, ...], ...] = tuple(
+            ("with" if k else "without", f"{v[0] * 1e3:.3f}", f"{v[1] * 1e3:.3f}")
+            for k, v in sp.items()
+        )
+    else:
+        extra = ()
     rows = tuple(
         (
             v.label,
             f"{v.p2_hz:.2f}",
             f"{v.p2_damping:.3f}",
-            " ".join(f"{r * 1e3:.3f}" for r in v.min_force_m[3:]),
-            " ".join(f"{r * 1e3:.3f}" for r in v.max_force_m[3:]),
+            " ".join(f"{r * 1e3:.3f}" for r in v.min_force_m[5:11]),
+            " ".join(f"{r * 1e3:.3f}" for r in v.max_force_m[5:11]),
             ", ".join(str(o) for o in v.crossing_orders()) or "none",
         )
         for v in study
@@ -900,6 +907,36 @@ def _effects(full: bool) -> Outcome:
         ax.set_title("Linearized run-out thresholds (200 kN / 49 kN)")
         ax.legend(fontsize=7)
 
+    header = (
+        "variant",
+        "P2 Hz",
+        "P2 zeta",
+        "49 kN: orders 6..11",
+        "200 kN: orders 6..11",
+        "orders <= 0.6 mm",
+    )
+    tables: list[tuple[str, tuple[str, ...], tuple[tuple[Any, ...], ...]]] = [
+        (
+            (
+                "D53/D54 sensitivity (linearized, orders 6-11): run-out (mm) at 49 kN and at "
+                "200 kN, and the orders crossing a limit within 0.6 mm"
+            ),
+            header,
+            rows,
+        )
+    ]
+    if extra:
+        tables.append(
+            (
+                (
+                    "D54 sensitivity (time domain, order 8): run-out (mm) at 200 kN and at "
+                    "49 kN with and without the sleeper passing"
+                ),
+                ("sleeper passing", "200 kN mm", "49 kN mm"),
+                extra,
+            )
+        )
+
     return Outcome(
         values=values,
         texts={
@@ -909,30 +946,16 @@ def _effects(full: bool) -> Outcome:
         },
         notes=(
             (
-                f"Locomotive, harmonic OOR on all eight wheels, 70 km/h, {how}. The linear "
-                "threshold of order 8 is 2 (N0 - 49 kN) / |H_N|; the time-domain map adds the "
-                "sleeper passing (+-9 kN at 32.4 Hz, eps = 0.05, D9) and the contact "
-                "non-linearity, which lower it to the 0.197 mm of the monitor's limits."
+                f"Locomotive, harmonic OOR on all eight wheels, orders 1-40, 70 km/h, {how}. "
+                "The linear threshold of order 8 is 2 (N0 - 49 kN) / |H_N|; the time-domain "
+                "map adds the sleeper passing (about +-9 kN at 32.4 Hz with the assumed "
+                "eps = 0.05, D9), which lowers the 49 kN threshold from 0.231 to about "
+                "0.197 mm (D54); the contact non-linearity changes the force by under 1 kN "
+                "at 0.2 mm."
             ),
         ),
         figures=(Figure("effects_thresholds", "Run-out thresholds per order (mm)", draw),),
-        tables=(
-            (
-                (
-                    "D53/D54 sensitivity (linearized, orders 6-10): run-out (mm) at 49 kN and at "
-                    "200 kN, and the orders crossing a limit within 0.6 mm"
-                ),
-                (
-                    "variant",
-                    "P2 Hz",
-                    "P2 zeta",
-                    "49 kN: orders 6..10",
-                    "200 kN: orders 6..10",
-                    "orders <= 0.6 mm",
-                ),
-                rows,
-            ),
-        ),
+        tables=tuple(tables),
     )
 
 
@@ -972,15 +995,19 @@ EFFECTS = Entry(
     method="short: compute.linear_runout_thresholds (normal-force FRF to the OOR, all wheels) "
     "and the sensitivity variants; full: effects_map (time domain) + runout_thresholds.",
     short="linearized (seconds after the first linearization)",
-    full="time-domain map, 8 orders x 13 run-outs (0-0.6 mm) on Dask: about 30-60 min on 2 cores",
+    full=(
+        "time-domain map, 40 orders x 13 run-outs (0-0.6 mm, 520 locomotive runs) on 2 Dask "
+        "workers, and the order-8 sleeper-passing study (6 runs): about 2-4 min (the effects "
+        "bench: 206-293 runs per minute)"
+    ),
     compute=_effects,
     reasons={
-        "th8_max": "D54: agrees within 0.01 mm in the linear model; the time-domain map's "
-        "sleeper passing lowers it",
-        "th8_min": "D54: the seed's down-swing is 1.4 x its up-swing (0.16 against 0.24 mm); "
-        "ours is symmetric about 122 kN; a P2 less damped than ours gives the seed's 0.16",
-        "n_cross": "D53: our P2 resonance is broad (zeta ~0.1, orders 7, 9, 10 get 49-73 % of "
-        "order 8's force per mm); config/limits are kept",
+        "th8_max": "D54: agrees within 0.01 mm without the sleeper passing; with it (time "
+        "domain) 0.22 mm",
+        "th8_min": "D54: our swing is symmetric about 122 kN; the seed's pair 0.24 / 0.16 mm is "
+        "symmetric only about 109 kN; the assumed sleeper passing gives our 0.197 mm",
+        "n_cross": "D53: our P2 (39.99 Hz, zeta 0.094) passes 49-73 % of order 8's force per "
+        "mm to orders 7, 9, 10; no damping in the sensitivity run leaves order 8 alone",
     },
 )
 

@@ -24,11 +24,14 @@ from polywear_ros.physics.dynamics.registry import DynamicsModel
 from polywear_ros.programs.reproduce import compute as cp
 
 __all__ = [
+    "EFFECTS_VARIANTS",
+    "TRACK_VARIANTS",
     "EffectsVariant",
     "P2HertzStudy",
     "TrackLevels",
     "effects_sensitivity",
     "p2_hertz_sensitivity",
+    "sleeper_passing_thresholds",
     "track_level_sensitivity",
 ]
 
@@ -131,6 +134,50 @@ def effects_sensitivity(
         out.append(
             EffectsVariant(label, mode.frequency_hz, mode.damping_ratio, tuple(orders), hi, lo)
         )
+    return out
+
+
+def sleeper_passing_thresholds(
+    order: int = 8,
+    runouts_m: Sequence[float] = (0.15e-3, 0.2e-3, 0.25e-3),
+    speed_mps: float = V70,
+) -> dict[bool, tuple[float, float]]:
+    """Time-domain run-out thresholds of one order with and without the sleeper passing (D54).
+
+    Runs :func:`polywear_ros.programs.studies.effects.effects_task` (default settings: 1 s
+    lead-in, 1 s measured) at each run-out and interpolates linearly where the worst wheel's
+    force crosses 200 kN and 49 kN (NaN outside the run-outs).
+
+    Args:
+        order: OOR order.
+        runouts_m: Run-outs (m), increasing.
+        speed_mps: V (m/s).
+
+    Returns:
+        ``{sleeper_passing: (run-out at 200 kN m, run-out at 49 kN m)}``.
+    """
+    from polywear_ros.programs.studies.effects import effects_task  # noqa: PLC0415
+
+    r = np.asarray(runouts_m, dtype=np.float64)
+    out = {}
+    for passing in (True, False):
+        f = np.array(
+            [
+                effects_task(
+                    {
+                        "order": order,
+                        "runout_m": float(x),
+                        "speed_mps": speed_mps,
+                        "sleeper_passing": passing,
+                    },
+                    0,
+                )[:2]
+                for x in r
+            ]
+        )
+        hi = float(np.interp(200e3, f[:, 0], r, left=math.nan, right=math.nan))
+        lo = float(np.interp(-49e3, -f[:, 1], r, left=math.nan, right=math.nan))
+        out[passing] = (hi, lo)
     return out
 
 
