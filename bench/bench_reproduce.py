@@ -2,7 +2,7 @@
 
 Prints the wall time of every entry and of the whole page. ``--full`` runs the seed-scale
 versions (a benchmark, not a test; about 1-2 hours on this 2-core machine when quiet, most of it
-the Figure 3-8 loop, the 500 Hz sweep and the 1500 FRA 5 revolutions); ``--only NAME`` one entry.
+the Figure 3-8 loop, the 500 Hz sweep and the 1200 FRA 5 revolutions); ``--only NAME`` one entry.
 
 Usage: ``python bench/bench_reproduce.py [--full] [--only NAME] [--out out/reproduce]``.
 """
@@ -23,7 +23,9 @@ def main() -> None:
     parser.add_argument("--out", default="out/reproduce", help="output folder")
     args = parser.parse_args()
     start = time.perf_counter()
-    path, results = reproduce(args.out, only=args.only, full=args.full, log=lambda _s: None)
+    path, results = reproduce(
+        args.out, only=args.only, full=args.full, log=lambda s: print(s, flush=True)
+    )
     total = time.perf_counter() - start
     for r in results:
         numbers = sum(row.ours is not None for row in r.rows)

@@ -1107,7 +1107,8 @@ def _figure310(full: bool) -> Outcome:
     from polywear_ros.programs.prediction.wear_run import WearSettings  # noqa: PLC0415
 
     model = cp.config_model(TABLE3)
-    n = 1500 if full else 4
+    # 1200 revolutions at 4 kHz: 0.97 M samples, under the accumulator's 1 M bound (D43)
+    n = 1200 if full else 4
     wear = WearSettings() if full else WearSettings(nx=12, ny=12)
     track = TrackSpec(
         kind="random", spectrum="fra5", include=("vertical",), wavelength_band_m=(1.0, 50.0), seed=0
@@ -1119,7 +1120,7 @@ def _figure310(full: bool) -> Outcome:
         n,
         label="FRA 5 vertical",
         wear=wear,
-        output_rate_hz=5000.0 if full else 2000.0,
+        output_rate_hz=4000.0 if full else 2000.0,
         progress=False,
     )
     std = np.asarray(c.std_m)
@@ -1144,7 +1145,7 @@ def _figure310(full: bool) -> Outcome:
         if full
         else {
             "n_conv": "short version: 4 revolutions (FASTSIM 12 x 12) draw "
-            "the start of the curve; the count needs --full (1500)"
+            "the start of the curve; the count needs --full (1200)"
         },
         notes=(
             (
@@ -1173,7 +1174,7 @@ FIGURE310 = Entry(
     ),
     method="studies.convergence_curve (random vertical FRA 5 track, KTH local wear).",
     short="4 revolutions, FASTSIM 12 x 12 (seconds): the curve's start, no count",
-    full="1500 revolutions, FASTSIM 50 x 50: about 30-60 min on one core",
+    full="1200 revolutions at 4 kHz, FASTSIM 50 x 50: about 1-3 min",
     compute=_figure310,
     reasons={"n_conv": "D58: the count depends on the 10 % criterion (the seed gives none)"},
 )
