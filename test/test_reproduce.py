@@ -157,6 +157,12 @@ def test_table_4_3_and_4_4(page) -> None:
     assert 1.15 < _ours(page, "table4_4", "mean_zobory_g") / 1.60 < 1.35
 
 
+def test_fra6_wear_lies_below_12_hz(page) -> None:
+    """Seed Figure 4-7: 'the main energy' (more than half) of the FRA 6 wear below 12 Hz."""
+    assert _ours(page, "figure4_7_fra6", "fra6_low") > 50.0
+    assert page[1]["figure4_9_eight_wheels"].rows[0].reason.startswith("not computed: needs")
+
+
 def test_dynamic_wear_kth_is_the_librarys_local_wear_frf() -> None:
     """Two implementations: FASTSIM per state (compute.dynamic_wear) and the batch kernel."""
     from polywear_ros.programs.prediction.studies import local_wear_frf

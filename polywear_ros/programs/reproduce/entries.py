@@ -16,7 +16,7 @@ import numpy as np
 from polywear_ros.core.paths import REPO_ROOT
 from polywear_ros.programs.reproduce import compute as cp
 from polywear_ros.programs.reproduce import sensitivity as sens
-from polywear_ros.programs.reproduce.registry import Entry, Figure, Outcome, SeedValue
+from polywear_ros.programs.reproduce.registry import Entry, Figure, Outcome, Requirement, SeedValue
 
 __all__ = ["ENTRIES", "entry_names"]
 
@@ -394,6 +394,106 @@ TABLE44 = Entry(
         for p in ("mean", "fluct")
         for k in _COMBO_KEYS
     },
+)
+
+
+def _figure47(full: bool) -> Outcome:
+    from polywear_ros.physics.excitation.spectra import psd_si  # noqa: PLC0415
+    from polywear_ros.programs.studies.effects import locomotive_model  # noqa: PLC0415
+
+    model = locomotive_model()
+    # the random track's default band (TrackSpec.wavelength_band_m, 1-50 m): 0.39-19.4 Hz
+    f = np.geomspace(V70 / 50.0, V70 / 1.0, 400 if full else 120)
+    res = cp.dynamic_wear(model, V70, f, "rail_vertical", nx=50 if full else 30)
+    s_z = psd_si("fra6", "vertical", f / V70) / V70  # m^2/Hz in time at 70 km/h
+    low = f <= 12.0
+    fractions = []
+    spectra = {}
+    for r in res:
+        s_w = np.abs(r.frf) ** 2 * s_z
+        fractions.append(float(np.trapezoid(s_w[low], f[low]) / np.trapezoid(s_w, f)))
+        spectra[f"{r.combination[0]} {r.combination[1]}"] = s_w
+    lowest = min(fractions)
+
+    def draw(fig: Any) -> None:
+        ax = fig.add_subplot(1, 1, 1)
+        for name, s_w in spectra.items():
+            ax.loglog(f, s_w / s_w.max(), label=name)
+        ax.axvline(12.0, color="k", ls="--", lw=0.7, label="12 Hz")
+        ax.set_xlabel("frequency (Hz)")
+        ax.set_ylabel("wear PSD / its maximum (-)")
+        ax.set_title("Locomotive 1L on vertical FRA 6, 70 km/h (linearized)")
+        ax.legend(fontsize=7)
+
+    return Outcome(
+        values={"fra6_low": 100 * lowest},
+        texts={"fra6_low": f"{100 * lowest:.1f} % (the lowest of the six models)"},
+        notes=(
+            (
+                "PSD of the instantaneous wear |H_w|^2 S_FRA6 of each wear model (linearized "
+                "dynamic_wear, the FRA 6 vertical PSD on both rails over the random track's "
+                "default band 1-50 m, 0.39-19.4 Hz at 70 km/h); the share of its variance below "
+                "12 Hz. Over 0.5-100 Hz the share is about 12 %: above the band the P2 peak of "
+                "the wear FRF would dominate."
+            ),
+        ),
+        figures=(Figure("figure4_7", "Normalized wear PSD against frequency (Hz)", draw),),
+    )
+
+
+FIGURE47 = Entry(
+    name="figure4_7_fra6",
+    title="Figure 4-7: the wear models under FRA 6 put the wear below 12 Hz",
+    reference="seed Figure 4-7 (section 4.3.2.1)",
+    seed_values=(
+        _sv(
+            "fra6_low",
+            "share of the wear variance below 12 Hz (all models)",
+            "%",
+            None,
+            "most (no number)",
+            1011,
+            "below 12 Hz at a speed of 70 km/h in this case",
+        ),
+    ),
+    method="compute.dynamic_wear (locomotive 1L, rail_vertical) over the 1-50 m band times the "
+    "FRA 6 vertical PSD.",
+    short="120 frequencies, FASTSIM 30 x 30 (seconds)",
+    full="400 frequencies, FASTSIM 50 x 50 (seconds)",
+    compute=_figure47,
+    reasons={
+        "fra6_low": "the seed gives no number: 'the energy concentrated upon the lower "
+        "frequencies is correctly reflected by all the wear models'; ours is the share"
+    },
+)
+
+MEASURED8 = Entry(
+    name="figure4_9_eight_wheels",
+    title="Figures 4-8/4-9: the eight measured wheels of the locomotive",
+    reference="seed Figures 4-8 and 4-9 (section 4.3.2.2)",
+    seed_values=(
+        _sv(
+            "harmonics",
+            "multiple frequency components at the rolling frequency",
+            "Hz",
+            5.0,
+            "around 5 Hz",
+            1024,
+            "which is around 5 Hz in this case",
+        ),
+    ),
+    method="the locomotive with the eight measured profiles of Figure 4-8, one per wheel.",
+    short="-",
+    full="-",
+    compute=None,
+    requires=(
+        Requirement(
+            "data/seed_figure4_8_oor.csv",
+            "the eight measured profiles of seed Figure 4-8 (the project has one measured-like "
+            "profile, data/measured_oor_example.csv)",
+            (REPO_ROOT / "data" / "seed_figure4_8_oor.csv").is_file,
+        ),
+    ),
 )
 
 
@@ -1579,6 +1679,8 @@ ENTRIES: tuple[Entry, ...] = (
     P2,
     TABLE43,
     TABLE44,
+    FIGURE47,
+    MEASURED8,
     TABLE45,
     FIGURE38,
     TENDENCY,
