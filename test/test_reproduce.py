@@ -259,3 +259,35 @@ def test_sleeper_passing_study_time_domain_against_the_linear_thresholds() -> No
     assert study[False][1] == pytest.approx(lo[0], rel=0.02)
     assert study[True][0] == pytest.approx(0.223e-3, abs=0.005e-3)
     assert study[True][1] == pytest.approx(0.195e-3, abs=0.005e-3)
+
+
+def test_p1_on_a_rigid_track_is_the_wheelset_on_its_hertz_springs(page) -> None:
+    """Figure 7-11 (rigid): P1 = sqrt((2 k_Hertz + 2 k_primary) / m_wheelset) / 2 pi by hand.
+
+    The short version's 10 Hz grid: within 5 %. The seed's 189 Hz is a locomotive (D58).
+    """
+    import yaml
+
+    from polywear_ros.core.paths import REPO_ROOT
+    from polywear_ros.physics.contact.hertz import normal_stiffness
+
+    doc = yaml.safe_load((REPO_ROOT / "config" / "wheelset_flexible_track.yaml").read_text())
+    q = doc["/**"]["ros__parameters"]["dynamics"]
+    m = q["wheelset"]["mass_kg"]
+    n0 = m * 9.81 / 2 + q["primary"]["preload_n"]
+    c = q["contact"]
+    curv_b = 0.5 * (1 / c["rail_crown_radius_m"] + 1 / c["wheel_transverse_radius_m"])
+    k_h = normal_stiffness(
+        n0, 1 / (2 * q["wheelset"]["radius_m"]), curv_b, c["youngs_modulus_pa"], c["poisson_ratio"]
+    )
+    hand = math.sqrt((2 * k_h + 2 * q["primary"]["kz_npm"]) / m) / (2 * math.pi)
+    assert _ours(page, "figure7_11_p1", "rigid") == pytest.approx(hand, rel=0.05)
+    assert page[1]["figure7_11_p1"].rows[1].reason.startswith("short version")
+
+
+def test_table_5_1_model_diminishes_order_19(page) -> None:
+    """The documented difference: the field grows order 19, the model's tendency diminishes it."""
+    rows = {r.quantity[:20]: r for r in page[1]["table5_1"].rows}
+    assert all(r.seed_value is not None and r.seed_value > 0 for r in rows.values())
+    assert _ours(page, "table5_1", "rate1") < 0
+    assert page[1]["figure3_10"].rows[0].reason.startswith("short version")
