@@ -128,12 +128,13 @@ def p2_two_dof_hz(model: DynamicsModel, hertz_factor: float = 1.0) -> float:
     return float(math.sqrt(w2.min()) / (2 * math.pi))
 
 
-def _wear_one(
+def _wear_one(  # noqa: PLR0917 - private, positional like the state it evaluates
     model: DynamicsModel,
     combination: tuple[str, str],
     speed_mps: float,
     point: FloatArray,
     nx: int,
+    regimes: bool = True,
 ) -> float:
     """Wear depth per passage (m) of one contact state (N, xi_x, xi_y, spin), FASTSIM + model."""
     from polywear_ros.physics.contact import fastsim  # noqa: PLC0415
@@ -150,9 +151,19 @@ def _wear_one(
     name, method = combination
     if method == "global":
         return global_wear_depth(
-            name, patch.fx_n, patch.fy_n, patch.mz_nm, gx, gy, phi, a, b, speed_mps
+            name,
+            patch.fx_n,
+            patch.fy_n,
+            patch.mz_nm,
+            gx,
+            gy,
+            phi,
+            a,
+            b,
+            speed_mps,
+            regimes=regimes,
         )
-    return local_wear_depth(patch, name, speed_mps)
+    return local_wear_depth(patch, name, speed_mps, regimes=regimes)
 
 
 @dataclass(frozen=True)
@@ -179,6 +190,7 @@ def dynamic_wear(
     wheel: str = "1L",
     combinations: Sequence[tuple[str, str]] = WEAR_COMBINATIONS,
     nx: int = 50,
+    regimes: bool = True,
 ) -> list[DynamicWear]:
     """Linearized instantaneous wear of the six seed wear models in a dynamic run (Table 4-4).
 
@@ -197,6 +209,7 @@ def dynamic_wear(
         wheel: Wheel id (seed chapter 4: the locomotive's 1L).
         combinations: (model, method) pairs.
         nx: FASTSIM elements per direction.
+        regimes: Apply the wear regimes of seed Table 4-1 (off: the mild coefficients).
 
     Returns:
         One :class:`DynamicWear` per combination.
@@ -222,14 +235,14 @@ def dynamic_wear(
     r = frequency_response(model, speed_mps, f, excitation, names)
     out = []
     for combo in combinations:
-        mean = _wear_one(model, combo, speed_mps, x0, nx)
+        mean = _wear_one(model, combo, speed_mps, x0, nx, regimes)
         grad = np.empty(4)
         for i in range(4):
             up, down = x0.copy(), x0.copy()
             up[i] += steps[i]
             down[i] -= steps[i]
-            diff = _wear_one(model, combo, speed_mps, up, nx) - _wear_one(
-                model, combo, speed_mps, down, nx
+            diff = _wear_one(model, combo, speed_mps, up, nx, regimes) - _wear_one(
+                model, combo, speed_mps, down, nx, regimes
             )
             grad[i] = diff / (2 * steps[i])
         h = sum(grad[i] * r[n][w] for i, n in enumerate(names))

@@ -312,32 +312,41 @@ _WHITE_ORDERS = 20
 def _table44(full: bool) -> Outcome:
     from polywear_ros.programs.studies.effects import locomotive_model  # noqa: PLC0415
 
+    del full  # the linearized run is seed-scale (51 x 51 elements, the seed's m of Table 4-3)
     model = locomotive_model()
     f = V70 * 10 / _circ(model)  # C/10 at 70 km/h: 49.5 Hz (seed: "around 50 Hz")
-    res = cp.dynamic_wear(model, V70, [f], "rail_vertical", nx=50 if full else 30)
-    ref = res[-1]
+    res = cp.dynamic_wear(model, V70, [f], "rail_vertical", nx=51)
+    mild = cp.dynamic_wear(model, V70, [f], "rail_vertical", nx=51, regimes=False)
     values: dict[str, float | None] = {}
     for key, r in zip(_COMBO_KEYS, res[:-1], strict=True):
-        values[f"mean_{key}"] = r.mean_m / ref.mean_m
-        values[f"fluct_{key}"] = abs(r.frf[0]) / abs(ref.frf[0])
+        values[f"mean_{key}"] = r.mean_m / res[-1].mean_m
+        values[f"fluct_{key}"] = abs(r.frf[0]) / abs(res[-1].frf[0])
     rows = tuple(
-        (f"{r.combination[0]} {r.combination[1]}", f"{r.mean_m:.3e}", f"{abs(r.frf[0]) * 1e-4:.3e}")
-        for r in res
+        (
+            f"{r.combination[0]} {r.combination[1]}",
+            f"{r.mean_m:.3e}",
+            f"{abs(r.frf[0]) * 1e-4:.3e}",
+            f"{r.mean_m / res[-1].mean_m:.3f}",
+            f"{m.mean_m / mild[-1].mean_m:.3f}",
+        )
+        for r, m in zip(res, mild, strict=True)
     )
     return Outcome(
         values=values,
         notes=(
             (
                 f"Locomotive 1L, vertical rail C/10 at 70 km/h ({f:.1f} Hz), linearized about the "
-                f"static equilibrium, FASTSIM {50 if full else 30} x {50 if full else 30}. "
-                "The mean is the equilibrium wear (tangent track: spin only), the "
-                "fluctuation |H| x 0.1 mm."
+                "static equilibrium, FASTSIM 51 x 51 (the seed's m), wear regimes on. The mean "
+                "is the equilibrium wear (tangent track: spin only), the fluctuation |H| x 0.1 mm."
             ),
         ),
         tables=(
             (
-                "Per model: mean wear per passage (m), fluctuation amplitude at 0.1 mm (m)",
-                ("model", "mean m", "fluctuation m"),
+                (
+                    "Per model: mean wear per passage (m), fluctuation amplitude at 0.1 mm (m), "
+                    "the mean ratio to Zobory local with the regimes on (as above) and off (D58)"
+                ),
+                ("model", "mean m", "fluctuation m", "ratio, regimes on", "ratio, regimes off"),
                 rows,
             ),
         ),
@@ -373,11 +382,14 @@ def _t44_values() -> tuple[SeedValue, ...]:
 
 
 _T44_GLOBAL = (
-    "D58: between the global and the local group the ratio depends on the contact "
-    "discretization (seed 4.3.1: no quantitative relation between the groups); within the "
-    "global group ours is the seed's (BRR / Zobory global 6.92 against 11.04 / 1.60 = 6.90)"
+    "D58: the reference Zobory local is raised by its severe regime at some elements; within "
+    "the global group ours is the seed's (BRR / Zobory global 6.92 against 11.04 / 1.60 = 6.90)"
 )
-_T44_LOCAL = "agrees (within the local group the ratio is the coefficient ratio, Table 4-3)"
+_T44_LOCAL = (
+    "D58: with the wear regimes on, some of the 51 x 51 elements of the Zobory local patch are "
+    "in its severe regime at the equilibrium; with the regimes off (mild, as the seed's Table "
+    "4-3) the ratio is the seed's (the table on the page)"
+)
 
 TABLE44 = Entry(
     name="table4_4",
@@ -386,8 +398,8 @@ TABLE44 = Entry(
     seed_values=_t44_values(),
     method="compute.dynamic_wear: the locomotive's 1L, rail C/10, 70 km/h; wear gradient of each "
     "model (FASTSIM + global/local wear) times the FRFs of N and the creepages.",
-    short="FASTSIM 30 x 30 (seconds)",
-    full="FASTSIM 50 x 50 (seconds)",
+    short="FASTSIM 51 x 51, regimes on and off (seconds)",
+    full="as short (the linearized run is seed-scale; no time-domain version yet)",
     compute=_table44,
     reasons={
         f"{p}_{k}": _T44_GLOBAL if k.endswith("_g") else _T44_LOCAL
@@ -677,8 +689,9 @@ def _figure38(full: bool) -> Outcome:
     change = levels[-1] - levels[0]
     orders = np.arange(1, change.size + 1)
     grows = change > 0
-    last = int(orders[(orders < 30) & grows].max())
-    first = int(orders[(orders > last) & ~grows].min())
+    most = int(orders[int(np.argmax(change))])
+    first = int(orders[(orders > most) & ~grows].min())  # the boundary above the most grown
+    last = first - 1
 
     def draw(fig: Any) -> None:
         ax = fig.add_subplot(1, 1, 1)
@@ -690,7 +703,7 @@ def _figure38(full: bool) -> Outcome:
 
     return Outcome(
         values={
-            "most": float(orders[int(np.argmax(change))]),
+            "most": float(most),
             "last_growing": float(last),
             "first_diminishing": float(first),
         },
@@ -728,7 +741,7 @@ FIGURE38 = Entry(
     method="short: frequency_domain_predictor with order_frf (Table 3-1, KTH local); full: "
     "predict(config/predict_table3_1.yaml), the time-domain loop.",
     short="frequency-domain predictor (seconds)",
-    full="time-domain loop, 10 iterations x 5 revolutions: about 10 min on 2 cores",
+    full="time-domain loop, 10 iterations x 5 revolutions: 11 s measured (load 15-20)",
     compute=_figure38,
     reasons={
         "last_growing": "D55: our P2 is 56.5 Hz (Hertz in series) against the seed's 59 Hz: the "
@@ -772,8 +785,10 @@ def _tendency(full: bool) -> Outcome:
         ax.set_title("Eq. 3-5 (dashed: the seed's 6, 59 and 223 Hz)")
         ax.legend()
 
+    reasons = {"dom70": "agrees (the sweep)"} if full and values["dom70"] == 11.0 else {}
     return Outcome(
         values=values,
+        reasons=reasons,
         notes=(f"Table 3-1 wheelset, KTH local wear, {how}.",),
         figures=(Figure("tendency", "Evolution tendency against frequency (Hz)", draw),),
     )
@@ -809,7 +824,7 @@ TENDENCY = Entry(
     method="short: studies.tendency on local_wear_frf (linearized, 1 Hz grid); full: "
     "studies.tendency with the seed's speed sweep to 500 Hz.",
     short="linearized FRF (seconds)",
-    full="speed sweep to 500 Hz: about 10-20 min on 2 cores",
+    full="speed sweep to 500 Hz: 45 s measured (load 15-20)",
     compute=_tendency,
     reasons={
         "f1": "agrees",
@@ -1226,10 +1241,21 @@ def _figure310(full: bool) -> Outcome:
     std = np.asarray(c.std_m)
     revs = np.asarray(c.revolutions)
     converged: float | None = None
+    reasons: dict[str, str] = {
+        "n_conv": "short version: 4 revolutions (FASTSIM 12 x 12) draw the start of the curve; "
+        "the count needs --full (1200)"
+    }
     if full:
         final = std[-1]
         outside = np.flatnonzero(np.abs(std - final) > 0.1 * final)
         converged = float(revs[outside[-1] + 1]) if outside.size else float(revs[0])
+        tail = revs >= 100
+        slope = float(np.polyfit(np.log(revs[tail]), np.log(std[tail]), 1)[0])
+        reasons = {
+            "n_conv": f"D58: no plateau: from 100 revolutions on the std falls as n^{slope:.2f} "
+            "(the average of a random wear), so a 'stays within 10 %' count lies near the "
+            "run's end; the seed states no criterion for its 1000"
+        }
 
     def draw(fig: Any) -> None:
         ax = fig.add_subplot(1, 1, 1)
@@ -1241,12 +1267,7 @@ def _figure310(full: bool) -> Outcome:
 
     return Outcome(
         values={"n_conv": converged},
-        reasons={}
-        if full
-        else {
-            "n_conv": "short version: 4 revolutions (FASTSIM 12 x 12) draw "
-            "the start of the curve; the count needs --full (1200)"
-        },
+        reasons=reasons,
         notes=(
             (
                 f"Table 3-1 wheelset, vertical FRA 5 (1-50 m), 70 km/h, {n} revolutions; the "
@@ -1274,7 +1295,7 @@ FIGURE310 = Entry(
     ),
     method="studies.convergence_curve (random vertical FRA 5 track, KTH local wear).",
     short="4 revolutions, FASTSIM 12 x 12 (seconds): the curve's start, no count",
-    full="1200 revolutions at 4 kHz, FASTSIM 50 x 50: about 1-3 min",
+    full="1200 revolutions at 4 kHz, FASTSIM 50 x 50: 155 s measured (load 15-20)",
     compute=_figure310,
     reasons={"n_conv": "D58: the count depends on the 10 % criterion (the seed gives none)"},
 )
@@ -1618,7 +1639,7 @@ def _figure711(full: bool) -> Outcome:
     doc = yaml.safe_load((REPO_ROOT / "config" / "wheelset_flexible_track.yaml").read_text())
     section = doc["/**"]["ros__parameters"]["dynamics"]
     rigid = load_model({**section, "track": {**section["track"], "kind": "rigid"}})
-    f = np.arange(100.0, 1200.0, 2.0 if full else 10.0)
+    f = np.arange(100.0, 2000.0, 2.0) if full else np.arange(100.0, 1200.0, 10.0)
     p1_rigid, _, amp_r = cp.frf_peak_hz(rigid, V70, f)
     values: dict[str, float | None] = {"rigid": p1_rigid, "flexible": None}
     reasons = {}
@@ -1647,7 +1668,8 @@ def _figure711(full: bool) -> Outcome:
         notes=(
             (
                 "Table 6-1 wheelset on the Table 7-1 track (wheelset_flexible_track, D11) and on "
-                "a rigid track; P1 is the largest |N/z| between 100 and 1200 Hz."
+                "a rigid track; P1 is the largest |N/z| between 100 and 1200 Hz (2000 Hz for the "
+                "flexible track, --full)."
             ),
         ),
         figures=(Figure("figure7_11", "Normal-force FRF (N/m) against frequency (Hz)", draw),),
@@ -1664,12 +1686,13 @@ FIGURE711 = Entry(
     ),
     method="frf_peak_hz of wheelset_flexible_track (track kind rigid / flexible).",
     short="rigid track only, 10 Hz grid (seconds)",
-    full="both tracks, 2 Hz grid: several minutes (the 1752-state FRF)",
+    full="both tracks, 2 Hz grid to 2000 Hz (the 1752-state FRF): 40-80 s measured",
     compute=_figure711,
     reasons={
         "rigid": "D58: one Table 6-1 wheelset (4560 kg unsprung) on Hertz springs; the seed ran "
         "the locomotive (3114 kg wheelsets: x sqrt(4560/3114) = 1.21 would give about 170 Hz)",
-        "flexible": "D58: one wheelset on 60 m of Table 7-1 track (the seed: the locomotive)",
+        "flexible": "D58: one wheelset on 60 m of Table 7-1 track (the seed: the locomotive); "
+        "ours lies near 1430 Hz, not analysed further",
     },
 )
 
