@@ -1,8 +1,8 @@
 """Time `polywear reproduce`: the short page (CI) by default, the seed-scale versions on request.
 
 Prints the wall time of every entry and of the whole page. ``--full`` runs the seed-scale
-versions (a benchmark, not a test; about 1-2 hours on this 2-core machine when quiet, most of it
-the Figure 3-8 loop, the 500 Hz sweep and the 1200 FRA 5 revolutions); ``--only NAME`` one entry.
+versions (a benchmark, not a test; 889 s on this 2-core machine at load 15-20, 610 s of it the
+520-run effects map, 155 s the 1200 FRA 5 revolutions); ``--only NAME`` one entry.
 
 Usage: ``python bench/bench_reproduce.py [--full] [--only NAME] [--out out/reproduce]``.
 """
