@@ -3,8 +3,7 @@
 Subcommands: ``run`` (what ``ros2 run`` does), ``launch`` (what ``ros2 launch`` does with a
 YAML launch file, docs/decisions.md D28), ``bag info``, ``bag play``, ``bag record``,
 ``bag convert``, ``analyze``, ``calibrate``, ``compare`` and ``demo``; the condition store's
-``ingest``, ``reprofile`` and ``fleet report`` (cli/fleet.py); ``reproduce`` (cli/reproduce.py).
-Bad input gives one line on
+``ingest``, ``reprofile`` and ``fleet report`` (cli/fleet.py). Bad input gives one line on
 stderr and exit code 2, never a traceback.
 """
 
