@@ -461,6 +461,9 @@ def build_parser() -> argparse.ArgumentParser:
     conv.add_argument("--seed", type=int, default=0)
     conv.set_defaults(func=_cmd_convergence)
     _add_store_commands(sub)
+    from polywear_ros.cli.reproduce import add_parser as add_reproduce
+
+    add_reproduce(sub)
     return parser
 
 
