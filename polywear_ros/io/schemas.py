@@ -950,6 +950,36 @@ MONITOR: tuple[ParamSpec, ...] = (
         maximum=1.0e6,
     ),
     ParamSpec("frame_id", "str", "wheel", "header.frame_id of the published alerts."),
+    ParamSpec(
+        "trusted_oor_publishers",
+        "str_list",
+        ["oor_estimator"],
+        "Nodes whose OorProfiles may lower a wheel's level (name: in the monitor's namespace; "
+        "/ns/name: fully qualified); a profile while any other node publishes the topic may "
+        "only raise it (D50; a node name is not authentication, SROS2 is).",
+    ),
+    ParamSpec(
+        "expected_publishers",
+        "str_list",
+        [
+            "bag_replay",
+            "oor_estimator",
+            "vehicle_dynamics",
+            "track_excitation",
+            "contact_wear",
+            "monitor",
+        ],
+        "Nodes expected to publish on the monitor's topics (as trusted_oor_publishers); any "
+        "other publisher is a WARN on <node>: publishers (add a sensor driver's name, D50).",
+    ),
+    ParamSpec(
+        "graph_check_period_s",
+        "float",
+        5.0,
+        "Period of the check for unexpected publishers on the monitor's topics, s (0: off).",
+        minimum=0.0,
+        maximum=3600.0,
+    ),
     VEHICLE_ID,
 )
 

@@ -77,6 +77,7 @@ from polywear_ros.nodes.base import (
     PolywearNode,
     run_node,
 )
+from polywear_ros.nodes.latched import LatchedPerKeyPublisher
 from polywear_ros.nodes.messages import (
     acceleration_comparison_message,
     axlebox_samples,
@@ -99,6 +100,7 @@ from polywear_ros.programs.monitoring.reference import (
     track_class_from_params,
 )
 from polywear_ros.programs.monitoring.summary import wheel_status_values
+from polywear_ros.programs.monitoring.trust import untrusted_publishers
 from polywear_ros.programs.monitoring.window import BlockRejectedError
 
 NODE_NAME = "monitor"
@@ -135,6 +137,18 @@ LIVE_PARAMETERS = frozenset(
 _MAX_TEXT_CHARS = 400
 #: Most once-only report keys (channel names) remembered.
 _MAX_REPORTED = 1024
+#: The topics whose publishers the graph check looks at (D50): the monitor's inputs and outputs.
+_WATCHED_TOPICS = (
+    MEASURED_TOPIC,
+    SIMULATED_TOPIC,
+    ESTIMATED_TOPIC,
+    SPEED_TOPIC,
+    JOINT_STATES_TOPIC,
+    ALERTS_TOPIC,
+    COMPARISON_TOPIC,
+)
+#: Most unexpected publishers named in the WARN.
+_MAX_LISTED = 10
 
 
 class MonitorNode(PolywearNode):
@@ -182,7 +196,13 @@ class MonitorNode(PolywearNode):
         self._channel_faults: dict[str, tuple[str, ...]] = {}
         # wheel -> the stamp of the data its last alert came from, s
         self._data_stamp: dict[str, float] = {}
-        self.alert_pub = self.create_publisher(ReprofilingAlert, ALERTS_TOPIC, ALERT_QOS)
+        # every wheel's latest alert stays in the latched history (D50)
+        self.alert_pub = LatchedPerKeyPublisher(
+            self.create_publisher(ReprofilingAlert, ALERTS_TOPIC, ALERT_QOS)
+        )
+        #: untrusted OorProfiles ignored because they would lower a level (D50)
+        self.untrusted_ignored = 0
+        self._unexpected: tuple[str, ...] = ()
         self.comparison_pub = self.create_publisher(
             AccelerationComparison, COMPARISON_TOPIC, SAMPLE_QOS
         )
@@ -216,6 +236,8 @@ class MonitorNode(PolywearNode):
             JointState, JOINT_STATES_TOPIC, self._on_encoder, SENSOR_QOS
         )
         self.create_timer(p["alert_period_s"], self._republish)
+        if p["graph_check_period_s"] > 0:
+            self.create_timer(p["graph_check_period_s"], self._check_publishers)
         if self.reference is not None:
             self.create_timer(0.5, self._flush_reference)
         # STALE is published at most 0.25 s after the timeout (the acceptance allows 1 s)
@@ -364,10 +386,70 @@ class MonitorNode(PolywearNode):
             self._data_stamp[upd.wheel_id] = end_s
             self._publish(upd.alert)
 
+    def _oor_untrusted(self) -> list[str]:
+        """The publishers on ``oor/estimated`` not on ``trusted_oor_publishers`` (D50).
+
+        rclpy gives a message no publisher identity, so a profile counts as trusted only when
+        every publisher on the topic is on the allow-list (and at least one is known).
+        """
+        topic = self.resolve_topic_name(ESTIMATED_TOPIC)
+        pubs = [(i.node_name, i.node_namespace) for i in self.get_publishers_info_by_topic(topic)]
+        if not pubs:
+            return ["<no publisher in the graph>"]
+        return untrusted_publishers(
+            pubs, self.params["trusted_oor_publishers"], self.get_namespace()
+        )
+
+    def _check_publishers(self) -> None:
+        """WARN on ``publishers`` for any node on the monitor's topics not expected (D50)."""
+        allowed = [
+            *self.params["expected_publishers"],
+            *self.params["trusted_oor_publishers"],
+            self.get_fully_qualified_name(),
+        ]
+        found: list[str] = []
+        for topic in _WATCHED_TOPICS:
+            name = self.resolve_topic_name(topic)
+            pubs = [
+                (i.node_name, i.node_namespace) for i in self.get_publishers_info_by_topic(name)
+            ]
+            found += [
+                f"{n} on {name}" for n in untrusted_publishers(pubs, allowed, self.get_namespace())
+            ]
+        unexpected = tuple(found[:_MAX_LISTED])
+        if unexpected != self._unexpected and unexpected:
+            self.get_logger().warning(f"unexpected publisher(s): {', '.join(unexpected)}")
+        self._unexpected = unexpected
+        self.health.update(
+            "publishers",
+            1 if unexpected else 0,
+            f"unexpected publisher(s): {', '.join(unexpected)}"
+            if unexpected
+            else "only expected publishers on the monitor's topics",
+            unexpected=len(found),
+        )
+
     def _on_estimated(self, msg: Any) -> None:
         wheel = str(msg.wheel_id)
         now = self._now() if self.clock_ready() else stamp_s(msg)
+        untrusted = self._oor_untrusted()
         try:
+            if untrusted:
+                decision = self.pipeline.oor_trust_decision(
+                    wheel,
+                    float(msg.runout_m),
+                    np.asarray(msg.order_level_db, dtype=np.float64),
+                    int(msg.dominant_order),
+                    self.speed_mps,
+                )
+                if not decision.accepted:
+                    self.untrusted_ignored += 1
+                    text = f"{decision.reason} (publishers not trusted: {', '.join(untrusted)})"
+                    self.get_logger().warning(text, throttle_duration_sec=5.0)
+                    self.health.update(
+                        "oor trust", 1, text[:_MAX_TEXT_CHARS], ignored=self.untrusted_ignored
+                    )
+                    return
             upd = self.pipeline.process_oor(
                 wheel,
                 float(msg.runout_m),
@@ -377,12 +459,14 @@ class MonitorNode(PolywearNode):
                 self.speed_mps,
                 float(msg.distance_m),
                 str(msg.source) or "measured",
+                trusted=not untrusted,
             )
         except InputError as exc:
             self._input_error(f"OorProfile of {quote(wheel[:MAX_VALUE_CHARS])} rejected: {exc}")
             return
         wheel = upd.alert.wheel_id  # a configured wheel (ChannelMap.check_wheel)
-        self.external_time[wheel] = now
+        if not untrusted:  # an untrusted profile does not replace the monitor's own estimate
+            self.external_time[wheel] = now
         self._data_stamp[wheel] = stamp_s(msg)
         self._publish(upd.alert)
 
@@ -464,7 +548,8 @@ class MonitorNode(PolywearNode):
         else:
             stamp = stamp_from_s(data_stamp)
         self.alert_pub.publish(
-            reprofiling_alert_message(alert, stamp=stamp, frame_id=self.params["frame_id"])
+            alert.wheel_id,
+            reprofiling_alert_message(alert, stamp=stamp, frame_id=self.params["frame_id"]),
         )
         self.health.update(
             f"wheel {alert.wheel_id}",

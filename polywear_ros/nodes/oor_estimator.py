@@ -71,6 +71,7 @@ from polywear_ros.core.paths import share_dir
 from polywear_ros.io.schemas import OOR_ESTIMATOR
 from polywear_ros.io.typestore import ENCODER_TOPIC
 from polywear_ros.nodes.base import OOR_QOS, SAMPLE_QOS, SENSOR_QOS, PolywearNode, run_node
+from polywear_ros.nodes.latched import LatchedPerKeyPublisher
 from polywear_ros.nodes.messages import (
     as_float64,
     axlebox_samples,
@@ -247,7 +248,10 @@ class MeasuredOorEstimatorNode(OorEstimatorNode):
         self.pipeline = measured_pipeline(p)
         self.speed_mps = math.nan
         self.estimates: dict[str, int] = {}
-        self.publisher = self.create_publisher(OorProfile, ESTIMATED_TOPIC, OOR_QOS)
+        # every wheel's latest profile stays in the latched history (D50)
+        self.publisher = LatchedPerKeyPublisher(
+            self.create_publisher(OorProfile, ESTIMATED_TOPIC, OOR_QOS)
+        )
         measured = self.create_subscription(
             AxleBoxAcceleration, MEASURED_TOPIC, self._on_measured, SENSOR_QOS
         )
@@ -334,6 +338,7 @@ class MeasuredOorEstimatorNode(OorEstimatorNode):
         wheel = upd.wheel_id
         count = self.estimates[wheel] = self.estimates.get(wheel, 0) + 1
         self.publisher.publish(
+            wheel,
             oor_profile_message(
                 stamp=stamp_from_s(stamp_end_s),
                 frame_id=self.params["frame_id"],
@@ -346,7 +351,7 @@ class MeasuredOorEstimatorNode(OorEstimatorNode):
                 order_level_db=est.order_level_db,
                 runout_m=est.runout_m,
                 dominant_order=est.dominant_order,
-            )
+            ),
         )
         self.health.update(
             self._status(wheel),
@@ -399,7 +404,10 @@ class SimulationOorEstimatorNode(OorEstimatorNode):
         self.rejected: dict[str, int] = {}
         #: messages rejected before reaching a wheel (an unknown wheel id; D43)
         self.rejected_input = 0
-        self.publisher = self.create_publisher(OorProfile, OOR_TOPIC, OOR_QOS)
+        # every wheel's latest profile stays in the latched history (D50)
+        self.publisher = LatchedPerKeyPublisher(
+            self.create_publisher(OorProfile, OOR_TOPIC, OOR_QOS)
+        )
         # wheel -> the stamp of its latest profile (republished unchanged), builtin Time
         self._profile_stamp: dict[str, Any] = {}
         self.after_clock(self._publish_initial)
@@ -441,6 +449,7 @@ class SimulationOorEstimatorNode(OorEstimatorNode):
         profile = self.loop.profile(wheel)
         m = self.loop.max_order
         self.publisher.publish(
+            wheel,
             oor_profile_message(
                 stamp=self._profile_stamp[wheel],
                 frame_id=self.params["frame_id"],
@@ -453,7 +462,7 @@ class SimulationOorEstimatorNode(OorEstimatorNode):
                 order_level_db=order_levels_db(profile, m),
                 runout_m=runout(profile),
                 dominant_order=dominant_order(profile, m),
-            )
+            ),
         )
 
     def _known_wheels(self) -> set[str]:

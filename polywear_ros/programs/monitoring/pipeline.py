@@ -107,6 +107,11 @@ from polywear_ros.programs.monitoring.rotation import (
     prior_angle,
     warm_start,
 )
+from polywear_ros.programs.monitoring.trust import (
+    OorTrustDecision,
+    check_level,
+    untrusted_oor_decision,
+)
 from polywear_ros.programs.monitoring.window import BlockRejectedError, WheelWindow
 
 __all__ = ["AxleRotation", "BlockResult", "ExternalOor", "MonitorPipeline", "WheelUpdate"]
@@ -318,6 +323,10 @@ class MonitorPipeline:
             self.faults = SensorFaultDetector(thresholds)
         self.model_id = ""
         self.online: OnlineCalibration | None = self._online_calibration()
+        # wheel -> the level of its last trusted evidence (D50); a restored state counts
+        self._trusted_level: dict[str, int] = {
+            w: int(a.data_level) for w, a in self.tracker.states().items()
+        }
 
     # -- windows ------------------------------------------------------------------------------
 
@@ -975,8 +984,13 @@ class MonitorPipeline:
         speed_mps: float = math.nan,
         distance_m: float = math.nan,
         source: str = "measured",
+        *,
+        trusted: bool = True,
     ) -> WheelUpdate:
         """Feed an OOR estimated elsewhere (OorProfile of oor_estimator's measured mode).
+
+        An untrusted OOR (``trusted=False``, D50) updates the wheel but not its trusted level;
+        check it with :meth:`oor_trust_decision` first.
 
         Args:
             wheel_id: The wheel.
@@ -987,6 +1001,7 @@ class MonitorPipeline:
             speed_mps: Speed, m/s (needed > 0 with order/speed limits).
             distance_m: Running distance, m (NaN: the history is not extended).
             source: Source text of the alert.
+            trusted: From a trusted source (the allow-list, D50): it sets the trusted level.
 
         Returns:
             The update.
@@ -994,6 +1009,69 @@ class MonitorPipeline:
         Raises:
             InputError: A bad run-out, levels or speed.
         """
+        wheel_id, oor = self._external_oor(
+            wheel_id, runout_m, order_level_db, dominant_order, speed_mps, distance_m
+        )
+        return self._update(
+            wheel_id,
+            "",
+            oor,
+            float(time_s),
+            float(speed_mps),
+            float(distance_m),
+            oor.dominant_order,
+            oor.dominant_order_level_db,
+            source,
+            None,
+            trusted=trusted,
+        )
+
+    def oor_trust_decision(
+        self,
+        wheel_id: str,
+        runout_m: float,
+        order_level_db: npt.ArrayLike,
+        dominant_order: int,
+        speed_mps: float = math.nan,
+    ) -> OorTrustDecision:
+        """Whether an external OOR from an untrusted source may be used (D50).
+
+        It may raise the wheel's level or keep it, never lower it below the level of the
+        wheel's last trusted evidence (:mod:`~polywear_ros.programs.monitoring.trust`). Nothing
+        is changed: feed an accepted profile with ``process_oor(..., trusted=False)``.
+
+        Args:
+            wheel_id: The wheel.
+            runout_m: Run-out, m.
+            order_level_db: Orders 1..m, dB re 1 um.
+            dominant_order: Dominant order (0 unknown).
+            speed_mps: Speed, m/s (needed > 0 with order/speed limits).
+
+        Returns:
+            The decision.
+
+        Raises:
+            InputError: The same bad inputs as :meth:`process_oor`.
+        """
+        wheel_id, oor = self._external_oor(
+            wheel_id, runout_m, order_level_db, dominant_order, speed_mps, math.nan
+        )
+        speed = float(speed_mps)
+        check = evaluate(oor, self.limits, speed if math.isfinite(speed) and speed > 0 else 1.0)
+        return untrusted_oor_decision(
+            wheel_id, check_level(check), self._trusted_level.get(wheel_id)
+        )
+
+    def _external_oor(  # noqa: PLR0917 - the OorProfile fields
+        self,
+        wheel_id: str,
+        runout_m: float,
+        order_level_db: npt.ArrayLike,
+        dominant_order: int,
+        speed_mps: float,
+        distance_m: float,
+    ) -> tuple[str, ExternalOor]:
+        """A checked wheel id and the external OOR (the checks of :meth:`process_oor`)."""
         wheel_id = self.channel_map.check_wheel(str(wheel_id)[: MAX_CHANNEL_NAME_CHARS + 1])
         if np.size(order_level_db) > MAX_ORDERS:
             raise InputError(
@@ -1015,19 +1093,7 @@ class MonitorPipeline:
         dom_db = float(levels[dom - 1]) if 0 < dom <= levels.size else math.nan
         if self.limits.order_speed is not None:
             positive_float("speed_mps", speed_mps, "a speed > 0 m/s (order/speed limits)")
-        oor = ExternalOor(float(runout_m), levels, dom, dom_db)
-        return self._update(
-            wheel_id,
-            "",
-            oor,
-            float(time_s),
-            float(speed_mps),
-            float(distance_m),
-            dom,
-            dom_db,
-            source,
-            None,
-        )
+        return wheel_id, ExternalOor(float(runout_m), levels, dom, dom_db)
 
     # -- limits, forecast, alert ----------------------------------------------------------------
 
@@ -1046,6 +1112,7 @@ class MonitorPipeline:
         *,
         rotation: AxleRotation | None = None,
         speed_range: tuple[float, float] = (math.nan, math.nan),
+        trusted: bool = True,
     ) -> WheelUpdate:
         speed_for_limits = speed if math.isfinite(speed) and speed > 0 else 1.0
         check = evaluate(oor, self.limits, speed_for_limits)
@@ -1101,6 +1168,8 @@ class MonitorPipeline:
             self.model_id,
         )
         self.latest[wheel] = upd
+        if trusted:  # the level an untrusted profile may not lower (D50)
+            self._trusted_level[wheel] = int(alert.data_level)
         return upd
 
     def seed_history(self, wheel_id: str, history: Sequence[tuple[float, float]]) -> None:
