@@ -109,7 +109,6 @@ from polywear_ros.programs.monitoring.rotation import (
 )
 from polywear_ros.programs.monitoring.trust import (
     OorTrustDecision,
-    check_level,
     untrusted_oor_decision,
 )
 from polywear_ros.programs.monitoring.window import BlockRejectedError, WheelWindow
@@ -1058,9 +1057,7 @@ class MonitorPipeline:
         )
         speed = float(speed_mps)
         check = evaluate(oor, self.limits, speed if math.isfinite(speed) and speed > 0 else 1.0)
-        return untrusted_oor_decision(
-            wheel_id, check_level(check), self._trusted_level.get(wheel_id)
-        )
+        return untrusted_oor_decision(wheel_id, int(check.level), self._trusted_level.get(wheel_id))
 
     def _external_oor(  # noqa: PLR0917 - the OorProfile fields
         self,

@@ -9,7 +9,8 @@ trusted profile; at start the restored state). A profile that would lower it is 
 reported. Raising is let through because a false alarm is safe (a wheel is inspected), a masked
 one is not.
 
-The level a profile "would give" is its limit check's raw level (ERROR at or above the limit,
+The level a profile "would give" is its limit check's level
+(:attr:`~polywear_ros.programs.monitoring.limits.LimitCheck.level`: ERROR at or above the limit,
 WARN at or above ``warn_fraction`` of it, else OK), without the hysteresis: the hysteresis holds
 a level, it never lowers one, so a profile whose raw level is at least the trusted level cannot
 lower the wheel through the state machine either.
@@ -17,37 +18,17 @@ lower the wheel through the state machine either.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from polywear_ros.programs.monitoring.limits import LimitCheck
-
 __all__ = [
     "OorTrustDecision",
-    "check_level",
     "qualified_node_name",
     "untrusted_oor_decision",
     "untrusted_publishers",
 ]
 
 _LEVEL_NAMES = ("OK", "WARN", "ERROR")
-
-
-def check_level(check: LimitCheck) -> int:
-    """The raw level of a limit check (no hysteresis).
-
-    Args:
-        check: A limit check (``ratio`` value/limit, ``warn_fraction``).
-
-    Returns:
-        2 (ERROR) when ``ratio >= 1``, 1 (WARN) when ``ratio >= warn_fraction``, else 0 (OK);
-        a NaN ratio is 2 (an unreadable check lowers nothing).
-    """
-    r = float(check.ratio)
-    if math.isnan(r) or r >= 1.0:
-        return 2
-    return 1 if r >= float(check.warn_fraction) else 0
 
 
 @dataclass(frozen=True)
@@ -74,7 +55,7 @@ def untrusted_oor_decision(
 
     Args:
         wheel_id: The wheel (for the reason).
-        profile_level: The profile's raw level, 0..2 (:func:`check_level`).
+        profile_level: The profile's limit-check level, 0..2.
         trusted_level: The wheel's trusted level, 0..2, None when there is none yet.
 
     Returns:
