@@ -6,11 +6,17 @@
 to them, stops all of them when one with ``on_exit: shutdown`` exits (SIGINT, then SIGTERM, then
 SIGKILL, as ``launch`` does), and ends when every node has ended. Its exit code is the first
 non-zero exit code of a node (0 when every node ended cleanly).
+
+Only executables of this package run (docs/decisions.md D51): a plain name (letters, digits,
+``_``) of a file directly in ``lib/polywear_ros``; a path, ``..``, another package or any other
+program is refused with one line (exit 2) before any node starts. The nodes get
+``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` unless it is set (:func:`node_environment`, D50).
 """
 
 from __future__ import annotations
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -30,10 +36,34 @@ __all__ = [
     "executable_path",
     "list_executables",
     "node_command",
+    "node_environment",
     "ros_value",
 ]
 
 PACKAGE = "polywear_ros"
+#: An executable's name: no path separator, no ``..`` (the console scripts of setup.py).
+_EXECUTABLE_NAME = re.compile(r"[A-Za-z0-9_]+")
+#: Discovery range of the suite's nodes when the user has not set one (D50).
+DEFAULT_DISCOVERY_RANGE = "LOCALHOST"
+
+
+def node_environment(environ: Mapping[str, str] | None = None) -> dict[str, str]:
+    """The environment of a node process: localhost discovery unless configured (D50).
+
+    ``ROS_AUTOMATIC_DISCOVERY_RANGE`` is ``LOCALHOST`` unless it is set and not empty
+    (``SUBNET`` or ``SYSTEM_DEFAULT`` opens the suite to the network; ``ROS_STATIC_PEERS`` adds
+    hosts to a ``LOCALHOST`` range).
+
+    Args:
+        environ: The environment to start from (default: this process's).
+
+    Returns:
+        A copy with the default discovery range.
+    """
+    env = dict(os.environ if environ is None else environ)
+    if not env.get("ROS_AUTOMATIC_DISCOVERY_RANGE"):
+        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = DEFAULT_DISCOVERY_RANGE
+    return env
 
 
 def _package_prefix(package: str = PACKAGE) -> Path:
@@ -58,20 +88,30 @@ def list_executables(package: str = PACKAGE) -> list[str]:
 
 
 def executable_path(name: str, *, package: str = PACKAGE) -> Path:
-    """Resolve an executable of a package the way ``ros2 run`` does.
+    """Resolve an executable of this package the way ``ros2 run`` does (D51).
 
     Args:
-        name: Executable name (e.g. ``bag_replay``).
-        package: Its package.
+        name: Executable name (e.g. ``bag_replay``): letters, digits and ``_`` only.
+        package: Its package: this package (anything else is refused).
 
     Returns:
         ``<prefix>/lib/<package>/<name>``.
 
     Raises:
-        InputError: The package is not on the ament index or has no such executable.
+        InputError: Another package, a name that is a path, or a name that is not one of the
+            package's executables (a file directly in ``lib/<package>``).
     """
+    if package != PACKAGE:
+        raise InputError("package", package, f"{PACKAGE} (only its executables run, D51)")
+    if not _EXECUTABLE_NAME.fullmatch(str(name)):
+        raise InputError(
+            f"executable of {package}",
+            str(name)[:200],
+            "a plain executable name (letters, digits, _; no path), one of "
+            + ", ".join(list_executables(package)),
+        )
     path = _package_prefix(package) / "lib" / package / name
-    if not (path.is_file() and os.access(path, os.X_OK)):
+    if name not in list_executables(package) or not (path.is_file() and os.access(path, os.X_OK)):
         raise InputError(
             f"executable of {package}", name, "one of " + ", ".join(list_executables(package))
         )
@@ -196,6 +236,9 @@ class Suite:
         ended, or after :meth:`stop` or a forwarded signal, is not started (a launch cancels
         its timers on shutdown).
         """
+        # every command first: a refused executable starts nothing (D51)
+        commands = {spec.name: spec.command() for spec in self.nodes}
+        env = node_environment()
         began = time.monotonic()
         order = sorted(range(len(self.nodes)), key=lambda i: (self.nodes[i].delay_s, i))
         for spec in (self.nodes[i] for i in order):
@@ -205,17 +248,17 @@ class Suite:
                 time.sleep(min(0.05, max(0.0, spec.delay_s - (time.monotonic() - began))))
             if self._stopping or self._shutdown_node_ended():
                 return
-            command = spec.command()
+            command = commands[spec.name]
             line = f"[launch] starting {spec.name}: {' '.join(command)}"
             if self.output is None:
                 print(line, file=sys.stderr)
-                self.processes[spec.name] = subprocess.Popen(command)
+                self.processes[spec.name] = subprocess.Popen(command, env=env)
                 continue
             with self.output.open("ab") as log:
                 log.write(line.encode() + b"\n")
                 log.flush()
                 self.processes[spec.name] = subprocess.Popen(
-                    command, stdout=log, stderr=subprocess.STDOUT
+                    command, stdout=log, stderr=subprocess.STDOUT, env=env
                 )
 
     def _shutdown_node_ended(self) -> bool:

@@ -22,11 +22,11 @@ __all__ = ["main"]
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from polywear_ros.cli.launcher import executable_path
+    from polywear_ros.cli.launcher import executable_path, node_environment
 
     path = executable_path(args.executable)
     sys.stdout.flush()
-    os.execv(str(path), [str(path), *args.node_args])
+    os.execve(str(path), [str(path), *args.node_args], node_environment())
     return 0  # pragma: no cover - execv does not return
 
 
