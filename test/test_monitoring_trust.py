@@ -78,7 +78,8 @@ def test_untrusted_warn_cannot_lower_error_but_a_wheel_without_trusted_data_take
     assert _feed(pipe, "3L", 1.7e-4, 2.0, trusted=False) == ERROR
     # no trusted evidence for 4R yet: nothing to protect
     decision = pipe.oor_trust_decision("4R", 0.0, LEVELS, 5, 20.0)
-    assert decision.accepted and decision.trusted_level is None
+    assert decision.accepted
+    assert decision.trusted_level is None
 
 
 def test_restored_state_is_the_trusted_level(tmp_path: Any) -> None:
