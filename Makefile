@@ -11,7 +11,7 @@ PIP_QUIET := --disable-pip-version-check --no-input -q
 BUILD_INPUTS := $(wildcard msg/*.msg) msg/CMakeLists.txt msg/package.xml package.xml setup.py \
 	setup.cfg $(wildcard config/*.yaml) $(wildcard launch/*.yaml) $(wildcard resource/*)
 
-.PHONY: all venv build check test demo bench lint clean distclean
+.PHONY: all venv build check test demo bench soak lint clean distclean
 all: build
 
 $(VENV_STAMP): requirements/lock.txt tools/fix_cmake_paths.py
@@ -56,6 +56,10 @@ demo: $(BUILD_STAMP)
 
 bench: $(BUILD_STAMP)
 	@$(ENV) for script in bench/bench_*.py; do echo "== $$script"; python "$$script"; done
+
+# The demo suite for an hour at 5x (not part of bench: bench/soak_suite.py --duration-s S).
+soak: $(BUILD_STAMP)
+	@$(ENV) python bench/soak_suite.py
 
 # The gates CI runs before the tests (.ci/run): lint, formatting, the layer contracts, types.
 LINT_PATHS := polywear_ros test bench tools

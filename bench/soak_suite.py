@@ -208,8 +208,8 @@ def main() -> int:
     out = args.out.resolve()
     out.mkdir(parents=True, exist_ok=True)
     alert_log = out / "alerts.jsonl"
-    for old in out.glob("alerts.jsonl*"):
-        old.unlink()
+    for old in [*out.glob("alerts.jsonl*"), out / "suite.log"]:
+        old.unlink(missing_ok=True)
     plan = load_launch_file(
         DEMO_SUITE,
         {"bag": str(args.bag.resolve()), "rate": repr(args.rate), "alert_log": str(alert_log)},
