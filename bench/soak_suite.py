@@ -9,7 +9,8 @@ descriptors (/proc/<pid>/fd), the alert log's size (the log and its rotated file
 alert latency: for every alert carrying a new data stamp, the wall time it was received here
 minus the wall time the block holding that stamp was received here (the measured blocks are
 subscribed raw and only their header stamp is decoded; a republished alert, with an old stamp,
-is not a latency sample). It writes ``soak.csv`` (one row per sample), ``latency.csv`` (one row
+is not a latency sample; the bag's stamps repeat every loop, 40 s / rate of wall time, so a lag
+longer than one loop is counted modulo the loop). It writes ``soak.csv`` (one row per sample), ``latency.csv`` (one row
 per latency sample) and ``soak.png`` into ``--out``, and prints a summary table: per node the
 RSS at start (the first sample after ``--warmup-s``), at the end and its maximum, the growth
 per hour (least-squares slope of the RSS after the warm-up), the most open files; the alert
