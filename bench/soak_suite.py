@@ -4,17 +4,17 @@ A benchmark, not a test (``make soak``; not run by ``make bench``: it takes an h
 suite of launch/demo.launch.yaml (bag_replay -> oor_estimator -> monitor, vehicle_dynamics for
 its first 40 simulated seconds) replays data/demo_bag in a loop (``loop: true``) at ``--rate``
 (5x by default) for ``--duration-s`` (1 hour by default). Every ``--sample-s`` it samples, per
-node process, the resident set size (VmRSS of /proc/<pid>/status) and the open file
-descriptors (/proc/<pid>/fd), the alert log's size (the log and its rotated files), and the
-alert latency: for every alert carrying a new data stamp, the wall time it was received here
-minus the wall time the block holding that stamp was received here (the measured blocks are
-subscribed raw and only their header stamp is decoded; a republished alert, with an old stamp,
-is not a latency sample; the bag's stamps repeat every loop, 40 s / rate of wall time, so a lag
-longer than one loop is counted modulo the loop). It writes ``soak.csv`` (one row per sample), ``latency.csv`` (one row
-per latency sample) and ``soak.png`` into ``--out``, and prints a summary table: per node the
-RSS at start (the first sample after ``--warmup-s``), at the end and its maximum, the growth
-per hour (least-squares slope of the RSS after the warm-up), the most open files; the alert
-log's size; the latency p50/p95/max.
+node process, the resident set size (VmRSS of /proc/<pid>/status) and the open file descriptors
+(/proc/<pid>/fd), the alert log's size (the log and its rotated files), and the alert latency:
+for every alert carrying a new data stamp, the wall time it was received here minus the wall
+time the block holding that stamp was received here (the measured blocks are subscribed raw and
+only their header stamp is decoded; a republished alert, with an old stamp, is not a latency
+sample; the bag's stamps repeat every loop, 40 s / rate of wall time, so a lag longer than one
+loop is counted modulo the loop). It writes ``soak.csv`` (one row per sample), ``latency.csv``
+(one row per latency sample) and ``soak.png`` into ``--out``, and prints a summary table: per
+node the RSS at start (the first sample after ``--warmup-s``), at the end and its maximum, the
+growth per hour (least-squares slope of the RSS after the warm-up), the most open files; the
+alert log's size; the latency p50/p95/max.
 
 Run: ``make soak`` or ``source tools/env.sh && python bench/soak_suite.py [--duration-s 3600]``.
 The numbers depend on the machine's load (2 cores shared with other work here): say so when
