@@ -27,9 +27,7 @@ def _refused(result: object, text: str) -> None:
 @pytest.mark.parametrize(
     "name", ["../../../../usr/bin/id", "/usr/bin/id", "id", "..", "monitor/../../../../bin/sh"]
 )
-def test_run_refuses_anything_but_a_package_executable(
-    ros_env: dict[str, str], name: str
-) -> None:
+def test_run_refuses_anything_but_a_package_executable(ros_env: dict[str, str], name: str) -> None:
     assert Path("/usr/bin/id").is_file()  # the program the refusal keeps from running
     _refused(polywear(["run", name], env=ros_env), "executable of polywear_ros")
 

@@ -147,8 +147,11 @@ def test_rogue_profile_cannot_lower_error_and_is_reported(graph: Graph) -> None:
         trusted.publish(_profile("2L", 0.0))
         graph.spin_until(lambda: getattr(taps.last("2L"), "level", None) == OK, what="lowered")
         graph.spin_until(
-            lambda: taps.statuses
-            and [s for s in taps.statuses if s.name == "/monitor: publishers"][-1].level[0] == OK,
+            lambda: (
+                taps.statuses
+                and [s for s in taps.statuses if s.name == "/monitor: publishers"][-1].level[0]
+                == OK
+            ),
             what="publishers OK again",
         )
     finally:
