@@ -16,6 +16,7 @@ Contents: the bound constants, :func:`bounded_float`, :func:`bounded_count`,
 from __future__ import annotations
 
 import math
+import reprlib
 from typing import Any
 
 import numpy as np
@@ -112,19 +113,39 @@ MAX_VALUE_CHARS = 200
 
 
 def quote(value: Any, limit: int = MAX_VALUE_CHARS) -> str:
-    """``repr`` of a value, cut to ``limit`` characters (a received string can be megabytes).
+    """``repr`` of a value, cut to ``limit`` characters, in time bounded by ``limit``.
+
+    A received string can be megabytes and a YAML document with aliases can be a list of
+    billions of shared items ("billion laughs"), whose plain ``repr`` takes minutes. Containers
+    are therefore written by :class:`reprlib.Repr` (at most a few items per level and a few
+    levels, ``...`` for the rest), strings are cut before ``repr``, and the text is cut to
+    ``limit`` characters.
 
     Args:
         value: The value.
-        limit: Most characters kept (an ellipsis and the full length are appended when cut).
+        limit: Most characters kept (an ellipsis is appended when cut, and a string's length).
 
     Returns:
         The text.
     """
-    if isinstance(value, str) and len(value) > 4 * limit:
+    size = ""
+    if isinstance(value, str | bytes) and len(value) > limit:
+        size = f" ({len(value)} characters)"
         value = value[: 4 * limit]  # repr of a huge string is never built
-    text = repr(value)
-    return text if len(text) <= limit else f"{text[:limit]}... ({len(text)} characters)"
+    if isinstance(value, list | tuple | dict | set | frozenset):
+        text = _SHORT_REPR.repr(value)
+    else:
+        text = repr(value)
+    return text if len(text) <= limit else f"{text[:limit]}...{size}"
+
+
+_SHORT_REPR = reprlib.Repr()
+for _attribute in ("maxtuple", "maxlist", "maxarray", "maxdict", "maxset", "maxfrozenset"):
+    setattr(_SHORT_REPR, _attribute, 8)
+_SHORT_REPR.maxlevel = 3
+_SHORT_REPR.maxstring = _SHORT_REPR.maxother = MAX_VALUE_CHARS
+_SHORT_REPR.maxlong = MAX_VALUE_CHARS
+"""The bounded writer of containers of :func:`quote` (items per level, levels, characters)."""
 
 
 def bounded_float(

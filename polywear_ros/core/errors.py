@@ -31,7 +31,9 @@ class InputError(PolywearError, ValueError):
 
     Args:
         input_name: Name of the argument, field, column or parameter (e.g. ``"normal_force_n"``).
-        value: The value that was given (shown with ``repr``, arrays summarised by the caller).
+        value: The value that was given (shown with ``repr``, arrays summarised by the caller;
+            at most :data:`~polywear_ros.core.bounds.MAX_VALUE_CHARS` characters of it are
+            quoted, so a huge or self-referencing value cannot stall the message).
         expected: What was expected, in words (e.g. ``"a finite number >= 0"``).
     """
 
@@ -39,7 +41,10 @@ class InputError(PolywearError, ValueError):
         self.input_name = input_name
         self.value = value
         self.expected = expected
-        super().__init__(f"{input_name}: got {value!r}, expected {expected}")
+        # bounds imports this module: the quoting function is looked up when an error is made
+        from polywear_ros.core.bounds import quote  # noqa: PLC0415 - bounds imports errors
+
+        super().__init__(f"{input_name}: got {quote(value)}, expected {expected}")
 
 
 class ConfigError(InputError):

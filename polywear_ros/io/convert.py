@@ -62,10 +62,13 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import yaml
 
+from polywear_ros.core.bounds import MAX_SAMPLE_RATE_HZ, MAX_SPEED_MPS, MIN_SAMPLE_RATE_HZ
 from polywear_ros.core.errors import ConfigError, InputError
+from polywear_ros.core.textfiles import check_delimiter, read_text_file
 from polywear_ros.io.bags import QOS_SAMPLES, Storage, open_writer
+from polywear_ros.io.config import load_yaml
+from polywear_ros.io.staging import staged_directory
 from polywear_ros.io.typestore import (
     AXLEBOX_TYPE,
     ENCODER_TOPIC,
@@ -90,6 +93,7 @@ __all__ = [
 ]
 
 _NS_PER_S = 1_000_000_000
+_MAX_STAMP_S = 2.0**31  # builtin_interfaces/Time's int32 seconds
 
 #: ``unit`` of an encoder column -> (angle or rate column, needs pulses_per_revolution).
 _ENCODER_UNITS: dict[str, tuple[str, bool]] = {
@@ -261,14 +265,7 @@ def load_convert_config(config_path: str | Path) -> ConvertConfig:
             range (the message names the file, the parameter and the value).
     """
     src = str(config_path)
-    try:
-        data = yaml.safe_load(Path(config_path).read_text("utf-8"))
-    except OSError as exc:
-        raise ConfigError(src, "<file>", type(exc).__name__, "a readable YAML file") from exc
-    except yaml.YAMLError as exc:
-        where = getattr(exc, "problem_mark", None)
-        at = f"valid YAML (error at line {where.line + 1})" if where else "valid YAML"
-        raise ConfigError(src, "<file>", "unparsable YAML", at) from exc
+    data = load_yaml(config_path)  # aliases allowed, up to MAX_YAML_NODES expanded
     if isinstance(data, dict) and len(data) == 1:
         (inner,) = data.values()
         if isinstance(inner, dict) and set(inner) == {"ros__parameters"}:
@@ -300,8 +297,11 @@ def load_convert_config(config_path: str | Path) -> ConvertConfig:
         raise ConfigError(src, "block_samples", kwargs["block_samples"], "not both it and block_s")
     if "block_samples" in kwargs and kwargs["block_samples"] < 1:
         raise ConfigError(src, "block_samples", kwargs["block_samples"], "an integer >= 1")
-    if len(kwargs.get("delimiter", ",")) != 1:
-        raise ConfigError(src, "delimiter", kwargs["delimiter"], "a single character")
+    if "delimiter" in kwargs:
+        try:
+            check_delimiter("delimiter", kwargs["delimiter"])
+        except InputError as exc:
+            raise ConfigError(src, "delimiter", kwargs["delimiter"], exc.expected) from exc
     kwargs["channels"] = _channels(src, data.get("channels"))
     if data.get("encoders") is not None:
         kwargs["encoders"] = _encoders(src, data["encoders"])
@@ -377,20 +377,27 @@ def _channels(src: str, raw: Any) -> tuple[ChannelMap, ...]:
 
 
 def _read_csv(path: Path, delimiter: str) -> tuple[list[str], NDArray[np.float64], NDArray[Any]]:
-    """Read header, numbers (rows x columns) and the file line number of each row."""
+    """Read header, numbers (rows x columns) and the file line number of each row.
+
+    The shape is checked before any number is parsed: a header of distinct, non-empty column
+    names, at least 2 sample rows (blank lines are skipped), each with as many fields as the
+    header.
+    """
     src = str(path)
-    try:
-        text = path.read_text("utf-8")
-    except OSError as exc:
-        raise InputError(src, type(exc).__name__, "a readable CSV file") from exc
-    except UnicodeDecodeError as exc:
-        raise InputError(src, "undecodable bytes", "a UTF-8 text CSV file") from exc
+    text = read_text_file(path, what="CSV file")
     lines = text.splitlines()
-    if not lines:
-        raise InputError(src, "an empty file", "a header line and sample rows")
+    if not lines or not lines[0].strip():
+        raise InputError(src, "no header line", "a header line and sample rows")
     header = [h.strip() for h in lines[0].split(delimiter)]
+    if "" in header or len(set(header)) != len(header):
+        blank_or_twice = next(h for h in header if h == "" or header.count(h) > 1)
+        raise InputError(
+            f"{src}: line 1 (header)",
+            blank_or_twice,
+            f"distinct non-empty column names separated by {delimiter!r}",
+        )
     body = np.array(lines[1:], dtype=str)
-    keep = np.flatnonzero(np.char.str_len(np.char.strip(body)) > 0) if body.size else body
+    keep = np.flatnonzero(np.char.str_len(np.char.strip(body)) > 0)
     rows = body[keep]
     line_no = np.asarray(keep, dtype=np.int64) + 2
     if line_no.size < 2:
@@ -572,17 +579,42 @@ def convert_csv(
             raise InputError(where, f"{fs_data:.6g} Hz", expected)
         fs = cfg.sample_rate_hz
 
+    if not MIN_SAMPLE_RATE_HZ <= fs <= MAX_SAMPLE_RATE_HZ:
+        raise InputError(
+            f"{src}: {tcol}",
+            f"a sample rate of {fs:.6g} Hz",
+            f"{MIN_SAMPLE_RATE_HZ:g}-{MAX_SAMPLE_RATE_HZ:g} Hz (what the monitor accepts, "
+            "docs/decisions.md D43; check the time unit: seconds)",
+        )
+
     v = data[:, i_v] * cfg.speed_scale
-    if (neg := np.flatnonzero(v < 0)).size:
+    if (neg := np.flatnonzero(~(v >= 0))).size:
         k = int(neg[0])
         where = f"{src}: line {line_no[k]}, column {cfg.speed_column!r}"
         raise InputError(where, float(data[k, i_v]), "a speed >= 0")
+    if (fast := np.flatnonzero(v > MAX_SPEED_MPS)).size:
+        k = int(fast[0])
+        where = f"{src}: line {line_no[k]}, column {cfg.speed_column!r}"
+        raise InputError(
+            where,
+            float(data[k, i_v]),
+            f"a speed x speed_scale ({cfg.speed_scale:g}) of at most {MAX_SPEED_MPS:g} m/s "
+            "(the fastest trains run about 100 m/s; km/h needs speed_scale 1/3.6)",
+        )
 
+    # Stamps in nanoseconds, checked in float before the integer conversion (an int64 overflow
+    # would wrap silently): every one in [0, 2**31) s, the range of builtin_interfaces/Time.
+    stamp_s = cfg.start_time_s + t
+    if (out := np.flatnonzero(~((stamp_s >= 0) & (stamp_s < _MAX_STAMP_S)))).size:
+        k = int(out[0])
+        where = f"{src}: line {line_no[k]}, {tcol}"
+        expected = (
+            f"a time in [{-cfg.start_time_s!r}, {_MAX_STAMP_S - cfg.start_time_s!r}) s: "
+            f"start_time_s ({cfg.start_time_s!r} s) + time is a stamp in [0, 2**31) s"
+        )
+        raise InputError(where, float(t[k]), expected)
     start_ns = round(cfg.start_time_s * _NS_PER_S)
     stamps = start_ns + np.round(t * _NS_PER_S).astype(np.int64)
-    if stamps[0] < 0:
-        where = f"{src}: line {line_no[0]}, {tcol}"
-        raise InputError(where, float(t[0]), f"a time >= {-cfg.start_time_s!r} s (stamp >= 0)")
 
     if cfg.block_samples is not None:
         n_block = cfg.block_samples
@@ -600,13 +632,29 @@ def convert_csv(
     mean_v = np.add.reduceat(v, starts) / counts
     dist = np.concatenate(([0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * dt))) + cfg.start_distance_m
     scales = np.array([m.scale for m in cfg.channels])
-    acc = (data[:, i_ch] * scales).T.astype(np.float32)  # (channels, samples), m/s^2
+    with np.errstate(over="ignore"):
+        acc = (data[:, i_ch] * scales).T.astype(np.float32)  # (channels, samples), m/s^2
+    # The finite check above saw float64 cells; a cell (x scale) beyond float32's range
+    # (3.4e38) becomes inf in the bag: checked again after the conversion.
+    if (bad32 := np.argwhere(~np.isfinite(acc))).size:
+        j, row = (int(x) for x in bad32[0])
+        m = cfg.channels[j]
+        where = f"{src}: line {line_no[row]}, column {m.column!r}"
+        expected = (
+            f"a value x scale ({m.scale:g}) within float32 range, |a| <= "
+            f"{float(np.finfo(np.float32).max):.4g} m/s^2 (the bag stores float32)"
+        )
+        raise InputError(where, float(data[row, i_ch[j]]), expected)
+    if not (np.isfinite(mean_v).all() and np.isfinite(dist).all()):
+        raise InputError(  # not reachable with the speed bound above; kept as the last guard
+            f"{src}: column {cfg.speed_column!r}", "a speed or distance that overflows", "finite"
+        )
     names = [m.name for m in cfg.channels]
 
     rows, position, velocity = encoder
     rows = rows[rows < int(stops[-1])]  # the rows converted
     joints = [e.joint for e in cfg.encoders]
-    with open_writer(out_path, storage) as bag:
+    with staged_directory(out_path) as staged, open_writer(staged, storage) as bag:
         bag.add_topic(cfg.topic, AXLEBOX_TYPE, QOS_SAMPLES)
         bag.add_topic(cfg.speed_topic, TWIST_STAMPED_TYPE, QOS_SAMPLES)
         if rows.size:

@@ -2,11 +2,16 @@
 
 Each schema is a tuple of :class:`~polywear_ros.io.config.ParamSpec`. The nodes declare exactly
 these parameters with these descriptions and ranges; the CLI validates parameter files with them.
+:data:`CROSS_CHECKS` holds the constraints between parameters, checked at start with them.
 """
 
 from __future__ import annotations
 
-from polywear_ros.io.config import ParamSpec
+from collections.abc import Mapping
+from itertools import pairwise
+from typing import Any
+
+from polywear_ros.io.config import CrossCheck, ParamSpec
 from polywear_ros.physics.excitation.roughness import ROUGHNESS_SOURCES
 from polywear_ros.physics.excitation.spectra import SPECTRA
 
@@ -14,6 +19,7 @@ __all__ = [
     "BAG_RECORD",
     "BAG_REPLAY",
     "CONTACT_WEAR",
+    "CROSS_CHECKS",
     "MONITOR",
     "OOR_ESTIMATOR",
     "RAIL_ROUGHNESS",
@@ -1349,3 +1355,101 @@ SCHEMAS: dict[str, tuple[ParamSpec, ...]] = {
     "track_excitation": TRACK_EXCITATION,
     "vehicle_dynamics": VEHICLE_DYNAMICS,
 }
+
+
+def _measured(params: Mapping[str, Any]) -> bool:
+    """The pipeline runs: the monitor always, the oor_estimator in measured mode."""
+    return params.get("mode", "measured") == "measured"
+
+
+def _simulation(params: Mapping[str, Any]) -> bool:
+    return params.get("mode") == "simulation"
+
+
+def _ascending_pair(values: Any) -> bool:
+    return len(values) == 2 and values[0] < values[1]
+
+
+#: Constraints between parameters, checked at start with the parameters themselves (by
+#: :func:`polywear_ros.io.config.validate_parameters`, for every schema that has all of a
+#: constraint's parameters; docs/decisions.md D49). Each is what the library would otherwise
+#: refuse at the first message or block, after the node had started.
+CROSS_CHECKS: tuple[CrossCheck, ...] = (
+    CrossCheck(
+        ("samples_per_revolution",),
+        lambda p: p["samples_per_revolution"] % 2 == 0,
+        "an even number of angle points per turn (the angle-domain resampling and its "
+        "spectrum need M / 2 whole orders)",
+        _measured,
+    ),
+    CrossCheck(
+        ("max_order", "samples_per_revolution"),
+        lambda p: p["max_order"] <= p["samples_per_revolution"] // 4,
+        "max_order at most samples_per_revolution / 4 (the Nyquist order M / 2 with the "
+        "anti-alias margin); raise samples_per_revolution",
+        _measured,
+    ),
+    CrossCheck(
+        ("hop_revolutions", "window_revolutions"),
+        lambda p: p["hop_revolutions"] <= p["window_revolutions"],
+        "hop_revolutions at most window_revolutions (consecutive windows overlap or touch; "
+        "a larger hop would skip revolutions)",
+        _measured,
+    ),
+    CrossCheck(
+        ("history_max_points", "forecast_min_points"),
+        lambda p: p["history_max_points"] >= p["forecast_min_points"],
+        "history_max_points at least forecast_min_points (the forecast needs that many "
+        "points of the kept history)",
+    ),
+    CrossCheck(
+        ("reference_duration_s", "comparison_window_s"),
+        lambda p: p["reference_duration_s"] >= p["comparison_window_s"],
+        "reference_duration_s at least comparison_window_s (a reference track must hold one "
+        "comparison window)",
+    ),
+    CrossCheck(
+        ("grid_size", "max_order"),
+        lambda p: p["grid_size"] > 2 * p["max_order"],
+        "grid_size greater than 2 max_order (the circumferential grid must resolve the "
+        "highest order kept)",
+        _simulation,
+    ),
+    CrossCheck(
+        ("band_m",),
+        lambda p: _ascending_pair(p["band_m"]),
+        "two wavelengths [shortest, longest], shortest < longest, m",
+    ),
+    CrossCheck(
+        ("spacing_m", "band_m"),
+        lambda p: p["spacing_m"] <= min(p["band_m"]) / 2.0,
+        "spacing_m at most half the shortest wavelength of band_m (sampling theorem)",
+        lambda p: len(p["band_m"]) > 0,
+    ),
+    CrossCheck(
+        ("rail_roughness_band_m",),
+        lambda p: _ascending_pair(p["rail_roughness_band_m"]),
+        "two band centre wavelengths [shortest, longest], shortest < longest, m",
+    ),
+    CrossCheck(
+        ("speed_profile_time_s", "speed_profile_mps"),
+        lambda p: len(p["speed_profile_time_s"]) == len(p["speed_profile_mps"]),
+        "one speed_profile_mps value per speed_profile_time_s knot",
+    ),
+    CrossCheck(
+        ("speed_profile_time_s",),
+        lambda p: (
+            not p["speed_profile_time_s"]
+            or (
+                p["speed_profile_time_s"][0] == 0.0
+                and all(b > a for a, b in pairwise(p["speed_profile_time_s"]))
+            )
+        ),
+        "knot times starting at 0 and strictly increasing, s",
+    ),
+    CrossCheck(
+        ("output_rate_hz", "dt_s"),
+        lambda p: p["output_rate_hz"] * p["dt_s"] <= 1.0 + 1e-9,
+        "output_rate_hz at most 1 / dt_s (one integration step per output sample at least)",
+    ),
+)

@@ -42,6 +42,7 @@ from rcl_interfaces.msg import (
     SetParametersResult,
 )
 from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -56,7 +57,7 @@ from rclpy.qos_overriding_options import QoSOverridingOptions
 from rclpy.signals import SignalHandlerOptions
 from rclpy.timer import Timer
 
-from polywear_ros.core.errors import PolywearError
+from polywear_ros.core.errors import ConfigError, PolywearError
 from polywear_ros.io.config import (
     ParamSpec,
     load_parameter_file,
@@ -285,6 +286,7 @@ class PolywearNode(Node):
         self._schema_names = frozenset(spec.name for spec in self._schema)
         raw: dict[str, Any] = {}
         initialized: list[ParamSpec] = []
+        self._coerce_overrides()
         for spec in self._schema:
             # Declared first without ranges, so that the schema check below gives our one-line
             # message for an out-of-range start value; the ranges and read_only are set once
@@ -296,12 +298,17 @@ class PolywearNode(Node):
             descriptor = _descriptor(spec)
             descriptor.floating_point_range = []
             descriptor.integer_range = []
-            if isinstance(default, list) and not default:
-                descriptor = _descriptor(spec, read_only=read_only)
-                parameter = self.declare_parameter(spec.name, _ROS_TYPES[spec.kind], descriptor)
-            else:
-                parameter = self.declare_parameter(spec.name, default, descriptor)
-                initialized.append(spec)
+            try:
+                if isinstance(default, list) and not default:
+                    descriptor = _descriptor(spec, read_only=read_only)
+                    parameter = self.declare_parameter(spec.name, _ROS_TYPES[spec.kind], descriptor)
+                else:
+                    parameter = self.declare_parameter(spec.name, default, descriptor)
+                    initialized.append(spec)
+            except InvalidParameterTypeException as exc:  # -p rate:=abc, a string for a float
+                given = self._parameter_overrides.get(spec.name)
+                value = given.value if given is not None else "?"
+                raise ConfigError("<ros parameters>", spec.name, value, spec.allowed()) from exc
             raw[spec.name] = _plain(parameter.value, spec)
         self.params: dict[str, Any] = validate_parameters(self._schema, raw, "<ros parameters>")
         for spec in initialized:
@@ -315,6 +322,27 @@ class PolywearNode(Node):
         self.unexpected_errors = 0
         self.health = HealthReporter(self, vehicle_id=str(self.params.get("vehicle_id", "")))
         self.health.update("node", 0, "running")
+
+    def _coerce_overrides(self) -> None:
+        """An integer given for a float parameter becomes a double (D49).
+
+        rcl types ``rate:=5`` (a launch argument, ``-p``, a parameter file) as an integer, and
+        rclpy refuses an integer for a parameter declared with a float default. The schema
+        says the parameter is a float, so the value is converted before it is declared;
+        likewise an integer array for a float array.
+        """
+        for spec in self._schema:
+            given = self._parameter_overrides.get(spec.name)
+            if given is None:
+                continue
+            if spec.kind == "float" and given.type_ == Parameter.Type.INTEGER:
+                double = Parameter(spec.name, Parameter.Type.DOUBLE, float(given.value))
+            elif spec.kind == "float_list" and given.type_ == Parameter.Type.INTEGER_ARRAY:
+                values = [float(v) for v in given.value]
+                double = Parameter(spec.name, Parameter.Type.DOUBLE_ARRAY, values)
+            else:
+                continue
+            self._parameter_overrides[spec.name] = double
 
     # -- QoS overrides ------------------------------------------------------------------------
 
@@ -497,7 +525,7 @@ def run_node(
     argv = list(sys.argv if argv is None else argv)
     try:
         for path in params_files_from_argv(argv):
-            validate_parameters(schema, load_parameter_file(path, node_name), path)
+            validate_parameters(schema, load_parameter_file(path, node_name), path, rcl_types=True)
     except PolywearError as exc:
         print(f"{node_name}: error: {exc}", file=sys.stderr)
         return 2

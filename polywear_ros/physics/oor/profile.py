@@ -34,6 +34,7 @@ import numpy.typing as npt
 from scipy.interpolate import CubicSpline
 
 from polywear_ros.core.errors import InputError
+from polywear_ros.core.textfiles import check_delimiter, read_text_file
 from polywear_ros.core.validation import finite_vector, integer, positive_array, positive_float
 
 __all__ = [
@@ -199,15 +200,17 @@ _DIRECTIONS = ("with_rolling", "against_rolling")
 def _read_two_columns(
     path: Path, angle_column: int | str, value_column: int | str, delimiter: str
 ) -> tuple[FloatArray, FloatArray]:
+    check_delimiter("delimiter", delimiter)
+    text = read_text_file(path, what="CSV file", name="path")
+    reader = csv.reader(text.splitlines(), delimiter=delimiter)
     try:
-        text = path.read_text(encoding="utf-8-sig")
-    except OSError as exc:
-        raise InputError("path", str(path), f"a readable CSV file ({exc.strerror})") from exc
-    rows = [
-        (lineno, row)
-        for lineno, row in enumerate(csv.reader(text.splitlines(), delimiter=delimiter), start=1)
-        if row and row[0].strip() and not row[0].lstrip().startswith("#")
-    ]
+        rows = [
+            (lineno, row)
+            for lineno, row in enumerate(reader, start=1)
+            if row and row[0].strip() and not row[0].lstrip().startswith("#")
+        ]
+    except csv.Error as exc:  # a NUL byte, a field over the csv module's size limit
+        raise InputError(f"{path}:{reader.line_num}", str(exc), "CSV rows of numbers") from exc
     if not rows:
         raise InputError("path", str(path), "a CSV file with data rows")
     header: list[str] | None = None

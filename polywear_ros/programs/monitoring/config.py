@@ -2,7 +2,9 @@
 
 The ``monitor`` node's parameter schema (:data:`polywear_ros.io.schemas.MONITOR`) is the one
 source of the defaults: every field of :class:`MonitorConfig` except ``source`` is a parameter
-of the same name and takes its default (a list default as a tuple). The schema's other entries,
+of the same name and takes its default (a list default as a tuple), and the constraints between
+them are checked when it is made (:data:`polywear_ros.io.schemas.CROSS_CHECKS`, as a node's start
+does). The schema's other entries,
 :data:`NODE_ONLY_PARAMETERS`, set up the node around the pipeline (publishing, the external
 OOR topic) and have no field.
 """
@@ -15,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from polywear_ros.core.errors import ConfigError, InputError
+from polywear_ros.io.config import check_cross_parameters
 from polywear_ros.io.schemas import MONITOR
 from polywear_ros.programs.monitoring.limits import RunoutLimits, load_order_speed_limits
 
@@ -116,6 +119,17 @@ class MonitorConfig:
     comparison_speed_tolerance: float = _DEFAULTS["comparison_speed_tolerance"]
     comparison_f_min_hz: float = _DEFAULTS["comparison_f_min_hz"]
     source: str = "estimated"
+
+    def __post_init__(self) -> None:
+        """The constraints between the settings, as at a node's start (docs/decisions.md D49).
+
+        Raises:
+            ConfigError: A violated constraint of :data:`polywear_ros.io.schemas.CROSS_CHECKS`
+                (e.g. ``max_order`` above ``samples_per_revolution / 4``, an odd
+                ``samples_per_revolution``, a hop longer than the window).
+        """
+        fields = {name: getattr(self, name) for name in self.__dataclass_fields__}
+        check_cross_parameters(fields, "<monitor parameters>")
 
     @classmethod
     def from_params(cls, params: Mapping[str, Any]) -> MonitorConfig:
