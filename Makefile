@@ -11,7 +11,7 @@ PIP_QUIET := --disable-pip-version-check --no-input -q
 BUILD_INPUTS := $(wildcard msg/*.msg) msg/CMakeLists.txt msg/package.xml package.xml setup.py \
 	setup.cfg $(wildcard config/*.yaml) $(wildcard launch/*.yaml) $(wildcard resource/*)
 
-.PHONY: all venv build check test demo bench lint clean distclean
+.PHONY: all venv build check test fuzz demo bench lint clean distclean
 all: build
 
 $(VENV_STAMP): requirements/lock.txt tools/fix_cmake_paths.py
@@ -50,6 +50,15 @@ test: $(BUILD_STAMP)
 		python -m polywear_ros.cli.main analyze data/demo_bag > /dev/null & wait -n && wait -n; }
 	@$(ENV) POLYWEAR_REQUIRE_ROS=1 POLYWEAR_REQUIRE_PG=1 tools/test_services.sh \
 		python -m pytest -n 2 --dist loadgroup
+
+# The fuzz targets (test/test_fuzz_*.py, docs/decisions.md D49) run longer than in make test:
+# FUZZ_EXAMPLES examples each (make test: 40-60), fresh random ones every run (hypothesis'
+# explore profile; a failing example is kept in .hypothesis/ and replayed first next time).
+FUZZ_EXAMPLES ?= 2000
+fuzz: $(BUILD_STAMP)
+	@$(ENV) POLYWEAR_REQUIRE_ROS=1 POLYWEAR_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) \
+		HYPOTHESIS_PROFILE=explore python -m pytest -m fuzz -p no:cacheprovider \
+		--hypothesis-show-statistics -o addopts="" --timeout=0 test/test_fuzz_*.py
 
 demo: $(BUILD_STAMP)
 	@$(ENV) polywear demo
