@@ -18,6 +18,7 @@ import numpy as np
 from polywear_ros.core.errors import InputError
 from polywear_ros.core.validation import positive_float
 from polywear_ros.io.bags import QOS_SAMPLES, Storage, open_writer
+from polywear_ros.io.staging import staged_directory
 from polywear_ros.io.typestore import (
     AXLEBOX_TYPE,
     TWIST_STAMPED_TYPE,
@@ -162,7 +163,7 @@ def write_sample_bag(  # noqa: PLR0917 - the documented positional signature
     n_speed = math.ceil((end_ns - start_ns) / _NS_PER_S * _SPEED_RATE_HZ - 1e-9)
     speed_ns = [start_ns + round(j * _NS_PER_S / _SPEED_RATE_HZ) for j in range(n_speed)]
 
-    with open_writer(path, storage) as bag:
+    with staged_directory(path) as staged, open_writer(staged, storage) as bag:
         bag.add_topic(AXLEBOX_TOPIC, AXLEBOX_TYPE, QOS_SAMPLES)
         bag.add_topic(SPEED_TOPIC, TWIST_STAMPED_TYPE, QOS_SAMPLES)
         j = 0

@@ -51,7 +51,6 @@ from __future__ import annotations
 
 import json
 import math
-import shutil
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -916,6 +915,7 @@ def write_demo_bag(
         ModelError: The simulation failed.
     """
     from polywear_ros.io.bags import QOS_SAMPLES, open_writer  # noqa: PLC0415
+    from polywear_ros.io.staging import staged_directory  # noqa: PLC0415
     from polywear_ros.io.typestore import (  # noqa: PLC0415
         AXLEBOX_TYPE,
         ENCODER_TOPIC,
@@ -994,9 +994,24 @@ def write_demo_bag(
             pending.append((ns, ENCODER_TOPIC, serialize(msg)))
         n_encoder = t_enc.size
     pending.sort(key=lambda m: m[0])  # stable: at one stamp, speed before encoder
-    if overwrite and path.exists():
-        shutil.rmtree(path)
-    with open_writer(path, "mcap") as bag:
+    effective = run.effective_radius_m()
+    truth = {
+        "generator": "polywear_ros.programs.studies.demo_data.write_demo_bag",
+        "config": {k: (list(x) if isinstance(x, tuple) else x) for k, x in asdict(cfg).items()},
+        "wheels": {
+            w: {"runout_m": runout(p), "polygon": w in cfg.polygon_wheels}
+            for w, p in profiles.items()
+        },
+        "axles": {
+            str(a): {"radius_offset": offsets[a], "effective_radius_m": effective[a]}
+            for a in sorted(offsets)
+        },
+        "mean_speed_mps": float(run.distance_m[-1] / run.time_s[-1]),
+        "contact_lost": bool(lost),
+    }
+    # written beside the target and moved in place when complete; an old bag is replaced only
+    # then (D49)
+    with staged_directory(path, replace=overwrite) as staged, open_writer(staged, "mcap") as bag:
         bag.add_topic(AXLEBOX_TOPIC, AXLEBOX_TYPE, QOS_SAMPLES)
         bag.add_topic(SPEED_TOPIC, TWIST_STAMPED_TYPE, QOS_SAMPLES)
         if n_encoder:
@@ -1019,22 +1034,7 @@ def write_demo_bag(
             bag.write(AXLEBOX_TOPIC, stamp, serialize(msg))
         for ns, topic, raw in pending[j:]:  # encoder reads after the last block's start
             bag.write(topic, ns, raw)
-    effective = run.effective_radius_m()
-    truth = {
-        "generator": "polywear_ros.programs.studies.demo_data.write_demo_bag",
-        "config": {k: (list(x) if isinstance(x, tuple) else x) for k, x in asdict(cfg).items()},
-        "wheels": {
-            w: {"runout_m": runout(p), "polygon": w in cfg.polygon_wheels}
-            for w, p in profiles.items()
-        },
-        "axles": {
-            str(a): {"radius_offset": offsets[a], "effective_radius_m": effective[a]}
-            for a in sorted(offsets)
-        },
-        "mean_speed_mps": float(run.distance_m[-1] / run.time_s[-1]),
-        "contact_lost": bool(lost),
-    }
-    (path / "truth.json").write_text(json.dumps(truth, indent=1) + "\n", encoding="utf-8")
+        (staged / "truth.json").write_text(json.dumps(truth, indent=1) + "\n", encoding="utf-8")
     size = sum(f.stat().st_size for f in path.iterdir() if f.is_file())
     return DemoBagInfo(
         path,
