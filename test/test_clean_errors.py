@@ -346,6 +346,22 @@ RCL_CASES: dict[str, tuple[str, str]] = {
     ),
     "tilde is a string": ("bag_replay:\n  ros__parameters:\n    rate: ~\n", "a number"),
     "nested unknown key": ("bag_replay:\n  ros__parameters:\n    rate:\n      x: 1.0\n", "rate.x"),
+    # found by test_fuzz_parameter_files_against_rcl (make fuzz): rclpy raised at start
+    "use_sim_time not a bool": (
+        "bag_replay:\n  ros__parameters:\n    use_sim_time: 5\n",
+        "true or false",
+    ),
+    "qos override of a wrong type": (
+        (
+            "bag_replay:\n  ros__parameters:\n    qos_overrides:\n      /clock:\n"
+            "        publisher:\n          depth: deep\n"
+        ),
+        "an integer >= 0",
+    ),
+    "unknown qos policy": (
+        "bag_replay:\n  ros__parameters:\n    qos_overrides./clock.publisher.speed: 1\n",
+        "a policy among",
+    ),
 }
 
 
@@ -416,7 +432,18 @@ RCL_REFUSES = (
     "top-level list",
     "value before ros__parameters",
 )
-RCL_RETYPES = tuple(sorted(set(RCL_CASES) - set(RCL_REFUSES)))
+#: rcl reads it, then rclpy raises while making the node (a traceback before D49)
+RCLPY_REFUSES = ("use_sim_time not a bool",)
+RCL_RETYPES = tuple(sorted(set(RCL_CASES) - set(RCL_REFUSES) - set(RCLPY_REFUSES)))
+
+
+def test_rclpy_raises_at_start_on_what_the_check_refuses(
+    ros_env: dict[str, str], tmp_path: Path
+) -> None:
+    for case in RCLPY_REFUSES:
+        text, _ = RCL_CASES[case]
+        with pytest.raises(Exception, match="use_sim_time"):  # rclpy's own exception
+            _rcl_outcome(tmp_path, text)
 
 
 @pytest.mark.parametrize("case", RCL_REFUSES)

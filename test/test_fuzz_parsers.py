@@ -236,7 +236,11 @@ SCALAR = st.one_of(
     st.sampled_from(["-1", "2.5", "1000000", "true", "/tmp/x", "mcap", "[]", "!!str 5", "!!int 3"]),
     st.text(alphabet="ab1.-_ e", max_size=6),
 )
-NAMES = st.sampled_from([s.name for s in BAG_REPLAY] + ["use_sim_time", "unknown", "a.b"])
+NAMES = st.sampled_from(
+    [s.name for s in BAG_REPLAY]
+    + ["use_sim_time", "unknown", "a.b", "qos_overrides./diagnostics.publisher.depth"]
+    + ["qos_overrides./diagnostics.publisher.reliability", "qos_overrides./x.publisher.speed"]
+)
 
 
 @st.composite
@@ -277,10 +281,17 @@ def _parameter_file(draw: st.DrawFn) -> str:
     return text
 
 
-def _rcl_overrides(path: Path) -> dict[str, Any] | None:
+def _rcl_overrides(path: Path, *, start_node: bool) -> dict[str, Any] | None:
+    """The values rcl reads from the file (None: rcl refused it).
+
+    With ``start_node`` the node's base (parameters declared from the schema, the
+    /diagnostics publisher) is made from them too.
+    """
     import rclpy
     from rclpy.context import Context
     from rclpy.node import Node
+
+    from polywear_ros.nodes.base import PolywearNode
 
     context = Context()
     try:
@@ -291,6 +302,8 @@ def _rcl_overrides(path: Path) -> dict[str, Any] | None:
         node = Node("bag_replay", context=context)
         values = {k: p.value for k, p in node._parameter_overrides.items()}
         node.destroy_node()
+        if start_node:  # any exception here is a crash the check let through
+            PolywearNode("bag_replay", BAG_REPLAY, context=context).destroy_node()
         return values
     finally:
         rclpy.shutdown(context=context)
@@ -301,18 +314,21 @@ def _rcl_overrides(path: Path) -> dict[str, Any] | None:
 def test_fuzz_parameter_files_against_rcl(
     ros_env: dict[str, str], tmp_path_factory: pytest.TempPathFactory, text: str
 ) -> None:
-    """A file the reader accepts, rcl accepts too, with the same value for every parameter."""
+    """What the reader accepts, rcl accepts with the same values; what the check accepts starts.
+
+    A file the check accepts starts the node's base without an exception.
+    """
     path = tmp_path_factory.mktemp("params") / "p.yaml"
     path.write_text(text, encoding="utf-8", errors="surrogateescape")
     _, error = outcome(lambda: read_ros_parameter_file(path))
     if error is not None:
         return
-    outcome(
+    _, invalid = outcome(
         lambda: validate_parameters(
             BAG_REPLAY, load_parameter_file(path, "bag_replay"), str(path), rcl_types=True
         )
     )
-    theirs = _rcl_overrides(path)
+    theirs = _rcl_overrides(path, start_node=invalid is None)  # checked: the node starts
     assert theirs is not None, text  # rcl accepts what the reader accepted
     ours = load_parameter_file(path, "bag_replay")
     for name, value in ours.items():

@@ -195,7 +195,11 @@ def validate_parameters(
     """
     by_name = {spec.name: spec for spec in schema}
     for name in values:
-        if name not in by_name and not _is_ros_parameter(name) and not allow_unknown:
+        if name in by_name:
+            continue
+        if _is_ros_parameter(name):
+            _check_ros_parameter(name, values[name], source)
+        elif not allow_unknown:
             raise ConfigError(
                 source, name, values[name], "a known parameter: " + ", ".join(sorted(by_name))
             )
@@ -231,6 +235,54 @@ def check_cross_parameters(params: Mapping[str, Any], source: str = "<ros parame
         if not check.holds(params):
             values = ", ".join(f"{name} = {params[name]!r}" for name in check.names)
             raise ConfigError(source, check.names[0], values, check.expected)
+
+
+#: QoS policy of a ``qos_overrides.<topic>.<publisher|subscription>.<policy>`` parameter ->
+#: the values rclpy takes (rclpy.qos_overriding_options: an enum name in any case, a count, or
+#: a duration in ns).
+_QOS_POLICIES: dict[str, tuple[str, ...] | str] = {
+    "history": ("system_default", "keep_last", "keep_all"),
+    "reliability": ("system_default", "reliable", "best_effort", "best_available"),
+    "durability": ("system_default", "transient_local", "volatile", "best_available"),
+    "liveliness": ("system_default", "automatic", "manual_by_topic", "best_available"),
+    "depth": "count",
+    "deadline": "ns",
+    "lifespan": "ns",
+    "liveliness_lease_duration": "ns",
+    "avoid_ros_namespace_conventions": "bool",
+}
+
+
+def _check_ros_parameter(name: str, value: Any, source: str) -> None:
+    """ROS' own parameters have the types rclpy declares them with (else rclpy raises at start).
+
+    ``use_sim_time`` is a boolean; a QoS override names a known policy and has its type.
+    """
+    if name == "use_sim_time":
+        if not isinstance(value, bool):
+            raise ConfigError(source, name, value, "true or false")
+        return
+    if name == "qos_overrides":  # a nested mapping given in code (a file's is flattened)
+        return
+    policy = name.rsplit(".", 1)[-1]
+    kind = _QOS_POLICIES.get(policy)
+    if kind is None or name.count(".") < 3:
+        raise ConfigError(
+            source,
+            name,
+            value,
+            "qos_overrides.<topic>.<publisher|subscription>.<policy> with a policy among "
+            + ", ".join(_QOS_POLICIES),
+        )
+    if isinstance(kind, tuple):
+        if not isinstance(value, str) or value.lower() not in kind:
+            raise ConfigError(source, name, value, "one of " + ", ".join(kind))
+    elif kind == "bool":
+        if not isinstance(value, bool):
+            raise ConfigError(source, name, value, "true or false")
+    elif isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        unit = " ns" if kind == "ns" else ""
+        raise ConfigError(source, name, value, f"an integer >= 0{unit}")
 
 
 def _is_ros_parameter(name: str) -> bool:
