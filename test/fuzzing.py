@@ -17,11 +17,20 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import TypeVar
 
+import pytest
 from hypothesis import HealthCheck, settings
 
 from polywear_ros.core.errors import PolywearError
 
-__all__ = ["HANG_S", "Hang", "fuzz_settings", "no_hang", "outcome"]
+__all__ = [
+    "HANG_S",
+    "Hang",
+    "fuzz_settings",
+    "no_hang",
+    "outcome",
+    "private_domain",
+    "require_ros",
+]
 
 T = TypeVar("T")
 
@@ -85,3 +94,24 @@ def outcome(call: Callable[[], T]) -> tuple[T | None, PolywearError | None]:
     if "\n" in str(error):  # the one-line promise
         raise AssertionError(f"a project error of more than one line: {error}")
     return None, error
+
+
+def require_ros() -> None:
+    """Skip (or, under ``make test``, fail) without the built interfaces and rclpy.
+
+    What the ``ros_env`` fixture checks, without its name: a test using ``ros_env`` joins the
+    serial group of the ROS-graph tests (conftest), and these tests start no graph (their
+    in-process contexts use :func:`private_domain`).
+    """
+    from conftest import _ros_available
+
+    problem = _ros_available()
+    if problem is not None:
+        if os.environ.get("POLYWEAR_REQUIRE_ROS") == "1":
+            pytest.fail(f"ROS 2 interfaces are required here but not usable: {problem}")
+        pytest.skip(f"ROS 2 interfaces not built (run make test): {problem}")
+
+
+def private_domain() -> int:
+    """A DDS domain of this process for in-process contexts (``rclpy.init(domain_id=...)``)."""
+    return 150 + os.getpid() % 80

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from fuzzing import private_domain, require_ros
 
 from polywear_ros.cli.main import main
 from polywear_ros.core.bounds import MAX_VALUE_CHARS, quote
@@ -31,6 +32,13 @@ from polywear_ros.io.config import (
 from polywear_ros.io.schemas import BAG_REPLAY, MONITOR, OOR_ESTIMATOR, SCHEMAS, TRACK_EXCITATION
 from polywear_ros.io.staging import staged_directory
 from polywear_ros.physics.oor.profile import load_oor_csv
+
+
+@pytest.fixture(scope="module")
+def ros() -> None:
+    """Rclpy and the built interfaces (no ROS graph is started)."""
+    require_ros()
+
 
 HEADER = "time_s,axle1_left_z,speed_mps\n"
 
@@ -412,7 +420,11 @@ def _rcl_outcome(tmp_path: Path, text: str, node: str = "bag_replay") -> dict[st
     path.write_text(text)
     context = Context()
     try:
-        rclpy.init(args=["x", "--ros-args", "--params-file", str(path)], context=context)
+        rclpy.init(
+            args=["x", "--ros-args", "--params-file", str(path)],
+            context=context,
+            domain_id=private_domain(),
+        )
     except Exception:  # rclpy's RCLError: "Couldn't parse params file"
         return None
     try:
@@ -437,9 +449,7 @@ RCLPY_REFUSES = ("use_sim_time not a bool",)
 RCL_RETYPES = tuple(sorted(set(RCL_CASES) - set(RCL_REFUSES) - set(RCLPY_REFUSES)))
 
 
-def test_rclpy_raises_at_start_on_what_the_check_refuses(
-    ros_env: dict[str, str], tmp_path: Path
-) -> None:
+def test_rclpy_raises_at_start_on_what_the_check_refuses(ros: None, tmp_path: Path) -> None:
     for case in RCLPY_REFUSES:
         text, _ = RCL_CASES[case]
         with pytest.raises(Exception, match="use_sim_time"):  # rclpy's own exception
@@ -447,9 +457,7 @@ def test_rclpy_raises_at_start_on_what_the_check_refuses(
 
 
 @pytest.mark.parametrize("case", RCL_REFUSES)
-def test_rcl_refuses_what_the_reader_refuses(
-    ros_env: dict[str, str], tmp_path: Path, case: str
-) -> None:
+def test_rcl_refuses_what_the_reader_refuses(ros: None, tmp_path: Path, case: str) -> None:
     text, _ = RCL_CASES[case]
     with pytest.raises(ConfigError):
         read_ros_parameter_file(_write(tmp_path / "p.yaml", text))
@@ -462,9 +470,7 @@ def _write(path: Path, text: str) -> Path:
 
 
 @pytest.mark.parametrize("case", RCL_RETYPES)
-def test_rcl_types_the_values_as_the_reader_does(
-    ros_env: dict[str, str], tmp_path: Path, case: str
-) -> None:
+def test_rcl_types_the_values_as_the_reader_does(ros: None, tmp_path: Path, case: str) -> None:
     text, _ = RCL_CASES[case]
     ours = load_parameter_file(_write(tmp_path / "p.yaml", text), "bag_replay")
     theirs = _rcl_outcome(tmp_path, text)
@@ -536,7 +542,7 @@ SCALAR_TEXTS = [
 ]
 
 
-def test_rcl_scalar_matches_rcl(ros_env: dict[str, str], tmp_path: Path) -> None:
+def test_rcl_scalar_matches_rcl(ros: None, tmp_path: Path) -> None:
     """The scalar typing against rcl itself, one parameter per text (59 texts)."""
     lines = "".join(f"    k{i}: {t}\n" for i, t in enumerate(SCALAR_TEXTS))
     theirs = _rcl_outcome(tmp_path, "n:\n  ros__parameters:\n" + lines, node="n")
@@ -550,7 +556,7 @@ def test_rcl_scalar_matches_rcl(ros_env: dict[str, str], tmp_path: Path) -> None
 
 
 def test_integer_launch_value_for_a_float_parameter_starts_the_node(
-    ros_env: dict[str, str],
+    ros: None,
 ) -> None:
     """``rate:=5`` reaches rclpy as an integer; the node takes it as 5.0 (rclpy refuses it)."""
     import rclpy
@@ -562,7 +568,7 @@ def test_integer_launch_value_for_a_float_parameter_starts_the_node(
 
     args = ["--ros-args", "-p", "rate:=5", "-p", "band_m:=[2, 40]", "-p", "spacing_m:=abc"]
     context = Context()
-    rclpy.init(args=["x", *args], context=context)
+    rclpy.init(args=["x", *args], context=context, domain_id=private_domain())
     try:
         plain = Node("plain", context=context)
         with pytest.raises(InvalidParameterTypeException):

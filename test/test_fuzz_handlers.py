@@ -21,11 +21,18 @@ from typing import Any
 
 import numpy as np
 import pytest
-from fuzzing import fuzz_settings, outcome
+from fuzzing import fuzz_settings, outcome, require_ros
 from hypothesis import given
 from hypothesis import strategies as st
 
 pytestmark = pytest.mark.fuzz
+
+
+@pytest.fixture(scope="module")
+def ros() -> None:
+    """Rclpy and the built interfaces (no ROS graph is started)."""
+    require_ros()
+
 
 ANY_FLOAT = st.floats(allow_nan=True, allow_infinity=True)
 RATE = st.one_of(st.sampled_from([1000.0, 5000.0, 0.01, 0.0, -5000.0, 1e12]), ANY_FLOAT)
@@ -43,7 +50,7 @@ def _stamp(msg: Any, seconds: float) -> None:
 
 
 @pytest.fixture(scope="module")
-def msgs(ros_env: dict[str, str]) -> Any:
+def msgs(ros: None) -> Any:
     """The message modules (built by colcon: make test)."""
     import polywear_msgs.msg as polywear_msgs
     from sensor_msgs.msg import JointState

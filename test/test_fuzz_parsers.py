@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from fuzzing import fuzz_settings, outcome
+from fuzzing import fuzz_settings, outcome, private_domain, require_ros
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -28,6 +28,12 @@ from polywear_ros.io.schemas import BAG_REPLAY
 from polywear_ros.physics.oor.profile import load_oor_csv
 
 pytestmark = pytest.mark.fuzz
+
+
+@pytest.fixture(scope="module")
+def ros() -> None:
+    """Rclpy and the built interfaces (no ROS graph is started)."""
+    require_ros()
 
 
 # -- the bag reading wrapper: mutated bags -------------------------------------------------------
@@ -295,7 +301,11 @@ def _rcl_overrides(path: Path, *, start_node: bool) -> dict[str, Any] | None:
 
     context = Context()
     try:
-        rclpy.init(args=["x", "--ros-args", "--params-file", str(path)], context=context)
+        rclpy.init(
+            args=["x", "--ros-args", "--params-file", str(path)],
+            context=context,
+            domain_id=private_domain(),
+        )
     except Exception:  # RCLError: rcl refused the file
         return None
     try:
@@ -312,7 +322,7 @@ def _rcl_overrides(path: Path, *, start_node: bool) -> dict[str, Any] | None:
 @fuzz_settings(60)
 @given(text=_parameter_file())
 def test_fuzz_parameter_files_against_rcl(
-    ros_env: dict[str, str], tmp_path_factory: pytest.TempPathFactory, text: str
+    ros: None, tmp_path_factory: pytest.TempPathFactory, text: str
 ) -> None:
     """What the reader accepts, rcl accepts with the same values; what the check accepts starts.
 
