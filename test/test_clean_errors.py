@@ -284,6 +284,8 @@ def test_quote_is_bounded_for_huge_and_nested_values() -> None:
         text = quote(value)
         assert len(text) <= MAX_VALUE_CHARS + 40
         assert len(str(InputError("x", value, "y"))) <= MAX_VALUE_CHARS + 60
+    long_key = str(ConfigError("p.yaml", "k" * 10**6, "x" * 10**6, "a known parameter"))
+    assert len(long_key) <= 2 * MAX_VALUE_CHARS + 100  # a name from a file is bounded too
     recursive: list[Any] = []
     recursive.append(recursive)
     assert len(quote(recursive)) <= MAX_VALUE_CHARS + 40

@@ -58,9 +58,12 @@ class ConfigError(InputError):
     """
 
     def __init__(self, source: str, parameter: str, value: Any, expected: str) -> None:
+        from polywear_ros.core.bounds import quote  # noqa: PLC0415 - bounds imports errors
+
         self.source = source
         self.parameter = parameter
-        super().__init__(f"{source}: parameter {parameter!r}", value, expected)
+        # a parameter name read from a file is as untrusted as its value: quoted with the bound
+        super().__init__(f"{source}: parameter {quote(parameter)}", value, expected)
 
 
 class BagError(PolywearError):
