@@ -349,6 +349,7 @@ RCL_CASES: dict[str, tuple[str, str]] = {
     "other node not a mapping": ("other: 5\nbag_replay:\n  ros__parameters: {}\n", "other"),
     "ros__parameters scalar": ("bag_replay:\n  ros__parameters: 5\n", "a mapping of parameters"),
     "top-level list": ("- 1\n- 2\n", "<top level>"),
+    "a tag alone": ("!\n", "<top level>"),  # found by make fuzz: taken as an empty file
     "y is a bool for a string": ("bag_replay:\n  ros__parameters:\n    bag_path: y\n", "a string"),
     "double for an integer": (
         "bag_replay:\n  ros__parameters:\n    wait_for_subscribers: 1.0\n",
@@ -438,6 +439,7 @@ def _rcl_outcome(tmp_path: Path, text: str, node: str = "bag_replay") -> dict[st
 
 #: The cases rcl itself refuses (the others it reads, with other types than the old check).
 RCL_REFUSES = (
+    "a tag alone",
     "alias",
     "mixed array",
     "no value",

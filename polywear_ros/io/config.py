@@ -536,8 +536,12 @@ class _RclReader:
         if isinstance(event, yaml.StreamEndEvent):
             return {}
         event = self._next()  # after DocumentStart
-        if isinstance(event, yaml.ScalarEvent) and event.value == "" and event.style is None:
-            pass  # an empty document
+        if isinstance(event, yaml.ScalarEvent) and (event.value, event.style, event.tag) == (
+            "",
+            None,
+            None,
+        ):
+            pass  # an empty document (a tag alone, "!", rcl refuses)
         elif not isinstance(event, yaml.MappingStartEvent):
             self._fail("<top level>", _kind(event), "a mapping of node names to ros__parameters")
         else:
