@@ -350,6 +350,11 @@ RCL_CASES: dict[str, tuple[str, str]] = {
     "ros__parameters scalar": ("bag_replay:\n  ros__parameters: 5\n", "a mapping of parameters"),
     "top-level list": ("- 1\n- 2\n", "<top level>"),
     "a tag alone": ("!\n", "<top level>"),  # found by make fuzz: taken as an empty file
+    # found by make fuzz: the section applies to the node (rcl's wildcard match), was not read
+    "wildcard namespace section": (
+        "/**:\n  bag_replay:\n    ros__parameters:\n      bag_path: 5\n",
+        "a string",
+    ),
     "y is a bool for a string": ("bag_replay:\n  ros__parameters:\n    bag_path: y\n", "a string"),
     "double for an integer": (
         "bag_replay:\n  ros__parameters:\n    wait_for_subscribers: 1.0\n",
@@ -411,6 +416,34 @@ def test_parameter_file_forms_rcl_accepts(tmp_path: Path) -> None:
     assert checked["loop"] is True
     assert checked["topics"] == ["5", "b"]
     assert checked["vehicle_id"] == "v1"
+
+
+def test_sections_match_the_node_as_rcl_matches_them() -> None:
+    from polywear_ros.io.config import node_identity_from_argv, section_matches
+
+    for key in ("/**", "monitor", "/monitor", "/**/monitor", "/*", "/**/*"):
+        assert section_matches(key, "/monitor"), key
+    for key in ("/ns/monitor", "/*/monitor", "monitor2", "/**/other"):
+        assert not section_matches(key, "/monitor"), key
+    for key in ("/ns/monitor", "/*/monitor", "/**/monitor", "/ns/*", "/**", "/ns/**"):
+        assert section_matches(key, "/ns/monitor"), key
+    assert not section_matches("monitor", "/ns/monitor")
+    argv = ["x", "--ros-args", "-r", "__ns:=/veh1", "--remap", "__node:=mon", "-p", "a:=1"]
+    assert node_identity_from_argv(argv, "monitor") == ("mon", "/veh1")
+    assert node_identity_from_argv(["x"], "monitor") == ("monitor", "/")
+
+
+def test_namespaced_node_checks_its_namespaced_section(tmp_path: Path) -> None:
+    path = _write(
+        tmp_path / "p.yaml",
+        "/veh1/monitor:\n  ros__parameters:\n    samples_per_revolution: 9\n"
+        "monitor:\n  ros__parameters:\n    samples_per_revolution: 128\n",
+    )
+    assert load_parameter_file(path, "monitor") == {"samples_per_revolution": 128}
+    values = load_parameter_file(path, "monitor", "/veh1")
+    assert values == {"samples_per_revolution": 9}
+    with pytest.raises(ConfigError, match="even"):
+        validate_parameters(MONITOR, values, str(path), rcl_types=True)
 
 
 def _rcl_outcome(tmp_path: Path, text: str, node: str = "bag_replay") -> dict[str, Any] | None:

@@ -287,6 +287,10 @@ def _parameter_file(draw: st.DrawFn) -> str:
     return text
 
 
+#: rcl read the file, and rclpy raised while making a node from it
+RCLPY_REFUSED: dict[str, Any] = {"<rclpy refused>": True}
+
+
 def _rcl_overrides(path: Path, *, start_node: bool) -> dict[str, Any] | None:
     """The values rcl reads from the file (None: rcl refused it).
 
@@ -309,7 +313,12 @@ def _rcl_overrides(path: Path, *, start_node: bool) -> dict[str, Any] | None:
     except Exception:  # RCLError: rcl refused the file
         return None
     try:
-        node = Node("bag_replay", context=context)
+        try:
+            node = Node("bag_replay", context=context)
+        except Exception:  # rclpy's own parameters of a wrong type (use_sim_time: 5)
+            if start_node:
+                raise  # the check let it through: a crash
+            return RCLPY_REFUSED
         values = {k: p.value for k, p in node._parameter_overrides.items()}
         node.destroy_node()
         if start_node:  # any exception here is a crash the check let through
@@ -340,6 +349,8 @@ def test_fuzz_parameter_files_against_rcl(
     )
     theirs = _rcl_overrides(path, start_node=invalid is None)  # checked: the node starts
     assert theirs is not None, text  # rcl accepts what the reader accepted
+    if theirs is RCLPY_REFUSED:
+        return  # and the check refused it (else _rcl_overrides raised)
     ours = load_parameter_file(path, "bag_replay")
     for name, value in ours.items():
         got = theirs.get(name)

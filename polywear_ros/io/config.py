@@ -35,9 +35,11 @@ __all__ = [
     "check_cross_parameters",
     "load_parameter_file",
     "load_yaml",
+    "node_identity_from_argv",
     "params_files_from_argv",
     "rcl_scalar",
     "read_ros_parameter_file",
+    "section_matches",
     "validate_parameters",
 ]
 
@@ -290,17 +292,19 @@ def _is_ros_parameter(name: str) -> bool:
     return name in ("use_sim_time", "qos_overrides") or name.startswith("qos_overrides.")
 
 
-def load_parameter_file(path: str | Path, node_name: str) -> dict[str, Any]:
+def load_parameter_file(path: str | Path, node_name: str, namespace: str = "/") -> dict[str, Any]:
     """Read the parameters of one node from a ROS 2 parameter file, as rcl reads it.
 
     The whole file is read by :func:`read_ros_parameter_file` (every section must have the
-    form rcl accepts, not only this node's); a ``/**`` section (wildcard) applies to every
-    node and is overridden by the node's own section (``node_name`` or ``/node_name``), as in
-    ROS 2.
+    form rcl accepts, not only this node's). The sections that apply are those whose key
+    matches the node's full name as rcl matches it (:func:`section_matches`: ``/**``,
+    ``/**/monitor``, ``monitor``, ``/ns/*`` ...); the wildcard sections first, then the node's
+    own (so these override, as in ROS 2), each group in file order.
 
     Args:
         path: The YAML file.
-        node_name: The node whose section is read (without namespace).
+        node_name: The node's name (without namespace).
+        namespace: The node's namespace (``/``: none).
 
     Returns:
         The parameter values found (possibly empty; nested keys as dotted names), typed as rcl
@@ -309,11 +313,65 @@ def load_parameter_file(path: str | Path, node_name: str) -> dict[str, Any]:
     Raises:
         ConfigError: The file is missing, is not UTF-8 YAML, or is one rcl would refuse.
     """
+    fqn = f"{namespace.rstrip('/')}/{node_name}"
     sections = read_ros_parameter_file(path)
+    matching = [key for key in sections if section_matches(key, fqn)]
     values: dict[str, Any] = {}
-    for key in ("/**", node_name, f"/{node_name}"):
-        values.update(sections.get(key, {}))
+    for key in sorted(matching, key=lambda k: "*" not in k):  # stable: file order kept
+        values.update(sections[key])
     return values
+
+
+def section_matches(key: str, fqn: str) -> bool:
+    """Whether a parameter-file section applies to a node, as rcl matches node names.
+
+    ``/**`` applies to every node; otherwise the key (made absolute) is compared token by token
+    with the node's full name, ``*`` matching one token and ``**`` any number (also none).
+
+    Args:
+        key: The section's key (``/**``, ``monitor``, ``/ns/monitor``, ``/**/monitor``).
+        fqn: The node's full name (``/monitor``, ``/ns/monitor``).
+
+    Returns:
+        True when the section's parameters apply to the node.
+    """
+    if key == "/**":
+        return True
+    pattern = ""
+    for token in key.strip("/").split("/"):
+        if token == "**":
+            pattern += "(?:/[^/]+)*"
+        elif token == "*":
+            pattern += "/[^/]+"
+        else:
+            pattern += "/" + re.escape(token)
+    return re.fullmatch(pattern, fqn) is not None
+
+
+def node_identity_from_argv(argv: Sequence[str], node_name: str) -> tuple[str, str]:
+    """The node's name and namespace after the command line's remaps (``-r __node:=``, ``__ns:=``).
+
+    Args:
+        argv: The command line (as in ``sys.argv``).
+        node_name: The node's default name.
+
+    Returns:
+        ``(name, namespace)``; the namespace ``/`` without a remap.
+    """
+    name, namespace = node_name, "/"
+    in_ros_args = False
+    for index, arg in enumerate(argv):
+        if arg == "--ros-args":
+            in_ros_args = True
+        elif arg == "--":
+            in_ros_args = False
+        elif in_ros_args and arg in ("-r", "--remap") and index + 1 < len(argv):
+            rule = argv[index + 1].split(":=", 1)
+            if len(rule) == 2 and rule[0] in ("__node", "__name"):
+                name = rule[1]
+            elif len(rule) == 2 and rule[0] == "__ns":
+                namespace = "/" + rule[1].strip("/")
+    return name, namespace
 
 
 def load_yaml(

@@ -61,6 +61,7 @@ from polywear_ros.core.errors import ConfigError, PolywearError
 from polywear_ros.io.config import (
     ParamSpec,
     load_parameter_file,
+    node_identity_from_argv,
     params_files_from_argv,
     validate_parameters,
 )
@@ -524,8 +525,10 @@ def run_node(
     """
     argv = list(sys.argv if argv is None else argv)
     try:
+        name, namespace = node_identity_from_argv(argv, node_name)
         for path in params_files_from_argv(argv):
-            validate_parameters(schema, load_parameter_file(path, node_name), path, rcl_types=True)
+            values = load_parameter_file(path, name, namespace)
+            validate_parameters(schema, values, path, rcl_types=True)
     except PolywearError as exc:
         print(f"{node_name}: error: {exc}", file=sys.stderr)
         return 2
