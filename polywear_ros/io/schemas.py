@@ -1423,7 +1423,8 @@ CROSS_CHECKS: tuple[CrossCheck, ...] = (
     CrossCheck(
         ("spacing_m", "band_m"),
         lambda p: p["spacing_m"] <= min(p["band_m"]) / 2.0,
-        "spacing_m at most half the shortest wavelength of band_m (sampling theorem)",
+        "spacing_m at most half the shortest wavelength of band_m (Nyquist: two samples per "
+        "wavelength)",
         lambda p: len(p["band_m"]) > 0,
     ),
     CrossCheck(
