@@ -241,6 +241,31 @@ def test_late_stamp_error_leaves_no_bag(capsys: pytest.CaptureFixture[str], tmp_
     _convert(capsys, csv, config, tmp_path / "out", "line 502", "stamp in [0, 2**31) s")
 
 
+def test_failure_while_writing_leaves_no_bag(
+    tmp_path: Path, config: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A failure after some blocks were written (here the 7th message): no bag, no folder."""
+    from polywear_ros.io import convert
+
+    real = convert.serialize
+    calls = []
+
+    def failing(msg: Any) -> bytes:
+        calls.append(1)
+        if len(calls) == 7:
+            raise BagError("disk full (injected)")
+        return real(msg)
+
+    monkeypatch.setattr(convert, "serialize", failing)
+    csv = tmp_path / "in.csv"
+    csv.write_text(HEADER + _rows(100))
+    out = tmp_path / "out"
+    with pytest.raises(BagError, match="injected"):
+        convert.convert_csv(csv, config, out)
+    assert len(calls) == 7
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["convert.yaml", "in.csv"]
+
+
 def _stage(target: Path, content: bytes | None, *, replace: bool = False) -> None:
     """Write ``<target>/bag.mcap`` through staged_directory; None: fail half way."""
     with staged_directory(target, replace=replace) as staged:
