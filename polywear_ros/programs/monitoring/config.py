@@ -46,6 +46,10 @@ NODE_ONLY_PARAMETERS = (
     "reference_speed_bin_width",
     "reference_warm_speeds_kmh",
     "reference_warm_sample_rate_hz",
+    # who may publish on the suite's topics (docs/decisions.md D50): the node's graph checks
+    "trusted_oor_publishers",
+    "expected_publishers",
+    "graph_check_period_s",
 )
 """MONITOR parameters read by the node only (no :class:`MonitorConfig` field)."""
 
