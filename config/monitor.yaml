@@ -111,6 +111,20 @@ monitor:
     online_calibration: true
     online_calibration_first_s: 10.0
     online_calibration_interval_s: 600.0
+    # Intervals on every estimate (docs/decisions.md D44): the noise of the synchronous
+    # average and the FRF parameters' uncertainty (a calibration's widened covariance, else
+    # the prior below) drawn interval_samples times; interval_confidence two-sided.
+    intervals: true
+    interval_confidence: 0.9
+    interval_samples: 200
+    # Without a calibration the track's vertical stiffness and damping are uniform within
+    # +-30 % of the model's. # assumption: the issue's +-30 % (site, season, speed; D39).
+    interval_prior_range: 0.3
+    # Alert policy (docs/decisions.md D45): interval, ERROR when the run-out's lower bound
+    # reaches the limit (exceeded beyond doubt), WARN when the upper bound reaches
+    # warn_fraction of it (possibly near: a missed alarm is the worst failure); point, the
+    # estimate alone.
+    alert_policy: interval
     # Sensor faults of the channels (docs/decisions.md D24): clipped, dropped-out, frozen and
     # dead blocks are left out (the window restarts), few spikes are interpolated, a channel
     # with a wrong gain or polarity gives no alert until it recovers; a frozen or dead

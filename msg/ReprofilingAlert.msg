@@ -22,3 +22,14 @@ string source
 # (NaN if unknown: no encoder and no wheel-locked rotation found).
 float64 effective_radius_m
 float64 effective_radius_std_m
+# --- appended fields (docs/decisions.md D44/D45); a record without them reads as no interval.
+# Interval of the run-out, m, and of the dominant order's level, dB re 1 um, two-sided at
+# interval_confidence (NaN: no interval). With the interval alert policy ERROR means the lower
+# bound reached the limit, WARN that the upper bound reached the WARN fraction of it.
+float64 runout_lower_m
+float64 runout_upper_m
+float64 dominant_order_level_lower_db
+float64 dominant_order_level_upper_db
+float64 interval_confidence
+# The FRF model's identified values when it was calibrated online ("": the configured model).
+string model_id

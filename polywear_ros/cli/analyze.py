@@ -13,8 +13,12 @@ every wheel's last state: a table, or with ``--json`` exactly one JSON object
 ``{"wheels": [{"wheel_id", "runout_m", "dominant_order", "dominant_order_level_db", "level",
 "distance_to_limit_m", "effective_radius_m", "effective_radius_std_m", "rotation_source",
 "distance_source", "speed_mps", "speed_min_mps", "speed_max_mps", "rotation_reason",
-"model_id"}]}`` (NaN as null; ``model_id`` the identified values of an online re-calibrated
-FRF, "" for the configured model, docs/decisions.md D40). Per wheel, of its last window
+"model_id", "runout_lower_m", "runout_upper_m", "interval_confidence", "interval_source",
+"order_level_db", "level_lower_db", "level_upper_db"}]}`` (NaN as null; ``model_id`` the
+identified values of an online re-calibrated FRF, "" for the configured model,
+docs/decisions.md D40; the intervals of
+:func:`~polywear_ros.programs.monitoring.summary.interval_record`, D44). Per
+wheel, of its last window
 (:func:`~polywear_ros.programs.monitoring.summary.rotation_record`): the effective rolling
 radius of its axle (distance / angle) and its 1-sigma, m (null when unknown);
 ``rotation_source`` where the rolling angle came from (``encoder``, ``search``, ``speed``,
@@ -52,7 +56,7 @@ from polywear_ros.io.typestore import (
 from polywear_ros.programs.monitoring.alerts import AlertLevel
 from polywear_ros.programs.monitoring.config import MonitorConfig
 from polywear_ros.programs.monitoring.pipeline import MonitorPipeline, WheelUpdate
-from polywear_ros.programs.monitoring.summary import rotation_record
+from polywear_ros.programs.monitoring.summary import interval_record, rotation_record
 from polywear_ros.programs.monitoring.window import BlockRejectedError
 
 __all__ = ["AnalyzeResult", "analyze_bag", "format_table", "load_monitor_config", "to_json"]
@@ -211,6 +215,7 @@ def to_json(result: AnalyzeResult) -> str:
             "distance_to_limit_m": _num(u.distance_to_limit_m),
             **rotation_record(u),
             "model_id": u.model_id,
+            **interval_record(u),
         }
         for u in result.wheels
     ]
@@ -227,12 +232,13 @@ def _fmt(x: object, scale: float = 1.0, digits: int = 1) -> str:
 def format_table(result: AnalyzeResult) -> str:
     """A per-wheel table (module docstring).
 
-    Run-out in mm, level in dB re 1 um, distance in km, the effective radius and its 1-sigma in
-    mm, the window's speed range in km/h; the distance source last (it has spaces), then the
-    reasons of the wheels whose rotation is unknown.
+    Run-out and its interval in mm, level in dB re 1 um, distance in km, the effective radius
+    and its 1-sigma in mm, the window's speed range in km/h; the distance source last (it has
+    spaces), then the reasons of the wheels whose rotation is unknown.
     """
     head = (
-        f"{'wheel':<6} {'run-out mm':>10} {'order':>5} {'level dB':>8} {'state':<5} "
+        f"{'wheel':<6} {'run-out mm':>10} {'interval mm':>11} {'order':>5} {'level dB':>8} "
+        f"{'state':<5} "
         f"{'to limit km':>11} {'r_eff mm':>9} {'1-sigma mm':>10} {'rotation':<8} "
         f"{'speed km/h':>11} distance"
     )
@@ -246,8 +252,10 @@ def format_table(result: AnalyzeResult) -> str:
         r_std = _fmt(rec["effective_radius_std_m"], 1e3, 3)
         v_lo = _fmt(rec["speed_min_mps"], 3.6)
         v_hi = _fmt(rec["speed_max_mps"], 3.6)
+        iv = u.interval
+        span = "-" if iv is None else f"{iv.runout_lower_m * 1e3:.3f}-{iv.runout_upper_m * 1e3:.3f}"
         lines.append(
-            f"{u.wheel_id:<6} {u.runout_m * 1e3:>10.3f} {u.dominant_order:>5d} "
+            f"{u.wheel_id:<6} {u.runout_m * 1e3:>10.3f} {span:>11} {u.dominant_order:>5d} "
             f"{lv:>8} {_level_name(u.alert.level):<5} {dl:>11} {r_eff:>9} {r_std:>10} "
             f"{rec['rotation_source']!s:<8} {v_lo + '-' + v_hi:>11} "
             f"{rec['distance_source'] or '-'}"

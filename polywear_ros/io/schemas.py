@@ -674,6 +674,48 @@ MONITOR: tuple[ParamSpec, ...] = (
         maximum=1.0e6,
     ),
     ParamSpec(
+        "intervals",
+        "bool",
+        True,
+        "Give every estimate a run-out and per-order level interval from the noise and the "
+        "model's remaining uncertainty (polywear_ros.programs.monitoring.uncertainty, "
+        "docs/decisions.md D44).",
+    ),
+    ParamSpec(
+        "interval_confidence",
+        "float",
+        0.9,
+        "Two-sided confidence of the intervals (0.9: 5 % below, 5 % above).",
+        minimum=0.5,
+        maximum=0.999,
+    ),
+    ParamSpec(
+        "interval_samples",
+        "int",
+        200,
+        "Draws of the noise and the model parameters per estimate.",
+        minimum=20,
+        maximum=10000,
+    ),
+    ParamSpec(
+        "interval_prior_range",
+        "float",
+        0.3,
+        "Without a calibration: the track's vertical stiffness and damping are taken as "
+        "uniform within 1 +- this of the model's values (the issue's +-30 %).",
+        minimum=0.01,
+        maximum=0.9,
+    ),
+    ParamSpec(
+        "alert_policy",
+        "str",
+        "interval",
+        "interval: ERROR when the run-out's lower bound reaches a limit, WARN when the upper "
+        "bound reaches warn_fraction of it; point: the estimate itself against both "
+        "(docs/decisions.md D45).",
+        choices=("interval", "point"),
+    ),
+    ParamSpec(
         "fault_detection",
         "bool",
         True,

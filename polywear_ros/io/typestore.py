@@ -138,7 +138,11 @@ def get_typestore() -> Typestore:
     for name in POLYWEAR_TYPES:
         path = folder / f"{name}.msg"
         try:
-            types.update(get_types_from_msg(path.read_text("utf-8"), f"{MSG_PACKAGE}/msg/{name}"))
+            text = path.read_text("utf-8")
+            types.update(get_types_from_msg(text, f"{MSG_PACKAGE}/msg/{name}"))
+            if _APPENDED_MARK in text:  # the definition before its appended fields (D44)
+                legacy = text.split(_APPENDED_MARK, 1)[0]
+                types.update(get_types_from_msg(legacy, f"{_LEGACY_PACKAGE}/msg/{name}"))
         except (OSError, TypesysError) as exc:
             msg = f"{path}: cannot load message definition: {exc}"
             raise MessageTypeError(msg) from exc
@@ -148,6 +152,37 @@ def get_typestore() -> Typestore:
         msg = f"{folder}: cannot register {MSG_PACKAGE} types: {exc}"
         raise MessageTypeError(msg) from exc
     return store
+
+
+_APPENDED_MARK = "# --- appended fields"
+"""A ``.msg`` line after which every field was added later: records written before (older
+bags) end there, and :func:`deserialize` reads them with the appended fields at their
+defaults (NaN, empty arrays, empty strings)."""
+
+_LEGACY_PACKAGE = f"{MSG_PACKAGE}_before_appended"
+
+
+def _from_legacy(raw: bytes | memoryview, typename: str, store: Typestore) -> Any:
+    """A record of the definition before its appended fields, as the current type."""
+    pkg, _, name = typename.partition("/msg/")
+    legacy_name = f"{_LEGACY_PACKAGE}/msg/{name}"
+    if pkg != MSG_PACKAGE or legacy_name not in store.fielddefs:
+        return None
+    try:
+        old = store.deserialize_cdr(raw, legacy_name)
+    except (SerdeError, IndexError, ValueError):
+        return None
+    values = []
+    for field, (kind, spec) in store.fielddefs[typename][1]:
+        if hasattr(old, field):
+            values.append(getattr(old, field))
+        elif kind.name == "BASE" and str(spec[0]) == "string":
+            values.append("")
+        elif kind.name == "BASE":
+            values.append(math.nan if str(spec[0]).startswith("float") else 0)
+        else:  # a sequence
+            values.append(np.zeros(0, dtype=np.float64))
+    return store.types[typename](*values)
 
 
 def _check_known(msgtype: str, store: Typestore) -> None:
@@ -207,7 +242,9 @@ def serialize(message: object, typename: str | None = None) -> bytes:
 def deserialize(raw: bytes | memoryview, typename: str) -> Any:
     """Deserialize CDR bytes to a rosbags message object.
 
-    Primitive arrays come back as numpy arrays viewing ``raw`` (no copy).
+    Primitive arrays come back as numpy arrays viewing ``raw`` (no copy). A record of a type
+    whose definition has appended fields (``# --- appended fields``), written before they
+    were added (an older bag), is read with them at their defaults (NaN, empty, "").
 
     Args:
         raw: CDR bytes with their encapsulation header.
@@ -225,6 +262,9 @@ def deserialize(raw: bytes | memoryview, typename: str) -> Any:
     try:
         return store.deserialize_cdr(raw, typename)
     except (SerdeError, IndexError, ValueError) as exc:
+        older = _from_legacy(raw, typename, store)
+        if older is not None:
+            return older
         msg = f"cannot deserialize {len(raw)} bytes as {typename}: {exc}"
         raise BagError(msg) from exc
 
@@ -626,6 +666,11 @@ def make_oor_profile(
     runout_m: float = math.nan,
     dominant_order: int = 0,
     frame_id: str = "",
+    runout_lower_m: float = math.nan,
+    runout_upper_m: float = math.nan,
+    level_lower_db: ArrayLike = (),
+    level_upper_db: ArrayLike = (),
+    interval_confidence: float = math.nan,
 ) -> Any:
     """Build a polywear_msgs/OorProfile.
 
@@ -641,6 +686,11 @@ def make_oor_profile(
         runout_m: Radius run-out, m.
         dominant_order: Dominant order.
         frame_id: Header frame id.
+        runout_lower_m: Lower bound of the run-out's interval, m (NaN: none).
+        runout_upper_m: Upper bound, m.
+        level_lower_db: Lower level bounds of orders 1..len, dB re 1 um (empty: none).
+        level_upper_db: Upper level bounds, dB re 1 um.
+        interval_confidence: Two-sided confidence of the intervals (NaN: none).
 
     Returns:
         The message object.
@@ -657,6 +707,11 @@ def make_oor_profile(
         _vec("order_level_db", order_level_db, np.float64),
         float(runout_m),
         int(dominant_order),
+        float(runout_lower_m),
+        float(runout_upper_m),
+        _vec("level_lower_db", level_lower_db, np.float64),
+        _vec("level_upper_db", level_upper_db, np.float64),
+        float(interval_confidence),
     )
 
 
@@ -678,6 +733,12 @@ def make_reprofiling_alert(
     speed_max_mps: float = math.nan,
     effective_radius_m: float = math.nan,
     effective_radius_std_m: float = math.nan,
+    runout_lower_m: float = math.nan,
+    runout_upper_m: float = math.nan,
+    dominant_order_level_lower_db: float = math.nan,
+    dominant_order_level_upper_db: float = math.nan,
+    interval_confidence: float = math.nan,
+    model_id: str = "",
 ) -> Any:
     """Build a polywear_msgs/ReprofilingAlert.
 
@@ -698,6 +759,12 @@ def make_reprofiling_alert(
         speed_max_mps: Highest speed of the estimate's window, m/s.
         effective_radius_m: Effective rolling radius of the wheel's axle, m (NaN unknown).
         effective_radius_std_m: Its 1-sigma, m.
+        runout_lower_m: Lower bound of the run-out's interval, m (NaN: none).
+        runout_upper_m: Upper bound, m.
+        dominant_order_level_lower_db: Lower bound of the dominant order's level, dB re 1 um.
+        dominant_order_level_upper_db: Upper bound, dB re 1 um.
+        interval_confidence: Two-sided confidence of the intervals (NaN: none).
+        model_id: The calibrated model's identified values ("" the configured model).
 
     Returns:
         The message object.
@@ -724,6 +791,12 @@ def make_reprofiling_alert(
         source,
         float(effective_radius_m),
         float(effective_radius_std_m),
+        float(runout_lower_m),
+        float(runout_upper_m),
+        float(dominant_order_level_lower_db),
+        float(dominant_order_level_upper_db),
+        float(interval_confidence),
+        str(model_id),
     )
 
 

@@ -47,6 +47,7 @@ if TYPE_CHECKING:
     from polywear_ros.programs.monitoring.alerts import Alert
     from polywear_ros.programs.monitoring.compare import AccelerationComparisonResult
     from polywear_ros.programs.monitoring.reference import ReferenceComparison
+    from polywear_ros.programs.monitoring.uncertainty import OorInterval
 
 __all__ = [
     "acceleration_comparison_message",
@@ -427,6 +428,7 @@ def oor_profile_message(
     order_level_db: npt.ArrayLike,
     runout_m: float,
     dominant_order: int,
+    interval: OorInterval | None = None,
 ) -> Any:
     """An OorProfile.
 
@@ -442,6 +444,8 @@ def oor_profile_message(
         order_level_db: Order levels 1..max_order, dB re 1 um.
         runout_m: Peak-to-peak run-out, m.
         dominant_order: Dominant order (a negative one, "none", is published as 0).
+        interval: The estimate's intervals (D44); None leaves the interval fields NaN and
+            empty.
 
     Returns:
         The message.
@@ -458,6 +462,14 @@ def oor_profile_message(
     msg.order_level_db = to_array_d(order_level_db)
     msg.runout_m = float(runout_m)
     msg.dominant_order = max(0, int(dominant_order))
+    if interval is None:
+        msg.runout_lower_m = msg.runout_upper_m = msg.interval_confidence = math.nan
+    else:
+        msg.runout_lower_m = float(interval.runout_lower_m)
+        msg.runout_upper_m = float(interval.runout_upper_m)
+        msg.level_lower_db = to_array_d(interval.level_lower_db)
+        msg.level_upper_db = to_array_d(interval.level_upper_db)
+        msg.interval_confidence = float(interval.confidence)
     return msg
 
 
@@ -530,6 +542,12 @@ def reprofiling_alert_message(alert: Alert, *, stamp: Any, frame_id: str) -> Any
     msg.source = alert.source
     msg.effective_radius_m = float(alert.effective_radius_m)
     msg.effective_radius_std_m = float(alert.effective_radius_std_m)
+    msg.runout_lower_m = float(alert.runout_lower_m)
+    msg.runout_upper_m = float(alert.runout_upper_m)
+    msg.dominant_order_level_lower_db = float(alert.dominant_order_level_lower_db)
+    msg.dominant_order_level_upper_db = float(alert.dominant_order_level_upper_db)
+    msg.interval_confidence = float(alert.interval_confidence)
+    msg.model_id = alert.model_id
     return msg
 
 

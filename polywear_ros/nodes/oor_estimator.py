@@ -346,6 +346,7 @@ class MeasuredOorEstimatorNode(OorEstimatorNode):
                 order_level_db=est.order_level_db,
                 runout_m=est.runout_m,
                 dominant_order=est.dominant_order,
+                interval=upd.interval,
             )
         )
         self.health.update(

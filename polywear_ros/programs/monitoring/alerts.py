@@ -106,6 +106,13 @@ class Alert:
         distance_source: Where the window's distance came from (``"sleeper passing"``, ...,
             ``"speed signal"``: :class:`~polywear_ros.programs.monitoring.pipeline.
             AxleRotation`; ``""`` when unknown).
+        runout_lower_m: Lower bound of the run-out's interval, m (NaN: no interval).
+        runout_upper_m: Upper bound, m (NaN: no interval).
+        dominant_order_level_lower_db: Lower bound of the dominant order's level, dB re 1 um.
+        dominant_order_level_upper_db: Its upper bound, dB re 1 um.
+        interval_confidence: Two-sided confidence of the interval (NaN: none).
+        model_id: The FRF model's identified values when it was calibrated (``""``: the
+            configured model).
     """
 
     wheel_id: str
@@ -129,6 +136,12 @@ class Alert:
     effective_radius_std_m: float = math.nan
     rotation_source: str = ""
     distance_source: str = ""
+    runout_lower_m: float = math.nan
+    runout_upper_m: float = math.nan
+    dominant_order_level_lower_db: float = math.nan
+    dominant_order_level_upper_db: float = math.nan
+    interval_confidence: float = math.nan
+    model_id: str = ""
 
     def to_json(self) -> str:
         """One JSON line (no newline); NaN and inf floats become null.
@@ -289,6 +302,12 @@ class AlertStateMachine:
         effective_radius_std_m: float = math.nan,
         rotation_source: str = "",
         distance_source: str = "",
+        runout_lower_m: float = math.nan,
+        runout_upper_m: float = math.nan,
+        dominant_order_level_lower_db: float = math.nan,
+        dominant_order_level_upper_db: float = math.nan,
+        interval_confidence: float = math.nan,
+        model_id: str = "",
     ) -> Alert:
         """Feed a new limit check (new data) and get the wheel's alert.
 
@@ -308,6 +327,12 @@ class AlertStateMachine:
             effective_radius_std_m: Its 1-sigma uncertainty, m.
             rotation_source: Where the window's rolling angle came from ("" unknown).
             distance_source: Where the window's distance came from ("" unknown).
+            runout_lower_m: Lower bound of the run-out's interval, m (NaN: none).
+            runout_upper_m: Upper bound, m.
+            dominant_order_level_lower_db: Lower bound of the dominant order's level, dB.
+            dominant_order_level_upper_db: Its upper bound, dB.
+            interval_confidence: The interval's two-sided confidence.
+            model_id: The calibrated model's identified values ("" configured model).
 
         Returns:
             The alert (``changed`` says whether the level moved).
@@ -322,10 +347,14 @@ class AlertStateMachine:
         if math.isnan(r):
             raise InputError("check.ratio", check.ratio, "a number (value / limit)")
         warn = float(check.warn_fraction)
-        raw = 2 if r >= 1.0 else (1 if r >= warn else 0)
+        # the ratio each threshold is judged on: the estimate's (point policy) or the
+        # interval's lower bound for ERROR and upper bound for WARN (D45)
+        r_error, r_warn = check.decision_ratios()
+        raw = 2 if r_error >= 1.0 else (1 if r_warn >= warn else 0)
         thresholds = {1: warn, 2: 1.0}
+        judged = {1: r_warn, 2: r_error}
         held = self._data_level
-        while held > raw and r < thresholds[held] * (1.0 - self.hysteresis):
+        while held > raw and judged[held] < thresholds[held] * (1.0 - self.hysteresis):
             held -= 1
         new = max(raw, held)
         reason = check.reason
@@ -363,6 +392,12 @@ class AlertStateMachine:
             effective_radius_std_m=float(effective_radius_std_m),
             rotation_source=str(rotation_source),
             distance_source=str(distance_source),
+            runout_lower_m=float(runout_lower_m),
+            runout_upper_m=float(runout_upper_m),
+            dominant_order_level_lower_db=float(dominant_order_level_lower_db),
+            dominant_order_level_upper_db=float(dominant_order_level_upper_db),
+            interval_confidence=float(interval_confidence),
+            model_id=str(model_id),
         )
         self._last = alert
         return alert

@@ -56,6 +56,7 @@ __all__ = [
     "measured_psd",
     "plot_calibration",
     "predicted_psd",
+    "widened_covariance",
     "write_calibrated_model",
 ]
 
@@ -136,6 +137,7 @@ class CalibrationResult:
 
     def summary(self) -> dict[str, Any]:
         """JSON-able record of the values, intervals and evidence."""
+        wide, factor = widened_covariance(self)
         return {
             "parameters": {
                 p.name: {"value": p.value, "std": p.std, "nominal": p.nominal}
@@ -146,6 +148,8 @@ class CalibrationResult:
                 "std": self.roughness_offset.std,
             },
             "covariance_log_params_and_offset_db": self.covariance.tolist(),
+            "covariance_widened_log_params_and_offset_db": wide.tolist(),
+            "covariance_widening_factor": factor,
             "speed_mps": self.speed_mps,
             "band_hz": list(self.band_hz),
             "channels": list(self.channels),
@@ -404,6 +408,72 @@ def calibrate_frf(
         fitted=keep,
         seconds=time.perf_counter() - t0,
     )
+
+
+def _lag_correlations(r: FloatArray, ok: BoolArray, max_lag: int) -> FloatArray:
+    """rho(k), k = 1..max_lag, of the residual rows along frequency over pairs both fitted."""
+    out = np.zeros(max_lag)
+    dev = np.where(ok, r - np.sum(np.where(ok, r, 0.0)) / max(int(ok.sum()), 1), 0.0)
+    var = float(np.sum(dev**2)) / max(int(ok.sum()), 1)
+    if var <= 0.0:
+        return out
+    for k in range(1, max_lag + 1):
+        both = ok[:, k:] & ok[:, :-k]
+        cnt = int(both.sum())
+        if cnt < 10:
+            break
+        out[k - 1] = float(np.sum((dev[:, k:] * dev[:, :-k])[both])) / cnt / var
+    return out
+
+
+def widened_covariance(result: CalibrationResult) -> tuple[FloatArray, float]:
+    """The fit's covariance times the design effect of its correlated residuals (D44).
+
+    ``s^2 (J^T J)^-1`` treats the fitted bins as independent. They are not: Hann segments
+    with 50 % overlap correlate neighbouring bins, and the misfit is mostly systematic (what
+    the linear model lacks: the primary suspension's spread, the nonlinear contact, sleeper
+    passing), smooth in frequency and alike in the channels of one rail. For residuals
+    correlated along frequency (rho_f(k)) and between channels (a mean correlation rho_c),
+    separable, the variance of a weighted mean of N residuals grows by the design effect
+    ``tau_f (1 + (n_ch - 1) rho_c)``, with ``tau_f = 1 + 2 sum_k rho_f(k)`` the integrated
+    autocorrelation (summed while rho_f(k) > 0: Geyer's initial positive sequence) and the
+    channel term Kish's design effect of clustered samples; the parameters' variances, whose
+    Jacobian columns are smooth in frequency, grow by about the same (N / N_eff). The
+    residuals are those of :attr:`CalibrationResult.psd_after` on the fitted bins.
+
+    Args:
+        result: A calibration.
+
+    Returns:
+        (the widened covariance, the factor applied to the variances, >= 1).
+    """
+    in_band = np.isfinite(result.psd_after[0])
+    meas = 10.0 * np.log10(np.maximum(result.psd_measured[:, in_band], 1e-300))
+    fit = 10.0 * np.log10(np.maximum(result.psd_after[:, in_band], 1e-300))
+    ok = np.asarray(result.fitted[:, in_band], dtype=bool)
+    r = meas - fit
+    if ok.sum() < 20:
+        return np.asarray(result.covariance), 1.0
+    rho = _lag_correlations(r, ok, min(200, r.shape[1] // 2))
+    positive = np.flatnonzero(rho <= 0.0)
+    stop = int(positive[0]) if positive.size else rho.size
+    tau_f = 1.0 + 2.0 * float(np.sum(rho[:stop]))
+    n_ch = r.shape[0]
+    rho_c = 0.0
+    if n_ch > 1:
+        dev = np.where(ok, r - np.nanmean(np.where(ok, r, np.nan), axis=1, keepdims=True), 0.0)
+        pairs = []
+        for i in range(n_ch):
+            for j in range(i + 1, n_ch):
+                both = ok[i] & ok[j]
+                if both.sum() >= 10:
+                    a, b = dev[i, both], dev[j, both]
+                    den = math.sqrt(float(a @ a) * float(b @ b))
+                    if den > 0.0:
+                        pairs.append(float(a @ b) / den)
+        rho_c = max(0.0, float(np.mean(pairs))) if pairs else 0.0
+    factor = max(1.0, tau_f * (1.0 + (n_ch - 1) * rho_c))
+    return np.asarray(result.covariance) * factor, factor
 
 
 def calibrated_model(model: DynamicsModel, result: CalibrationResult) -> DynamicsModel:

@@ -565,6 +565,11 @@ class OorEstimate:
         frf_cross: With the per-axle (coupled) inversion of :func:`estimate_oor_groups`: the
             FRF from the partner wheel's OOR to this axle box (the direct one is ``frf``);
             None for a wheel inverted alone.
+        coefficient_variants_m: With ``frf_variants`` of :func:`estimate_oor_groups`: the
+            coefficients ``order_coefficients_m`` again through each variant FRF (the model at
+            other parameter values), shape ``(variants, m)``, m (the base value where either
+            FRF is below its floor); None without variants. The intervals'
+            (:mod:`~polywear_ros.programs.monitoring.uncertainty`) model sensitivity.
     """
 
     orders: npt.NDArray[np.int64]
@@ -588,6 +593,7 @@ class OorEstimate:
     speed_max_mps: float
     radius_m: float
     frf_cross: ComplexArray | None = None
+    coefficient_variants_m: ComplexArray | None = None
 
 
 def _check_time_uniform(time_s: FloatArray) -> float:
@@ -868,6 +874,7 @@ def _make_estimate(  # noqa: PLR0917
     h_cross: ComplexArray | None,
     min_snr_db: float,
     grid_size: int,
+    variants: ComplexArray | None = None,
 ) -> OorEstimate:
     coef, snr, snr_db, noise, frf_ok = inv
     orders = np.arange(1, sp.mo + 1)
@@ -910,6 +917,9 @@ def _make_estimate(  # noqa: PLR0917
         frf_cross=None
         if h_cross is None
         else readonly_array(np.asarray(h_cross, dtype=np.complex128).copy(), None, copy=False),
+        coefficient_variants_m=None
+        if variants is None
+        else readonly_array(np.asarray(variants, dtype=np.complex128), None, copy=False),
     )
 
 
@@ -930,6 +940,7 @@ def estimate_oor_groups(  # noqa: PLR0917 - the documented scipy.signal-like sig
     frf_speed_points: int = 5,
     grid_size: int = GRID_SIZE,
     angle_rad: npt.ArrayLike | None = None,
+    frf_variants: Sequence[Sequence[FrfFunction | npt.ArrayLike]] = (),
 ) -> tuple[OorEstimate, ...]:
     """OOR of several wheels sharing one rolling angle, single or coupled per group.
 
@@ -960,12 +971,17 @@ def estimate_oor_groups(  # noqa: PLR0917 - the documented scipy.signal-like sig
     over ``radius_m``; the radius then only sets the revolution speeds 2 pi r / T_rev handed to
     the FRF, whose order frequency V O / (2 pi r) = O / T_rev is exact whatever r is.
 
+    ``frf_variants`` (optional): each variant is one FRF per group (the shapes of
+    ``groups``' FRFs), e.g. the model at other parameter values; every group is inverted
+    again through each variant (the spectra are shared: an inversion per order is all it
+    costs) and the coefficients go to ``OorEstimate.coefficient_variants_m``.
+
     Returns:
         One :class:`OorEstimate` per channel, in channel order.
 
     Raises:
         InputError: As :func:`estimate_oor`; groups that do not cover every channel exactly
-            once; an FRF of the wrong shape.
+            once; an FRF of the wrong shape; a variant without one FRF per group.
     """
     sp = _spectra(
         time_s,
@@ -986,26 +1002,52 @@ def estimate_oor_groups(  # noqa: PLR0917 - the documented scipy.signal-like sig
             "groups", f"channel indices {seen}", f"every channel 0..{n_ch - 1} in exactly one group"
         )
     orders = np.arange(1, sp.mo + 1, dtype=np.float64)
+    for v, variant in enumerate(frf_variants):
+        if len(variant) != len(groups):
+            raise InputError(
+                "frf_variants",
+                f"variant {v} with {len(variant)} FRFs",
+                f"{len(groups)} (one per group)",
+            )
     h_cache: dict[tuple[int, int], tuple[ComplexArray, ComplexArray | None]] = {}
-    out: list[OorEstimate | None] = [None] * n_ch
-    for chans, frf in groups:
-        idx = [int(c) for c in chans]
-        key = (id(frf), len(idx))
+
+    def values(
+        frf: FrfFunction | npt.ArrayLike, k: int
+    ) -> tuple[ComplexArray, ComplexArray | None]:
+        key = (id(frf), k)
         cached = h_cache.get(key) if callable(frf) else None
         if cached is None:
-            cached = _frf_values(frf, orders, sp.rev_speeds, frf_speed_points, len(idx))
+            cached = _frf_values(frf, orders, sp.rev_speeds, frf_speed_points, k)
             if callable(frf):
                 h_cache[key] = cached
-        h, h_rev = cached
+        return cached
+
+    def invert(
+        idx: list[int], h: ComplexArray, h_rev: ComplexArray | None
+    ) -> list[tuple[ComplexArray, FloatArray, FloatArray, FloatArray, npt.NDArray[np.bool_]]]:
         if len(idx) == 1:
-            inv = _invert_single(sp, idx[0], h, floor_ratio, floor_abs, h_rev)
-            out[idx[0]] = _make_estimate(sp, idx[0], inv, h, None, min_snr_db, grid_size)
-            continue
-        for j, (ch, inv_j) in enumerate(
-            zip(idx, _invert_coupled(sp, idx, h, floor_ratio, floor_abs, h_rev), strict=True)
-        ):
+            return [_invert_single(sp, idx[0], h, floor_ratio, floor_abs, h_rev)]
+        return _invert_coupled(sp, idx, h, floor_ratio, floor_abs, h_rev)
+
+    out: list[OorEstimate | None] = [None] * n_ch
+    for g, (chans, frf) in enumerate(groups):
+        idx = [int(c) for c in chans]
+        h, h_rev = values(frf, len(idx))
+        base = invert(idx, h, h_rev)
+        per_variant = [invert(idx, *values(variant[g], len(idx))) for variant in frf_variants]
+        for j, (ch, inv_j) in enumerate(zip(idx, base, strict=True)):
+            variants = None
+            if per_variant:
+                variants = np.stack([
+                    np.where(inv_j[4] & pv[j][4], pv[j][0], inv_j[0]) for pv in per_variant
+                ])  # fmt: skip
+            if len(idx) == 1:
+                out[ch] = _make_estimate(sp, ch, inv_j, h, None, min_snr_db, grid_size, variants)
+                continue
             cross = h[:, j, :].sum(axis=-1) - h[:, j, j]
-            out[ch] = _make_estimate(sp, ch, inv_j, h[:, j, j], cross, min_snr_db, grid_size)
+            out[ch] = _make_estimate(
+                sp, ch, inv_j, h[:, j, j], cross, min_snr_db, grid_size, variants
+            )
     return tuple(e for e in out if e is not None)
 
 

@@ -50,9 +50,11 @@ __all__ = [
     "DEFAULT_DEPOT_RUNOUT_M",
     "DEFAULT_WARN_FRACTION",
     "LimitCheck",
+    "OorIntervalLike",
     "OorLike",
     "OrderSpeedLimits",
     "RunoutLimits",
+    "alert_level",
     "evaluate",
     "load_order_speed_limits",
 ]
@@ -83,6 +85,35 @@ class OorLike(Protocol):
     @property
     def order_level_db(self) -> npt.ArrayLike:
         """Order levels of orders 1..m, dB re 1 um."""
+        ...
+
+
+class OorIntervalLike(Protocol):
+    """What :func:`evaluate` reads of an interval (:class:`~.uncertainty.OorInterval`)."""
+
+    @property
+    def confidence(self) -> float:
+        """Two-sided confidence."""
+        ...
+
+    @property
+    def runout_lower_m(self) -> float:
+        """Lower run-out bound, m."""
+        ...
+
+    @property
+    def runout_upper_m(self) -> float:
+        """Upper run-out bound, m."""
+        ...
+
+    @property
+    def level_lower_db(self) -> npt.ArrayLike:
+        """Lower level bounds of orders 1..m, dB re 1 um."""
+        ...
+
+    @property
+    def level_upper_db(self) -> npt.ArrayLike:
+        """Upper level bounds, dB re 1 um."""
         ...
 
 
@@ -218,6 +249,11 @@ class LimitCheck:
         ratio: value_m / limit_m.
         warn_fraction: The WARN fraction used.
         order: The deciding order, 0 for the depot (whole-wheel) limit.
+        ratio_lower: The largest lower bound / limit over the criteria (the interval's lower
+            run-out or order run-out; ``ratio`` without an interval).
+        ratio_upper: The largest upper bound / limit over the criteria.
+        policy: ``"point"`` (``ratio`` decides WARN and ERROR) or ``"interval"``
+            (``ratio_lower`` decides ERROR, ``ratio_upper`` WARN; docs/decisions.md D45).
     """
 
     level: int
@@ -227,6 +263,23 @@ class LimitCheck:
     ratio: float
     warn_fraction: float
     order: int = 0
+    ratio_lower: float = math.nan
+    ratio_upper: float = math.nan
+    policy: str = "point"
+
+    def decision_ratios(self) -> tuple[float, float]:
+        """(ratio against the ERROR threshold 1, ratio against the WARN threshold).
+
+        ``(ratio, ratio)`` under the point policy or without bounds, else
+        ``(ratio_lower, ratio_upper)``.
+        """
+        if (
+            self.policy != "interval"
+            or math.isnan(self.ratio_lower)
+            or math.isnan(self.ratio_upper)
+        ):
+            return self.ratio, self.ratio
+        return self.ratio_lower, self.ratio_upper
 
     def __iter__(self) -> Iterator[Any]:
         """Yield ``level, reason, limit_m``."""
@@ -237,15 +290,53 @@ def _mm(x: float) -> str:
     return f"{x * 1e3:.2f} mm"
 
 
-def _level(ratio: float, warn: float) -> int:
+def _level(ratio: float, warn: float, ratio_upper: float | None = None) -> int:
+    """2 when ``ratio`` >= 1, 1 when ``ratio_upper`` (default ``ratio``) >= ``warn``, else 0."""
     if ratio >= 1.0:
         return 2
-    if ratio >= warn:
+    if (ratio if ratio_upper is None else ratio_upper) >= warn:
         return 1
     return 0
 
 
-def evaluate(estimate: OorLike, limits: RunoutLimits, speed_mps: float) -> LimitCheck:
+def alert_level(
+    ratio_lower: float, ratio: float, ratio_upper: float, warn: float, policy: str
+) -> int:
+    """The data level (0 OK, 1 WARN, 2 ERROR) of one check under a policy (D45).
+
+    ``point``: ERROR at ratio >= 1, WARN at ratio >= warn. ``interval``: ERROR when the lower
+    bound reaches the limit (ratio_lower >= 1: exceeded beyond the interval's doubt), WARN
+    when the upper bound reaches warn (ratio_upper >= warn: the wheel may be near or over
+    the limit). The ratios are value / limit.
+
+    Args:
+        ratio_lower: Lower bound / limit.
+        ratio: Estimate / limit.
+        ratio_upper: Upper bound / limit.
+        warn: The WARN fraction.
+        policy: ``"interval"`` or ``"point"``.
+
+    Returns:
+        The level.
+
+    Raises:
+        InputError: An unknown policy.
+    """
+    if policy == "point":
+        return _level(ratio, warn)
+    if policy == "interval":
+        return _level(ratio_lower, warn, ratio_upper)
+    raise InputError("alert_policy", policy, "'interval' or 'point'")
+
+
+def evaluate(
+    estimate: OorLike,
+    limits: RunoutLimits,
+    speed_mps: float,
+    *,
+    interval: OorIntervalLike | None = None,
+    policy: str = "point",
+) -> LimitCheck:
     """Check a wheel's OOR against the depot limit and the order/speed limits.
 
     Every criterion gives a ratio value / limit: the whole-wheel run-out against the depot limit,
@@ -253,12 +344,18 @@ def evaluate(estimate: OorLike, limits: RunoutLimits, speed_mps: float) -> Limit
     (r_O = 1 um x 10^(L_O / 20) from ``order_level_db``; orders that are NaN or not
     ``resolved`` are skipped) against it. The criterion with the highest ratio decides:
     level 2 (ERROR) at ratio >= 1, 1 (WARN) at ratio >= ``warn_fraction``, else 0 (OK).
+    With an ``interval`` the same criteria are taken at its bounds (the run-out's, and each
+    order's run-out from its level bounds): ``ratio_lower`` and ``ratio_upper`` are the
+    largest over the criteria, and under ``policy="interval"`` the level is
+    :func:`alert_level` of them (ERROR on the lower bound, WARN on the upper, D45).
 
     Args:
         estimate: The OOR (an :class:`~.estimate.OorEstimate`, or anything :class:`OorLike`).
         limits: The limits.
         speed_mps: The running speed in m/s at which the order limits are taken (> 0; ignored
             when there are no order limits).
+        interval: The estimate's interval (an :class:`~.uncertainty.OorInterval`), or None.
+        policy: ``"point"`` or ``"interval"`` (without an interval both are the point rule).
 
     Returns:
         :class:`LimitCheck` (iterable as ``(level, reason, limit_m)``).
@@ -279,6 +376,12 @@ def evaluate(estimate: OorLike, limits: RunoutLimits, speed_mps: float) -> Limit
         warn_fraction=warn,
         order=0,
     )
+    if policy not in ("point", "interval"):
+        raise InputError("alert_policy", policy, "'interval' or 'point'")
+    lower_ratio = upper_ratio = runout / limits.depot_runout_m
+    if interval is not None:
+        lower_ratio = float(interval.runout_lower_m) / limits.depot_runout_m
+        upper_ratio = float(interval.runout_upper_m) / limits.depot_runout_m
     if limits.order_speed is not None:
         orders, lim, crit = limits.order_speed.at_speed(speed_mps)
         level_db = np.asarray(estimate.order_level_db, dtype=np.float64)
@@ -292,6 +395,24 @@ def evaluate(estimate: OorLike, limits: RunoutLimits, speed_mps: float) -> Limit
             ok = np.isfinite(lv) & mask[orders - 1]
             order_runout = np.where(ok, 2.0 * _REF_M * 10.0 ** (np.where(ok, lv, 0.0) / 20.0), 0.0)
             ratios = np.where(ok, order_runout / lim, -np.inf)
+            if interval is not None:
+                for bound, which in (
+                    (interval.level_lower_db, "lower"),
+                    (interval.level_upper_db, "upper"),
+                ):
+                    b = np.asarray(bound, dtype=np.float64)[orders - 1]
+                    fine = ok & np.isfinite(b)
+                    r_b = np.where(
+                        fine, 2.0 * _REF_M * 10.0 ** (np.where(fine, b, 0.0) / 20.0) / lim, 0.0
+                    )
+                    if which == "lower":
+                        lower_ratio = max(lower_ratio, float(r_b.max(initial=0.0)))
+                    else:
+                        upper_ratio = max(upper_ratio, float(r_b.max(initial=0.0)))
+            else:
+                finite = np.where(ok, ratios, 0.0)
+                lower_ratio = max(lower_ratio, float(finite.max(initial=0.0)))
+                upper_ratio = max(upper_ratio, float(finite.max(initial=0.0)))
             j = int(np.argmax(ratios))
             if ok[j] and ratios[j] > best.ratio:
                 best = LimitCheck(
@@ -303,7 +424,9 @@ def evaluate(estimate: OorLike, limits: RunoutLimits, speed_mps: float) -> Limit
                     warn_fraction=warn,
                     order=int(orders[j]),
                 )
-    level = _level(best.ratio, warn)
+    upper_ratio = max(upper_ratio, best.ratio)
+    lower_ratio = min(lower_ratio, best.ratio) if interval is None else lower_ratio
+    level = alert_level(lower_ratio, best.ratio, upper_ratio, warn, policy)
     if best.order == 0:
         subject = f"run-out {_mm(best.value_m)}"
         target = f"depot limit {_mm(best.limit_m)}"
@@ -315,13 +438,36 @@ def evaluate(estimate: OorLike, limits: RunoutLimits, speed_mps: float) -> Limit
         if best.reason:
             target += f" ({best.reason})"
     pct = f"{warn * 100:.0f} % of "
-    if level == 2:
+    if interval is not None and policy == "interval":
+        conf = f"{float(interval.confidence) * 100:.0f} %"
+        bounds = (
+            f" ({conf} interval of the wheel's run-out {_mm(float(interval.runout_lower_m))}"
+            f"..{_mm(float(interval.runout_upper_m))})"
+        )
+        if level == 2:
+            reason = f"{subject}{bounds}: lower bound >= {target}"
+        elif level == 1:
+            reason = f"{subject}{bounds}: upper bound >= {pct}{target}"
+        else:
+            reason = f"{subject}{bounds}: upper bound < {pct}{target}"
+    elif level == 2:
         reason = f"{subject} >= {target}"
     elif level == 1:
         reason = f"{subject} >= {pct}{target}"
     else:
         reason = f"{subject} < {pct}{target}"
-    return LimitCheck(level, reason, best.limit_m, best.value_m, best.ratio, warn, best.order)
+    return LimitCheck(
+        level,
+        reason,
+        best.limit_m,
+        best.value_m,
+        best.ratio,
+        warn,
+        best.order,
+        ratio_lower=lower_ratio,
+        ratio_upper=upper_ratio,
+        policy=policy,
+    )
 
 
 # --------------------------------------------------------------------------------------------

@@ -81,7 +81,11 @@ from polywear_ros.core.bounds import (
 from polywear_ros.core.errors import ConfigError, InputError, PolywearError
 from polywear_ros.core.validation import positive_float
 from polywear_ros.programs.monitoring.alerts import Alert, AlertLog, AlertTracker
-from polywear_ros.programs.monitoring.calibrate import OnlineCalibration
+from polywear_ros.programs.monitoring.calibrate import (
+    CALIBRATED_PARAMETERS,
+    OnlineCalibration,
+    widened_covariance,
+)
 from polywear_ros.programs.monitoring.channels import (
     ChannelMap,
     ChannelSpec,
@@ -89,7 +93,7 @@ from polywear_ros.programs.monitoring.channels import (
     channel_id_problem,
     parse_wheel_id,
 )
-from polywear_ros.programs.monitoring.config import MonitorConfig
+from polywear_ros.programs.monitoring.config import MonitorConfig, resolve_path
 from polywear_ros.programs.monitoring.encoder import EncoderBuffer, EncoderMap
 from polywear_ros.programs.monitoring.estimate import FrfFunction, OorEstimate, estimate_oor_groups
 from polywear_ros.programs.monitoring.faults import (
@@ -106,6 +110,11 @@ from polywear_ros.programs.monitoring.rotation import (
     TrackSpeed,
     prior_angle,
     warm_start,
+)
+from polywear_ros.programs.monitoring.uncertainty import (
+    OorInterval,
+    ParameterUncertainty,
+    oor_interval,
 )
 from polywear_ros.programs.monitoring.window import BlockRejectedError, WheelWindow
 
@@ -202,6 +211,8 @@ class WheelUpdate:
         speed_max_mps: Highest speed of the window, m/s.
         model_id: The FRF model's identified values when it was calibrated online
             (``CalibrationResult.model_id``), "" for the configured model.
+        interval: The estimate's run-out and level intervals (None: ``intervals`` off, or
+            an external OOR; :mod:`~polywear_ros.programs.monitoring.uncertainty`).
     """
 
     wheel_id: str
@@ -221,6 +232,15 @@ class WheelUpdate:
     speed_min_mps: float = math.nan
     speed_max_mps: float = math.nan
     model_id: str = ""
+    interval: OorInterval | None = None
+
+
+def _bound(interval: OorInterval | None, name: str, order: int) -> float:
+    """An order's level bound of an interval, dB (NaN: none)."""
+    if interval is None:
+        return math.nan
+    values = getattr(interval, name)
+    return float(values[order - 1]) if 0 < order <= len(values) else math.nan
 
 
 @dataclass(frozen=True)
@@ -318,6 +338,10 @@ class MonitorPipeline:
             self.faults = SensorFaultDetector(thresholds)
         self.model_id = ""
         self.online: OnlineCalibration | None = self._online_calibration()
+        # intervals (D44): the FRF parameters' uncertainty and the models at +1-sigma
+        self._file_uncertainty = self._calibration_file_uncertainty(base_dir)
+        self._uncertainty: tuple[Any, ParameterUncertainty | None] = (object(), None)
+        self._variants: tuple[Any, list[ModelFrf]] = (object(), [])
 
     # -- windows ------------------------------------------------------------------------------
 
@@ -611,6 +635,78 @@ class MonitorPipeline:
         self._axle_frfs.clear()
         self.model_id = self.online.result.model_id
 
+    # -- intervals (uncertainty.oor_interval; docs/decisions.md D44) --------------------------
+
+    def _calibration_file_uncertainty(
+        self, base_dir: str | Path | None
+    ) -> ParameterUncertainty | None:
+        """The widened covariance of a calibrated model file (``<model>.calibration.json``)."""
+        if self.config.frf_kind != "model" or not self.config.intervals:
+            return None
+        import json  # noqa: PLC0415
+
+        try:
+            side = Path(f"{resolve_path(self.config.model_config, base_dir)}.calibration.json")
+            if not side.is_file():
+                return None
+            rec = json.loads(side.read_text(encoding="utf-8"))
+            names = tuple(rec["parameters"])
+            cov = rec.get("covariance_widened_log_params_and_offset_db")
+            source = "calibration"
+            if cov is None:  # a file written before D44: the fit's own (too narrow) covariance
+                cov, source = rec["covariance_log_params_and_offset_db"], "calibration-unwidened"
+            k = len(names)
+            return ParameterUncertainty(names, np.asarray(cov, dtype=np.float64)[:k, :k], source)
+        except (OSError, ValueError, KeyError, TypeError, InputError, ConfigError) as exc:
+            raise ConfigError(
+                "<monitor parameters>",
+                "model_config",
+                self.config.model_config,
+                f"a readable calibration record beside the model ({exc})",
+            ) from exc
+
+    def _parameter_uncertainty(self, model: ModelFrf) -> ParameterUncertainty | None:
+        """The online calibration's widened covariance, else the file's, else the prior."""
+        result = None if self.online is None else self.online.result
+        if self._uncertainty[0] is result and (result is not None or self._uncertainty[1]):
+            return self._uncertainty[1]
+        if result is not None:
+            cov, _ = widened_covariance(result)
+            k = len(result.parameters)
+            names = tuple(p.name for p in result.parameters)
+            pu = ParameterUncertainty(names, cov[:k, :k], "calibration")
+        elif self._file_uncertainty is not None:
+            pu = self._file_uncertainty
+        else:
+            items = model.model.rebuild_items()
+            names = tuple(n for n in CALIBRATED_PARAMETERS if n in items)
+            pu = ParameterUncertainty.prior(names, self.config.interval_prior_range)
+        self._uncertainty = (result, pu)
+        return pu
+
+    def _variant_models(self, model: ModelFrf, pu: ParameterUncertainty) -> list[ModelFrf]:
+        """The model with each parameter at +1-sigma (its log), cached per model."""
+        held = self._variants[0]
+        if not (isinstance(held, tuple) and held[0] is model and held[1] is pu):
+            key = (model, pu)
+            items = model.model.rebuild_items()
+            out = []
+            for name, step in zip(pu.names, pu.steps, strict=True):
+                changed = model.model.with_parameters(
+                    **{name.replace(".", "__"): float(items[name]) * math.exp(float(step))}
+                )
+                out.append(
+                    ModelFrf(
+                        changed,
+                        model.excitation,
+                        model.speed_bin_mps,
+                        model.df_hz,
+                        self.config.model_wheels,
+                    )
+                )
+            self._variants = (key, out)
+        return self._variants[1]
+
     def _frf(self, spec: ChannelSpec) -> FrfFunction:
         f = self._frfs.get(spec.channel)
         if f is None:
@@ -899,22 +995,43 @@ class MonitorPipeline:
             tuple[Any, ...], tuple[list[WheelWindow], list[tuple[tuple[int, ...], FrfFunction]]]
         ] = {}
         placed: set[str] = set()
+        model = self._model_frf() if c.intervals else None
+        pu = None if model is None else self._parameter_uncertainty(model)
+        variant_models = [] if model is None or pu is None else self._variant_models(model, pu)
+        # per batch key: each group's FRF under each variant model (None: no model variants)
+        variant_frfs: dict[tuple[Any, ...], list[list[FrfFunction] | None]] = {}
         for w in due:
             if w.spec.channel in placed or w.spec.channel not in keys:
                 continue
             wins, groups = batches.setdefault(keys[w.spec.channel], ([], []))
+            per_group = variant_frfs.setdefault(keys[w.spec.channel], [])
             coupled = self._coupled(w, keys)
             if coupled is not None and not any(g.spec.channel in placed for g in coupled[0]):
                 members, frf = coupled
                 groups.append((tuple(range(len(wins), len(wins) + len(members))), frf))
                 wins.extend(members)
                 placed.update(g.spec.channel for g in members)
+                coupled_variants = [v.for_wheels([g.spec for g in members]) for v in variant_models]
+                per_group.append(
+                    None
+                    if any(f is None for f in coupled_variants)
+                    else [f for f in coupled_variants if f is not None]
+                )
             else:
                 groups.append(((len(wins),), self._frf(w.spec)))
                 wins.append(w)
                 placed.add(w.spec.channel)
+                per_group.append([v.for_channel(w.spec) for v in variant_models])
         results: dict[str, tuple[OorEstimate, float, float]] = {}
+        intervals: dict[str, OorInterval] = {}
         for key, (wins, groups) in batches.items():
+            per_group = variant_frfs.get(key, [])
+            with_model = bool(variant_models) and all(g is not None for g in per_group)
+            frf_variants: list[list[FrfFunction]] = []
+            if with_model:
+                frf_variants = [
+                    [g[v] for g in per_group if g is not None] for v in range(len(variant_models))
+                ]
             time, _, speeds, centres, v_mean, _ = wins[0].arrays()
             all_samples, rows = layout_samples(key[0])
             acc = all_samples[[rows[w.spec.channel] for w in wins]]
@@ -930,9 +1047,17 @@ class MonitorPipeline:
                 min_snr_db=c.min_snr_db,
                 speed_time_s=centres,
                 angle_rad=angles.get(key),
+                frf_variants=frf_variants,
             )
             for w, est in zip(wins, ests, strict=True):
                 results[w.spec.channel] = (est, v_mean, w.centre_distance())
+                if c.intervals and w in due:
+                    intervals[w.spec.channel] = oor_interval(
+                        est,
+                        parameters=pu if with_model else None,
+                        confidence=c.interval_confidence,
+                        samples=c.interval_samples,
+                    )
         out = []
         for w in due:
             if w.spec.channel not in results:
@@ -959,6 +1084,7 @@ class MonitorPipeline:
                     est,
                     rotation=rot,
                     speed_range=(speed[1], speed[2]),
+                    interval=intervals.get(w.spec.channel),
                 )
             )
         return out
@@ -1046,9 +1172,12 @@ class MonitorPipeline:
         *,
         rotation: AxleRotation | None = None,
         speed_range: tuple[float, float] = (math.nan, math.nan),
+        interval: OorInterval | None = None,
     ) -> WheelUpdate:
         speed_for_limits = speed if math.isfinite(speed) and speed > 0 else 1.0
-        check = evaluate(oor, self.limits, speed_for_limits)
+        check = evaluate(
+            oor, self.limits, speed_for_limits, interval=interval, policy=self.config.alert_policy
+        )
         runout = float(oor.runout_m)
         hist = self._history.setdefault(wheel, [])
         if math.isfinite(dist):
@@ -1080,6 +1209,12 @@ class MonitorPipeline:
             ),
             rotation_source="" if rotation is None else rotation.source,
             distance_source="" if rotation is None else rotation.distance_source,
+            runout_lower_m=math.nan if interval is None else interval.runout_lower_m,
+            runout_upper_m=math.nan if interval is None else interval.runout_upper_m,
+            dominant_order_level_lower_db=_bound(interval, "level_lower_db", dom),
+            dominant_order_level_upper_db=_bound(interval, "level_upper_db", dom),
+            interval_confidence=math.nan if interval is None else interval.confidence,
+            model_id=self.model_id,
         )
         upd = WheelUpdate(
             wheel,
@@ -1099,6 +1234,7 @@ class MonitorPipeline:
             speed_range[0],
             speed_range[1],
             self.model_id,
+            interval,
         )
         self.latest[wheel] = upd
         return upd

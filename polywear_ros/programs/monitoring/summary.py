@@ -20,7 +20,14 @@ import math
 from polywear_ros.programs.monitoring.alerts import Alert
 from polywear_ros.programs.monitoring.pipeline import WheelUpdate
 
-__all__ = ["ROTATION_KEYS", "ROTATION_SOURCES", "rotation_record", "wheel_status_values"]
+__all__ = [
+    "INTERVAL_KEYS",
+    "ROTATION_KEYS",
+    "ROTATION_SOURCES",
+    "interval_record",
+    "rotation_record",
+    "wheel_status_values",
+]
 
 #: The values of ``rotation_source`` (docs: :class:`~.pipeline.AxleRotation`).
 ROTATION_SOURCES = ("encoder", "search", "speed", "prior", "none")
@@ -35,6 +42,17 @@ ROTATION_KEYS = (
     "speed_min_mps",
     "speed_max_mps",
     "rotation_reason",
+)
+
+#: The keys of :func:`interval_record`, in order.
+INTERVAL_KEYS = (
+    "runout_lower_m",
+    "runout_upper_m",
+    "interval_confidence",
+    "interval_source",
+    "order_level_db",
+    "level_lower_db",
+    "level_upper_db",
 )
 
 # why the rotation is unknown when the pipeline gave no reason of its own
@@ -88,6 +106,42 @@ def rotation_record(update: WheelUpdate) -> dict[str, float | str | None]:
         "speed_min_mps": _num(update.speed_min_mps),
         "speed_max_mps": _num(update.speed_max_mps),
         "rotation_reason": reason,
+    }
+
+
+def interval_record(update: WheelUpdate) -> dict[str, object]:
+    """The intervals of a wheel's last estimate (JSON-ready; D44).
+
+    Args:
+        update: The wheel's last update.
+
+    Returns:
+        ``runout_lower_m``, ``runout_upper_m`` (m), ``interval_confidence`` (two-sided),
+        ``interval_source`` (``"noise"``, ``"noise+calibration"``, ``"noise+prior"``), and the
+        per-order lists ``order_level_db``, ``level_lower_db``, ``level_upper_db`` (orders
+        1..m, dB re 1 um; None for an order that is not observable); None (and empty lists)
+        when the update has no interval (``intervals`` off, an external OOR).
+    """
+    est, iv = update.estimate, update.interval
+    levels = [] if est is None else [_num(x) for x in est.order_level_db]
+    if iv is None:
+        return {
+            "runout_lower_m": None,
+            "runout_upper_m": None,
+            "interval_confidence": None,
+            "interval_source": None,
+            "order_level_db": levels,
+            "level_lower_db": [],
+            "level_upper_db": [],
+        }
+    return {
+        "runout_lower_m": _num(iv.runout_lower_m),
+        "runout_upper_m": _num(iv.runout_upper_m),
+        "interval_confidence": iv.confidence,
+        "interval_source": iv.source,
+        "order_level_db": levels,
+        "level_lower_db": [_num(x) for x in iv.level_lower_db],
+        "level_upper_db": [_num(x) for x in iv.level_upper_db],
     }
 
 

@@ -109,12 +109,25 @@ class Score:
             on the polygon wheels, dB.
         dominant_exact: The dominant order of every polygon wheel is the true one.
         healthy_alarm: A healthy wheel raised WARN or ERROR.
+        intervals: Per polygon wheel (run-out lower bound, upper bound, true run-out), m
+            (the pipeline's intervals, D44; empty when it gave none).
     """
 
     runout_error: float
     level_error_db: float
     dominant_exact: bool
     healthy_alarm: bool
+    intervals: tuple[tuple[float, float, float], ...] = ()
+
+    @property
+    def covered(self) -> bool:
+        """Every polygon wheel's true run-out lies in its interval."""
+        return bool(self.intervals) and all(lo <= t <= hi for lo, hi, t in self.intervals)
+
+    @property
+    def relative_widths(self) -> tuple[float, ...]:
+        """(upper - lower) / true run-out of each polygon wheel."""
+        return tuple((hi - lo) / t for lo, hi, t in self.intervals)
 
 
 @dataclass(frozen=True)
@@ -153,12 +166,16 @@ def _score(
     run_err = lvl_err = 0.0
     dominant = True
     alarm = False
+    intervals = []
     for wheel, upd in latest.items():
         if wheel not in polygon:
             alarm |= upd.alert.level != int(AlertLevel.OK)
             continue
         truth = profiles[wheel]
         run_err = max(run_err, abs(upd.runout_m / runout(truth) - 1.0))
+        if upd.interval is not None:
+            iv = upd.interval
+            intervals.append((iv.runout_lower_m, iv.runout_upper_m, float(runout(truth))))
         est = upd.estimate
         true_db = order_levels_db(truth, est.orders.size)
         ok = np.isfinite(est.order_level_db) & (est.snr_db >= 10.0)
@@ -166,7 +183,7 @@ def _score(
             lvl_err = max(lvl_err, float(np.max(np.abs(est.order_level_db - true_db)[ok])))
         true_dominant = int(np.argmax(np.abs(np.fft.rfft(truth))[1 : est.orders.size + 1])) + 1
         dominant &= upd.dominant_order == true_dominant
-    return Score(run_err, lvl_err, dominant, alarm)
+    return Score(run_err, lvl_err, dominant, alarm, tuple(intervals))
 
 
 def _monitor(model_path: Path, channels: Any, data: Any, fs: float, speed: float) -> dict[str, Any]:
@@ -287,4 +304,17 @@ def format_outcomes(outcomes: tuple[ScenarioOutcome, ...] | list[ScenarioOutcome
         "(run-out, level: nominal/calibrated/generating model; dominant exact, healthy alarm: "
         "nominal/calibrated; kz, cz: identified vs generator, 1s: reported 1-sigma)"
     )
+    if any(o.calibrated.intervals or o.nominal.intervals for o in outcomes):
+        lines.append(
+            "run-out intervals (lower..upper / true, mm; + covered), nominal | calibrated:"
+        )
+        for o in outcomes:
+
+            def cell(sc: Score) -> str:
+                return " ".join(
+                    f"{lo * 1e3:.3f}..{hi * 1e3:.3f}/{t * 1e3:.3f}{'+' if lo <= t <= hi else '-'}"
+                    for lo, hi, t in sc.intervals
+                )
+
+            lines.append(f"{o.scenario.name:5s} {cell(o.nominal)} | {cell(o.calibrated)}")
     return "\n".join(lines)
