@@ -2,7 +2,8 @@
 
 Plain script (``source tools/env.sh && python bench/bench_monitor.py [--skip-replay]``):
 
-1. Throughput: 40 s of 26 channels at 5 kHz (a 70 km/h locomotive-model record of the demo
+1. Throughput (``--skip-replay``; ``--only-intervals`` runs the four rows with and without the
+   intervals only): 40 s of 26 channels at 5 kHz (a 70 km/h locomotive-model record of the demo
    generator, its 8 axle-box channels tiled to 26) through
    :class:`~polywear_ros.programs.monitoring.pipeline.MonitorPipeline` with an explicit channel
    map of 26 wheels (monitor defaults: model FRF, 16-revolution windows, hop 8), 0.1 s blocks,
@@ -65,6 +66,7 @@ def _timed(split: dict[str, float]) -> Iterator[None]:
         (faults.SensorFaultDetector, "check", "fault detection"),
         (pipeline.MonitorPipeline, "_rotations", "rotation search"),
         (pipeline, "estimate_oor_groups", "estimation"),
+        (pipeline, "oor_interval", "intervals"),
     )
     saved = [(owner, name, getattr(owner, name)) for owner, name, _ in parts]
 
@@ -87,7 +89,7 @@ def _timed(split: dict[str, float]) -> Iterator[None]:
             setattr(owner, name, f)
 
 
-def throughput(duration_s: float = 40.0) -> None:
+def throughput(duration_s: float = 40.0, *, only_intervals: bool = False) -> None:
     """Part 1 (module docstring)."""
     from polywear_ros.physics.dynamics import load_model
 
@@ -116,13 +118,21 @@ def throughput(duration_s: float = 40.0) -> None:
     # level-only fit), which a steady run spreads over 600 s: the steady rows go without it,
     # the last row shows the 40 s with it
     off = {"online_calibration": False}
+    # intervals (D44) are on by default; "no intervals" rows give their cost (the extra
+    # inversions through the +1-sigma models are inside "estimation", the sampling is
+    # "intervals"; the +1-sigma models' FRF linearizations are made in the warm-up)
+    speed = {"rotation_source": "speed", "fault_detection": False}
     variants: tuple[tuple[str, dict[str, Any]], ...] = (
-        ("defaults (rotation search, fault detection)", off),
+        ("defaults (rotation search, fault detection, intervals)", off),
+        ("defaults without intervals", {**off, "intervals": False}),
         ("rotation search, no fault detection", {**off, "fault_detection": False}),
-        ("rotation_source speed, no fault detection", {**off, "rotation_source": "speed",
-                                                       "fault_detection": False}),
+        ("rotation_source speed, no fault detection, intervals", {**off, **speed}),
+        ("rotation_source speed, no fault detection, no intervals",
+         {**off, **speed, "intervals": False}),
         ("defaults with the online calibration's first fit (pre-fit) in the 40 s", {}),
     )  # fmt: skip
+    if only_intervals:
+        variants = variants[:2] + variants[3:5]
     provider = None
     for label, overrides in variants:
         mcfg = MonitorConfig(channel_map=mapping, **overrides)
@@ -308,9 +318,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--skip-replay", action="store_true")
     parser.add_argument("--skip-throughput", action="store_true")
+    parser.add_argument("--only-intervals", action="store_true")
     args = parser.parse_args()
     if not args.skip_throughput:
-        throughput()
+        throughput(only_intervals=args.only_intervals)
     if not args.skip_replay:
         replay_lag()
 

@@ -354,3 +354,56 @@ def _stamp() -> Any:
     from builtin_interfaces.msg import Time
 
     return Time(sec=1, nanosec=0)
+
+
+# --- the pipeline: every update carries its interval ---------------------------------------
+
+
+def _run_synthetic(**overrides: Any) -> Any:
+    import monitor_synth as ms
+
+    from polywear_ros.programs.monitoring.config import MonitorConfig
+    from polywear_ros.programs.monitoring.pipeline import MonitorPipeline
+
+    cfg = MonitorConfig(
+        frf_kind="analytic_sdof", frf_f0_hz=ms.F0_HZ, frf_zeta=ms.ZETA,
+        online_calibration=False, rotation_source="speed", fault_detection=False, **overrides,
+    )  # fmt: skip
+    pipe = MonitorPipeline(cfg)
+    data = ms.acceleration(4.0, seed=3)
+    per = round(ms.BLOCK_S * ms.RATE_HZ)
+    for k in range(data.shape[1] // per):
+        pipe.process_block(
+            list(ms.CHANNELS), data[:, k * per : (k + 1) * per], ms.RATE_HZ, k * ms.BLOCK_S,
+            ms.SPEED_MPS, ms.SPEED_MPS * k * ms.BLOCK_S,
+        )  # fmt: skip
+    return pipe
+
+
+def test_pipeline_updates_carry_intervals_into_alerts_and_store_records() -> None:
+    import monitor_synth as ms
+
+    from polywear_ros.programs.fleet.records import estimate_record
+
+    pipe = _run_synthetic()
+    assert set(pipe.latest) == set(ms.WHEELS)  # the angle from the speed: every wheel
+    for wheel, upd in pipe.latest.items():
+        iv = upd.interval
+        assert iv is not None
+        assert iv.source == "noise"  # the analytic FRF has no model parameters
+        assert iv.runout_lower_m <= upd.runout_m <= iv.runout_upper_m
+        assert upd.alert.runout_lower_m == iv.runout_lower_m
+        assert upd.alert.interval_confidence == 0.9
+        rec = estimate_record(upd, "v1", "bag:x", 100.0)
+        assert (rec.runout_low_m, rec.runout_high_m) == (iv.runout_lower_m, iv.runout_upper_m)
+        if wheel in ms.POLYGON_WHEELS:
+            truth = ms.POLYGON_RUNOUT_M
+            assert iv.runout_lower_m <= truth * 1.02
+            assert iv.runout_upper_m >= truth * 0.98
+    off = _run_synthetic(intervals=False)
+    assert all(u.interval is None for u in off.latest.values())
+    assert all(math.isnan(u.alert.runout_lower_m) for u in off.latest.values())
+    # the same run-outs either way (the intervals change no estimate)
+    assert {w: u.runout_m for w, u in off.latest.items()} == {
+        w: u.runout_m for w, u in pipe.latest.items()
+    }

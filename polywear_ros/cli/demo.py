@@ -403,7 +403,10 @@ def _report(
         "Estimated: the last OorProfile of the oor_estimator (16 revolutions, the "
         "locomotive's model FRF); true: the OOR the model ran with. The estimated "
         "profile holds the resolved orders only (SNR >= 10 dB); the order spectrum "
-        "shows every order's level, unresolved ones are noise estimates."
+        "shows every order's level, unresolved ones are noise estimates. Error bars: each "
+        "resolved order's level interval, the band: the run-out's interval, at the "
+        "OorProfile's interval_confidence (from the noise of the synchronous average and the "
+        "FRF parameters' remaining uncertainty, docs/decisions.md D44)."
     )
     orders = np.arange(1, 41)
     for w in wheels:
@@ -413,8 +416,8 @@ def _report(
         last = profiles[-1]
         est_levels = np.asarray(last.order_level_db, dtype=np.float64)
         est_prof = np.asarray(last.radius_deviation_m, dtype=np.float64)
-        fig = new_figure(11.0, 3.8)
-        ax1, ax2 = fig.subplots(1, 2)
+        fig = new_figure(15.0, 3.8)
+        ax1, ax2, ax3 = fig.subplots(1, 3)
         with np.errstate(divide="ignore"):
             in_profile = order_levels_db(est_prof, 40) > -60.0  # the resolved orders
         o = orders[: est_levels.size]
@@ -424,15 +427,50 @@ def _report(
         ax1.bar(
             o[~in_profile], est_levels[~in_profile], color="0.8", label="not resolved (noise level)"
         )
+        lo_db = np.asarray(getattr(last, "level_lower_db", ()), dtype=np.float64)
+        hi_db = np.asarray(getattr(last, "level_upper_db", ()), dtype=np.float64)
+        conf = float(getattr(last, "interval_confidence", math.nan))
+        if lo_db.size == est_levels.size and hi_db.size == est_levels.size and in_profile.any():
+            sel = in_profile & np.isfinite(lo_db) & np.isfinite(hi_db)
+            ax1.errorbar(
+                o[sel],
+                est_levels[sel],
+                yerr=np.vstack([est_levels[sel] - lo_db[sel], hi_db[sel] - est_levels[sel]]),
+                fmt="none",
+                ecolor="tab:red",
+                capsize=2,
+                label=f"{conf * 100:.0f} % interval",
+            )
         ax1.plot(orders, order_levels_db(true_profiles[w], 40), "k.", label="true")
         ax1.set_xlabel("order")
         ax1.set_ylabel("level, dB re 1 um")
         ax1.set_ylim(bottom=-20)
-        ax1.set_title(
-            f"{w}: order spectrum (run-out {last.runout_m * 1e3:.3f} mm, "
-            f"order {last.dominant_order})"
+        bounds = (
+            f" [{last.runout_lower_m * 1e3:.3f}, {last.runout_upper_m * 1e3:.3f}]"
+            if math.isfinite(getattr(last, "runout_lower_m", math.nan))
+            else ""
         )
-        ax1.legend()
+        ax1.set_title(
+            f"{w}: order spectrum (run-out {last.runout_m * 1e3:.3f}{bounds} mm, "
+            f"order {last.dominant_order})",
+            fontsize=9,
+        )
+        ax1.legend(fontsize=7)
+        est_run = np.array([p.runout_m for p in profiles]) * 1e3
+        run_lo = np.array([getattr(p, "runout_lower_m", math.nan) for p in profiles]) * 1e3
+        run_hi = np.array([getattr(p, "runout_upper_m", math.nan) for p in profiles]) * 1e3
+        k = np.arange(1, est_run.size + 1)
+        ax3.plot(k, est_run, "o-", color="tab:blue", ms=3, label="estimated")
+        if np.isfinite(run_lo).any():
+            ax3.fill_between(
+                k, run_lo, run_hi, color="tab:blue", alpha=0.25, label="interval", step=None
+            )
+        ax3.axhline(float(np.ptp(true_profiles[w])) * 1e3, color="k", ls="--", label="true")
+        ax3.set_xlabel("estimate")
+        ax3.set_ylabel("run-out, mm")
+        ax3.set_ylim(bottom=0.0)
+        ax3.set_title(f"{w}: run-out of every estimate", fontsize=9)
+        ax3.legend(fontsize=7)
         wl, lv = third_octave_levels(est_prof, circ, 40)
         wl_t, lv_t = third_octave_levels(true_profiles[w], circ, 40)
         ax2.semilogx(
@@ -454,9 +492,9 @@ def _report(
         report.figure(
             fig,
             f"wheel_{w}",
-            f"{w}: order spectrum and one-third octave spectrum "
-            "(dB re 1 um) of the estimated and the true OOR; ISO 3095 limit as a "
-            "reference line",
+            f"{w}: order spectrum (with the resolved orders' level intervals) and "
+            "one-third octave spectrum (dB re 1 um) of the estimated and the true OOR, ISO "
+            "3095 limit as a reference line; the run-out of every estimate with its interval",
         )
     spread = {ch: c for ch, c in taps.comparisons.items() if len(c.band_kind)}
     if spread:

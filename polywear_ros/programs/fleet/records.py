@@ -29,7 +29,7 @@ def estimate_record(
         odometer_start_km: The vehicle's odometer at the run's distance 0, km.
 
     Returns:
-        The record (the run-out interval NaN: the estimator gives none yet).
+        The record (the run-out interval from the update's interval, D44; NaN without one).
 
     Raises:
         InputError: A non-finite odometer start or running distance.
@@ -45,6 +45,7 @@ def estimate_record(
     est = update.estimate
     levels = tuple(float(x) for x in est.order_level_db) if est is not None else ()
     rot = update.rotation
+    iv = update.interval
     return EstimateRecord(
         vehicle_id=vehicle_id,
         wheel_id=update.wheel_id,
@@ -60,6 +61,8 @@ def estimate_record(
         speed_mps=float(update.speed_mps),
         speed_min_mps=float(update.speed_min_mps),
         speed_max_mps=float(update.speed_max_mps),
+        runout_low_m=math.nan if iv is None else float(iv.runout_lower_m),
+        runout_high_m=math.nan if iv is None else float(iv.runout_upper_m),
         effective_radius_m=math.nan if rot is None else float(rot.effective_radius_m),
         effective_radius_std_m=math.nan if rot is None else float(rot.effective_radius_std_m),
     )
