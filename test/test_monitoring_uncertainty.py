@@ -315,7 +315,7 @@ def test_node_builders_fill_the_interval_fields(ros_env: dict[str, str]) -> None
     from polywear_ros.programs.monitoring.alerts import Alert
     from polywear_ros.programs.monitoring.uncertainty import OorInterval
 
-    iv = OorInterval(0.9, 1.5e-4, 2.5e-4, np.arange(4.0), np.arange(4.0) + 3, (1.8e-4, 2.2e-4),
+    iv = OorInterval(0.9, 1.5e-4, 2.5e-4, np.arange(4.0), np.arange(4.0) + 3,
                      "noise+calibration", 200)  # fmt: skip
     msg = oor_profile_message(
         stamp=_stamp(),

@@ -866,6 +866,50 @@ def _invert_coupled(  # noqa: PLR0917
     return out
 
 
+def _variant_coefficients(  # noqa: PLR0917
+    sp: _Spectra,
+    chans: Sequence[int],
+    h: ComplexArray,
+    h_rev: ComplexArray | None,
+    ok: npt.NDArray[np.bool_],
+    base: ComplexArray,
+) -> ComplexArray:
+    """The coefficients through a variant FRF, on the base inversion's orders (``ok``).
+
+    Only the coefficients (no noise, SNR or conditioning: those stay the base's); where the
+    variant is not finite or singular the base coefficients are kept. Shape (k, mo).
+    """
+    idx = list(chans)
+    k = len(idx)
+    if k == 1:
+        if h_rev is None:
+            good = ok & np.isfinite(h) & (np.abs(h) > 0.0)
+            return np.where(good, sp.acc[idx[0]] / np.where(good, h, 1.0), base[0])[None, :]
+        hr = h_rev[: sp.n_rev]
+        good = ok & np.all(np.isfinite(hr) & (np.abs(hr) > 0.0), axis=0)
+        a_rev = sp.res[idx[0]] + sp.acc[idx[0]][None, :]
+        dr = np.where(good, a_rev / np.where(good, hr, 1.0), 0.0).mean(axis=0)
+        return np.where(good, dr, base[0])[None, :]
+    eye = np.eye(k, dtype=np.complex128)
+    if h_rev is None:
+        good = ok & np.all(np.isfinite(h), axis=(1, 2))
+        safe = np.where(good[:, None, None], h, eye)
+        try:
+            coef = np.linalg.solve(safe, sp.acc[idx].T[..., None])[..., 0].T
+        except np.linalg.LinAlgError:
+            return base
+        return np.where(good, coef, base)
+    hr = h_rev[: sp.n_rev]
+    good = ok & np.all(np.isfinite(hr), axis=(0, 2, 3))
+    safe_rev = np.where(good[None, :, None, None], hr, eye)
+    b_rev = np.moveaxis(sp.res[idx] + sp.acc[idx][:, None, :], 0, -1)  # (n_rev, mo, k)
+    try:
+        dr_rev = np.linalg.solve(safe_rev, b_rev[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        return base
+    return np.where(good, dr_rev.mean(axis=0).T, base)
+
+
 def _make_estimate(  # noqa: PLR0917
     sp: _Spectra,
     ch: int,
@@ -1034,13 +1078,16 @@ def estimate_oor_groups(  # noqa: PLR0917 - the documented scipy.signal-like sig
         idx = [int(c) for c in chans]
         h, h_rev = values(frf, len(idx))
         base = invert(idx, h, h_rev)
-        per_variant = [invert(idx, *values(variant[g], len(idx))) for variant in frf_variants]
+        ok = base[0][4]
+        base_coef = np.stack([b[0] for b in base])  # (k, mo)
+        per_variant = [
+            _variant_coefficients(sp, idx, *values(variant[g], len(idx)), ok, base_coef)
+            for variant in frf_variants
+        ]
         for j, (ch, inv_j) in enumerate(zip(idx, base, strict=True)):
             variants = None
             if per_variant:
-                variants = np.stack([
-                    np.where(inv_j[4] & pv[j][4], pv[j][0], inv_j[0]) for pv in per_variant
-                ])  # fmt: skip
+                variants = np.stack([pv[j] for pv in per_variant])
             if len(idx) == 1:
                 out[ch] = _make_estimate(sp, ch, inv_j, h, None, min_snr_db, grid_size, variants)
                 continue

@@ -209,9 +209,12 @@ class ModelFrf:
             out = np.empty((o.size, len(rows), len(rows)), dtype=np.complex128)
             for j, exc in enumerate(excitations):
                 grid, h = self._table(float(speed_mps), float(f.max()), exc)
-                for i, row in enumerate(rows):
-                    hr = h[row]
-                    out[:, i, j] = np.interp(f, grid, hr.real) + 1j * np.interp(f, grid, hr.imag)
+                # np.interp of every row at once (the grid is uniform from 0 and covers f)
+                pos = np.clip(f / (grid[1] - grid[0]), 0.0, grid.size - 1.0)
+                lo = np.minimum(pos.astype(np.int64), grid.size - 2)
+                w = pos - lo
+                hr = h[rows]  # (k, nf)
+                out[:, :, j] = (hr[:, lo] * (1.0 - w) + hr[:, lo + 1] * w).T
             return out
 
         return frf

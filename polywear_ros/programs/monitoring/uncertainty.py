@@ -57,6 +57,7 @@ DEFAULT_INTERVAL_SAMPLES = 200
 
 _REF_M = 1e-6  # dB re 1 um
 _MAX_LOG_GAIN = math.log(10.0)  # a sample's model factor is held within +-20 dB
+_RUNOUT_GRID = 1024  # points per turn of the draws' profiles
 
 
 @dataclass(frozen=True)
@@ -124,7 +125,6 @@ class OorInterval:
         level_lower_db: Lower bound per order 1..m, dB re 1 um (NaN where the FRF is below
             its floor).
         level_upper_db: Upper bound per order, dB re 1 um.
-        runout_noise_m: The run-out interval from the noise alone (lower, upper), m.
         source: What entered: ``"noise"``, ``"noise+calibration"`` or ``"noise+prior"``.
         samples: Draws used.
     """
@@ -134,7 +134,6 @@ class OorInterval:
     runout_upper_m: float
     level_lower_db: FloatArray
     level_upper_db: FloatArray
-    runout_noise_m: tuple[float, float]
     source: str
     samples: int
 
@@ -254,8 +253,13 @@ def oor_interval(
     drawn = modelled + noise
     kept = np.where(resolved[None, :], drawn, 0.0)
     point = float(estimate.runout_m)
-    r_lo, r_hi = _quantiles(_runouts(kept, grid), conf)
-    n_lo, n_hi = _quantiles(_runouts(np.where(resolved, coef + noise, 0.0), grid), conf)
+    # the draws' run-outs on a coarser grid (orders <= 40 on 1024 points: a peak is missed by
+    # at most 1 - cos(pi 40 / 1024) = 0.75 %), scaled by the point estimate's fine / coarse
+    # ratio: a fourth of the cost of the estimate's own 4096 points
+    coarse = min(grid, _RUNOUT_GRID)
+    point_coarse = float(_runouts(np.where(resolved, coef, 0.0)[None, :], coarse)[0])
+    scale = point / point_coarse if point_coarse > 0.0 else 1.0
+    r_lo, r_hi = _quantiles(_runouts(kept, coarse) * scale, conf)
     with np.errstate(divide="ignore"):
         levels = 20.0 * np.log10(np.abs(drawn) / _REF_M)
     l_lo, l_hi = _quantiles(levels, conf)
@@ -268,7 +272,6 @@ def oor_interval(
         runout_upper_m=max(float(r_hi), point),
         level_lower_db=readonly_array(np.asarray(l_lo, dtype=np.float64), None, copy=False),
         level_upper_db=readonly_array(np.asarray(l_hi, dtype=np.float64), None, copy=False),
-        runout_noise_m=(min(float(n_lo), point), max(float(n_hi), point)),
         source=source,
         samples=n,
     )
