@@ -66,7 +66,7 @@ def _timed(split: dict[str, float]) -> Iterator[None]:
         (faults.SensorFaultDetector, "check", "fault detection"),
         (pipeline.MonitorPipeline, "_rotations", "rotation search"),
         (pipeline, "estimate_oor_groups", "estimation"),
-        (pipeline, "oor_interval", "intervals"),
+        (pipeline, "oor_intervals", "intervals"),
     )
     saved = [(owner, name, getattr(owner, name)) for owner, name, _ in parts]
 

@@ -407,3 +407,20 @@ def test_pipeline_updates_carry_intervals_into_alerts_and_store_records() -> Non
     assert {w: u.runout_m for w, u in off.latest.items()} == {
         w: u.runout_m for w, u in pipe.latest.items()
     }
+
+
+def test_runouts_of_a_few_orders_match_the_profile_of_the_estimate() -> None:
+    """The draws' run-out (a product with the resolved orders' sines) against the plain
+    inverse FFT of the estimate (profile_from_coefficients) on the same grid.
+    """
+    from polywear_ros.programs.monitoring.estimate import profile_from_coefficients
+    from polywear_ros.programs.monitoring.uncertainty import _runouts_of
+
+    rng = np.random.default_rng(2)
+    coef = np.zeros((5, 40), dtype=complex)
+    orders = np.array([3, 17, 18, 19, 33])
+    coef[:, orders - 1] = rng.normal(size=(5, 5)) + 1j * rng.normal(size=(5, 5))
+    for grid in (1024, 4096):
+        ref = [np.ptp(profile_from_coefficients(c, grid)) for c in coef]
+        assert np.allclose(_runouts_of(coef[:, orders - 1], orders, grid), ref, rtol=1e-12)
+        assert np.allclose(_runouts(coef, grid), ref, rtol=1e-12)

@@ -121,6 +121,35 @@ class ModelFrf:
             self._override[w.strip()] = mw.strip()
         # (speed bin, excitation) -> (frequency grid, H of every axle end (ends, nf))
         self._cache: dict[tuple[int, str], tuple[FloatArray, ComplexArray]] = {}
+        self._variants: dict[tuple[tuple[str, float], ...], ModelFrf] = {}
+
+    def with_parameters(self, **changes: float) -> ModelFrf:
+        """This FRF with model parameters changed (``track__kz_npm=1.1e8``), cached.
+
+        The same changes give the same object, so its FRF tables are computed once per speed
+        bin however many pipelines use it (the intervals' +1-sigma models, D44); at most 8
+        are kept.
+
+        Args:
+            **changes: ``DynamicsModel.with_parameters`` keywords.
+
+        Returns:
+            The FRF of the changed model (same excitation, bins, grid and wheel map).
+        """
+        key = tuple(sorted((k, float(v)) for k, v in changes.items()))
+        hit = self._variants.get(key)
+        if hit is None:
+            if len(self._variants) >= 8:
+                self._variants.pop(next(iter(self._variants)))
+            hit = ModelFrf(
+                self.model.with_parameters(**changes),
+                self.excitation,
+                self.speed_bin_mps,
+                self.df_hz,
+                tuple(f"{w}={mw}" for w, mw in self._override.items()),
+            )
+            self._variants[key] = hit
+        return hit
 
     def model_wheel(self, wheel_id: str) -> str:
         """The model wheel whose FRF stands for ``wheel_id`` (module docstring)."""

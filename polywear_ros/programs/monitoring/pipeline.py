@@ -114,7 +114,7 @@ from polywear_ros.programs.monitoring.rotation import (
 from polywear_ros.programs.monitoring.uncertainty import (
     OorInterval,
     ParameterUncertainty,
-    oor_interval,
+    oor_intervals,
 )
 from polywear_ros.programs.monitoring.window import BlockRejectedError, WheelWindow
 
@@ -692,18 +692,8 @@ class MonitorPipeline:
             items = model.model.rebuild_items()
             out = []
             for name, step in zip(pu.names, pu.steps, strict=True):
-                changed = model.model.with_parameters(
-                    **{name.replace(".", "__"): float(items[name]) * math.exp(float(step))}
-                )
-                out.append(
-                    ModelFrf(
-                        changed,
-                        model.excitation,
-                        model.speed_bin_mps,
-                        model.df_hz,
-                        self.config.model_wheels,
-                    )
-                )
+                value = float(items[name]) * math.exp(float(step))
+                out.append(model.with_parameters(**{name.replace(".", "__"): value}))
             self._variants = (key, out)
         return self._variants[1]
 
@@ -1049,15 +1039,19 @@ class MonitorPipeline:
                 angle_rad=angles.get(key),
                 frf_variants=frf_variants,
             )
+            wanted = []
             for w, est in zip(wins, ests, strict=True):
                 results[w.spec.channel] = (est, v_mean, w.centre_distance())
                 if c.intervals and w in due:
-                    intervals[w.spec.channel] = oor_interval(
-                        est,
-                        parameters=pu if with_model else None,
-                        confidence=c.interval_confidence,
-                        samples=c.interval_samples,
-                    )
+                    wanted.append((w.spec.channel, est))
+            if wanted:
+                found_intervals = oor_intervals(
+                    [est for _, est in wanted],
+                    parameters=pu if with_model else None,
+                    confidence=c.interval_confidence,
+                    samples=c.interval_samples,
+                )
+                intervals.update(zip([ch for ch, _ in wanted], found_intervals, strict=True))
         out = []
         for w in due:
             if w.spec.channel not in results:

@@ -21,11 +21,14 @@ Pure numpy, no ROS. Two sources, combined by sampling (a parametric bootstrap of
 Each sample's profile is rebuilt from the resolved orders (as the estimate's), giving a run-out
 per sample; the interval is the sample quantiles ``(1 - confidence) / 2`` and ``(1 +
 confidence) / 2`` (widened to hold the point estimate), and per order the same quantiles of the
-level. The draws use a fixed seed (the same draws for every estimate: reproducible results).
+level. The draws use a fixed seed, made once and shared by every estimate (common random
+numbers: reproducible results, and the drawing paid once); :func:`oor_intervals` takes a
+pipeline batch at once.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -44,6 +47,7 @@ __all__ = [
     "ParameterUncertainty",
     "model_coefficients",
     "oor_interval",
+    "oor_intervals",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -57,7 +61,7 @@ DEFAULT_INTERVAL_SAMPLES = 200
 
 _REF_M = 1e-6  # dB re 1 um
 _MAX_LOG_GAIN = math.log(10.0)  # a sample's model factor is held within +-20 dB
-_RUNOUT_GRID = 1024  # points per turn of the draws' profiles
+_POINTS_PER_CYCLE = 25.6  # of the highest resolved order, in the draws' profiles
 
 
 @dataclass(frozen=True)
@@ -153,10 +157,26 @@ def _runouts(coef: ComplexArray, grid_size: int) -> FloatArray:
     return np.asarray(prof.max(axis=-1) - prof.min(axis=-1))
 
 
-def _quantiles(x: FloatArray, confidence: float) -> tuple[FloatArray, FloatArray]:
-    a = 0.5 * (1.0 - confidence)
-    lo, hi = np.quantile(x, [a, 1.0 - a], axis=0)
-    return np.asarray(lo), np.asarray(hi)
+@functools.lru_cache(maxsize=8)
+def _trig(orders: int, grid_size: int) -> tuple[FloatArray, FloatArray]:
+    """sin(O theta_k), cos(O theta_k) at the theta cell centres, shape (orders, grid)."""
+    theta = 2.0 * math.pi * (np.arange(grid_size) + 0.5) / grid_size
+    arg = np.arange(1, orders + 1)[:, None] * theta[None, :]
+    sin, cos = np.sin(arg), np.cos(arg)
+    sin.flags.writeable = False
+    cos.flags.writeable = False
+    return sin, cos
+
+
+def _runouts_of(coef: ComplexArray, orders: npt.NDArray[np.int64], grid_size: int) -> FloatArray:
+    """:func:`_runouts` of rows holding only ``orders`` (1-based), by a matrix product.
+
+    dr(theta) = sum over the orders of Re(c) sin(O theta) + Im(c) cos(O theta).
+    """
+    sin, cos = _trig(int(orders.max()), grid_size)
+    rows = orders - 1
+    prof = coef.real @ sin[rows] + coef.imag @ cos[rows]
+    return np.asarray(prof.max(axis=-1) - prof.min(axis=-1))
 
 
 def model_coefficients(
@@ -179,24 +199,54 @@ def model_coefficients(
     Raises:
         InputError: Variants that do not match the parameters.
     """
-    coef = np.asarray(estimate.order_coefficients_m, dtype=np.complex128)
-    ok = np.asarray(estimate.frf_ok, dtype=bool)
-    var = estimate.coefficient_variants_m
     k = len(parameters.names)
-    if var is None or var.shape != (k, coef.size):
-        raise InputError(
-            "estimate.coefficient_variants_m",
-            "none" if var is None else f"shape {var.shape}",
-            f"one variant per parameter, shape ({k}, {coef.size})",
-        )
+    th = np.asarray(theta, dtype=np.float64).reshape(-1, k)
+    return _model_draws([estimate], parameters, th)[0]
+
+
+def _model_draws(
+    estimates: Sequence[OorEstimate], parameters: ParameterUncertainty, theta: FloatArray
+) -> ComplexArray:
+    """:func:`model_coefficients` of several estimates at the same draws, (E, draws, m)."""
+    k = len(parameters.names)
+    coef = np.stack([np.asarray(e.order_coefficients_m, dtype=np.complex128) for e in estimates])
+    ok = np.stack([np.asarray(e.frf_ok, dtype=bool) for e in estimates])
+    m = coef.shape[1]
+    for e in estimates:
+        var = e.coefficient_variants_m
+        if var is None or var.shape != (k, m):
+            raise InputError(
+                "estimate.coefficient_variants_m",
+                "none" if var is None else f"shape {var.shape}",
+                f"one variant per parameter, shape ({k}, {m})",
+            )
+    var = np.stack([np.asarray(e.coefficient_variants_m) for e in estimates])  # (E, k, m)
     steps = parameters.steps
-    nz = (np.abs(coef) > 0.0) & ok
-    ratio = np.where(nz, var / np.where(nz, coef, 1.0), 1.0)
-    safe = np.where(steps > 0.0, steps, 1.0)[:, None]
-    g = np.where(steps[:, None] > 0.0, np.log(ratio) / safe, 0.0)
-    expo = np.asarray(theta, dtype=np.float64).reshape(-1, k) @ g
+    nz = ((np.abs(coef) > 0.0) & ok)[:, None, :]
+    ratio = np.where(nz, var / np.where(nz, coef[:, None, :], 1.0), 1.0)
+    safe = np.where(steps > 0.0, steps, 1.0)[None, :, None]
+    g = np.where(steps[None, :, None] > 0.0, np.log(ratio) / safe, 0.0)
+    expo = np.einsum("sk,ekm->esm", theta, g)
     expo = np.clip(expo.real, -_MAX_LOG_GAIN, _MAX_LOG_GAIN) + 1j * expo.imag
-    return np.asarray(coef[None, :] * np.exp(expo), dtype=np.complex128)
+    return np.asarray(coef[:, None, :] * np.exp(expo), dtype=np.complex128)
+
+
+@functools.lru_cache(maxsize=16)
+def _draws(samples: int, orders: int, parameters: int, seed: int) -> tuple[FloatArray, ...]:
+    """Standard normal draws (noise real, noise imaginary, parameters), made once per shape.
+
+    Every estimate uses the same draws (common random numbers): each interval is still that
+    of its own estimate's distribution; the cost of drawing is paid once.
+    """
+    rng = np.random.default_rng(seed)
+    out = (
+        rng.standard_normal((samples, orders)),
+        rng.standard_normal((samples, orders)),
+        rng.standard_normal((samples, max(parameters, 1))),
+    )
+    for a in out:
+        a.flags.writeable = False
+    return out
 
 
 def oor_interval(
@@ -225,53 +275,97 @@ def oor_interval(
         InputError: A confidence outside (0, 1), too few samples, variants that do not match
             the parameters.
     """
+    return oor_intervals(
+        [estimate], parameters=parameters, confidence=confidence, samples=samples, seed=seed
+    )[0]
+
+
+def oor_intervals(
+    estimates: Sequence[OorEstimate],
+    *,
+    parameters: ParameterUncertainty | None = None,
+    confidence: float = DEFAULT_INTERVAL_CONFIDENCE,
+    samples: int = DEFAULT_INTERVAL_SAMPLES,
+    seed: int = 0,
+) -> tuple[OorInterval, ...]:
+    """:func:`oor_interval` of several estimates at once (one array operation for all).
+
+    Args:
+        estimates: Estimates with the same orders and profile grid (one pipeline batch).
+        parameters: As :func:`oor_interval`, for every estimate.
+        confidence: Two-sided confidence in (0, 1).
+        samples: Draws (>= 20).
+        seed: Seed of the draws.
+
+    Returns:
+        One :class:`OorInterval` per estimate.
+
+    Raises:
+        InputError: As :func:`oor_interval`; estimates of different orders or grids.
+    """
     conf = float(confidence)
     if not (math.isfinite(conf) and 0.0 < conf < 1.0):
         raise InputError("confidence", confidence, "a fraction in (0, 1)")
     n = int(samples)
     if n < 20:
         raise InputError("samples", samples, "at least 20 draws")
-    coef = np.asarray(estimate.order_coefficients_m, dtype=np.complex128)
-    ok = np.asarray(estimate.frf_ok, dtype=bool)
-    resolved = np.asarray(estimate.resolved, dtype=bool)
-    grid = int(estimate.radius_deviation_m.size)
-    with np.errstate(over="ignore"):
-        power = np.where(ok, _REF_M**2 * 10.0 ** (np.asarray(estimate.noise_level_db) / 10.0), 0.0)
+    if not estimates:
+        return ()
+    shapes = {(e.orders.size, e.radius_deviation_m.size) for e in estimates}
+    if len(shapes) != 1:
+        raise InputError("estimates", sorted(shapes), "one number of orders and one grid")
+    m, grid = shapes.pop()
+    coef = np.stack([np.asarray(e.order_coefficients_m, dtype=np.complex128) for e in estimates])
+    ok = np.stack([np.asarray(e.frf_ok, dtype=bool) for e in estimates])
+    resolved = np.stack([np.asarray(e.resolved, dtype=bool) for e in estimates])
+    noise_db = np.stack([np.asarray(e.noise_level_db, dtype=np.float64) for e in estimates])
+    with np.errstate(over="ignore", invalid="ignore"):
+        power = np.where(ok, _REF_M**2 * 10.0 ** (noise_db / 10.0), 0.0)
     power = np.where(np.isfinite(power), power, 0.0)
-    rng = np.random.default_rng(seed)
-    noise = np.sqrt(power / 2.0) * (
-        rng.standard_normal((n, coef.size)) + 1j * rng.standard_normal((n, coef.size))
-    )
+    k = 0 if parameters is None else len(parameters.names)
+    z_re, z_im, z_theta = _draws(n, m, k, int(seed))
+    noise = np.sqrt(power / 2.0)[:, None, :] * (z_re + 1j * z_im)[None, :, :]  # (E, S, m)
     source = "noise"
-    modelled = np.broadcast_to(coef, (n, coef.size))
-    if parameters is not None and len(parameters.names):
-        k = len(parameters.names)
+    modelled = np.broadcast_to(coef[:, None, :], noise.shape)
+    if parameters is not None and k:
         w, v = np.linalg.eigh(np.asarray(parameters.covariance))
-        theta = rng.standard_normal((n, k)) @ (v * np.sqrt(np.clip(w, 0.0, None))).T
-        modelled = model_coefficients(estimate, parameters, theta)
+        theta = z_theta[:, :k] @ (v * np.sqrt(np.clip(w, 0.0, None))).T  # (S, k)
+        modelled = _model_draws(estimates, parameters, theta)
         source = f"noise+{parameters.source}"
     drawn = modelled + noise
-    kept = np.where(resolved[None, :], drawn, 0.0)
-    point = float(estimate.runout_m)
-    # the draws' run-outs on a coarser grid (orders <= 40 on 1024 points: a peak is missed by
-    # at most 1 - cos(pi 40 / 1024) = 0.75 %), scaled by the point estimate's fine / coarse
-    # ratio: a fourth of the cost of the estimate's own 4096 points
-    coarse = min(grid, _RUNOUT_GRID)
-    point_coarse = float(_runouts(np.where(resolved, coef, 0.0)[None, :], coarse)[0])
-    scale = point / point_coarse if point_coarse > 0.0 else 1.0
-    r_lo, r_hi = _quantiles(_runouts(kept, coarse) * scale, conf)
+    points = np.array([float(e.runout_m) for e in estimates])
+    # the draws' run-outs on a coarser grid: at least _POINTS_PER_CYCLE points per cycle of the
+    # highest resolved order (a peak is then missed by at most 1 - cos(pi / 25.6) = 0.75 %),
+    # a power of two, scaled by the point estimate's fine / coarse ratio; no resolved order,
+    # no run-out (0, as the estimate's)
+    runs = np.zeros((len(estimates), n))
+    for i in range(len(estimates)):
+        orders = np.flatnonzero(resolved[i]) + 1
+        if not orders.size:
+            continue
+        size = int(min(grid, 2 ** math.ceil(math.log2(max(_POINTS_PER_CYCLE * orders[-1], 64)))))
+        point_coarse = float(_runouts_of(coef[i, orders - 1][None, :], orders, size)[0])
+        scale = points[i] / point_coarse if point_coarse > 0.0 else 1.0
+        runs[i] = _runouts_of(drawn[i][:, orders - 1], orders, size) * scale
+    a = 0.5 * (1.0 - conf)
+    r_lo, r_hi = np.quantile(runs, [a, 1.0 - a], axis=1)
     with np.errstate(divide="ignore"):
         levels = 20.0 * np.log10(np.abs(drawn) / _REF_M)
-    l_lo, l_hi = _quantiles(levels, conf)
-    point_db = np.asarray(estimate.order_level_db, dtype=np.float64)
-    l_lo = np.where(ok, np.minimum(l_lo, point_db), np.nan)
-    l_hi = np.where(ok, np.maximum(l_hi, point_db), np.nan)
-    return OorInterval(
-        confidence=conf,
-        runout_lower_m=min(float(r_lo), point),
-        runout_upper_m=max(float(r_hi), point),
-        level_lower_db=readonly_array(np.asarray(l_lo, dtype=np.float64), None, copy=False),
-        level_upper_db=readonly_array(np.asarray(l_hi, dtype=np.float64), None, copy=False),
-        source=source,
-        samples=n,
-    )
+    l_lo, l_hi = np.quantile(levels, [a, 1.0 - a], axis=1)  # (E, m)
+    out = []
+    for i, e in enumerate(estimates):
+        point_db = np.asarray(e.order_level_db, dtype=np.float64)
+        lo = np.where(ok[i], np.minimum(l_lo[i], point_db), np.nan)
+        hi = np.where(ok[i], np.maximum(l_hi[i], point_db), np.nan)
+        out.append(
+            OorInterval(
+                confidence=conf,
+                runout_lower_m=min(float(r_lo[i]), float(points[i])),
+                runout_upper_m=max(float(r_hi[i]), float(points[i])),
+                level_lower_db=readonly_array(np.asarray(lo, dtype=np.float64), None, copy=False),
+                level_upper_db=readonly_array(np.asarray(hi, dtype=np.float64), None, copy=False),
+                source=source,
+                samples=n,
+            )
+        )
+    return tuple(out)
