@@ -410,8 +410,9 @@ def test_pipeline_updates_carry_intervals_into_alerts_and_store_records() -> Non
 
 
 def test_runouts_of_a_few_orders_match_the_profile_of_the_estimate() -> None:
-    """The draws' run-out (a product with the resolved orders' sines) against the plain
-    inverse FFT of the estimate (profile_from_coefficients) on the same grid.
+    """The draws' run-out (a product with the resolved orders' sines) is the FFT profile's.
+
+    The reference is the plain inverse FFT of the estimate (profile_from_coefficients).
     """
     from polywear_ros.programs.monitoring.estimate import profile_from_coefficients
     from polywear_ros.programs.monitoring.uncertainty import _runouts_of
