@@ -226,8 +226,8 @@ def _model_draws(
     ratio = np.where(nz, var / np.where(nz, coef[:, None, :], 1.0), 1.0)
     safe = np.where(steps > 0.0, steps, 1.0)[None, :, None]
     g = np.where(steps[None, :, None] > 0.0, np.log(ratio) / safe, 0.0)
-    expo = np.einsum("sk,ekm->esm", theta, g)
-    expo = np.clip(expo.real, -_MAX_LOG_GAIN, _MAX_LOG_GAIN) + 1j * expo.imag
+    expo = theta.astype(np.complex128) @ g  # (E, draws, m)
+    np.clip(expo.real, -_MAX_LOG_GAIN, _MAX_LOG_GAIN, out=expo.real)
     return np.asarray(coef[:, None, :] * np.exp(expo), dtype=np.complex128)
 
 
@@ -349,8 +349,9 @@ def oor_intervals(
         runs[i] = _runouts_of(drawn[i][:, orders - 1], orders, size) * scale
     a = 0.5 * (1.0 - conf)
     r_lo, r_hi = np.quantile(runs, [a, 1.0 - a], axis=1)
-    with np.errstate(divide="ignore"):
-        levels = 20.0 * np.log10(np.abs(drawn) / _REF_M)
+    with np.errstate(divide="ignore"):  # single precision: ample for quantiles of dB levels
+        d32 = (drawn / _REF_M).astype(np.complex64)
+        levels = 10.0 * np.log10(d32.real**2 + d32.imag**2)
     l_lo, l_hi = np.quantile(levels, [a, 1.0 - a], axis=1)  # (E, m)
     out = []
     for i, e in enumerate(estimates):
