@@ -311,7 +311,11 @@ def test_interval_fields_round_trip_and_older_records_read(tmp_path: Any) -> Non
 def test_node_builders_fill_the_interval_fields(ros_env: dict[str, str]) -> None:
     from rclpy.serialization import deserialize_message, serialize_message
 
-    from polywear_ros.nodes.messages import oor_profile_message, reprofiling_alert_message
+    from polywear_ros.nodes.messages import (
+        oor_profile_interval,
+        oor_profile_message,
+        reprofiling_alert_message,
+    )
     from polywear_ros.programs.monitoring.alerts import Alert
     from polywear_ros.programs.monitoring.uncertainty import OorInterval
 
@@ -337,6 +341,12 @@ def test_node_builders_fill_the_interval_fields(ros_env: dict[str, str]) -> None
     )  # fmt: skip
     assert math.isnan(none.runout_lower_m)
     assert len(none.level_lower_db) == 0
+    # the monitor reads a received profile's interval back
+    got = oor_profile_interval(back)
+    assert got is not None
+    assert (got.runout_lower_m, got.runout_upper_m, got.confidence) == (1.5e-4, 2.5e-4, 0.9)
+    assert list(got.level_upper_db) == [3.0, 4.0, 5.0, 6.0]
+    assert oor_profile_interval(deserialize_message(serialize_message(none), type(none))) is None
     alert = Alert(
         "1L", 1, "upper bound", 2.0, runout_m=2e-4, runout_lower_m=1.5e-4,
         runout_upper_m=2.5e-4, dominant_order_level_lower_db=40.0,
@@ -425,3 +435,27 @@ def test_runouts_of_a_few_orders_match_the_profile_of_the_estimate() -> None:
         ref = [np.ptp(profile_from_coefficients(c, grid)) for c in coef]
         assert np.allclose(_runouts_of(coef[:, orders - 1], orders, grid), ref, rtol=1e-12)
         assert np.allclose(_runouts(coef, grid), ref, rtol=1e-12)
+
+
+def test_external_oor_with_an_interval_follows_the_policy() -> None:
+    """An OorProfile's interval (process_oor) is judged as the pipeline's own estimates."""
+    from polywear_ros.programs.monitoring.config import MonitorConfig
+    from polywear_ros.programs.monitoring.pipeline import MonitorPipeline
+    from polywear_ros.programs.monitoring.uncertainty import OorInterval
+
+    levels = np.full(40, np.nan)
+    iv = OorInterval(0.9, 1.7e-4, 2.4e-4, np.full(40, np.nan), np.full(40, np.nan), "external", 0)
+    for policy, level in (("interval", 1), ("point", 2)):
+        pipe = MonitorPipeline(
+            MonitorConfig(frf_kind="analytic_sdof", online_calibration=False, alert_policy=policy)
+        )
+        upd = pipe.process_oor("1L", 2.1e-4, levels, 0, 1.0, interval=iv)
+        assert upd.alert.level == level
+        assert upd.alert.runout_upper_m == 2.4e-4
+        without = pipe.process_oor("1R", 2.1e-4, levels, 0, 1.0)
+        assert without.alert.level == 2  # no interval: the point under both policies
+    with pytest.raises(InputError, match="runout_m"):
+        pipe.process_oor("1L", 3e-4, levels, 0, 2.0, interval=iv)
+    bad = replace(iv, level_lower_db=np.zeros(3))
+    with pytest.raises(InputError, match="level_lower_db"):
+        pipe.process_oor("1L", 2.1e-4, levels, 0, 2.0, interval=bad)

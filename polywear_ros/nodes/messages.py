@@ -59,6 +59,7 @@ __all__ = [
     "contact_state_message",
     "float32_as_float64",
     "joint_state_positions",
+    "oor_profile_interval",
     "oor_profile_message",
     "reference_comparison_message",
     "reprofiling_alert_message",
@@ -471,6 +472,35 @@ def oor_profile_message(
         msg.level_upper_db = to_array_d(interval.level_upper_db)
         msg.interval_confidence = float(interval.confidence)
     return msg
+
+
+def oor_profile_interval(msg: Any) -> OorInterval | None:
+    """The interval of a received OorProfile (its appended fields, D44), or None.
+
+    None when the run-out bounds or the confidence are NaN (a profile without an interval,
+    or a record written before the fields existed).
+
+    Args:
+        msg: The OorProfile.
+
+    Returns:
+        The interval (source ``"external"``), or None.
+    """
+    from polywear_ros.programs.monitoring.uncertainty import OorInterval  # noqa: PLC0415
+
+    lo, hi = float(msg.runout_lower_m), float(msg.runout_upper_m)
+    conf = float(msg.interval_confidence)
+    if not (math.isfinite(lo) and math.isfinite(hi) and math.isfinite(conf)):
+        return None
+    return OorInterval(
+        confidence=conf,
+        runout_lower_m=lo,
+        runout_upper_m=hi,
+        level_lower_db=as_float64(msg.level_lower_db),
+        level_upper_db=as_float64(msg.level_upper_db),
+        source="external",
+        samples=0,
+    )
 
 
 # --- TrackIrregularity ----------------------------------------------------------------------

@@ -81,6 +81,7 @@ from polywear_ros.nodes.messages import (
     acceleration_comparison_message,
     axlebox_samples,
     joint_state_positions,
+    oor_profile_interval,
     reference_comparison_message,
     reprofiling_alert_message,
     stamp_from_s,
@@ -377,6 +378,7 @@ class MonitorNode(PolywearNode):
                 self.speed_mps,
                 float(msg.distance_m),
                 str(msg.source) or "measured",
+                interval=oor_profile_interval(msg),
             )
         except InputError as exc:
             self._input_error(f"OorProfile of {quote(wheel[:MAX_VALUE_CHARS])} rejected: {exc}")

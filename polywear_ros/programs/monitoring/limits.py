@@ -400,7 +400,10 @@ def evaluate(
                     (interval.level_lower_db, "lower"),
                     (interval.level_upper_db, "upper"),
                 ):
-                    b = np.asarray(bound, dtype=np.float64)[orders - 1]
+                    b_all = np.asarray(bound, dtype=np.float64).reshape(-1)
+                    if b_all.size < level_db.size:  # no level bounds: the point
+                        b_all = level_db
+                    b = b_all[orders - 1]
                     fine = ok & np.isfinite(b)
                     r_b = np.where(
                         fine, 2.0 * _REF_M * 10.0 ** (np.where(fine, b, 0.0) / 20.0) / lim, 0.0

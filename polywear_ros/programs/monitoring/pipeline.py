@@ -1095,6 +1095,8 @@ class MonitorPipeline:
         speed_mps: float = math.nan,
         distance_m: float = math.nan,
         source: str = "measured",
+        *,
+        interval: OorInterval | None = None,
     ) -> WheelUpdate:
         """Feed an OOR estimated elsewhere (OorProfile of oor_estimator's measured mode).
 
@@ -1107,12 +1109,14 @@ class MonitorPipeline:
             speed_mps: Speed, m/s (needed > 0 with order/speed limits).
             distance_m: Running distance, m (NaN: the history is not extended).
             source: Source text of the alert.
+            interval: The OOR's interval (the OorProfile's interval fields), judged by
+                ``alert_policy`` as the pipeline's own (D45); None: the point alone.
 
         Returns:
             The update.
 
         Raises:
-            InputError: A bad run-out, levels or speed.
+            InputError: A bad run-out, levels, speed or interval.
         """
         wheel_id = self.channel_map.check_wheel(str(wheel_id)[: MAX_CHANNEL_NAME_CHARS + 1])
         if np.size(order_level_db) > MAX_ORDERS:
@@ -1133,6 +1137,22 @@ class MonitorPipeline:
             "distance_m", distance_m, -MAX_DISTANCE_M, MAX_DISTANCE_M, unit="m", allow_nan=True
         )
         dom_db = float(levels[dom - 1]) if 0 < dom <= levels.size else math.nan
+        if interval is not None:
+            lo = bounded_float(
+                "runout_lower_m", interval.runout_lower_m, 0.0, MAX_RUNOUT_M, unit="m"
+            )
+            hi = bounded_float(
+                "runout_upper_m", interval.runout_upper_m, lo, MAX_RUNOUT_M, unit="m"
+            )
+            if not lo <= float(runout_m) <= hi:
+                raise InputError(
+                    "runout_m", runout_m, f"within its interval [{lo:.6g}, {hi:.6g}] m"
+                )
+            for name in ("level_lower_db", "level_upper_db"):
+                if np.size(getattr(interval, name)) not in (0, levels.size):
+                    raise InputError(
+                        name, f"{np.size(getattr(interval, name))} orders", f"{levels.size}"
+                    )
         if self.limits.order_speed is not None:
             positive_float("speed_mps", speed_mps, "a speed > 0 m/s (order/speed limits)")
         oor = ExternalOor(float(runout_m), levels, dom, dom_db)
@@ -1147,6 +1167,7 @@ class MonitorPipeline:
             dom_db,
             source,
             None,
+            interval=interval,
         )
 
     # -- limits, forecast, alert ----------------------------------------------------------------
