@@ -129,10 +129,12 @@ def throughput(duration_s: float = 40.0, *, only_intervals: bool = False) -> Non
         ("rotation_source speed, no fault detection, intervals", {**off, **speed}),
         ("rotation_source speed, no fault detection, no intervals",
          {**off, **speed, "intervals": False}),
+        ("rotation_source speed, no fault detection, intervals of 100 draws",
+         {**off, **speed, "interval_samples": 100}),
         ("defaults with the online calibration's first fit (pre-fit) in the 40 s", {}),
     )  # fmt: skip
     if only_intervals:
-        variants = variants[:2] + variants[3:5]
+        variants = variants[:2] + variants[3:6]
     provider = None
     for label, overrides in variants:
         mcfg = MonitorConfig(channel_map=mapping, **overrides)

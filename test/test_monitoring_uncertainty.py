@@ -459,3 +459,63 @@ def test_external_oor_with_an_interval_follows_the_policy() -> None:
     bad = replace(iv, level_lower_db=np.zeros(3))
     with pytest.raises(InputError, match="level_lower_db"):
         pipe.process_oor("1L", 2.1e-4, levels, 0, 2.0, interval=bad)
+
+
+def test_demo_report_draws_the_intervals(tmp_path: Any) -> None:
+    """The demo page's wheel figure takes the OorProfiles' interval fields (error bars, band)."""
+    from matplotlib.image import imread
+
+    from polywear_ros.cli.demo import _report, _Taps
+    from polywear_ros.io import typestore as ts
+    from polywear_ros.programs.monitoring.estimate import profile_from_coefficients
+
+    coef = np.zeros(40, dtype=complex)
+    coef[16:21] = 1e-4j
+    prof = profile_from_coefficients(coef)
+    levels = np.full(40, -10.0)
+    levels[16:21] = 40.0
+    profiles = [
+        ts.make_oor_profile(
+            k,
+            "1L",
+            "estimated",
+            prof,
+            levels,
+            runout_m=2e-4,
+            dominant_order=19,
+            runout_lower_m=1.8e-4,
+            runout_upper_m=2.3e-4,
+            level_lower_db=levels - 1.5,
+            level_upper_db=levels + 1.0,
+            interval_confidence=0.9,
+        )
+        for k in range(3)
+    ]
+    taps = _Taps(profiles={"1L": profiles})
+    page = _report(
+        tmp_path / "out", ("1L",), taps, [], true_profiles={"1L": prof}, notes=[], subtitle="t"
+    ).read_text(encoding="utf-8")
+    assert "Error bars: each resolved order" in page
+    png = imread(tmp_path / "out" / "wheel_1L.png")
+
+    # error bars in tab:red (0.84, 0.15, 0.16), not the ISO line's pure red (1, 0, 0)
+    def tab_red(png: np.ndarray) -> int:
+        r, g, b = png[..., 0], png[..., 1], png[..., 2]
+        return int(np.sum((np.abs(r - 0.84) < 0.05) & (np.abs(g - 0.15) < 0.05) & (b < 0.25)))
+
+    assert tab_red(png) > 60  # five bars
+    # the same without interval fields (an older profile): no error bars
+    plain = [
+        ts.make_oor_profile(k, "1L", "estimated", prof, levels, runout_m=2e-4, dominant_order=19)
+        for k in range(3)
+    ]
+    _report(
+        tmp_path / "plain",
+        ("1L",),
+        _Taps(profiles={"1L": plain}),
+        [],
+        true_profiles={"1L": prof},
+        notes=[],
+        subtitle="t",
+    )
+    assert tab_red(imread(tmp_path / "plain" / "wheel_1L.png")) < 5
