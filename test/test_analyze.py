@@ -45,6 +45,13 @@ KEYS = {
     "speed_max_mps",
     "rotation_reason",
     "model_id",
+    "runout_lower_m",
+    "runout_upper_m",
+    "interval_confidence",
+    "interval_source",
+    "order_level_db",
+    "level_lower_db",
+    "level_upper_db",
 }
 
 
@@ -458,7 +465,7 @@ def test_analyze_table_and_html_of_worn_axles(
     assert done.returncode == 0, done.stderr
     lines = done.stdout.splitlines()
     assert lines[0].split()[10:] == ["r_eff", "mm", "1-sigma", "mm", "rotation", "speed", "km/h",
-                                    "distance"]  # fmt: skip
+                                    "run-out", "interval", "distance"]  # fmt: skip
     wheels = worn_results["encoder"]
     rows = {line.split()[0]: line.split() for line in lines[2:] if line.split()[0] in wheels}
     assert sorted(rows) == sorted(wheels)
@@ -468,7 +475,10 @@ def test_analyze_table_and_html_of_worn_axles(
         lo, hi = (float(x) for x in row[9].split("-"))
         assert lo == pytest.approx(wheels[wid]["speed_min_mps"] * 3.6, abs=0.06)
         assert hi == pytest.approx(wheels[wid]["speed_max_mps"] * 3.6, abs=0.06)
-        assert " ".join(row[10:]) == wheels[wid]["distance_source"]
+        r_lo, r_hi = (float(x) for x in row[10].split("-"))  # the run-out interval, mm
+        assert r_lo <= float(row[1]) <= r_hi
+        assert r_lo == pytest.approx(wheels[wid]["runout_lower_m"] * 1e3, abs=6e-4)
+        assert " ".join(row[11:]) == wheels[wid]["distance_source"]
     report = HtmlReport(tmp_path / "html", "worn axles")
     report.axle_rotation_table(list(wheels.values()), dict(info.effective_radius_m))
     page = report.write().read_text(encoding="utf-8")

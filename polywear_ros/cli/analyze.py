@@ -232,15 +232,14 @@ def _fmt(x: object, scale: float = 1.0, digits: int = 1) -> str:
 def format_table(result: AnalyzeResult) -> str:
     """A per-wheel table (module docstring).
 
-    Run-out and its interval in mm, level in dB re 1 um, distance in km, the effective radius
-    and its 1-sigma in mm, the window's speed range in km/h; the distance source last (it has
-    spaces), then the reasons of the wheels whose rotation is unknown.
+    Run-out in mm, level in dB re 1 um, distance in km, the effective radius and its 1-sigma in
+    mm, the window's speed range in km/h, the run-out's interval in mm; the distance source
+    last (it has spaces), then the reasons of the wheels whose rotation is unknown.
     """
     head = (
-        f"{'wheel':<6} {'run-out mm':>10} {'interval mm':>11} {'order':>5} {'level dB':>8} "
-        f"{'state':<5} "
+        f"{'wheel':<6} {'run-out mm':>10} {'order':>5} {'level dB':>8} {'state':<5} "
         f"{'to limit km':>11} {'r_eff mm':>9} {'1-sigma mm':>10} {'rotation':<8} "
-        f"{'speed km/h':>11} distance"
+        f"{'speed km/h':>11} {'run-out interval':>16} distance"
     )
     lines = [head, "-" * len(head)]
     reasons = []
@@ -255,9 +254,9 @@ def format_table(result: AnalyzeResult) -> str:
         iv = u.interval
         span = "-" if iv is None else f"{iv.runout_lower_m * 1e3:.3f}-{iv.runout_upper_m * 1e3:.3f}"
         lines.append(
-            f"{u.wheel_id:<6} {u.runout_m * 1e3:>10.3f} {span:>11} {u.dominant_order:>5d} "
+            f"{u.wheel_id:<6} {u.runout_m * 1e3:>10.3f} {u.dominant_order:>5d} "
             f"{lv:>8} {_level_name(u.alert.level):<5} {dl:>11} {r_eff:>9} {r_std:>10} "
-            f"{rec['rotation_source']!s:<8} {v_lo + '-' + v_hi:>11} "
+            f"{rec['rotation_source']!s:<8} {v_lo + '-' + v_hi:>11} {span:>16} "
             f"{rec['distance_source'] or '-'}"
         )
         if rec["rotation_reason"]:
