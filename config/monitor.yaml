@@ -120,11 +120,11 @@ monitor:
     # Without a calibration the track's vertical stiffness and damping are uniform within
     # +-30 % of the model's. # assumption: the issue's +-30 % (site, season, speed; D39).
     interval_prior_range: 0.3
-    # Alert policy (docs/decisions.md D45): interval, ERROR when the run-out's lower bound
-    # reaches the limit (exceeded beyond doubt), WARN when the upper bound reaches
-    # warn_fraction of it (possibly near: a missed alarm is the worst failure); point, the
-    # estimate alone.
-    alert_policy: interval
+    # Alert policy (docs/decisions.md D45): upper_warn, ERROR when the estimate reaches the
+    # limit, WARN as soon as the interval's upper bound reaches warn_fraction of it (the wheel
+    # may be near: a missed alarm is the worst failure); interval, ERROR only once the lower
+    # bound reaches the limit (beyond doubt); point, the estimate alone.
+    alert_policy: upper_warn
     # Sensor faults of the channels (docs/decisions.md D24): clipped, dropped-out, frozen and
     # dead blocks are left out (the window restarts), few spikes are interpolated, a channel
     # with a wrong gain or polarity gives no alert until it recovers; a frozen or dead

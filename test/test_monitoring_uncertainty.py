@@ -210,25 +210,28 @@ def test_delta_method_agrees_with_sampling_the_model(model_case: dict[str, Any])
 # --- the alert policy (D45) ------------------------------------------------------------------
 
 WARN = 0.8
-# (lower, point, upper) / limit -> (point level, interval level)
+POLICIES = ("point", "upper_warn", "interval")
+# (lower, point, upper) / limit -> the level under (point, upper_warn, interval)
 TRUTH_TABLE = [
-    ((0.10, 0.20, 0.30), (0, 0)),  # healthy: nothing
-    ((0.50, 0.70, 0.85), (0, 1)),  # may be near the limit: WARN on the upper bound
-    ((0.60, 0.85, 0.95), (1, 1)),  # WARN either way
-    ((0.70, 1.05, 1.40), (2, 1)),  # over by the estimate, not beyond doubt: WARN
-    ((1.01, 1.20, 1.40), (2, 2)),  # over beyond doubt: ERROR
-    ((0.90, 0.95, 1.10), (1, 1)),  # the upper bound over the limit: at least WARN
+    ((0.10, 0.20, 0.30), (0, 0, 0)),  # healthy: nothing
+    ((0.50, 0.70, 0.85), (0, 1, 1)),  # may be near the limit: WARN on the upper bound
+    ((0.60, 0.85, 0.95), (1, 1, 1)),  # WARN every way
+    ((0.70, 1.05, 1.40), (2, 2, 1)),  # over by the estimate, not beyond doubt
+    ((1.01, 1.20, 1.40), (2, 2, 2)),  # over beyond doubt: ERROR every way
+    ((0.90, 0.95, 1.10), (1, 1, 1)),  # the upper bound over the limit: at least WARN
+    ((0.30, 0.78, 0.79), (0, 0, 0)),  # the upper bound just under the WARN fraction
 ]
 
 
 @pytest.mark.parametrize(("ratios", "levels"), TRUTH_TABLE)
-def test_alert_policy_truth_table(ratios: tuple[float, ...], levels: tuple[int, int]) -> None:
+def test_alert_policy_truth_table(ratios: tuple[float, ...], levels: tuple[int, ...]) -> None:
     lo, pt, hi = ratios
-    assert alert_level(lo, pt, hi, WARN, "point") == levels[0]
-    assert alert_level(lo, pt, hi, WARN, "interval") == levels[1]
-    for policy, level in zip(("point", "interval"), levels, strict=True):
+    for policy, level in zip(POLICIES, levels, strict=True):
+        assert alert_level(lo, pt, hi, WARN, policy) == level
         check = LimitCheck(0, "", 2e-4, pt * 2e-4, pt, WARN, 0, lo, hi, policy)
         assert AlertStateMachine("1L").update(check, 1.0).level == level
+    # upper_warn never gives fewer alarms than point
+    assert levels[1] >= levels[0]
     # evaluate() on the depot limit with such an interval gives the same levels
     limits = RunoutLimits(2e-4, WARN)
     oor = SimpleNamespace(runout_m=pt * 2e-4, order_level_db=np.full(3, np.nan))
@@ -239,8 +242,8 @@ def test_alert_policy_truth_table(ratios: tuple[float, ...], levels: tuple[int, 
         level_lower_db=np.full(3, np.nan),
         level_upper_db=np.full(3, np.nan),
     )
-    assert evaluate(oor, limits, 20.0, interval=iv, policy="interval").level == levels[1]
-    assert evaluate(oor, limits, 20.0, interval=iv, policy="point").level == levels[0]
+    for policy, level in zip(POLICIES, levels, strict=True):
+        assert evaluate(oor, limits, 20.0, interval=iv, policy=policy).level == level
     assert evaluate(oor, limits, 20.0).level == levels[0]
 
 
@@ -445,7 +448,7 @@ def test_external_oor_with_an_interval_follows_the_policy() -> None:
 
     levels = np.full(40, np.nan)
     iv = OorInterval(0.9, 1.7e-4, 2.4e-4, np.full(40, np.nan), np.full(40, np.nan), "external", 0)
-    for policy, level in (("interval", 1), ("point", 2)):
+    for policy, level in (("interval", 1), ("point", 2), ("upper_warn", 2)):
         pipe = MonitorPipeline(
             MonitorConfig(frf_kind="analytic_sdof", online_calibration=False, alert_policy=policy)
         )

@@ -709,11 +709,12 @@ MONITOR: tuple[ParamSpec, ...] = (
     ParamSpec(
         "alert_policy",
         "str",
-        "interval",
-        "interval: ERROR when the run-out's lower bound reaches a limit, WARN when the upper "
-        "bound reaches warn_fraction of it; point: the estimate itself against both "
-        "(docs/decisions.md D45).",
-        choices=("interval", "point"),
+        "upper_warn",
+        "upper_warn: ERROR when the estimate reaches a limit, WARN when the interval's upper "
+        "bound reaches warn_fraction of it; interval: ERROR only when the lower bound reaches "
+        "the limit, WARN as upper_warn; point: the estimate against both (docs/decisions.md "
+        "D45).",
+        choices=("upper_warn", "interval", "point"),
     ),
     ParamSpec(
         "fault_detection",

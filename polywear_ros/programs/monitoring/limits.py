@@ -47,6 +47,7 @@ import yaml
 from polywear_ros.core.errors import ConfigError, InputError
 
 __all__ = [
+    "ALERT_POLICIES",
     "DEFAULT_DEPOT_RUNOUT_M",
     "DEFAULT_WARN_FRACTION",
     "LimitCheck",
@@ -61,6 +62,9 @@ __all__ = [
 
 DEFAULT_DEPOT_RUNOUT_M = 0.2e-3
 """Depot re-profiling run-out limit, seed 5.3 (Figure 5-11): 0.2 mm."""
+
+ALERT_POLICIES = ("upper_warn", "interval", "point")
+"""The alert policies (:func:`alert_level`, D45); the first is the default."""
 
 DEFAULT_WARN_FRACTION = 0.8
 """WARN from 80 % of a limit."""
@@ -252,8 +256,9 @@ class LimitCheck:
         ratio_lower: The largest lower bound / limit over the criteria (the interval's lower
             run-out or order run-out; ``ratio`` without an interval).
         ratio_upper: The largest upper bound / limit over the criteria.
-        policy: ``"point"`` (``ratio`` decides WARN and ERROR) or ``"interval"``
-            (``ratio_lower`` decides ERROR, ``ratio_upper`` WARN; docs/decisions.md D45).
+        policy: :data:`ALERT_POLICIES`: ``"point"`` (``ratio`` decides WARN and ERROR),
+            ``"upper_warn"`` (``ratio`` ERROR, ``ratio_upper`` WARN) or ``"interval"``
+            (``ratio_lower`` ERROR, ``ratio_upper`` WARN; docs/decisions.md D45).
     """
 
     level: int
@@ -270,15 +275,13 @@ class LimitCheck:
     def decision_ratios(self) -> tuple[float, float]:
         """(ratio against the ERROR threshold 1, ratio against the WARN threshold).
 
-        ``(ratio, ratio)`` under the point policy or without bounds, else
-        ``(ratio_lower, ratio_upper)``.
+        ``(ratio, ratio)`` under the point policy or without bounds, ``(ratio, ratio_upper)``
+        under ``upper_warn``, ``(ratio_lower, ratio_upper)`` under ``interval``.
         """
-        if (
-            self.policy != "interval"
-            or math.isnan(self.ratio_lower)
-            or math.isnan(self.ratio_upper)
-        ):
+        if self.policy == "point" or math.isnan(self.ratio_lower) or math.isnan(self.ratio_upper):
             return self.ratio, self.ratio
+        if self.policy == "upper_warn":
+            return self.ratio, self.ratio_upper
         return self.ratio_lower, self.ratio_upper
 
     def __iter__(self) -> Iterator[Any]:
@@ -304,17 +307,18 @@ def alert_level(
 ) -> int:
     """The data level (0 OK, 1 WARN, 2 ERROR) of one check under a policy (D45).
 
-    ``point``: ERROR at ratio >= 1, WARN at ratio >= warn. ``interval``: ERROR when the lower
-    bound reaches the limit (ratio_lower >= 1: exceeded beyond the interval's doubt), WARN
-    when the upper bound reaches warn (ratio_upper >= warn: the wheel may be near or over
-    the limit). The ratios are value / limit.
+    ``point``: ERROR at ratio >= 1, WARN at ratio >= warn. ``upper_warn`` (the default): ERROR
+    when the estimate reaches the limit, WARN when the upper bound reaches warn (ratio_upper
+    >= warn: the wheel may be near or over the limit), so never fewer alarms than ``point``.
+    ``interval``: ERROR only when the lower bound reaches the limit (exceeded beyond the
+    interval's doubt), WARN as ``upper_warn``. The ratios are value / limit.
 
     Args:
         ratio_lower: Lower bound / limit.
         ratio: Estimate / limit.
         ratio_upper: Upper bound / limit.
         warn: The WARN fraction.
-        policy: ``"interval"`` or ``"point"``.
+        policy: One of :data:`ALERT_POLICIES`.
 
     Returns:
         The level.
@@ -324,9 +328,11 @@ def alert_level(
     """
     if policy == "point":
         return _level(ratio, warn)
+    if policy == "upper_warn":
+        return _level(ratio, warn, ratio_upper)
     if policy == "interval":
         return _level(ratio_lower, warn, ratio_upper)
-    raise InputError("alert_policy", policy, "'interval' or 'point'")
+    raise InputError("alert_policy", policy, "one of " + ", ".join(ALERT_POLICIES))
 
 
 def evaluate(
@@ -376,8 +382,8 @@ def evaluate(
         warn_fraction=warn,
         order=0,
     )
-    if policy not in ("point", "interval"):
-        raise InputError("alert_policy", policy, "'interval' or 'point'")
+    if policy not in ALERT_POLICIES:
+        raise InputError("alert_policy", policy, "one of " + ", ".join(ALERT_POLICIES))
     lower_ratio = upper_ratio = runout / limits.depot_runout_m
     if interval is not None:
         lower_ratio = float(interval.runout_lower_m) / limits.depot_runout_m
@@ -441,14 +447,16 @@ def evaluate(
         if best.reason:
             target += f" ({best.reason})"
     pct = f"{warn * 100:.0f} % of "
-    if interval is not None and policy == "interval":
+    if interval is not None and policy != "point":
         conf = f"{float(interval.confidence) * 100:.0f} %"
         bounds = (
             f" ({conf} interval of the wheel's run-out {_mm(float(interval.runout_lower_m))}"
             f"..{_mm(float(interval.runout_upper_m))})"
         )
-        if level == 2:
+        if level == 2 and lower_ratio >= 1.0:
             reason = f"{subject}{bounds}: lower bound >= {target}"
+        elif level == 2:
+            reason = f"{subject}{bounds} >= {target} (not beyond doubt: lower bound below it)"
         elif level == 1:
             reason = f"{subject}{bounds}: upper bound >= {pct}{target}"
         else:
