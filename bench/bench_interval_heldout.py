@@ -93,7 +93,8 @@ def main(n: int) -> None:
                 print(
                     f"{sc.name} {p.name:14s} error {err * 100:+6.2f} %, 1-sigma fit "
                     f"{s_fit * 100:5.2f} % widened {s_wide * 100:5.2f} % "
-                    f"(x{math.sqrt(factor):.1f}), |error|/sigma {abs(err) / s_fit:5.2f} -> {abs(err) / s_wide:5.2f}",
+                    f"(x{math.sqrt(factor):.1f}), |error|/sigma {abs(err) / s_fit:5.2f} -> "
+                    f"{abs(err) / s_wide:5.2f}",
                     flush=True,
                 )
     for name, fit in z_fit.items():
