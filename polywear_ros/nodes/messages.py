@@ -47,6 +47,7 @@ if TYPE_CHECKING:
     from polywear_ros.programs.monitoring.alerts import Alert
     from polywear_ros.programs.monitoring.compare import AccelerationComparisonResult
     from polywear_ros.programs.monitoring.reference import ReferenceComparison
+    from polywear_ros.programs.monitoring.uncertainty import OorInterval
 
 __all__ = [
     "acceleration_comparison_message",
@@ -58,6 +59,7 @@ __all__ = [
     "contact_state_message",
     "float32_as_float64",
     "joint_state_positions",
+    "oor_profile_interval",
     "oor_profile_message",
     "reference_comparison_message",
     "reprofiling_alert_message",
@@ -427,6 +429,7 @@ def oor_profile_message(
     order_level_db: npt.ArrayLike,
     runout_m: float,
     dominant_order: int,
+    interval: OorInterval | None = None,
 ) -> Any:
     """An OorProfile.
 
@@ -442,6 +445,8 @@ def oor_profile_message(
         order_level_db: Order levels 1..max_order, dB re 1 um.
         runout_m: Peak-to-peak run-out, m.
         dominant_order: Dominant order (a negative one, "none", is published as 0).
+        interval: The estimate's intervals (D44); None leaves the interval fields NaN and
+            empty.
 
     Returns:
         The message.
@@ -458,7 +463,44 @@ def oor_profile_message(
     msg.order_level_db = to_array_d(order_level_db)
     msg.runout_m = float(runout_m)
     msg.dominant_order = max(0, int(dominant_order))
+    if interval is None:
+        msg.runout_lower_m = msg.runout_upper_m = msg.interval_confidence = math.nan
+    else:
+        msg.runout_lower_m = float(interval.runout_lower_m)
+        msg.runout_upper_m = float(interval.runout_upper_m)
+        msg.level_lower_db = to_array_d(interval.level_lower_db)
+        msg.level_upper_db = to_array_d(interval.level_upper_db)
+        msg.interval_confidence = float(interval.confidence)
     return msg
+
+
+def oor_profile_interval(msg: Any) -> OorInterval | None:
+    """The interval of a received OorProfile (its appended fields, D44), or None.
+
+    None when the run-out bounds or the confidence are NaN (a profile without an interval,
+    or a record written before the fields existed).
+
+    Args:
+        msg: The OorProfile.
+
+    Returns:
+        The interval (source ``"external"``), or None.
+    """
+    from polywear_ros.programs.monitoring.uncertainty import OorInterval  # noqa: PLC0415
+
+    lo, hi = float(msg.runout_lower_m), float(msg.runout_upper_m)
+    conf = float(msg.interval_confidence)
+    if not (math.isfinite(lo) and math.isfinite(hi) and math.isfinite(conf)):
+        return None
+    return OorInterval(
+        confidence=conf,
+        runout_lower_m=lo,
+        runout_upper_m=hi,
+        level_lower_db=as_float64(msg.level_lower_db),
+        level_upper_db=as_float64(msg.level_upper_db),
+        source="external",
+        samples=0,
+    )
 
 
 # --- TrackIrregularity ----------------------------------------------------------------------
@@ -530,6 +572,12 @@ def reprofiling_alert_message(alert: Alert, *, stamp: Any, frame_id: str) -> Any
     msg.source = alert.source
     msg.effective_radius_m = float(alert.effective_radius_m)
     msg.effective_radius_std_m = float(alert.effective_radius_std_m)
+    msg.runout_lower_m = float(alert.runout_lower_m)
+    msg.runout_upper_m = float(alert.runout_upper_m)
+    msg.dominant_order_level_lower_db = float(alert.dominant_order_level_lower_db)
+    msg.dominant_order_level_upper_db = float(alert.dominant_order_level_upper_db)
+    msg.interval_confidence = float(alert.interval_confidence)
+    msg.model_id = alert.model_id
     return msg
 
 

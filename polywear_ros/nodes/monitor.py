@@ -83,6 +83,7 @@ from polywear_ros.nodes.messages import (
     acceleration_comparison_message,
     axlebox_samples,
     joint_state_positions,
+    oor_profile_interval,
     reference_comparison_message,
     reprofiling_alert_message,
     stamp_from_s,
@@ -478,6 +479,7 @@ class MonitorNode(PolywearNode):
                 float(msg.distance_m),
                 str(msg.source) or "measured",
                 trusted=not untrusted,
+                interval=oor_profile_interval(msg),
             )
         except InputError as exc:
             self._input_error(f"OorProfile of {quote(wheel[:MAX_VALUE_CHARS])} rejected: {exc}")
