@@ -21,6 +21,7 @@ from polywear_ros.programs.prediction.accumulate import (
     accumulate_kernel,
     accumulate_wear,
     check_wear_block,
+    feed_in_blocks,
 )
 
 TWO_PI = 2.0 * math.pi
@@ -154,6 +155,30 @@ def test_blocks_split_anywhere_give_the_one_block_result() -> None:
     np.testing.assert_allclose(acc.average("1L"), one / revs, rtol=1e-11, atol=1e-20)
     assert acc.blocks("1L") == 10
     assert acc.wheels == ["1L"]
+
+
+def test_a_run_over_the_block_bound_is_fed_in_bridged_blocks(monkeypatch) -> None:
+    """D43's bound per block lowered to 1000 samples: a 5.5-revolution run of 5485 samples.
+
+    One block is refused (the bound), :func:`feed_in_blocks` feeds six blocks of at most 1000
+    samples whose iterations (cut at exactly 2 revolutions) equal the same run fed in one block
+    under the normal bound, to round-off.
+    """
+    import polywear_ros.programs.prediction.accumulate as accumulate_module
+
+    phi, w = _stream(5.5, per_rev=997)
+    whole = WearAccumulator(N, 2).add("1L", phi, w)
+    monkeypatch.setattr(accumulate_module, "MAX_SAMPLES_PER_BLOCK", 1000)
+    with pytest.raises(InputError, match="at most 1000"):
+        WearAccumulator(N, 2).add("1L", phi, w)
+    acc = WearAccumulator(N, 2)
+    fed = feed_in_blocks(acc.add, "1L", phi, w)
+    assert acc.blocks("1L") == math.ceil(phi.size / 1000) == 6
+    assert len(fed) == len(whole) == 2
+    for a, b in zip(fed, whole, strict=True):
+        np.testing.assert_allclose(a, b, rtol=1e-11, atol=1e-22)
+    with pytest.raises(InputError, match="wear_depth_m"):
+        feed_in_blocks(acc.add, "1L", phi, w[:-1])
 
 
 def test_iterations_are_cut_at_exactly_n_revolutions() -> None:

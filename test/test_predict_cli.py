@@ -124,3 +124,36 @@ def test_tendency_and_convergence_commands(tmp_path) -> None:
     assert std[19] < 0.2 * std[14]
     assert (conv / "index.html").is_file()
     assert (conv / "convergence.png").is_file()
+
+
+def test_convergence_over_the_block_bound_is_fed_in_blocks(tmp_path, monkeypatch) -> None:
+    """The convergence study feeds a run longer than D43's block bound in bridged blocks.
+
+    The CLI default (1000 revolutions of FRA 5 at 5 kHz, 70 km/h) has more samples than the
+    1e6 bound per block (it raised before). Here the bound is lowered to 500 samples: the
+    3-revolution curve (about 2000 samples at 5 kHz) equals the one-block curve to round-off,
+    and ``polywear convergence`` with its default rate runs over the lowered bound.
+    """
+    import polywear_ros.programs.prediction.accumulate as accumulate_module
+    from polywear_ros.core.bounds import MAX_SAMPLES_PER_BLOCK
+    from polywear_ros.physics.dynamics import load_model
+    from polywear_ros.programs.prediction.plans import TrackSpec
+    from polywear_ros.programs.prediction.studies import convergence_curve
+    from polywear_ros.programs.prediction.wear_run import WearSettings
+
+    model = load_model(ROOT / "config" / "wheelset_table3_1.yaml")
+    radius = float(model.parameters["wheelset.radius_m"])
+    v = 70.0 / 3.6
+    # the default run's samples per wheel: 1000 revolutions (+0.2 %) at 5 kHz
+    assert 1000 * 2 * np.pi * radius * 1.002 / v * 5000.0 > MAX_SAMPLES_PER_BLOCK
+    track = TrackSpec(kind="random", spectrum="fra5", include=("vertical",), seed=0)
+    kw = {"wear": WearSettings(nx=12, ny=12), "settling_s": 0.05, "progress": False}
+    one = convergence_curve(model, track, v, 3, **kw)
+    monkeypatch.setattr(accumulate_module, "MAX_SAMPLES_PER_BLOCK", 500)
+    split = convergence_curve(model, track, v, 3, **kw)
+    np.testing.assert_allclose(split.std_m, one.std_m, rtol=1e-9)
+    assert split.std_m[0] > 0.0
+    conv = tmp_path / "conv"
+    args = ["convergence", "--out", str(conv), "--random-revolutions", "2"]
+    assert main([*args, "--harmonic-revolutions", "2"]) == 0
+    assert np.load(conv / "convergence.npz")["random_vertical_fra5_std_m"].size == 2

@@ -434,15 +434,15 @@ def test_an_iteration_longer_than_one_block_is_accumulated_in_blocks(wheelset, o
     two-revolution run (about 2300 samples): the W of three bridged blocks equals the one-block
     W to round-off.
     """
-    import polywear_ros.programs.prediction.predict as predict_module
+    import polywear_ros.programs.prediction.accumulate as accumulate_module
 
     one = run_prediction(wheelset, oor8, iterations=1, **_short())
-    saved = predict_module.MAX_SAMPLES_PER_BLOCK
-    predict_module.MAX_SAMPLES_PER_BLOCK = 997
+    saved = accumulate_module.MAX_SAMPLES_PER_BLOCK
+    accumulate_module.MAX_SAMPLES_PER_BLOCK = 997  # the bound itself and the blocks' size
     try:
         split = run_prediction(wheelset, oor8, iterations=1, **_short())
     finally:
-        predict_module.MAX_SAMPLES_PER_BLOCK = saved
+        accumulate_module.MAX_SAMPLES_PER_BLOCK = saved
     np.testing.assert_allclose(
         split.wear_per_revolution_m, one.wear_per_revolution_m, rtol=1e-9, atol=1e-24
     )

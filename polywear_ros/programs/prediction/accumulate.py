@@ -43,6 +43,8 @@ revolutions).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import TypeVar
 
 import numba
 import numpy as np
@@ -58,6 +60,7 @@ __all__ = [
     "accumulate_kernel",
     "accumulate_wear",
     "check_wear_block",
+    "feed_in_blocks",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -71,6 +74,8 @@ per passage; 0.1 mm per passage means a wrong unit (e.g. um sent as m) or a brok
 #: Angle tolerance (rad) for completing an iteration: a chain that ends within this of the target
 #: angle completes it (float round-off of n * 2 pi in the sender).
 _ANGLE_TOLERANCE_RAD = 1.0e-9
+
+_Result = TypeVar("_Result")
 
 
 @numba.njit(cache=True)
@@ -407,3 +412,48 @@ class WearAccumulator:
             self._wheels.clear()
         else:
             self._wheels.pop(str(wheel_id), None)
+
+
+def feed_in_blocks(
+    add: Callable[[str, FloatArray, FloatArray], list[_Result]],
+    wheel_id: str,
+    rolling_angle_rad: npt.ArrayLike,
+    wear_depth_m: npt.ArrayLike,
+) -> list[_Result]:
+    """Feed one wheel's run to ``add`` in consecutive blocks within D43's bound per block.
+
+    A run may be longer than :data:`~polywear_ros.core.bounds.MAX_SAMPLES_PER_BLOCK` samples
+    (1000 revolutions at 5 kHz are about 1.01e6), which :func:`check_wear_block` refuses in one
+    block. The run is cut into consecutive blocks of at most that many samples; the accumulator
+    bridges each block to the next by the segment from one block's last sample to the next
+    block's first (module docstring), so the blocks integrate the same piecewise-linear wear as
+    one block would (the same segments, summed per block: equal to round-off). A run within the
+    bound is one call, as before. Used by every in-process caller that accumulates a whole run
+    (the prediction loop, the convergence study).
+
+    Args:
+        add: :meth:`WearAccumulator.add` or
+            :meth:`polywear_ros.programs.prediction.loop.PredictionLoop.add_wear` (anything
+            taking ``(wheel_id, rolling_angle_rad, wear_depth_m)`` and returning a list).
+        wheel_id: The wheel.
+        rolling_angle_rad: Unwrapped rolling angles of the run, rad, non-decreasing, ``(m,)``.
+        wear_depth_m: Wear depth of each passage, m, ``(m,)``.
+
+    Returns:
+        The concatenated results of every block's call, oldest first.
+
+    Raises:
+        InputError: ``rolling_angle_rad`` and ``wear_depth_m`` of different lengths, or a bad
+            block (see :func:`check_wear_block`; the blocks before it stay accumulated).
+    """
+    phi = np.asarray(rolling_angle_rad)
+    w = np.asarray(wear_depth_m)
+    if phi.ndim != 1 or phi.shape != w.shape:
+        raise InputError(
+            "wear_depth_m", f"shape {w.shape}", f"one depth per rolling angle {phi.shape} (1-D)"
+        )
+    bound = MAX_SAMPLES_PER_BLOCK
+    results: list[_Result] = []
+    for lo in range(0, max(phi.size, 1), bound):
+        results.extend(add(wheel_id, phi[lo : lo + bound], w[lo : lo + bound]))
+    return results

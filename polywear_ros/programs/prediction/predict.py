@@ -35,7 +35,6 @@ import numpy as np
 import numpy.typing as npt
 
 from polywear_ros.core.arrays import readonly_array
-from polywear_ros.core.bounds import MAX_SAMPLES_PER_BLOCK
 from polywear_ros.core.errors import InputError
 from polywear_ros.core.validation import finite_vector, integer
 from polywear_ros.physics.dynamics.registry import DynamicsModel
@@ -48,6 +47,7 @@ from polywear_ros.programs.prediction.history import (
     run_fingerprint,
     save_history,
 )
+from polywear_ros.programs.prediction.accumulate import feed_in_blocks
 from polywear_ros.programs.prediction.loop import PredictionLoop
 from polywear_ros.programs.prediction.operating import (
     OperatingProfile,
@@ -310,7 +310,9 @@ def run_prediction(
             w_it = np.empty_like(initial)
             for j, w in enumerate(wheels):
                 loop.accumulator.reset(w)
-                results = _add_in_blocks(loop, w, run.rolling_angle_rad[w], run.wear_m[w])
+                results = feed_in_blocks(
+                    loop.add_wear, w, run.rolling_angle_rad[w], run.wear_m[w]
+                )
                 if len(results) != 1:
                     covered = loop.accumulator.revolutions(w)
                     raise InputError(
@@ -349,22 +351,6 @@ def run_prediction(
         resumed_from=start,
         wheel_radius_m=radii,
     )
-
-
-def _add_in_blocks(
-    loop: PredictionLoop, wheel: str, angle: FloatArray, wear: FloatArray
-) -> list[Any]:
-    """The run's wear in blocks of at most MAX_SAMPLES_PER_BLOCK (D43's bound per block).
-
-    Consecutive blocks of a wheel are bridged by the accumulator, so the blocks integrate the
-    same piecewise-linear wear as one block would; a 1000-revolution iteration at 5 kHz has
-    about 1.01e6 samples per wheel.
-    """
-    results = []
-    for lo in range(0, max(angle.size, 1), MAX_SAMPLES_PER_BLOCK):
-        hi = lo + MAX_SAMPLES_PER_BLOCK
-        results.extend(loop.add_wear(wheel, angle[lo:hi], wear[lo:hi]))
-    return results
 
 
 def prediction_result(

@@ -617,10 +617,13 @@ class ConvergenceStudy:
 
 
 def _per_revolution_wear(phi: FloatArray, w: FloatArray, n_rev: int, n_grid: int) -> FloatArray:
-    from polywear_ros.programs.prediction.accumulate import WearAccumulator  # noqa: PLC0415
+    from polywear_ros.programs.prediction.accumulate import (  # noqa: PLC0415
+        WearAccumulator,
+        feed_in_blocks,
+    )
 
     acc = WearAccumulator(n_grid, 1)
-    rows = acc.add("w", phi, w)
+    rows = feed_in_blocks(acc.add, "w", phi, w)
     if len(rows) < n_rev:
         raise InputError("revolutions", n_rev, f"at most the {len(rows)} revolutions simulated")
     return np.stack(rows[:n_rev])

@@ -1222,8 +1222,9 @@ def _figure310(full: bool) -> Outcome:
     from polywear_ros.programs.prediction.wear_run import WearSettings  # noqa: PLC0415
 
     model = cp.config_model(TABLE3)
-    # 1200 revolutions at 4 kHz: 0.97 M samples, under the accumulator's 1 M bound (D43)
-    n = 1200 if full else 4
+    # the seed's 1000 revolutions at 5 kHz: 1.01 M samples, fed to the accumulator in blocks
+    # within D43's 1 M bound (accumulate.feed_in_blocks)
+    n = 1000 if full else 4
     wear = WearSettings() if full else WearSettings(nx=12, ny=12)
     track = TrackSpec(
         kind="random", spectrum="fra5", include=("vertical",), wavelength_band_m=(1.0, 50.0), seed=0
@@ -1235,7 +1236,7 @@ def _figure310(full: bool) -> Outcome:
         n,
         label="FRA 5 vertical",
         wear=wear,
-        output_rate_hz=4000.0 if full else 2000.0,
+        output_rate_hz=5000.0 if full else 2000.0,
         progress=False,
     )
     std = np.asarray(c.std_m)
@@ -1243,7 +1244,7 @@ def _figure310(full: bool) -> Outcome:
     converged: float | None = None
     reasons: dict[str, str] = {
         "n_conv": "short version: 4 revolutions (FASTSIM 12 x 12) draw the start of the curve; "
-        "the count needs --full (1200)"
+        "the count needs --full (1000)"
     }
     if full:
         final = std[-1]
@@ -1295,7 +1296,7 @@ FIGURE310 = Entry(
     ),
     method="studies.convergence_curve (random vertical FRA 5 track, KTH local wear).",
     short="4 revolutions, FASTSIM 12 x 12 (seconds): the curve's start, no count",
-    full="1200 revolutions at 4 kHz, FASTSIM 50 x 50: 155 s measured (load 15-20)",
+    full="1000 revolutions at 5 kHz, FASTSIM 50 x 50 (the seed's): MEASURED",
     compute=_figure310,
     reasons={"n_conv": "D58: the count depends on the 10 % criterion (the seed gives none)"},
 )
