@@ -92,7 +92,7 @@ def test_short_page_parses_every_row_has_a_number_or_a_reason(page) -> None:
     stored = json.loads((path.parent / "rows.json").read_text())
     assert len(stored) == len(rows)
     # an entry whose model is missing says which one, in every row
-    for name in ("figure6_12_order1", "bogie_frame_116", "figure6_12_curves"):
+    for name in ("figure6_12_order1", "bogie_frame_116"):
         assert all(r.reason.startswith("not computed: needs ") for r in results[name].rows)
     # every entry with a seed figure has a figure on the page (the computed ones)
     for name in ("p2", "figure3_8", "tendency", "figure3_13_14", "effects_map", "table5_1"):
@@ -301,3 +301,67 @@ def test_table_5_1_model_diminishes_order_19(page) -> None:
     assert all(r.seed_value is not None and r.seed_value > 0 for r in rows.values())
     assert _ours(page, "table5_1", "rate1") < 0
     assert page[1]["figure3_10"].rows[0].reason.startswith("short version")
+
+
+def test_figure_6_12_curves_run_in_the_prediction_loop(page) -> None:
+    """The curve rows compute (the operating-profile hook is true now): every row a number.
+
+    The seed's statements are checked where ours must agree physically: the fastest order grows
+    faster on every smaller radius (more creepage, more wear), and on R 300 m the contact is
+    lost before the 10 iterations (39,270 km) end, as in the seed (27,475 km).
+    """
+    result = page[1]["figure6_12_curves"]
+    assert result.outcome is not None
+    assert all(r.ours is not None and math.isfinite(r.ours) for r in result.rows)
+    assert all(not r.reason.startswith("not computed") for r in result.rows)
+    assert result.outcome.texts["faster"].startswith("yes")
+    assert _ours(page, "figure6_12_curves", "faster") > 10.0
+    assert 0.0 < _ours(page, "figure6_12_curves", "r300_km") < 39_270.0
+    for key in ("straight", "r1200", "r900", "r600", "r300"):
+        assert 1 <= _ours(page, "figure6_12_curves", f"dom_{key}") <= 20
+    assert result.outcome.figures
+    assert result.outcome.tables
+
+
+def test_curve_scenario_creepage_follows_the_curving_kinematics() -> None:
+    """R 600 m with the 822 N m torque: the longitudinal creepages against kinematics.
+
+    On a left-hand curve the outer (right) wheel has to roll 2 b0 / R further per metre than
+    the inner one; the wheelset, held by the primary suspension, shifts outwards so that the
+    rolling-radius difference takes part of it, never more: the creepage difference
+    xi_R - xi_L lies between 0 and 2 b0 / R (= 2.5e-3). On straight track the traction torque
+    gives xi_x < 0 on both wheels (MODELS.md), equal by symmetry, and the curve's creepage makes
+    more wear on both wheels than the straight track's.
+    """
+    from polywear_ros.programs.prediction.operating import simulate_operating_wear
+    from polywear_ros.programs.prediction.plans import TrackSpec, build_track
+    from polywear_ros.programs.prediction.wear_run import WearSettings
+
+    model = cp.config_model("wheelset_flexible.yaml")
+    b0 = float(model.parameters["wheelset.contact_half_spacing_m"])
+    v = 70.0 / 3.6
+    distance = 2 * math.pi * 0.625 * 1.5
+    runs = {}
+    for radius in (None, 600.0):
+        op = cp.curve_operating_profile(model, radius, distance + 20.0)
+        runs[radius] = simulate_operating_wear(
+            model,
+            v,
+            distance,
+            build_track(TrackSpec(), distance + 20.0, 0),
+            None,
+            WearSettings(nx=12, ny=12),
+            op,
+            settling_s=0.3,
+            output_rate_hz=2000.0,
+        )
+    straight, curve = runs[None], runs[600.0]
+    xs = {w: float(np.mean(straight.creepage_longitudinal[w])) for w in ("1L", "1R")}
+    assert xs["1L"] < 0.0
+    assert xs["1R"] < 0.0
+    assert xs["1L"] == pytest.approx(xs["1R"], rel=1e-6)
+    xc = {w: float(np.mean(curve.creepage_longitudinal[w])) for w in ("1L", "1R")}
+    share = (xc["1R"] - xc["1L"]) / (2 * b0 / 600.0)
+    assert 0.0 < share <= 1.0
+    for w in ("1L", "1R"):
+        assert np.mean(curve.wear_m[w]) > 2.0 * np.mean(straight.wear_m[w])

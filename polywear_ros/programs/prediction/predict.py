@@ -41,13 +41,13 @@ from polywear_ros.physics.dynamics.registry import DynamicsModel
 from polywear_ros.physics.excitation.samples import check_seed
 from polywear_ros.physics.oor.profile import GRID_SIZE
 from polywear_ros.physics.oor.spectrum import order_levels_db
+from polywear_ros.programs.prediction.accumulate import feed_in_blocks
 from polywear_ros.programs.prediction.config import PredictConfig, load_predict_config
 from polywear_ros.programs.prediction.history import (
     resume_history,
     run_fingerprint,
     save_history,
 )
-from polywear_ros.programs.prediction.accumulate import feed_in_blocks
 from polywear_ros.programs.prediction.loop import PredictionLoop
 from polywear_ros.programs.prediction.operating import (
     OperatingProfile,
@@ -310,9 +310,7 @@ def run_prediction(
             w_it = np.empty_like(initial)
             for j, w in enumerate(wheels):
                 loop.accumulator.reset(w)
-                results = feed_in_blocks(
-                    loop.add_wear, w, run.rolling_angle_rad[w], run.wear_m[w]
-                )
+                results = feed_in_blocks(loop.add_wear, w, run.rolling_angle_rad[w], run.wear_m[w])
                 if len(results) != 1:
                     covered = loop.accumulator.revolutions(w)
                     raise InputError(

@@ -12,6 +12,7 @@ import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
@@ -20,10 +21,16 @@ from polywear_ros.core.errors import InputError
 from polywear_ros.core.paths import REPO_ROOT
 from polywear_ros.physics.dynamics.registry import DynamicsModel
 
+if TYPE_CHECKING:
+    from polywear_ros.programs.prediction.operating import OperatingProfile
+
 __all__ = [
+    "CURVE_MAX_CANT_M",
+    "CURVE_TRACTION_TORQUE_NM",
     "WEAR_COMBINATIONS",
     "DynamicWear",
     "config_model",
+    "curve_operating_profile",
     "dynamic_wear",
     "frf_peak_hz",
     "linear_runout_thresholds",
@@ -335,3 +342,50 @@ def linear_runout_thresholds(
     amp = np.abs(h["normal_force"]).max(axis=0)
     n0 = float(model.static_normal_force_n) if static_force_n is None else float(static_force_n)
     return 2 * (max_force_n - n0) / amp, 2 * (n0 - min_force_n) / amp, amp
+
+
+CURVE_TRACTION_TORQUE_NM = 822.0
+"""Extra traction torque per axle of the chapter 6 curve cases (N m): r0 mu (N_L - N_R), the
+torque that balances the curve's load transfer (docs/decisions.md D11; the seed's "powered
+wheelset with high traction torque", 6.4.2)."""
+
+CURVE_MAX_CANT_M = 0.150
+"""Largest cant of the Figure 6-12 curves (m). The seed gives no cant; the curves take the
+equilibrium cant 2 b0 V^2 / (g R) at 70 km/h up to 150 mm, the usual maximum of a ballasted
+mixed-traffic line (assumption: EN 13803 allows 160 mm; 150 mm is the common design limit)."""
+
+
+def curve_operating_profile(
+    model: DynamicsModel, radius_m: float | None, length_m: float, *, speed_mps: float = V70
+) -> OperatingProfile:
+    """The operating profile of one Figure 6-12 scenario: a curve and the 822 N m torque.
+
+    One section of radius R from the run start (the single wheelset has no transition,
+    D52), cant min(2 b0 V^2 / (g R), :data:`CURVE_MAX_CANT_M`) (zero unbalanced lateral
+    acceleration up to the cap) and :data:`CURVE_TRACTION_TORQUE_NM` on the axle. ``radius_m``
+    None is the straight track with the same torque.
+
+    Args:
+        model: The dynamics model (its ``wheelset.contact_half_spacing_m`` b0 and gravity).
+        radius_m: R (m), > 0 left-hand; None for straight track.
+        length_m: Section length (m): at least the iteration's run.
+        speed_mps: V (m/s) of the equilibrium cant.
+
+    Returns:
+        The :class:`~polywear_ros.programs.prediction.operating.OperatingProfile`.
+
+    Raises:
+        InputError: A zero radius or a non-positive length.
+    """
+    from polywear_ros.programs.prediction.operating import (  # noqa: PLC0415
+        OperatingProfile,
+        RouteSection,
+    )
+
+    if radius_m is None:
+        return OperatingProfile(traction_torque_nm=CURVE_TRACTION_TORQUE_NM)
+    b0 = float(model.parameters["wheelset.contact_half_spacing_m"])
+    g = float(model.parameters.get("gravity_mps2", 9.81))
+    cant = min(2.0 * b0 * speed_mps**2 / (g * abs(float(radius_m))), CURVE_MAX_CANT_M)
+    section = RouteSection(length_m=length_m, radius_m=float(radius_m), cant_m=cant)
+    return OperatingProfile(route=(section,), traction_torque_nm=CURVE_TRACTION_TORQUE_NM)

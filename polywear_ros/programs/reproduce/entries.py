@@ -7,6 +7,7 @@ name it (:class:`Requirement`): their rows carry that reason until the model is 
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable
 from typing import Any
@@ -1296,7 +1297,7 @@ FIGURE310 = Entry(
     ),
     method="studies.convergence_curve (random vertical FRA 5 track, KTH local wear).",
     short="4 revolutions, FASTSIM 12 x 12 (seconds): the curve's start, no count",
-    full="1000 revolutions at 5 kHz, FASTSIM 50 x 50 (the seed's): MEASURED",
+    full="1000 revolutions at 5 kHz (the seed's), FASTSIM 50 x 50: 110 s measured (load 7)",
     compute=_figure310,
     reasons={"n_conv": "D58: the count depends on the 10 % criterion (the seed gives none)"},
 )
@@ -1398,10 +1399,6 @@ FIGURE610 = Entry(
 )
 
 
-def _never() -> bool:
-    return False
-
-
 def _has_parameter(config: str, name: str) -> Any:
     def check() -> bool:
         return name in cp.config_model(config).parameters
@@ -1418,14 +1415,219 @@ def _requires(name: str, description: str, check: Callable[[], bool] | None = No
     return Requirement(name, description, check or registered_model(name))
 
 
+_CURVE_RADII: tuple[float | None, ...] = (None, 1200.0, 900.0, 600.0, 300.0)
+_CURVE_KEYS = ("straight", "r1200", "r900", "r600", "r300")
+_CURVE_ORDERS = 20  # the growth compared on orders 1-20 (the seed's Figure 6-12 axis)
+_CURVE_K = 1e6  # 10 iterations x 1e6 x C = 39,270 km (seed: 39,250 km)
+_CURVE_OOR_M = 1e-6  # initial OOR: 1 um in every order 1-20, random phases (seed 0)
+
+
+def _curve_scenario(
+    model: Any, radius_m: float | None, initial: Any, *, full: bool
+) -> tuple[list[Any], int | None, float]:
+    """One Figure 6-12 scenario in the prediction loop, iteration by iteration.
+
+    Returns the order levels (wheels, orders) of OOR^0..OOR^i up to the last iteration
+    without contact loss, the 1-based iteration that lost contact (None: none) and the mean
+    radial wear of the first iteration (m).
+    """
+    import warnings  # noqa: PLC0415
+
+    from polywear_ros.physics.dynamics import ContactLossWarning  # noqa: PLC0415
+    from polywear_ros.programs.prediction.predict import run_prediction  # noqa: PLC0415
+    from polywear_ros.programs.prediction.wear_run import WearSettings  # noqa: PLC0415
+
+    revs, rate = (5, 5000.0) if full else (2, 2000.0)
+    wear = WearSettings() if full else WearSettings(nx=12, ny=12)
+    settling = 0.3
+    # the curve covers the whole run (lead-in and revolutions, with a margin)
+    length = V70 * settling + 1.2 * revs * _circ(model) + 5.0
+    operating = cp.curve_operating_profile(model, radius_m, length)
+    current = dict(zip(model.wheel_ids, initial, strict=True))
+    levels: list[Any] = []
+    lost_at: int | None = None
+    mean_wear = math.nan
+    for i in range(10):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ContactLossWarning)
+            res = run_prediction(
+                model,
+                current,
+                iterations=1,
+                speed_mps=V70,
+                amplification=_CURVE_K,
+                revolutions_per_iteration=revs,
+                settling_s=settling,
+                output_rate_hz=rate,
+                wear=wear,
+                operating=operating,
+                progress=False,
+            )
+        if not levels:
+            levels.append(res.order_level_db[0])
+            mean_wear = float(np.mean(res.mean_radial_wear_m[0]))
+        if bool(np.any(res.contact_lost[-1])):
+            lost_at = i + 1
+            break
+        levels.append(res.order_level_db[-1])
+        current = dict(zip(model.wheel_ids, res.profiles_m[-1], strict=True))
+    return levels, lost_at, mean_wear
+
+
+def _curves(full: bool) -> Outcome:
+    from polywear_ros.physics.oor.profile import GRID_SIZE  # noqa: PLC0415
+    from polywear_ros.programs.prediction.evolution import synthesize_orders  # noqa: PLC0415
+
+    model = cp.config_model(FLEX)
+    circ_km = _circ(model) * _CURVE_K / 1e3
+    rng = np.random.default_rng(0)
+    m = _CURVE_ORDERS
+    oor = synthesize_orders(_CURVE_OOR_M * np.exp(1j * rng.uniform(0, 2 * math.pi, m)), GRID_SIZE)
+    initial = np.stack([oor] * len(model.wheel_ids))
+    values: dict[str, float | None] = {}
+    texts: dict[str, str] = {}
+    reasons: dict[str, str] = {}
+    growth: dict[str, Any] = {}
+    rows = []
+    rates: dict[str, float] = {}
+    lost_km: dict[str, float | None] = {}
+    for key, radius in zip(_CURVE_KEYS, _CURVE_RADII, strict=True):
+        levels, lost_at, mean_wear = _curve_scenario(model, radius, initial, full=full)
+        n_done = len(levels) - 1
+        km = n_done * circ_km
+        g = np.asarray(levels[-1][0, :m] - levels[0][0, :m])  # wheel 1L, dB
+        growth[key] = g
+        dom = int(np.argmax(g)) + 1
+        rates[key] = float(g[dom - 1]) / (km / 1e3) if km > 0 else math.nan
+        lost_km[key] = None if lost_at is None else km
+        values[f"dom_{key}"] = float(dom)
+        texts[f"dom_{key}"] = f"{dom} (+{g[dom - 1]:.1f} dB over {km:,.0f} km)"
+        if dom != 6:
+            reasons[f"dom_{key}"] = (
+                f"differs: order {dom}; the loop is excited by a 1 um-per-order initial OOR, not "
+                "the seed's equal-energy rail noise (a random rail needs about 1000 revolutions "
+                "per iteration, Figure 3-10); P2 28.6 Hz lies at order 5.8 at 70 km/h"
+                + ("; why the curve moves it is not analysed" if radius else "")
+            )
+        else:
+            reasons[f"dom_{key}"] = "agrees"
+        label = "straight" if radius is None else f"R {radius:g} m"
+        rows.append(
+            (
+                label,
+                dom,
+                f"{g[dom - 1]:.1f}",
+                f"{rates[key]:.3f}",
+                f"{mean_wear * 1e3:.4f}",
+                f"{km:,.0f}",
+                "-" if lost_at is None else f"iteration {lost_at}",
+            )
+        )
+    order = list(_CURVE_KEYS)
+    monotone = all(rates[a] < rates[b] for a, b in itertools.pairwise(order))
+    values["faster"] = rates["r300"] / rates["straight"]
+    texts["faster"] = (
+        ("yes" if monotone else "not monotone")
+        + ": "
+        + ", ".join(f"{k} {rates[k]:.3f}" for k in order)
+        + " dB per 1000 km (fastest order)"
+    )
+    reasons["faster"] = (
+        "agrees: the fastest order grows faster on every smaller radius"
+        if monotone
+        else "differs: the growth rate is not monotone in the radius (see the table)"
+    )
+    values["r300_km"] = lost_km["r300"]
+    if lost_km["r300"] is None:
+        reasons["r300_km"] = "no contact loss on R 300 m within 39,270 km in our loop"
+    else:
+        reasons["r300_km"] = (
+            "not analysed: the distance to contact loss depends on the starting level (ours: "
+            "an initial OOR of 1 um per order, not tuned; the seed's: rail noise scaled by "
+            "1e-12) and on the cant, which the seed does not give"
+        )
+    orders = np.arange(1, m + 1)
+
+    def draw(fig: Any) -> None:
+        ax = fig.add_subplot(1, 1, 1)
+        for key, radius in zip(_CURVE_KEYS, _CURVE_RADII, strict=True):
+            ax.plot(
+                orders,
+                growth[key],
+                marker=".",
+                label="straight" if radius is None else f"R {radius:g} m",
+            )
+        ax.axvline(6, color="k", ls="--", lw=0.7, label="seed: order 6 dominant")
+        ax.set_xlabel("order")
+        ax.set_ylabel("growth of the order level, 1L (dB)")
+        ax.legend()
+
+    revs, rate = (5, 5000) if full else (2, 2000)
+    return Outcome(
+        values=values,
+        texts=texts,
+        reasons=reasons,
+        notes=(
+            (
+                f"wheelset_flexible, 70 km/h, KTH local wear, the prediction loop "
+                f"(run_prediction with an operating profile, D52): {revs} revolutions per "
+                f"iteration at {rate} Hz, k = 1e6, up to 10 iterations ({10 * circ_km:,.0f} km) "
+                "or the first iteration that loses contact; perfect track, the initial OOR "
+                "1 um in each order 1-20 (random phases, seed 0) on both wheels; each curve "
+                "from the run start with the equilibrium cant 2 b0 V^2 / (g R) up to 150 mm "
+                "(the seed gives no cant: 48, 64, 96, 150 mm) and the 822 N m traction torque "
+                "(D11) on the axle, also on the straight track."
+            ),
+            (
+                "Order 1 from the wheelset imbalance is not here: it needs a wheelset imbalance "
+                "model (entry figure6_12_order1)."
+            ),
+        ),
+        figures=(
+            Figure(
+                "figure6_12_curves",
+                "Growth of the order levels over the run per radius (dB, wheel 1L)",
+                draw,
+            ),
+        ),
+        tables=(
+            (
+                (
+                    "Per scenario (wheel 1L; growth = level after the run minus the initial "
+                    "0 dB re 1 um)"
+                ),
+                (
+                    "track",
+                    "dominant order",
+                    "growth (dB)",
+                    "growth rate (dB / 1000 km)",
+                    "mean radial wear per iteration (mm)",
+                    "distance run (km)",
+                    "contact lost",
+                ),
+                tuple(rows),
+            ),
+        ),
+    )
+
+
+def _operating_curves_available() -> bool:
+    try:
+        from polywear_ros.programs.prediction.operating import RouteSection  # noqa: PLC0415
+    except ImportError:
+        return False
+    return "radius_m" in RouteSection.__dataclass_fields__
+
+
 CURVES = Entry(
     name="figure6_12_curves",
-    title="Figure 6-12 (b-e): curves R 1200/900/600/300 m, 39,250 km",
-    reference="seed Figure 6-12 (b)-(e) (section 6.5.2)",
+    title="Figure 6-12 (a-e): straight track and curves R 1200/900/600/300 m, 39,250 km",
+    reference="seed Figure 6-12 (a)-(e) (section 6.5.2)",
     seed_values=(
         _sv(
             "faster",
-            "growth faster on smaller radii",
+            "growth faster on smaller radii (ours: the fastest order's dB per 1000 km, "
+            "R 300 m over straight)",
             "-",
             None,
             "faster for smaller R",
@@ -1441,17 +1643,34 @@ CURVES = Entry(
             1648,
             "only 27,475 km is run",
         ),
+        *(
+            _sv(
+                f"dom_{key}",
+                f"dominant growing order, {label}",
+                "order",
+                6.0,
+                "6",
+                1676,
+                "the 6th order is always the most dominant for all scenarios",
+            )
+            for key, label in zip(
+                _CURVE_KEYS,
+                ("straight", "R 1200 m", "R 900 m", "R 600 m", "R 300 m"),
+                strict=True,
+            )
+        ),
     ),
-    method="the prediction loop with a route of curves (operating profiles, issue 16 item 1).",
-    short="-",
-    full="-",
-    compute=None,
+    method="the prediction loop with an operating profile (D52): a curve of radius R with cant "
+    "and the 822 N m traction torque (traction_torque_nm), iteration by iteration until contact "
+    "is lost.",
+    short="2 revolutions per iteration at 2 kHz, FASTSIM 12 x 12, up to 10 iterations",
+    full="5 revolutions per iteration at 5 kHz, FASTSIM 50 x 50, up to 10 iterations",
+    compute=_curves,
     requires=(
         _requires(
             "operating_profiles",
-            "a route of curves with cant in the prediction loop "
-            "(issue 16 item 1, branch op16, not merged)",
-            _never,
+            "a route of curves with cant in the prediction loop (issue 16 item 1)",
+            _operating_curves_available,
         ),
     ),
 )
