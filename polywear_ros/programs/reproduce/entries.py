@@ -1538,6 +1538,8 @@ def _curves(full: bool) -> Outcome:
         else "differs: the growth rate is not monotone in the radius (see the table)"
     )
     values["r300_km"] = lost_km["r300"]
+    if lost_km["r300"] is not None:
+        texts["r300_km"] = f"{lost_km['r300']:,.0f} (the next iteration loses contact)"
     if lost_km["r300"] is None:
         reasons["r300_km"] = "no contact loss on R 300 m within 39,270 km in our loop"
     else:
@@ -1663,8 +1665,9 @@ CURVES = Entry(
     method="the prediction loop with an operating profile (D52): a curve of radius R with cant "
     "and the 822 N m traction torque (traction_torque_nm), iteration by iteration until contact "
     "is lost.",
-    short="2 revolutions per iteration at 2 kHz, FASTSIM 12 x 12, up to 10 iterations",
-    full="5 revolutions per iteration at 5 kHz, FASTSIM 50 x 50, up to 10 iterations",
+    short="2 revolutions per iteration at 2 kHz, FASTSIM 12 x 12, up to 10 iterations (3 s)",
+    full="5 revolutions per iteration at 5 kHz, FASTSIM 50 x 50, up to 10 iterations: 36 s "
+    "measured (load 7)",
     compute=_curves,
     requires=(
         _requires(
