@@ -15,7 +15,8 @@ float64[] order_level_db
 float64 runout_m
 uint32 dominant_order
 # --- appended fields (docs/decisions.md D44); a record without them reads as no interval.
-# Interval of the run-out, m, two-sided at interval_confidence (NaN: no interval), and of each
+# Interval of the run-out, m, two-sided at interval_confidence (NaN, or a confidence outside
+# (0, 1) such as the default 0: no interval), and of each
 # order's level, dB re 1 um (empty: no interval; NaN: order not observable).
 float64 runout_lower_m
 float64 runout_upper_m

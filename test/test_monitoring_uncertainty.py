@@ -350,6 +350,12 @@ def test_node_builders_fill_the_interval_fields(ros_env: dict[str, str]) -> None
     assert (got.runout_lower_m, got.runout_upper_m, got.confidence) == (1.5e-4, 2.5e-4, 0.9)
     assert list(got.level_upper_db) == [3.0, 4.0, 5.0, 6.0]
     assert oor_profile_interval(deserialize_message(serialize_message(none), type(none))) is None
+    # a publisher that does not know the appended fields leaves them at the defaults (0.0):
+    # no interval, so its profile is judged by its point (it must not be rejected)
+    plain = type(none)()
+    plain.runout_m = 3e-4
+    assert (plain.runout_lower_m, plain.interval_confidence) == (0.0, 0.0)
+    assert oor_profile_interval(plain) is None
     alert = Alert(
         "1L", 1, "upper bound", 2.0, runout_m=2e-4, runout_lower_m=1.5e-4,
         runout_upper_m=2.5e-4, dominant_order_level_lower_db=40.0,

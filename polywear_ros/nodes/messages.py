@@ -478,7 +478,9 @@ def oor_profile_interval(msg: Any) -> OorInterval | None:
     """The interval of a received OorProfile (its appended fields, D44), or None.
 
     None when the run-out bounds or the confidence are NaN (a profile without an interval,
-    or a record written before the fields existed).
+    or a record written before the fields existed), or when the confidence is not in (0, 1):
+    a publisher that does not know the appended fields sends them at the message defaults
+    (0.0), which is no interval, not the interval [0, 0] at confidence 0.
 
     Args:
         msg: The OorProfile.
@@ -491,6 +493,8 @@ def oor_profile_interval(msg: Any) -> OorInterval | None:
     lo, hi = float(msg.runout_lower_m), float(msg.runout_upper_m)
     conf = float(msg.interval_confidence)
     if not (math.isfinite(lo) and math.isfinite(hi) and math.isfinite(conf)):
+        return None
+    if not 0.0 < conf < 1.0:
         return None
     return OorInterval(
         confidence=conf,
