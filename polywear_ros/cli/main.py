@@ -464,6 +464,9 @@ def build_parser() -> argparse.ArgumentParser:
     from polywear_ros.cli.reproduce import add_parser as add_reproduce
 
     add_reproduce(sub)
+    from polywear_ros.cli.study import add_parser as add_study
+
+    add_study(sub)
     return parser
 
 
