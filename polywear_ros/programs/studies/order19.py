@@ -48,6 +48,7 @@ from polywear_ros.physics.dynamics.registry import DynamicsModel
 
 __all__ = [
     "ORDER",
+    "Grid",
     "Order19Study",
     "Sweep",
     "order19_growth_db_per_1000km",
@@ -89,8 +90,9 @@ def order19_wear_frf(
     traction_torque_nm: float = 0.0,
     wear_model: str = "kth",
     dynamics_model: DynamicsModel | None = None,
+    wheel: str = "1L",
 ) -> complex:
-    """Linearized local-wear FRF of wheel 1L per passage at f = V O / C (m of wear per m OOR).
+    """Linearized local-wear FRF of one wheel per passage at f = V O / C (m of wear per m OOR).
 
     The computation of :func:`polywear_ros.programs.prediction.studies.local_wear_frf` with the
     equilibrium and the FRFs taken at a traction torque: H = sum_q (dw/dq) H_q, q in (N, xi_x,
@@ -104,12 +106,13 @@ def order19_wear_frf(
         traction_torque_nm: Torque on each axle (N m, > 0 tractive, < 0 braking).
         wear_model: Local wear model (``kth``, ``usfd``, ``zobory``).
         dynamics_model: The model of the FRFs (None: ``model``).
+        wheel: Wheel id (seed chapter 5: the locomotive's 1L).
 
     Returns:
         H_O, complex.
 
     Raises:
-        InputError: A non-positive speed or order, or a non-finite torque.
+        InputError: A non-positive speed or order, a non-finite torque or an unknown wheel.
     """
     from polywear_ros.physics.dynamics import frequency_response  # noqa: PLC0415 - numba
     from polywear_ros.physics.dynamics.linearize import evaluate, static_equilibrium  # noqa: PLC0415
@@ -122,8 +125,10 @@ def order19_wear_frf(
         raise InputError("order", order, "an order >= 1")
     if not math.isfinite(traction_torque_nm):
         raise InputError("traction_torque_nm", traction_torque_nm, "a finite torque (N m)")
+    if wheel not in model.wheel_ids:
+        raise InputError("wheel", wheel, "a wheel of the model: " + ", ".join(model.wheel_ids))
     dyn = model if dynamics_model is None else dynamics_model
-    w = tuple(model.wheel_ids).index(_WHEEL)
+    w = tuple(model.wheel_ids).index(wheel)
     p = model.linearization_vector(model.parameter_vector(speed_mps, traction_torque_nm, None))
     _, diag = evaluate(model, p, static_equilibrium(model, p), None, None)
     grad = _wear_gradient(model, speed_mps, diag, w, WearSettings(model=wear_model))
@@ -210,6 +215,29 @@ class Sweep:
 
 
 @dataclass(frozen=True)
+class Grid:
+    """Two parameters swept together, the others nominal.
+
+    Attributes:
+        label: What the grid is.
+        x_label: The first parameter and its unit.
+        y_label: The second parameter and its unit.
+        x: Values of the first parameter, shape (n_x,).
+        y: Values of the second, shape (n_y,).
+        rates_db_per_1000km: Growth rate of order 19, shape (n_x, n_y).
+        source: Why these ranges.
+    """
+
+    label: str
+    x_label: str
+    y_label: str
+    x: FloatArray
+    y: FloatArray
+    rates_db_per_1000km: FloatArray
+    source: str
+
+
+@dataclass(frozen=True)
 class Order19Study:
     """Result of :func:`order19_study`.
 
@@ -220,12 +248,11 @@ class Order19Study:
         field_rates_db_per_1000km: The field's two rates (seed Table 5-1).
         sweeps: The one-parameter sweeps.
         wear_models: (model, method, rate) of the six wear models (seed Table 4-4).
-        grid_kz_factors: Factors on track.kz_npm of the two-parameter grid.
-        grid_cz_factors: Factors on track.cz_nspm.
-        grid_rates_db_per_1000km: Rates, shape (n_kz, n_cz).
+        grids: The two-parameter sweeps (track kz x cz, speed x torque).
         speed_distribution_rate_db_per_1000km: The distance-weighted mean rate over the speed
             distribution (normal, mean 70 km/h, sd 10 km/h, cut at 50 and 120 km/h).
         full: Whether the fine sweep ran.
+        notes: What the linearized rate cannot contain, and the frequencies (text).
     """
 
     speed_mps: float
@@ -234,9 +261,7 @@ class Order19Study:
     field_rates_db_per_1000km: tuple[float, float]
     sweeps: tuple[Sweep, ...]
     wear_models: tuple[tuple[str, str, float], ...]
-    grid_kz_factors: FloatArray
-    grid_cz_factors: FloatArray
-    grid_rates_db_per_1000km: FloatArray
+    grids: tuple[Grid, ...]
     speed_distribution_rate_db_per_1000km: float
     full: bool = False
     notes: tuple[str, ...] = field(default=())
@@ -267,19 +292,20 @@ class Order19Study:
                 "the six models of seed Table 4-3 (linearized, FASTSIM 50 x 50, regimes on)",
             )
         )
-        gr = self.grid_rates_db_per_1000km
-        rows.append(
-            (
-                "track kz x cz grid",
+        for grid in self.grids:
+            gr = grid.rates_db_per_1000km
+            rows.append(
                 (
-                    f"kz x{self.grid_kz_factors[0]:.2g}..x{self.grid_kz_factors[-1]:.2g}, "
-                    f"cz x{self.grid_cz_factors[0]:.2g}..x{self.grid_cz_factors[-1]:.2g}"
-                ),
-                f"{gr.min():+.3f} .. {gr.max():+.3f}",
-                f"{int((gr > 0).sum())} of {gr.size} points",
-                "the two track parameters together (D53: the seed's P2 is sharper than ours)",
+                    grid.label,
+                    (
+                        f"{grid.x[0]:.3g}..{grid.x[-1]:.3g} {grid.x_label}; "
+                        f"{grid.y[0]:.3g}..{grid.y[-1]:.3g} {grid.y_label}"
+                    ),
+                    f"{gr.min():+.3f} .. {gr.max():+.3f}",
+                    f"{int((gr > 0).sum())} of {gr.size} points",
+                    grid.source,
+                )
             )
-        )
         rows.append(
             (
                 "speed distribution",
@@ -438,7 +464,7 @@ def order19_study(
         )
     )
     say("torque")
-    torques = np.linspace(-FULL_POWER_TORQUE_NM, FULL_POWER_TORQUE_NM, 9 if full else 5)
+    torques = np.linspace(-FULL_POWER_TORQUE_NM, FULL_POWER_TORQUE_NM, 33 if full else 9)
     rates_t = np.array(
         [order19_growth_db_per_1000km(m, speed_mps, traction_torque_nm=float(t)) for t in torques]
     )
@@ -452,7 +478,8 @@ def order19_study(
             rates_t,
             np.full(torques.size, f19),
             "+-38.6 kN m: full power 4 x 1.2 MW (config/locomotive.yaml motor) at 70 km/h, "
-            "31 kN per wheel (0.25 N0, within mu = 0.3)",
+            "31 kN per wheel: 0.84 of mu N0 (mu 0.3, N0 122 kN), 0.98 on the unloaded wheel; "
+            "the running resistance of the locomotive alone is 0.8 kN m (operating.py, Davis)",
         )
     )
     say("wear models")
@@ -460,16 +487,79 @@ def order19_study(
     wear_models = tuple(
         (d.combination[0], d.combination[1], _growth(complex(d.frf[0]), circ)) for d in wear
     )
+    say("torque, eight wheels")
+    rates_t8 = np.array(
+        [
+            np.mean(
+                [
+                    order19_growth_db_per_1000km(m, speed_mps, traction_torque_nm=float(t), wheel=w)
+                    for w in m.wheel_ids
+                ]
+            )
+            for t in torques
+        ]
+    )
+    sweeps.append(
+        Sweep(
+            "torque_mean",
+            "torque per axle, mean rate of the eight wheels",
+            "kN m",
+            torques / 1e3,
+            0.0,
+            rates_t8,
+            np.full(torques.size, f19),
+            "as the torque sweep; the torque reaction moves load between the axles of a bogie "
+            "(wheel 1L unloaded in traction), so the wheels differ",
+        )
+    )
     say("kz x cz grid")
     kz_f = np.linspace(0.5, 1.5, 7 if full else 3)
     cz_f = np.geomspace(0.25, 2.0, 7 if full else 3)
-    grid = np.empty((kz_f.size, cz_f.size))
     kz0 = float(m.parameters["track.kz_npm"])
     cz0 = float(m.parameters["track.cz_nspm"])
-    for i, a in enumerate(kz_f):
-        for j, b in enumerate(cz_f):
-            changed = m.with_parameters(track__kz_npm=kz0 * a, track__cz_nspm=cz0 * b)
-            grid[i, j] = order19_growth_db_per_1000km(changed, speed_mps)
+    track = np.array(
+        [
+            [
+                order19_growth_db_per_1000km(
+                    m.with_parameters(track__kz_npm=kz0 * a, track__cz_nspm=cz0 * b), speed_mps
+                )
+                for b in cz_f
+            ]
+            for a in kz_f
+        ]
+    )
+    say("speed x torque grid")
+    grid_v = np.linspace(50.0, 120.0, 15 if full else 4)
+    grid_t = np.linspace(-FULL_POWER_TORQUE_NM, FULL_POWER_TORQUE_NM, 17 if full else 5)
+    vt = np.array(
+        [
+            [
+                order19_growth_db_per_1000km(m, float(v_kmh) / 3.6, traction_torque_nm=float(t))
+                for t in grid_t
+            ]
+            for v_kmh in grid_v
+        ]
+    )
+    grids = (
+        Grid(
+            "track kz x cz",
+            "x kz",
+            "x cz",
+            kz_f,
+            cz_f,
+            track,
+            "the two track parameters together (D53: the seed's P2 is sharper than ours)",
+        ),
+        Grid(
+            "speed x torque (1L)",
+            "km/h",
+            "kN m",
+            grid_v,
+            grid_t / 1e3,
+            vt,
+            "the speed and torque ranges above together",
+        ),
+    )
     weights = np.exp(-0.5 * ((speeds_kmh - 70.0) / 10.0) ** 2)
     dist_rate = float(np.sum(weights * rates_v) / np.sum(weights))
     return Order19Study(
@@ -479,9 +569,7 @@ def order19_study(
         field_rates_db_per_1000km=_field_rates(),
         sweeps=tuple(sweeps),
         wear_models=wear_models,
-        grid_kz_factors=kz_f,
-        grid_cz_factors=cz_f,
-        grid_rates_db_per_1000km=grid,
+        grids=grids,
         speed_distribution_rate_db_per_1000km=dist_rate,
         full=full,
         notes=_notes(m, speed_mps),
@@ -558,7 +646,7 @@ def _figure(study: Order19Study) -> Any:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # noqa: PLC0415
 
-    panels = len(study.sweeps) + 2
+    panels = len(study.sweeps) + 1 + len(study.grids)
     ncol = 4
     nrow = math.ceil(panels / ncol)
     fig, axes = plt.subplots(nrow, ncol, figsize=(4.0 * ncol, 3.0 * nrow), squeeze=False)
@@ -580,21 +668,24 @@ def _figure(study: Order19Study) -> Any:
     ax.set_yticks(range(len(names)), names, fontsize=7)
     ax.set_title("wear model (seed Table 4-4)", fontsize=8)
     ax.set_xlabel("order 19, dB / 1000 km")
-    ax = axes.flat[len(study.sweeps) + 1]
-    im = ax.pcolormesh(
-        study.grid_cz_factors,
-        study.grid_kz_factors,
-        study.grid_rates_db_per_1000km,
-        shading="nearest",
-        cmap="RdBu_r",
-        vmin=-abs(study.grid_rates_db_per_1000km).max(),
-        vmax=abs(study.grid_rates_db_per_1000km).max(),
-    )
-    ax.set_xscale("log")
-    ax.set_xlabel("track cz, x nominal")
-    ax.set_ylabel("track kz, x nominal")
-    ax.set_title("track kz x cz (red: grows)", fontsize=8)
-    fig.colorbar(im, ax=ax, label="dB / 1000 km")
+    for k, grid in enumerate(study.grids):
+        ax = axes.flat[len(study.sweeps) + 1 + k]
+        # colour scale clipped at +-1 dB / 1000 km (4x the field's rate): near the adhesion
+        # limit the linearized rate runs to tens of dB and would wash out the rest
+        lim = min(float(np.abs(grid.rates_db_per_1000km).max()) or 1.0, 1.0)
+        im = ax.pcolormesh(
+            grid.y,
+            grid.x,
+            grid.rates_db_per_1000km,
+            shading="nearest",
+            cmap="RdBu_r",
+            vmin=-lim,
+            vmax=lim,
+        )
+        ax.set_xlabel(grid.y_label)
+        ax.set_ylabel(grid.x_label)
+        ax.set_title(grid.label + " (red: grows)", fontsize=8)
+        fig.colorbar(im, ax=ax, label="dB / 1000 km", extend="both")
     for extra in list(axes.flat)[panels:]:
         extra.set_visible(False)
     fig.suptitle(
@@ -630,17 +721,18 @@ def _records(study: Order19Study) -> list[dict[str, Any]]:
                 "rate_db_per_1000km": g,
             }
         )
-    for i, a in enumerate(study.grid_kz_factors):
-        for j, b in enumerate(study.grid_cz_factors):
-            rows.append(
-                {
-                    "sweep": "track.kz_npm x track.cz_nspm",
-                    "value": f"{a:.4g} x {b:.4g}",
-                    "unit": "x nominal",
-                    "order19_hz": study.frequency_hz,
-                    "rate_db_per_1000km": float(study.grid_rates_db_per_1000km[i, j]),
-                }
-            )
+    for grid in study.grids:
+        for i, a in enumerate(grid.x):
+            for j, b in enumerate(grid.y):
+                rows.append(
+                    {
+                        "sweep": grid.label,
+                        "value": f"{a:.4g} {grid.x_label}, {b:.4g} {grid.y_label}",
+                        "unit": "",
+                        "order19_hz": study.frequency_hz,
+                        "rate_db_per_1000km": float(grid.rates_db_per_1000km[i, j]),
+                    }
+                )
     return rows
 
 
