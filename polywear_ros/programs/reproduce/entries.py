@@ -1204,9 +1204,106 @@ TABLE51 = Entry(
     full="as short",
     compute=_table51,
     reasons={
-        "rate1": "open: the model's order 19 lies above P2 and diminishes; which missing "
-        "mechanism makes it grow is issue 16 item 5 (not in this page)",
-        "rate2": "open: issue 16 item 5",
+        "rate1": "the model's order 19 lies above P2 and diminishes at free rolling; which "
+        "mechanisms make it grow: the order19 entry (polywear study order19, D59)",
+        "rate2": "as rate1: the order19 entry (D59)",
+    },
+)
+
+
+# ------------------------------------------------------------------------------------------
+# issue 16 item 5: which mechanisms make order 19 grow (polywear study order19, D59)
+# ------------------------------------------------------------------------------------------
+
+
+def _order19(full: bool) -> Outcome:
+    from polywear_ros.programs.studies.order19 import order19_study  # noqa: PLC0415
+
+    st = order19_study(full=full)
+    free = [s for s in st.sweeps if s.key not in {"speed", "torque", "torque_mean"}]
+    free_max = max(
+        [s.max_rate for s in free]
+        + [r for _, _, r in st.wear_models]
+        + [float(st.grids[0].rates_db_per_1000km.max())]
+    )
+    torque = next(s for s in st.sweeps if s.key == "torque_mean")
+    i_t = int(np.argmax(torque.rates_db_per_1000km))
+    speed = next(s for s in st.sweeps if s.key == "speed")
+
+    def draw(fig: Any) -> None:
+        ax1 = fig.add_subplot(1, 2, 1)
+        for s in st.sweeps:
+            if s.key in {"torque", "torque_mean"}:
+                ax1.plot(s.values, s.rates_db_per_1000km, "o-", ms=3, label=s.label)
+        ax1.axhline(0.0, color="k", lw=0.8)
+        ax1.axhline(st.field_rates_db_per_1000km[0], color="r", ls="--", label="field")
+        ax1.set_xlabel("torque per axle (kN m), 70 km/h")
+        ax1.set_ylabel("order 19 (dB / 1000 km)")
+        ax1.legend(fontsize=6)
+        ax2 = fig.add_subplot(1, 2, 2)
+        ax2.plot(speed.values, speed.rates_db_per_1000km, "o-", ms=3)
+        ax2.axhline(0.0, color="k", lw=0.8)
+        ax2.set_xlabel("speed (km/h), free rolling")
+
+    return Outcome(
+        values={"free": free_max, "torque": float(torque.rates_db_per_1000km[i_t])},
+        texts={
+            "free": f"{free_max:+.3f} (largest in the ranges)",
+            "torque": f"{torque.rates_db_per_1000km[i_t]:+.2f} at {torque.values[i_t]:+.1f} kN m",
+        },
+        notes=(
+            "Sweeps (range: rate of order 19 in dB/1000 km; where it turns positive): "
+            + "; ".join(f"{r[0]} {r[1]}: {r[2]}; {r[3]}" for r in st.summary_rows()),
+            *st.notes,
+        ),
+        figures=(
+            Figure(
+                "order19",
+                "Order-19 growth rate against the torque (70 km/h) and the speed (dB/1000 km)",
+                draw,
+            ),
+        ),
+    )
+
+
+ORDER19 = Entry(
+    name="order19",
+    title="Issue 16 item 5: which mechanisms make the field's order 19 grow at 70 km/h",
+    reference="seed 5.3, Table 5-1; polywear study order19 (docs/decisions.md D59)",
+    seed_values=(
+        _sv(
+            "free",
+            "order-19 growth, 0-27,400 km; ours: the largest rate at 70 km/h free rolling over "
+            "track kz/cz, masses, contact stiffness, wear models",
+            "dB/1000 km",
+            (18.96 - 12.0) / 27.4,
+            "0.254",
+            1254,
+            "reached 18.96 dB after only 27,400 km",
+        ),
+        _sv(
+            "torque",
+            "order-19 growth, 0-27,400 km; ours: the largest rate of the eight wheels' mean at "
+            "70 km/h under a traction/braking torque of up to full power",
+            "dB/1000 km",
+            (18.96 - 12.0) / 27.4,
+            "0.254",
+            1254,
+            "reached 18.96 dB after only 27,400 km",
+        ),
+    ),
+    method="programs/studies/order19.order19_study: the Table 5-1 row's rate (linearized KTH "
+    "wear FRF of 1L at order 19) with one or two parameters swept around the nominal.",
+    short="the coarse sweeps (seconds)",
+    full="the fine sweeps (about 40 s)",
+    compute=_order19,
+    reasons={
+        "free": "D59: no free-rolling parameter in its range makes order 19 grow at 70 km/h; "
+        "the mechanisms the model lacks (116 Hz frame mode, flexible wheelset and gear, rail "
+        "bending between wheelsets) are not swept",
+        "torque": "D59: a braking torque (and a traction torque of 17-35 kN m) makes it grow "
+        "through the longitudinal creepage; near the adhesion limit the linearization is "
+        "outside its range",
     },
 )
 
@@ -1712,6 +1809,7 @@ ENTRIES: tuple[Entry, ...] = (
     SLEEPER,
     EFFECTS,
     TABLE51,
+    ORDER19,
     FIGURE610,
     CURVES,
     ORDER1,
