@@ -91,6 +91,7 @@ def order19_wear_frf(
     wear_model: str = "kth",
     dynamics_model: DynamicsModel | None = None,
     wheel: str = "1L",
+    regimes: bool = True,
 ) -> complex:
     """Linearized local-wear FRF of one wheel per passage at f = V O / C (m of wear per m OOR).
 
@@ -107,6 +108,9 @@ def order19_wear_frf(
         wear_model: Local wear model (``kth``, ``usfd``, ``zobory``).
         dynamics_model: The model of the FRFs (None: ``model``).
         wheel: Wheel id (seed chapter 5: the locomotive's 1L).
+        regimes: Apply the wear regimes of seed Table 4-1 (off: the mild coefficients). The
+            regime map is discontinuous: where the equilibrium's sliding lies next to a regime
+            boundary the central difference is not a derivative (the speed x torque grid).
 
     Returns:
         H_O, complex.
@@ -131,7 +135,9 @@ def order19_wear_frf(
     w = tuple(model.wheel_ids).index(wheel)
     p = model.linearization_vector(model.parameter_vector(speed_mps, traction_torque_nm, None))
     _, diag = evaluate(model, p, static_equilibrium(model, p), None, None)
-    grad = _wear_gradient(model, speed_mps, diag, w, WearSettings(model=wear_model))
+    grad = _wear_gradient(
+        model, speed_mps, diag, w, WearSettings(model=wear_model, regimes=regimes)
+    )
     names = ["normal_force", "creepage_longitudinal", "creepage_lateral", "spin"]
     f = np.array([speed_mps * order / _circumference(model)])
     r = frequency_response(dyn, speed_mps, f, "oor", names, traction_torque_nm=traction_torque_nm)
@@ -534,7 +540,9 @@ def order19_study(
     vt = np.array(
         [
             [
-                order19_growth_db_per_1000km(m, float(v_kmh) / 3.6, traction_torque_nm=float(t))
+                order19_growth_db_per_1000km(
+                    m, float(v_kmh) / 3.6, traction_torque_nm=float(t), regimes=False
+                )
                 for t in grid_t
             ]
             for v_kmh in grid_v
@@ -551,13 +559,16 @@ def order19_study(
             "the two track parameters together (D53: the seed's P2 is sharper than ours)",
         ),
         Grid(
-            "speed x torque (1L)",
+            "speed x torque (1L, regimes off)",
             "km/h",
             "kN m",
             grid_v,
             grid_t / 1e3,
             vt,
-            "the speed and torque ranges above together",
+            "the speed and torque ranges above together; KTH with the mild coefficients (regimes "
+            "off): with them on, points above 100 km/h whose sliding lies on a regime boundary "
+            "of seed Table 4-1 give central differences of +-20-50 dB/1000 km (at 70 km/h the "
+            "two agree to the last digit)",
         ),
     )
     weights = np.exp(-0.5 * ((speeds_kmh - 70.0) / 10.0) ** 2)
