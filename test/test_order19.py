@@ -106,3 +106,21 @@ def test_cli_writes_the_files(tmp_path, capsys) -> None:
     assert {"track.kz_npm", "track.cz_nspm", "speed", "torque", "wear_model"} <= keys
     assert "track vertical damping" in capsys.readouterr().out
     assert "116 Hz" in (tmp_path / "index.html").read_text()
+
+
+def test_torque_rate_is_mirror_symmetric_and_zero_torque_is_free_rolling(loco) -> None:
+    """Left and right wheels of an axle: the same rate under a torque (mirror symmetry).
+
+    The vehicle is symmetric about the track centre line; a zero torque is free rolling.
+    """
+    from polywear_ros.programs.studies.order19 import order19_growth_db_per_1000km
+
+    v = 70.0 / 3.6
+    left = order19_growth_db_per_1000km(loco, v, traction_torque_nm=19.3e3, wheel="1L")
+    right = order19_growth_db_per_1000km(loco, v, traction_torque_nm=19.3e3, wheel="1R")
+    assert right == pytest.approx(left, rel=1e-6)
+    assert order19_growth_db_per_1000km(loco, v, traction_torque_nm=0.0) == (
+        order19_growth_db_per_1000km(loco, v)
+    )
+    with pytest.raises(InputError, match="wheel"):
+        order19_growth_db_per_1000km(loco, v, wheel="9X")
