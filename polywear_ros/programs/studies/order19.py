@@ -587,9 +587,24 @@ def order19_study(
     )
 
 
+def _normal_force_peaks(model: DynamicsModel, speed_mps: float) -> tuple[FloatArray, float, float]:
+    """Local maxima of |N / OOR| of wheel 1L over 20-400 Hz; |H_N| (N/m) and phase at f_19."""
+    from polywear_ros.physics.dynamics import frequency_response  # noqa: PLC0415 - numba
+
+    f = np.arange(20.0, 400.0, 0.5)
+    w = tuple(model.wheel_ids).index(_WHEEL)
+    h = frequency_response(model, speed_mps, f, "oor", ["normal_force"])["normal_force"][w]
+    a = np.abs(h)
+    peaks = f[1:-1][(a[1:-1] > a[:-2]) & (a[1:-1] >= a[2:])]
+    f19 = np.array([speed_mps * ORDER / _circumference(model)])
+    h19 = frequency_response(model, speed_mps, f19, "oor", ["normal_force"])["normal_force"][w][0]
+    return peaks, float(abs(h19)), float(np.degrees(np.angle(h19)))
+
+
 def _notes(model: DynamicsModel, speed_mps: float) -> tuple[str, ...]:
     circ = _circumference(model)
     f19 = speed_mps * ORDER / circ
+    peaks, h19, phase19 = _normal_force_peaks(model, speed_mps)
     spacing = float(model.parameters["track.sleeper_spacing_m"])
     v116 = 116.0 * circ / ORDER * 3.6
     return (
@@ -602,7 +617,11 @@ def _notes(model: DynamicsModel, speed_mps: float) -> tuple[str, ...]:
             "main energy in 60-100 Hz (seed 5.3); the seed's "
             "116 Hz bogie-frame mode (seed 5.4.4) would be excited by order 19 at "
             f"{v116:.0f} km/h, its flexible wheelset's first bending mode (71 Hz, seed 6) at "
-            f"{71.0 * circ / ORDER * 3.6:.0f} km/h. The model has neither (issue 16 item 3)."
+            f"{71.0 * circ / ORDER * 3.6:.0f} km/h. The model has neither (issue 16 item 3): "
+            "its |N / OOR| (1L, 20-400 Hz) peaks at "
+            + ", ".join(f"{x:.1f}" for x in peaks)
+            + f" Hz only; at order 19 it is {h19 / 1e6:.0f} kN/mm with phase {phase19:.0f} deg "
+            "(no resonance there)."
         ),
         (
             "Rail roughness (physics/excitation/roughness.py) does not enter the rate: the "
