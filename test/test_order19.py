@@ -124,3 +124,23 @@ def test_torque_rate_is_mirror_symmetric_and_zero_torque_is_free_rolling(loco) -
     )
     with pytest.raises(InputError, match="wheel"):
         order19_growth_db_per_1000km(loco, v, wheel="9X")
+
+
+@pytest.mark.slow
+def test_flexible_track_sweeps_meet_at_the_nominal() -> None:
+    """Pad x1 and spacing 0.6 m are both config/wheelset_flexible_track.yaml: one rate, 3 routes."""
+    from polywear_ros.programs.reproduce.compute import config_model
+    from polywear_ros.programs.studies.order19 import (
+        FLEXIBLE_TRACK_CONFIG,
+        flexible_track_sweeps,
+        order19_growth_db_per_1000km,
+    )
+
+    pad, spacing = flexible_track_sweeps(points=3)
+    assert pad.values == pytest.approx([0.5, 1.0, 2.0])
+    assert spacing.values == pytest.approx([0.5, 0.6, 0.75])
+    nominal = order19_growth_db_per_1000km(config_model(FLEXIBLE_TRACK_CONFIG))
+    assert pad.rates_db_per_1000km[1] == pytest.approx(nominal, rel=1e-9)
+    assert spacing.rates_db_per_1000km[1] == pytest.approx(nominal, rel=1e-9)
+    with pytest.raises(InputError, match="points"):
+        flexible_track_sweeps(points=1)

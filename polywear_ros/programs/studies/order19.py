@@ -51,6 +51,7 @@ __all__ = [
     "Grid",
     "Order19Study",
     "Sweep",
+    "flexible_track_sweeps",
     "order19_growth_db_per_1000km",
     "order19_study",
     "order19_wear_frf",
@@ -286,6 +287,19 @@ class Order19Study:
                     s.source,
                 )
             )
+        if not any(s.key.startswith("flexible.") for s in self.sweeps):
+            rows.append(
+                (
+                    "rail pad stiffness, sleeper spacing",
+                    "--full only",
+                    "not run",
+                    "-",
+                    (
+                        "the flexible-track model (config/wheelset_flexible_track.yaml) takes "
+                        "about 4 s a point; --full runs them (D59)"
+                    ),
+                )
+            )
         g = [r for _, _, r in self.wear_models]
         rows.append(
             (
@@ -365,6 +379,7 @@ def order19_study(
     full: bool = False,
     speed_mps: float = SERVICE_SPEED_MPS,
     progress: Callable[[str], None] | None = None,
+    flexible_track: bool | None = None,
 ) -> Order19Study:
     """The sweeps of the module docstring.
 
@@ -374,6 +389,9 @@ def order19_study(
         full: Fine sweeps (a benchmark, about 10x the points) instead of the coarse CI ones.
         speed_mps: The nominal speed (m/s).
         progress: Called with the name of each sweep as it starts (None: silent).
+        flexible_track: Add the rail pad stiffness and sleeper spacing sweeps of the Table 6-1
+            wheelset on the Table 7-1 flexible track (:func:`flexible_track_sweeps`, about 4 s
+            a point; None: with ``full`` only).
 
     Returns:
         The :class:`Order19Study`.
@@ -488,6 +506,9 @@ def order19_study(
             "the running resistance of the locomotive alone is 0.8 kN m (operating.py, Davis)",
         )
     )
+    if full if flexible_track is None else flexible_track:
+        say("flexible track")
+        sweeps.extend(flexible_track_sweeps(speed_mps, points=5 if full else 2))
     say("wear models")
     wear = dynamic_wear(m, speed_mps, [f19], "oor", wheel=_WHEEL)
     wear_models = tuple(
@@ -599,6 +620,77 @@ def _normal_force_peaks(model: DynamicsModel, speed_mps: float) -> tuple[FloatAr
     f19 = np.array([speed_mps * ORDER / _circumference(model)])
     h19 = frequency_response(model, speed_mps, f19, "oor", ["normal_force"])["normal_force"][w][0]
     return peaks, float(abs(h19)), float(np.degrees(np.angle(h19)))
+
+
+#: The model with rail pads and discrete sleepers (one wheelset, seed Tables 6-1 and 7-1).
+FLEXIBLE_TRACK_CONFIG = "wheelset_flexible_track.yaml"
+
+
+def flexible_track_sweeps(speed_mps: float = SERVICE_SPEED_MPS, *, points: int = 5) -> list[Sweep]:
+    """Rail pad stiffness and sleeper spacing: the Table 6-1 wheelset on the flexible track.
+
+    The locomotive's track is one co-running sleeper per wheelset (no pad, no discrete
+    supports), so these two run on ``config/wheelset_flexible_track.yaml`` (seed Table 7-1: rail
+    beams on pads, sleepers every 0.6 m, ballast; one wheelset), a different vehicle (its own
+    nominal rate). The FRF is linearized at the contact's start position; the sleeper spacings
+    are 6 m / n (n = 8 .. 12: 0.75 .. 0.5 m) so that the contact stays over a sleeper (the
+    section starts 6 m behind it) and only the spacing changes, not the position in the bay.
+
+    Args:
+        speed_mps: V (m/s).
+        points: Points per sweep (>= 2).
+
+    Returns:
+        Two :class:`Sweep` (keys ``flexible.pad.kz_npm``, ``flexible.sleeper.spacing_m``).
+
+    Raises:
+        InputError: ``points`` < 2.
+    """
+    from polywear_ros.programs.reproduce.compute import config_model  # noqa: PLC0415
+
+    if points < 2:
+        raise InputError("points", points, "at least 2 points per sweep")
+    m = config_model(FLEXIBLE_TRACK_CONFIG)
+    f19 = speed_mps * ORDER / _circumference(m)
+    pad0 = float(m.parameters["pad.kz_npm"])
+    pad = np.geomspace(0.5, 2.0, points)
+    pad_rates = np.array(
+        [
+            order19_growth_db_per_1000km(m.with_parameters(pad__kz_npm=pad0 * x), speed_mps)
+            for x in pad
+        ]
+    )
+    n = np.unique(np.rint(np.linspace(12, 8, points))).astype(int)[::-1]
+    spacing = 6.0 / n
+    spacing_rates = np.array(
+        [
+            order19_growth_db_per_1000km(m.with_parameters(sleeper__spacing_m=float(x)), speed_mps)
+            for x in spacing
+        ]
+    )
+    return [
+        Sweep(
+            "flexible.pad.kz_npm",
+            "rail pad stiffness (Table 6-1 wheelset, flexible track)",
+            "x nominal",
+            pad,
+            1.0,
+            pad_rates,
+            np.full(pad.size, f19),
+            "x0.5 .. x2 of seed Table 7-1's 1.2e8 N/m (soft to stiff pads); config/"
+            "wheelset_flexible_track.yaml, one wheelset",
+        ),
+        Sweep(
+            "flexible.sleeper.spacing_m",
+            "sleeper spacing (Table 6-1 wheelset, flexible track)",
+            "m",
+            spacing[np.argsort(spacing)],
+            0.6,
+            spacing_rates[np.argsort(spacing)],
+            np.full(spacing.size, f19),
+            "0.5 .. 0.75 m around seed Table 7-1's 0.6 m; contact over a sleeper (6 m / n)",
+        ),
+    ]
 
 
 def _notes(model: DynamicsModel, speed_mps: float) -> tuple[str, ...]:
