@@ -1,7 +1,8 @@
 """Time `polywear study order19`: the coarse CI sweeps by default, the fine ones with --full.
 
-Prints the wall time and the summary table. ``--full`` is the benchmark (about 40 s on this
-2-core machine: 21-36 points per sweep, 7 x 7 and 15 x 17 grids); the default is the CI run.
+Prints the wall time and the summary table. ``--full`` is the benchmark (about 2 min on this
+2-core machine at load: 21-36 points per sweep, 7 x 7 and 15 x 17 grids, 10 flexible-track
+points at about 4 s each); the default is the CI run.
 
 Usage: ``python bench/bench_order19.py [--full] [--out out/order19]``.
 """

@@ -19,7 +19,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--out", required=True, help="output folder (index.html, order19.png, CSV, JSON)"
     )
     o19.add_argument(
-        "--full", action="store_true", help="fine sweeps (a benchmark, not a test: about 1 min)"
+        "--full", action="store_true", help="fine sweeps (a benchmark, not a test: about 2 min)"
     )
     o19.set_defaults(func=run_order19)
 

@@ -1295,7 +1295,7 @@ ORDER19 = Entry(
     method="programs/studies/order19.order19_study: the Table 5-1 row's rate (linearized KTH "
     "wear FRF of 1L at order 19) with one or two parameters swept around the nominal.",
     short="the coarse sweeps (seconds)",
-    full="the fine sweeps (about 40 s)",
+    full="the fine sweeps with the flexible-track pad and sleeper sweeps (about 2 min)",
     compute=_order19,
     reasons={
         "free": "D59: no free-rolling parameter in its range makes order 19 grow at 70 km/h; "

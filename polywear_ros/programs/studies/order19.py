@@ -506,9 +506,6 @@ def order19_study(
             "the running resistance of the locomotive alone is 0.8 kN m (operating.py, Davis)",
         )
     )
-    if full if flexible_track is None else flexible_track:
-        say("flexible track")
-        sweeps.extend(flexible_track_sweeps(speed_mps, points=5 if full else 2))
     say("wear models")
     wear = dynamic_wear(m, speed_mps, [f19], "oor", wheel=_WHEEL)
     wear_models = tuple(
@@ -539,6 +536,9 @@ def order19_study(
             "(wheel 1L unloaded in traction), so the wheels differ",
         )
     )
+    if full if flexible_track is None else flexible_track:
+        say("flexible track")
+        sweeps.extend(flexible_track_sweeps(speed_mps, points=5 if full else 2))
     say("kz x cz grid")
     kz_f = np.linspace(0.5, 1.5, 7 if full else 3)
     cz_f = np.geomspace(0.25, 2.0, 7 if full else 3)
