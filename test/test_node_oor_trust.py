@@ -194,6 +194,12 @@ def test_late_subscriber_gets_every_wheels_latest_alert(graph: Graph) -> None:
         late: list[Any] = []
         graph.tap.create_subscription(ReprofilingAlert, "/polywear/alerts", late.append, ALERT_QOS)
         graph.spin_until(lambda: {a.wheel_id for a in late} >= {"1L", "2L", "3L"}, what="latest")
+
+        def last_3l() -> Any:
+            return next((a.runout_m for a in reversed(late) if a.wheel_id == "3L"), None)
+
+        # the history arrives in order; under load its tail can take longer than a fixed wait
+        graph.spin_until(lambda: last_3l() == pytest.approx(1.5e-4), what="the latched tail")
         graph.spin_for(0.3)
         latest = {a.wheel_id: a for a in late}
         assert latest["1L"].runout_m == pytest.approx(1.0e-5)
