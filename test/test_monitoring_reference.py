@@ -227,6 +227,40 @@ def test_comparator_joins_blocks_into_windows_and_waits_for_the_reference(
     assert comp.add(CHANNELS, rng.normal(size=(3, 500)), FS, -1.0) == []
 
 
+class _BlockingCache(_NoiseCache):
+    """A cache whose simulation waits for the test (a bin that is still running)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.release = threading.Event()
+        self.started = threading.Event()
+
+    def get(self, speed_mps: float, sample_rate_hz: float | None = None) -> Any:
+        self.started.set()
+        self.release.wait(10.0)
+        return super().get(speed_mps, sample_rate_hz)
+
+
+def test_close_waits_for_the_running_bin_and_starts_no_other() -> None:
+    # a thread still simulating while the interpreter finalizes can crash it: close() (the
+    # node's shutdown, a test's teardown) waits for the running bin, and a closed comparator
+    # starts none
+    cache = _BlockingCache()
+    comp = ReferenceComparator(cache, radius_m=R0, background=True)
+    comp.warm([V], FS)
+    assert cache.started.wait(10.0)
+    (thread,) = comp._threads
+    comp.close(timeout_s=0.05)  # the bin is still running: close returns after its timeout
+    assert thread.is_alive()
+    cache.release.set()
+    comp.close(timeout_s=10.0)
+    assert not thread.is_alive()
+    assert cache.calls == 1
+    comp.warm([2 * V], FS)  # closed: no new bin is started
+    assert comp._threads == []
+    assert cache.calls == 1
+
+
 BOXES = ("axle1_left_z", "axle1_right_z", "axle2_left_z", "axle2_right_z", "frame1_z")
 
 

@@ -624,7 +624,9 @@ class MonitorNode(PolywearNode):
             self._publish(alert)
 
     def on_shutdown(self) -> None:
-        """Close the alert log."""
+        """Close the alert log; wait for a reference bin still simulating (no new ones)."""
+        if self.reference is not None:
+            self.reference.close(timeout_s=10.0)
         self.pipeline.close()
         if self.live_store is not None:
             self.live_store.close()

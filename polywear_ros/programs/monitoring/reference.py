@@ -980,6 +980,25 @@ class ReferenceComparator:
         self.ready: list[str] = []  # log lines of the bins simulated (the node logs them)
         self.max_waiting = 8
         self.error: str = ""
+        self._closed = False
+        self._threads: list[Any] = []
+
+    def close(self, timeout_s: float = 30.0) -> None:
+        """Start no more bins and wait up to ``timeout_s`` s for the running ones.
+
+        A bin's simulation cannot be interrupted, and a (daemon) thread still in numba or LAPACK
+        code while the interpreter finalizes can crash the process: a node's shutdown and a
+        test's teardown call this so that a running bin ends first. The threads stay daemon
+        threads, so that a bin that outlasts ``timeout_s`` cannot hold the process open after a
+        SIGINT. Bins not yet started are skipped.
+        """
+        import time  # noqa: PLC0415
+
+        self._closed = True
+        deadline = time.monotonic() + float(timeout_s)
+        for thread in list(self._threads):
+            thread.join(max(0.0, deadline - time.monotonic()))
+        self._threads = [th for th in self._threads if th.is_alive()]
 
     def warm(self, speeds_mps: Sequence[float], sample_rate_hz: float) -> None:
         """Start simulating the bins of ``speeds_mps`` (in the background thread when set)."""
@@ -1084,6 +1103,8 @@ class ReferenceComparator:
 
             t0 = time.perf_counter()
             try:
+                if self._closed:
+                    return
                 self.cache.get(centre, fs)
                 self.ready.append(
                     f"reference at {centre * 3.6:.1f} km/h ready ({time.perf_counter() - t0:.1f} s)"
@@ -1094,7 +1115,14 @@ class ReferenceComparator:
                 with self._lock:
                     self._pending.discard(centre)
 
-        self._threading.Thread(target=work, daemon=True, name="polywear-reference").start()
+        if self._closed:
+            with self._lock:
+                self._pending.discard(centre)
+            return None
+        thread = self._threading.Thread(target=work, daemon=True, name="polywear-reference")
+        self._threads = [th for th in self._threads if th.is_alive()]
+        self._threads.append(thread)
+        thread.start()
         return None
 
 
