@@ -100,6 +100,7 @@ class ParameterSpec:
         nonzero: Zero is rejected (a signed radius).
         integer: Only an int is accepted (the value is still kept as a float).
         infinite: +inf is accepted as well (a damper knee velocity: a linear damper).
+        default: Value of an optional parameter when it is not given, or None (required).
     """
 
     unit: str
@@ -109,6 +110,7 @@ class ParameterSpec:
     nonzero: bool = False
     integer: bool = False
     infinite: bool = False
+    default: float | None = None
 
     def accepts(self, raw: int | float) -> bool:
         """Whether a number (not a bool) is in range."""
@@ -190,7 +192,8 @@ def validate_parameters(
         section: The section (nested or dotted keys; a ``model`` key is ignored).
         source: File name for the messages.
         model: Model name for the message of an unknown parameter.
-        specs: Dotted key -> :class:`ParameterSpec`, all required, checked in this order.
+        specs: Dotted key -> :class:`ParameterSpec`, checked in this order; each is required
+            unless its spec has a default (then a missing key takes it).
         options: Dotted key -> :class:`OptionSpec`, each optional.
 
     Returns:
@@ -206,6 +209,9 @@ def validate_parameters(
     values: dict[str, float] = {}
     for key, spec in specs.items():
         param = f"dynamics.{key}"
+        if key not in flat and spec.default is not None:
+            values[key] = float(spec.default)
+            continue
         if key not in flat:
             raise ConfigError(
                 source, param, None, f"a number ({spec.unit}); the parameter is missing"

@@ -53,6 +53,19 @@ V(t) / r0 through the creep force, which the drive torque T supplies
 (:func:`polywear_ros.physics.dynamics.simulate` adds T_a = r0 M a + Iyy a / r0 per axle, M the
 vehicle mass per axle 2 N0 / g that the preload stands for). The longitudinal axle-box
 acceleration in the diagnostics is the inertial one, a + d^2x/dt^2 (an accelerometer's).
+
+Wheelset imbalance (optional, docs/decisions.md D60; ``wheelset.imbalance_kg_m`` U = m_u e and
+``wheelset.imbalance_phase_rad``, both 0 by default): a mass offset turning with the wheelset
+adds its centrifugal force to the wheelset's vertical and longitudinal force balances,
+
+    m (d^2z_w/dt^2) = sum (N - N0) + F_primary,z + U omega^2 sin(phi + phase)
+    m (d^2x_w/dt^2) = sum Fx + F_primary,x - m a - U omega^2 cos(phi + phase)
+
+(z up; :func:`imbalance_force`): an order-1 forcing in the rolling angle phi. It has no lateral
+component (the offset lies in the wheel plane) and no moment (at the wheelset's centre). With
+U = 0 the term is skipped, so every result without imbalance is unchanged bit for bit. The
+flexible models that share the rigid wheelset (``wheelset_flexible``,
+``wheelset_flexible_track``) take the same parameters.
 """
 
 from __future__ import annotations
@@ -118,6 +131,7 @@ __all__ = [
     "add_wheel_forces",
     "build",
     "curve_force",
+    "imbalance_force",
     "mechanical_energy",
     "pack_rigid_wheelset",
     "rigid_spin_inertia_kgm2",
@@ -153,8 +167,10 @@ N_DIAG = 2 * WHEEL_DIAG + 2 * BOX_DIAG
     P_KAPPA,
     P_FY_CURVE,
     P_LONG,
-) = range(N_HEAD, N_HEAD + 14)
-N_WHEELSET_PARAM = N_HEAD + 14
+    P_IMBALANCE,
+    P_IMBALANCE_PHASE,
+) = range(N_HEAD, N_HEAD + 16)
+N_WHEELSET_PARAM = N_HEAD + 16
 (P_MS, P_ISXX, P_KBY, P_KBZ, P_KBR, P_CBY, P_CBZ, P_CBR) = range(
     N_WHEELSET_PARAM, N_WHEELSET_PARAM + 8
 )
@@ -177,6 +193,9 @@ WHEELSET_SPECS: dict[str, ParameterSpec] = {
     "primary.cx_nspm": ParameterSpec("N s/m"),
     "primary.cy_nspm": ParameterSpec("N s/m"),
     "primary.cz_nspm": ParameterSpec("N s/m"),
+    # optional (docs/decisions.md D60): 0 is the balanced wheelset of every existing result
+    "wheelset.imbalance_kg_m": ParameterSpec("kg m", default=0.0),
+    "wheelset.imbalance_phase_rad": ParameterSpec("rad", -math.inf, inclusive=False, default=0.0),
 }
 SLEEPER_SPECS: dict[str, ParameterSpec] = {
     "sleeper.mass_kg": ParameterSpec("kg", inclusive=False),
@@ -216,6 +235,42 @@ def curve_force(p: npt.NDArray[np.float64], speed: float) -> float:
         The lateral force (N).
     """
     return p[P_FY_CURVE] - p[P_MW] * (speed * speed - p[P_V] * p[P_V]) * p[P_KAPPA]
+
+
+@numba.njit(cache=True, inline="always")
+def imbalance_force(p: npt.NDArray[np.float64], phi: float, omega: float) -> tuple[float, float]:
+    """Rotating centrifugal force of the wheelset imbalance (N; numba; docs/decisions.md D60).
+
+    A mass m_u at the eccentricity e from the axle (imbalance U = m_u e, kg m, slot
+    P_IMBALANCE) turns with the wheelset about +y; its angular position, measured from the
+    rearward horizontal (-x) towards up (+z), is phi + phase (phi the rolling angle, phase the
+    slot P_IMBALANCE_PHASE), so the centrifugal force U omega^2 along it acts on the axle with
+
+        Fz = U omega^2 sin(phi + phase),    Fx = -U omega^2 cos(phi + phase)
+
+    (the force turns with the wheel: forward rolling, omega > 0 about +y, moves a point at the
+    front of the wheel down). omega is the spin rate of the state (V / r0 in pure rolling,
+    within the creepage, about 1e-4). The force acts at the wheelset's centre (a static
+    imbalance: no roll or yaw moment) and is an order-1 forcing in the rolling angle. The
+    offset mass's weight torque m_u g e about the axle and its tangential term U domega/dt are
+    neglected: the weight torque is U g about the axle (a spin-rate fluctuation of
+    U g / (Iyy omega) rad/s, 1e-4 of omega's creepage-level ripple for U = 0.1 kg m), and the
+    offset mass itself is part of ``wheelset.mass_kg``.
+
+    Args:
+        p: Parameter vector (rigid-wheelset slots).
+        phi: Rolling angle (rad).
+        omega: Spin rate (rad/s).
+
+    Returns:
+        (Fx, Fz) on the wheelset (N); exactly (0, 0) without imbalance.
+    """
+    u = p[P_IMBALANCE]
+    if u == 0.0:
+        return 0.0, 0.0
+    f_c = u * omega * omega
+    angle = phi + p[P_IMBALANCE_PHASE]
+    return -f_c * math.cos(angle), f_c * math.sin(angle)
 
 
 @numba.njit(cache=True, inline="always")
@@ -270,7 +325,8 @@ def rigid_wheelset_motion(  # noqa: PLR0917 - numba helper with positional argum
     """Primary suspension, accelerations and axle-box diagnostics of the rigid wheelset (njit).
 
     The primary springs and dampers at the axle ends (half spacing d, frame held at its static
-    place) add to the contact force sums; the wheelset's accelerations (x only with the
+    place) and the imbalance's rotating force (:func:`imbalance_force`, nothing when the
+    imbalance is 0) add to the contact force sums; the wheelset's accelerations (x only with the
     longitudinal freedom, with the d'Alembert force -m a of the frame moving at V(t)) and its
     spin acceleration My / Iyy go into dydt, the axle boxes' (inertial, a included) accelerations
     into their BOX_DIAG columns after the two wheels'.
@@ -304,6 +360,10 @@ def rigid_wheelset_motion(  # noqa: PLR0917 - numba helper with positional argum
         fz_w += fbz
         mz_w -= s * d * fbx
         mx_w += s * d * fbz
+    if p[P_IMBALANCE] != 0.0:  # skipped without imbalance: the sums stay bit for bit
+        fx_u, fz_u = imbalance_force(p, y[phi], y[nq + phi])
+        fx_w += fx_u
+        fz_w += fz_u
     ax = (fx_w / p[P_MW] - p[P_ACCEL]) * p[P_LONG]  # d'Alembert -m a of the moving frame
     ay = fy_w / p[P_MW]
     az = fz_w / p[P_MW]
@@ -580,6 +640,8 @@ def pack_rigid_wheelset(
         p[P_KAPPA] = kappa
         p[P_FY_CURVE] = -q["wheelset.mass_kg"] * a_unb
     p[P_LONG] = 1.0 if longitudinal_dof else 0.0
+    p[P_IMBALANCE] = q["wheelset.imbalance_kg_m"]
+    p[P_IMBALANCE_PHASE] = q["wheelset.imbalance_phase_rad"]
 
 
 def mechanical_energy(
