@@ -14,8 +14,8 @@ import math
 import numpy as np
 import pytest
 
-from polywear_ros.core.errors import ConfigError
-from polywear_ros.physics.dynamics import load_model, simulate
+from polywear_ros.core.errors import ConfigError, InputError
+from polywear_ros.physics.dynamics import frequency_response, load_model, simulate
 from polywear_ros.physics.dynamics.parameters import P_CH, P_DELTA0
 
 CONFIG = "config/wheelset_table3_1.yaml"
@@ -156,3 +156,28 @@ def test_flexible_wheelset_takes_the_same_imbalance() -> None:
     force = u * (SPEED / base.parameters["wheelset.radius_m"]) ** 2
     assert 0.95 * force < math.hypot(c_sin, c_cos) < force
     assert c_sin < 0.0
+
+
+def test_linearised_imbalance_forcing_matches_the_two_mass_and_the_time_domain(model) -> None:
+    # the FRF's "imbalance" input (unit U omega^2 on the axle, about the balanced wheelset)
+    # at f = omega / 2 pi against the plain-numpy two-mass model and the simulated order 1
+    u, phase = 2.0, -0.4
+    imb = model.with_parameters(wheelset__imbalance_kg_m=u, wheelset__imbalance_phase_rad=phase)
+    omega = SPEED / model.parameters["wheelset.radius_m"]
+    h = frequency_response(imb, SPEED, [omega / (2.0 * math.pi)], "imbalance", ("normal_force",))
+    h_sum = complex(h["normal_force"].sum(axis=0)[0])
+    t = _two_mass_transmissibility(model, omega)
+    assert abs(h_sum - t) < 0.01 * abs(t)
+    _, c_sin, c_cos = _order1(_run(imb, SPEED), phase)
+    # |H| U omega^2 sin(phi + phase + arg H) = U omega^2 (Re H sin + Im H cos)(phi + phase)
+    assert c_sin == pytest.approx(u * omega**2 * h_sum.real, rel=0.01)
+    assert c_cos == pytest.approx(u * omega**2 * h_sum.imag, abs=0.01 * u * omega**2)
+    # the imbalance is a forcing: the balanced model's FRF to it is the same
+    h0 = frequency_response(model, SPEED, [omega / (2.0 * math.pi)], "imbalance", ("normal_force",))
+    assert np.array_equal(h0["normal_force"], h["normal_force"])
+
+
+def test_imbalance_excitation_needs_a_model_with_the_imbalance() -> None:
+    loco = load_model("config/locomotive.yaml")
+    with pytest.raises(InputError, match="excitation"):
+        frequency_response(loco, SPEED, [5.0], "imbalance", ("normal_force",))

@@ -79,7 +79,7 @@ def test_unknown_parameter_names_the_model(name: str) -> None:
 
 def test_flexible_track_reuses_the_rigid_wheelsets_specs() -> None:
     shared = set(flexible_track.PARAMETER_SPECS) & set(wheelset_cosleeper.PARAMETER_SPECS)
-    assert len(shared) == 26
+    assert len(shared) == 28  # with the two optional imbalance keys (D60)
     for key in shared:  # the same objects, not copies
         assert flexible_track.PARAMETER_SPECS[key] is wheelset_cosleeper.PARAMETER_SPECS[key]
 

@@ -23,6 +23,7 @@ from polywear_ros.physics.contact.creep import creep_force_kernel
 from polywear_ros.physics.dynamics.integrator import MAX_STEP_S, output_plan
 from polywear_ros.physics.dynamics.linearize import (
     LinearSystem,
+    balanced_vector,
     evaluate,
     frf,
     linearize,
@@ -703,6 +704,10 @@ def _input_weights(
             w[j] = np.exp(-2j * np.pi * f * delays.get(suffix, 0.0))
         elif (excitation == "oor" and name.startswith("oor_")) or name == excitation:
             w[j] = 1.0
+        elif excitation == "imbalance" and name == "imbalance_vertical":
+            w[j] = 1.0  # U omega^2 sin(omega t): the input's coefficient -i, the force's -i
+        elif excitation == "imbalance" and name == "imbalance_longitudinal":
+            w[j] = -1j  # -U omega^2 cos(omega t): coefficient -1, i.e. -i times the input's
     return w
 
 
@@ -745,8 +750,13 @@ def frequency_response(
     same radius deviation on every wheel, dr = Re(R e^{i 2 pi f t}), which is an OOR of order
     O = f C / V at the wheel angle theta (docs/conventions.md 5; f = V O / C, Eq. 1-2);
     ``"oor_<wheel id>"`` (e.g. ``"oor_2L"``): that radius deviation on one wheel only, the others
-    round. Each FRF is the complex ratio of the output's Fourier coefficient to the input's (for
-    dr = A sin(O theta) the output is |H| A sin(O theta + arg H)).
+    round; ``"imbalance"`` (a model with a wheelset imbalance, docs/decisions.md D60): the
+    rotating force of a unit U omega^2 on the axle, Fz = sin(2 pi f t), Fx = -cos(2 pi f t) (N),
+    about the balanced wheelset (the imbalance is a forcing, not a parameter change): the
+    response to the model's own imbalance is |H| U omega^2 sin(phi + phase + arg H) at
+    f = omega / (2 pi), i.e. order 1, and ``normal_force`` is then in N per N. Each FRF is the
+    complex ratio of the output's Fourier coefficient to the input's (for dr = A sin(O theta)
+    the output is |H| A sin(O theta + arg H)).
 
     Outputs (each a complex array of shape (wheels, frequencies), per wheel in model.wheel_ids
     order; for the axle boxes, the axle end of that wheel):
@@ -762,7 +772,7 @@ def frequency_response(
         model: A model from :func:`load_model`.
         speed_mps: V (m/s), > 0.
         frequencies_hz: Frequencies (Hz), finite, >= 0, shape (nf,).
-        excitation: ``"oor"``, ``"oor_<wheel id>"`` or ``"rail_vertical"``.
+        excitation: ``"oor"``, ``"oor_<wheel id>"``, ``"rail_vertical"`` or ``"imbalance"``.
         outputs: Names among FRF_OUTPUTS.
         traction_torque_nm: Traction torque of the equilibrium (N m).
         curve: Steady curve of the equilibrium, or None.
@@ -787,19 +797,24 @@ def frequency_response(
         raise InputError("frequencies_hz", frequencies_hz, "a 1-D array of finite frequencies >= 0")
     n_w = len(model.wheel_ids)
     allowed = ("rail_vertical", "oor", *(f"oor_{w}" for w in model.wheel_ids))
+    if model.imbalance_slots() is not None:
+        allowed = (*allowed, "imbalance")
     if not isinstance(excitation, str) or excitation not in allowed:
         raise InputError(
             "excitation",
             excitation,
-            "'oor', 'rail_vertical' or 'oor_<wheel id>' with a wheel id among "
-            + ", ".join(model.wheel_ids),
+            "'oor', 'rail_vertical', 'oor_<wheel id>' with a wheel id among "
+            + ", ".join(model.wheel_ids)
+            + (" or 'imbalance'" if model.imbalance_slots() is not None else ""),
         )
     outputs = tuple(outputs)
     for name in outputs:
         if name not in FRF_OUTPUTS:
             raise InputError("outputs", name, f"names among {', '.join(FRF_OUTPUTS)}")
     # e.g. the mean track without sleeper passing
-    p = model.linearization_vector(model.parameter_vector(speed, torque, crv))
+    p = balanced_vector(
+        model, model.linearization_vector(model.parameter_vector(speed, torque, crv))
+    )
     eq, system = _linearized(model, p)
     h = frf(system, f, _input_weights(model, system.input_names, excitation, speed, f))
     result: dict[str, npt.NDArray[np.complex128]] = {}

@@ -11,7 +11,12 @@ linearization about it is
 by central differences, with x the model's linear state (all states but the rolling angles,
 which enter only through dr(theta) and are the time base of the OOR input) and u the
 excitation inputs: the vertical rail irregularity of each table row and the radius deviation
-of each wheel, set as constants in the excitation tables. The frequency response of a
+of each wheel, set as constants in the excitation tables, and, for a model with a wheelset
+imbalance (``imbalance_slots()``, docs/decisions.md D60), the unit forces on the axle
+``imbalance_vertical`` (up) and ``imbalance_longitudinal`` (forward), in N. The imbalance is a
+forcing, not a parameter change: the linearization is about the balanced wheelset (its slot set
+to 0), and the rotating force U omega^2 enters only through these two inputs. The frequency
+response of a
 harmonic input u = Re(U e^{i 2 pi f t}) is H(f) = C (i 2 pi f I - A)^-1 B + D
 (docs/conventions.md 10: the complex ratio of the response's Fourier coefficient to the input's).
 """
@@ -28,13 +33,39 @@ from polywear_ros.core.errors import ModelError
 from polywear_ros.physics.dynamics.parameters import P_R0
 from polywear_ros.physics.dynamics.registry import DynamicsModel
 
-__all__ = ["LinearSystem", "evaluate", "frf", "linearize", "static_equilibrium"]
+__all__ = [
+    "LinearSystem",
+    "balanced_vector",
+    "evaluate",
+    "frf",
+    "linearize",
+    "static_equilibrium",
+]
 
 FloatArray = npt.NDArray[np.float64]
 
 _POS_STEP = 1e-8  # m or rad
 _VEL_STEP = 1e-6  # m/s or rad/s
 _INPUT_STEP = 1e-8  # m
+_FORCE_STEP = 1.0  # N (the imbalance force enters the right-hand side linearly)
+
+
+def balanced_vector(model: DynamicsModel, p: FloatArray) -> FloatArray:
+    """The parameter vector without the wheelset imbalance (docs/decisions.md D60).
+
+    Args:
+        model: A built model.
+        p: Its parameter vector.
+
+    Returns:
+        ``p`` itself for a model without imbalance slots or with U = 0, else a copy with U = 0.
+    """
+    slots = model.imbalance_slots()
+    if slots is None or p[slots[0]] == 0.0:
+        return p
+    q = p.copy()
+    q[slots[0]] = 0.0
+    return q
 
 
 def _tables(model: DynamicsModel, n_irr_rows: int = 4) -> tuple[FloatArray, FloatArray]:
@@ -247,7 +278,9 @@ class LinearSystem:
     Attributes:
         a: (n, n). b: (n, n_inputs). c: (n_diag, n). d: (n_diag, n_inputs).
         state_indices: Model state index of each linear state, (n,).
-        input_names: ``rail_vertical_left``, ``rail_vertical_right``, then ``oor_<wheel id>``.
+        input_names: ``rail_vertical_left``, ``rail_vertical_right``, then ``oor_<wheel id>``,
+            then (a model with ``imbalance_slots()``) ``imbalance_vertical`` and
+            ``imbalance_longitudinal`` (N on the axle).
         equilibrium: The equilibrium state (n_state,).
         p: The parameter vector.
     """
@@ -272,12 +305,14 @@ def linearize(model: DynamicsModel, p: FloatArray, equilibrium: FloatArray) -> L
 
     Args:
         model: A built model.
-        p: Parameter vector.
+        p: Parameter vector; a wheelset imbalance in it is set to 0 (the balanced wheelset,
+            whose equilibrium ``equilibrium`` should be), the imbalance being an input.
         equilibrium: Equilibrium state from :func:`static_equilibrium`.
 
     Returns:
         The :class:`LinearSystem`.
     """
+    p = balanced_vector(model, p)
     idx = model.linear_state_indices()
     n = idx.size
     half = model.n_state // 2
@@ -307,9 +342,27 @@ def linearize(model: DynamicsModel, p: FloatArray, equilibrium: FloatArray) -> L
         rail = [("rail_vertical_left", 0, -1), ("rail_vertical_right", 1, -1)]
     names = [r[0] for r in rail] + [f"oor_{w}" for w in model.wheel_ids]
     n_rail = len(rail)
+    n_table = len(names)
+    slots = model.imbalance_slots()
+    if slots is not None:
+        names += ["imbalance_vertical", "imbalance_longitudinal"]
     b = np.empty((n, len(names)))
     d = np.empty((model.n_diag, len(names)))
-    for j in range(len(names)):
+    for j in range(n_table, len(names)):
+        # the rotating force U omega^2 (sin, -cos)(phi + phase) at the equilibrium's phi = 0:
+        # phase pi/2 is the vertical force, phase pi the forward one (the other component is
+        # cos(pi/2) = 6e-17 of it); U = +-1 N / omega^2
+        assert slots is not None
+        omega = equilibrium[model.spin_rate_index]
+        tabs = []
+        for sign in (1.0, -1.0):
+            pj = p.copy()
+            pj[slots[0]] = sign * _FORCE_STEP / omega**2
+            pj[slots[1]] = 0.5 * np.pi if j == n_table else np.pi
+            tabs.append(evaluate(model, pj, equilibrium))
+        b[:, j] = (tabs[0][0][idx] - tabs[1][0][idx]) / (2.0 * _FORCE_STEP)
+        d[:, j] = (tabs[0][1] - tabs[1][1]) / (2.0 * _FORCE_STEP)
+    for j in range(n_table):
         tabs = []
         pj = p
         if j < n_rail and rail[j][2] >= 0:

@@ -245,6 +245,15 @@ class DynamicsModel(abc.ABC):
         """
         return ()
 
+    def imbalance_slots(self) -> tuple[int, int] | None:
+        """Slots (imbalance U in kg m, phase in rad) of the wheelset imbalance in p; none.
+
+        A model with a wheelset imbalance (docs/decisions.md D60) returns them: the
+        linearization is then about the balanced wheelset (U = 0 there) and has the unit forces
+        on the axle, ``imbalance_vertical`` and ``imbalance_longitudinal`` (N), as inputs.
+        """
+        return None
+
     def linearization_vector(self, p: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         """The parameter vector of the linearization; the run's own by default.
 

@@ -477,6 +477,10 @@ class FlexibleWheelset(DynamicsModel):
             idx.remove(self.nq + X_W)
         return np.array(idx, dtype=np.intp)
 
+    def imbalance_slots(self) -> tuple[int, int]:
+        """The rigid wheelset's imbalance slots (P_IMBALANCE, P_IMBALANCE_PHASE)."""
+        return (rws.P_IMBALANCE, rws.P_IMBALANCE_PHASE)
+
     def axle_end_ids(self) -> tuple[str, ...]:
         """Axle-end ids in diagnostic order, named after their wheel."""
         return rws.WHEEL_IDS

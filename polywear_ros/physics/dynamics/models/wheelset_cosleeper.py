@@ -562,6 +562,10 @@ class WheelsetCosleeper(DynamicsModel):
         """Axle-end (axle box) ids in diagnostic order, named after their wheel."""
         return WHEEL_IDS
 
+    def imbalance_slots(self) -> tuple[int, int]:
+        """The rigid wheelset's imbalance slots (P_IMBALANCE, P_IMBALANCE_PHASE)."""
+        return (P_IMBALANCE, P_IMBALANCE_PHASE)
+
 
 def static_wheel_load_n(q: Mapping[str, float]) -> float:
     """Static normal force of each wheel of the rigid wheelset N0 = m g / 2 + P (N).
