@@ -15,6 +15,14 @@
         iyy_kgm2: 575.7                 # assumption: Table 6-1's 737 scaled by 3562/4560
         izz_kgm2: 2204.4                # assumption: as ixx (symmetric rotor, Table 6-1 has Ixx = Izz)
         contact_half_spacing_m: 0.75    # assumption: half the contact-point distance of standard gauge (about 1.5 m), the 0.75 m lever of seed Table 7-2
+        # Optional wheelset imbalance U = m_u e (kg m) and its phase (rad), docs/decisions.md D60:
+        # 0 here (the balanced wheelset of every seed case; the seed gives no value). A plausible
+        # value: balance grade G 6.3 (ISO 1940-1 / ISO 21940-11, e_per omega_max = 6.3 mm/s; the
+        # grade for a rail wheelset is an assumption) at 120 km/h (omega_max = 33.3 / 0.625 =
+        # 53.3 rad/s): e_per = 6.3e-3 / 53.3 = 118 um, U = 3562 kg * 118 um = 0.42 kg m, which
+        # at 70 km/h (omega = 31.1 rad/s) is a rotating force U omega^2 = 0.41 kN (order 1).
+        imbalance_kg_m: 0.0
+        imbalance_phase_rad: 0.0        # angle of the offset mass from the rearward horizontal towards up at phi = 0
       primary:
         preload_n: 1.05e+5              # Table 3-1 (on each primary suspension)
         half_spacing_m: 1.0             # assumption: axle boxes 2 m apart, usual for a locomotive bogie
