@@ -92,7 +92,7 @@ def test_short_page_parses_every_row_has_a_number_or_a_reason(page) -> None:
     stored = json.loads((path.parent / "rows.json").read_text())
     assert len(stored) == len(rows)
     # an entry whose model is missing says which one, in every row
-    for name in ("figure6_12_order1", "bogie_frame_116"):
+    for name in ("bogie_frame_116",):
         assert all(r.reason.startswith("not computed: needs ") for r in results[name].rows)
     # every entry with a seed figure has a figure on the page (the computed ones)
     for name in ("p2", "figure3_8", "tendency", "figure3_13_14", "effects_map", "table5_1"):

@@ -1581,8 +1581,8 @@ def _curves(full: bool) -> Outcome:
                 "(D11) on the axle, also on the straight track."
             ),
             (
-                "Order 1 from the wheelset imbalance is not here: it needs a wheelset imbalance "
-                "model (entry figure6_12_order1)."
+                "Order 1 from the wheelset imbalance is not here: the curves run the balanced "
+                "wheelset; the imbalance is in the entry figure6_12_order1 (D60)."
             ),
         ),
         figures=(
@@ -1678,6 +1678,107 @@ CURVES = Entry(
     ),
 )
 
+_ORDER1_GRADE_MPS = 6.3e-3  # balance grade G 6.3 (ISO 1940-1), e omega_max (m/s): D60
+_ORDER1_VMAX_MPS = 120.0 / 3.6  # the service speed of the grade (assumption, D60)
+
+
+def _imbalance_available() -> bool:
+    from polywear_ros.physics.dynamics.models import wheelset_cosleeper  # noqa: PLC0415
+
+    return "wheelset.imbalance_kg_m" in wheelset_cosleeper.WHEELSET_SPECS
+
+
+def _order1(full: bool) -> Outcome:
+    """Figure 6-12's order 1: the straight-track loop with and without a wheelset imbalance."""
+    import warnings  # noqa: PLC0415
+
+    from polywear_ros.physics.dynamics import ContactLossWarning  # noqa: PLC0415
+    from polywear_ros.physics.oor.profile import GRID_SIZE  # noqa: PLC0415
+    from polywear_ros.programs.prediction.evolution import synthesize_orders  # noqa: PLC0415
+    from polywear_ros.programs.prediction.predict import run_prediction  # noqa: PLC0415
+    from polywear_ros.programs.prediction.wear_run import WearSettings  # noqa: PLC0415
+
+    model = cp.config_model(FLEX)
+    r0 = model.parameters["wheelset.radius_m"]
+    u_grade = model.parameters["wheelset.mass_kg"] * _ORDER1_GRADE_MPS / (_ORDER1_VMAX_MPS / r0)
+    rng = np.random.default_rng(0)
+    m = _CURVE_ORDERS
+    oor = synthesize_orders(_CURVE_OOR_M * np.exp(1j * rng.uniform(0, 2 * math.pi, m)), GRID_SIZE)
+    initial = dict(zip(model.wheel_ids, np.stack([oor] * len(model.wheel_ids)), strict=True))
+    revs, rate = (5, 5000.0) if full else (2, 2000.0)
+    wear = WearSettings() if full else WearSettings(nx=12, ny=12)
+    settling = 0.3
+    length = V70 * settling + 1.2 * revs * _circ(model) + 5.0
+    operating = cp.curve_operating_profile(model, None, length)
+    iterations = 10
+    final: dict[float, Any] = {}
+    lost: dict[float, bool] = {}
+    for u in (0.0, u_grade, 10.0 * u_grade):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ContactLossWarning)
+            res = run_prediction(
+                model.with_parameters(wheelset__imbalance_kg_m=u),
+                initial,
+                iterations=iterations,
+                speed_mps=V70,
+                amplification=_CURVE_K,
+                revolutions_per_iteration=revs,
+                settling_s=settling,
+                output_rate_hz=rate,
+                wear=wear,
+                operating=operating,
+                progress=False,
+            )
+        final[u] = np.asarray(res.profiles_m[-1])
+        lost[u] = bool(np.any(res.contact_lost))
+    km = iterations * _circ(model) * _CURVE_K / 1e3
+
+    def added(u: float) -> Any:
+        """Order amplitudes (m) of the OOR the imbalance adds, wheel 1L, orders 0..m."""
+        d = final[u][0] - final[0.0][0]
+        return 2.0 * np.abs(np.fft.rfft(d)[: m + 1]) / d.size
+
+    a1 = added(u_grade)
+    a10 = added(10.0 * u_grade)
+    dom = int(np.argmax(a1[1:])) + 1
+    values: dict[str, float | None] = {"order1": float(a1[1] * 1e6)}
+    texts = {
+        "order1": (
+            f"order 1 develops: {a1[1] * 1e6:.2f} um of order 1 added over {km:,.0f} km "
+            f"(U = {u_grade:.2f} kg m; the largest order of the added OOR: {dom}; 10 U: "
+            f"{a10[1] * 1e6:.2f} um, x {a10[1] / a1[1]:.1f})"
+        )
+    }
+    agrees = dom == 1 and a1[1] > 0.0 and not any(lost.values())
+    reasons = {
+        "order1": (
+            "agrees: the imbalance wears an order-1 OOR that grows with the distance run, in "
+            "proportion to U; the seed gives no imbalance value, ours is assumed (G 6.3, D60)"
+            if agrees
+            else f"differs: the largest order the imbalance adds is {dom}"
+        )
+    }
+    return Outcome(
+        values=values,
+        texts=texts,
+        reasons=reasons,
+        notes=(
+            (
+                f"wheelset_flexible with the wheelset imbalance of docs/decisions.md D60 "
+                f"(U = M e = {u_grade:.3f} kg m: balance grade G 6.3 at 120 km/h, an "
+                "assumption), straight track, 70 km/h, the 822 N m traction torque, KTH local "
+                f"wear, the prediction loop: {iterations} iterations of {revs} revolutions at "
+                f"{rate:g} Hz, k = 1e6 ({km:,.0f} km), the initial OOR 1 um in each order "
+                "1-20 (random phases, seed 0) on both wheels, as figure6_12_curves. Ours is "
+                "the order-1 amplitude of the final OOR with the imbalance minus the balanced "
+                "run's (wheel 1L): the OOR the imbalance adds. Its phase is locked to the "
+                "imbalance, so the order-1 level itself may first fall (an initial order 1 of "
+                "another phase is worn away) before it grows."
+            ),
+        ),
+    )
+
+
 ORDER1 = Entry(
     name="figure6_12_order1",
     title="Figure 6-12: order 1 from the wheelset imbalance",
@@ -1685,22 +1786,24 @@ ORDER1 = Entry(
     seed_values=(
         _sv(
             "order1",
-            "order 1 develops (imbalance)",
-            "-",
+            "order 1 develops (imbalance): ours the order-1 OOR the imbalance adds",
+            "um",
             None,
             "order 1 grows",
             1674,
             "there is always a development in the 1st order",
         ),
     ),
-    method="the Figure 6-12 predictor with a wheelset whose centre of mass is offset.",
-    short="-",
-    full="-",
-    compute=None,
+    method="the Figure 6-12 predictor (straight track) with and without a wheelset imbalance "
+    "(D60): the order-1 OOR the imbalance adds.",
+    short="10 iterations x 2 revolutions at 2 kHz, FASTSIM 12 x 12, three runs (U = 0, U, 10 U)",
+    full="10 iterations x 5 revolutions at 5 kHz, FASTSIM 50 x 50, three runs",
+    compute=_order1,
     requires=(
         _requires(
             "wheelset_imbalance",
             "a wheelset imbalance model (a mass offset of the wheelset centre: the order-1 force)",
+            _imbalance_available,
         ),
     ),
 )
