@@ -16,6 +16,7 @@ import pytest
 
 from polywear_ros.core.errors import ConfigError, InputError
 from polywear_ros.physics.dynamics import frequency_response, load_model, simulate
+from polywear_ros.physics.dynamics.linearize import static_equilibrium
 from polywear_ros.physics.dynamics.parameters import P_CH, P_DELTA0
 
 CONFIG = "config/wheelset_table3_1.yaml"
@@ -181,3 +182,23 @@ def test_imbalance_excitation_needs_a_model_with_the_imbalance() -> None:
     loco = load_model("config/locomotive.yaml")
     with pytest.raises(InputError, match="excitation"):
         frequency_response(loco, SPEED, [5.0], "imbalance", ("normal_force",))
+
+
+def test_static_equilibrium_is_the_balanced_ones_unless_the_start_holds_the_force(model) -> None:
+    # default: the imbalance is a forcing, not a static load; a run's start holds the force at
+    # phi = 0 like a static load: z_w = F / (k_p + k_H k_b / (k_H + k_b)) by hand (F up)
+    u = 2.0
+    imb = model.with_parameters(
+        wheelset__imbalance_kg_m=u, wheelset__imbalance_phase_rad=math.pi / 2
+    )
+    p = imb.parameter_vector(SPEED)
+    balanced = static_equilibrium(model, model.parameter_vector(SPEED))
+    assert np.array_equal(static_equilibrium(imb, p), balanced)
+    held = static_equilibrium(imb, p, include_imbalance=True)
+    q = model.parameters
+    k_h = 2.0 * 1.5 * p[P_CH] * math.sqrt(p[P_DELTA0])
+    k_series = k_h * q["ballast.kz_npm"] / (k_h + q["ballast.kz_npm"])
+    omega = held[model.spin_rate_index]
+    force = u * omega**2
+    z_w = force / (2.0 * q["primary.kz_npm"] + k_series)
+    assert held[2] - balanced[2] == pytest.approx(z_w, rel=0.01)  # state index 2: z of the wheelset

@@ -408,7 +408,7 @@ def simulate(  # noqa: PLR0917 - the documented signature
     otab = oor_table(oor, model.wheel_ids)
     p = model.parameter_vector(speed, torque, crv, x0, dx, x_start)
     if initial_state is None:
-        equilibrium = static_equilibrium(model, p, irr=irr, oor=otab)
+        equilibrium = static_equilibrium(model, p, irr=irr, oor=otab, include_imbalance=True)
         y0 = equilibrium.copy()
     else:
         y0 = np.asarray(initial_state, dtype=np.float64).copy()
@@ -420,7 +420,7 @@ def simulate(  # noqa: PLR0917 - the documented signature
         # reported (and the static loads read at it), so a start position where Newton does
         # not converge (a worn wheel's start angle on a rough track) must not stop the run
         try:
-            equilibrium = static_equilibrium(model, p, irr=irr, oor=otab)
+            equilibrium = static_equilibrium(model, p, irr=irr, oor=otab, include_imbalance=True)
         except ModelError:
             equilibrium = y0.copy()
     duration = distance / speed if profile is None else profile.time_at_distance(distance)

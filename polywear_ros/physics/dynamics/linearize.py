@@ -116,6 +116,7 @@ def static_equilibrium(
     *,
     irr: FloatArray | None = None,
     oor: FloatArray | None = None,
+    include_imbalance: bool = False,
 ) -> FloatArray:
     """Static (steady rolling) equilibrium, by default on a perfect track with round wheels.
 
@@ -126,6 +127,10 @@ def static_equilibrium(
         tolerance: Convergence on the largest residual acceleration relative to g (-).
         irr: Track table to stand on (read at t = 0, the start position), or None (perfect).
         oor: OOR table (read at the rolling angle 0), or None (round wheels).
+        include_imbalance: Hold a wheelset imbalance's force at the rolling angle 0 as well (a
+            run's start, like the OOR under the start: the start transient is smaller); by
+            default the balanced wheelset's equilibrium, the imbalance being a rotating forcing
+            and not a static load (:func:`balanced_vector`, docs/decisions.md D60).
 
     Returns:
         The equilibrium state (velocities zero except the spin rates; rolling angle 0).
@@ -133,6 +138,8 @@ def static_equilibrium(
     Raises:
         ModelError: No convergence (e.g. a traction torque above the adhesion limit).
     """
+    if not include_imbalance:
+        p = balanced_vector(model, p)
     unknowns, residuals = model.equilibrium_unknowns()
     y = model.nominal_state(float(p[0]))
     u, r = _newton(
