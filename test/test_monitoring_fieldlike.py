@@ -225,7 +225,13 @@ def test_polygon_found_without_exact_radius_or_speed(
         assert upd.rotation.source == "search"
         assert abs(err) <= RUNOUT_TOL
         assert upd.dominant_order == sc.dominant
-        assert upd.alert.level == _level(true_runout)
+        # the default alert policy (upper_warn, D45): never below the true run-out's level;
+        # one level higher only as WARN, when the interval's upper bound reaches the WARN line
+        truth = _level(true_runout)
+        assert upd.alert.level >= truth
+        if upd.alert.level > truth:
+            assert (truth, upd.alert.level) == (0, 1)
+            assert upd.alert.runout_upper_m >= 0.8 * LIMIT_M
 
 
 @pytest.mark.parametrize("name", [s.name for s in SCENARIOS])

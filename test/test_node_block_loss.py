@@ -89,11 +89,20 @@ def _skip_set(n: int, seed: int) -> tuple[set[int], int]:
         k += length
 
 
+#: a monitor without its own estimate, and without the track-class reference, whose warm-up
+#: simulations (background threads, several seconds each) are not under test here
+_MONITOR = {
+    "estimate_in_monitor": False,
+    "frf_kind": "analytic_sdof",
+    "comparison_reference": "simulated_topic",
+}
+
+
 def test_a_publisher_that_skips_blocks(graph: Graph) -> None:
     from polywear_ros.nodes.monitor import MonitorNode
     from polywear_ros.nodes.oor_estimator import MeasuredOorEstimatorNode
 
-    monitor = graph.add(MonitorNode, estimate_in_monitor=False, frf_kind="analytic_sdof")
+    monitor = graph.add(MonitorNode, **_MONITOR)
     estimator = graph.add(MeasuredOorEstimatorNode, mode="measured", frf_kind="analytic_sdof")
     taps = _Taps(graph)
     graph.spin_until(lambda: taps.pub.get_subscription_count() == 2, what="the matches")
@@ -122,7 +131,7 @@ def test_a_publisher_that_skips_blocks(graph: Graph) -> None:
 def test_a_burst_over_the_keep_last_depth(graph: Graph) -> None:
     from polywear_ros.nodes.monitor import MonitorNode
 
-    monitor = graph.add(MonitorNode, estimate_in_monitor=False, frf_kind="analytic_sdof")
+    monitor = graph.add(MonitorNode, **_MONITOR)
     taps = _Taps(graph)
     graph.spin_until(lambda: taps.pub.get_subscription_count() == 1, what="the match")
     k = 0

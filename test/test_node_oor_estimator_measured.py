@@ -201,17 +201,26 @@ def test_measured_mode_bad_max_order_is_one_line_exit_2(
 
 
 def test_mode_given_on_the_command_line_picks_the_measured_node(ros_env: dict[str, str]) -> None:
-    """``-p mode:=measured`` (no parameter file) starts the measured-mode node class."""
-    result = polywear(
-        ["run", "oor_estimator", "--ros-args", "-p", "mode:=measured", "-p", "max_order:=100"],
-        env=ros_env,
-        timeout=60,
-    )
-    assert result.returncode == 2, result.stderr
-    lines = [line for line in result.stderr.splitlines() if line.strip()]
-    assert len(lines) == 1, result.stderr
-    assert "samples_per_revolution / 4" in lines[0]
-    assert "in the measured mode" in lines[0]
+    """``-p mode:=measured`` (no parameter file) starts the measured-mode node class.
+
+    A channel map with a channel twice is refused only when the measured pipeline is built
+    (``ChannelMap.parse``), so its error shows that the measured class was started; the
+    start-up constraint of D49 on ``max_order`` applies in the measured mode only.
+    """
+    twice = "channel_map:=['axle1_left_z=1L','axle1_left_z=1R']"
+    for extra, expected in (
+        (twice, "each channel once"),
+        ("max_order:=100", "samples_per_revolution / 4"),
+    ):
+        result = polywear(
+            ["run", "oor_estimator", "--ros-args", "-p", "mode:=measured", "-p", extra],
+            env=ros_env,
+            timeout=60,
+        )
+        assert result.returncode == 2, result.stderr
+        lines = [line for line in result.stderr.splitlines() if line.strip()]
+        assert len(lines) == 1, result.stderr
+        assert expected in lines[0]
 
 
 def test_encoder_joint_states_reach_the_pipeline(ros_env: dict[str, str]) -> None:
