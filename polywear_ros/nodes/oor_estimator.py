@@ -194,7 +194,13 @@ def measured_pipeline(params: dict[str, Any]) -> MonitorPipeline:
         )
     values = {**params, "source": ESTIMATED_SOURCE, "alert_log": "", "limits_file": ""}
     try:
-        return MonitorPipeline(MonitorConfig.from_params(values), base_dir=share_dir())
+        # the online FRF calibration's fits run in a worker thread, as in the monitor (D46):
+        # no block callback waits for a fit
+        return MonitorPipeline(
+            MonitorConfig.from_params(values),
+            base_dir=share_dir(),
+            calibration_in_background=True,
+        )
     except InputError as exc:
         if isinstance(exc, ConfigError):
             raise
